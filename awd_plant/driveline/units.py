@@ -1,0 +1,82 @@
+"""Quantities in layout files: a bare number in SI units, or a string "value unit".
+
+Every numeric field of a layout has a physical dimension. A bare number is taken in the SI unit
+of that dimension; a string such as ``"300 mm"`` or ``"4500 rpm"`` is converted to SI. A unit of
+the wrong dimension (``"300 Pa"`` for a diameter) is an error that names the expected units.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+_RPM = 2.0 * math.pi / 60.0
+
+
+@dataclass(frozen=True)
+class Dimension:
+    """A physical dimension: its SI unit name and the accepted unit spellings → SI factor."""
+
+    name: str
+    si: str
+    units: dict[str, float]
+
+    def describe(self) -> str:
+        return f"{self.name} ({', '.join(self.units)})"
+
+
+DIMENSIONLESS = Dimension("number", "-", {"": 1.0, "-": 1.0, "%": 0.01})
+LENGTH = Dimension("length", "m", {"m": 1.0, "cm": 0.01, "mm": 1e-3})
+AREA = Dimension("area", "m^2", {"m^2": 1.0, "m2": 1.0, "cm^2": 1e-4, "mm^2": 1e-6})
+INERTIA = Dimension("inertia", "kg*m^2", {"kg*m^2": 1.0, "kg m^2": 1.0, "kgm2": 1.0})
+TORQUE = Dimension("torque", "N*m", {"N*m": 1.0, "Nm": 1.0, "N m": 1.0})
+SPEED = Dimension("angular speed", "rad/s", {"rad/s": 1.0, "rpm": _RPM})
+PRESSURE = Dimension(
+    "pressure", "Pa", {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5}
+)
+PRESSURE_PER_TORQUE = Dimension(
+    "pressure per torque", "Pa/(N*m)", {"Pa/(N*m)": 1.0, "Pa/Nm": 1.0, "Pa/N*m": 1.0}
+)
+DAMPING = Dimension(
+    "rotational damping",
+    "N*m*s/rad",
+    {"N*m*s/rad": 1.0, "N*m/(rad/s)": 1.0, "Nm/(rad/s)": 1.0, "Nms/rad": 1.0},
+)
+TIME = Dimension("time", "s", {"s": 1.0, "ms": 1e-3})
+
+
+class UnitError(ValueError):
+    """A quantity could not be read: the message says what was expected."""
+
+
+def to_si(value: object, dim: Dimension) -> float:
+    """Convert a layout value to SI. Raises UnitError with the expected dimension."""
+    if isinstance(value, bool):
+        raise UnitError(f"expected a {dim.describe()}, got a boolean {value!r}")
+    if isinstance(value, int | float):
+        result = float(value)
+    elif isinstance(value, str):
+        result = _parse(value, dim)
+    else:
+        raise UnitError(f"expected a {dim.describe()}, got {type(value).__name__} {value!r}")
+    if not math.isfinite(result):
+        raise UnitError(f"expected a finite {dim.name}, got {value!r}")
+    return result
+
+
+_QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+def _parse(text: str, dim: Dimension) -> float:
+    match = _QUANTITY.match(text)
+    if match is None:
+        raise UnitError(f"expected a {dim.describe()}, got {text!r}")
+    number = float(match.group(1))
+    unit = match.group(2).replace(" ", "")
+    units = {k.replace(" ", ""): v for k, v in dim.units.items()}
+    if unit not in units:
+        raise UnitError(
+            f"unit {unit!r} is not a {dim.name}: expected one of {', '.join(dim.units)}"
+        )
+    return number * units[unit]
