@@ -1,0 +1,35 @@
+"""Where the project's data lives, and finding layouts by name."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .driveline.elements import Layout
+from .driveline.layout import LayoutError, load_layout
+
+
+def config_dir() -> Path:
+    """``$AWD_CONFIG_DIR`` if set, else the repository's ``config/``."""
+    env = os.environ.get("AWD_CONFIG_DIR")
+    return Path(env) if env else Path(__file__).resolve().parent.parent / "config"
+
+
+def layouts_dir() -> Path:
+    return config_dir() / "drivelines"
+
+
+def layout_names() -> list[str]:
+    return sorted(p.stem for p in layouts_dir().glob("*.yaml"))
+
+
+def find_layout(name_or_path: str) -> Layout:
+    """Load a layout by name (``config/drivelines/NAME.yaml``) or by file path."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.is_file():
+        return load_layout(path)
+    candidate = layouts_dir() / f"{name_or_path}.yaml"
+    if not candidate.is_file():
+        raise LayoutError(str(layouts_dir()), f"unknown layout {name_or_path!r}: expected one of "
+                          f"{', '.join(layout_names())} or a path to a .yaml file")
+    return load_layout(candidate)
