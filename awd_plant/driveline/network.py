@@ -55,7 +55,6 @@ from .layout import LayoutError, layout_from_dict, load_layout
 from .redundancy import find_redundant_rows
 
 MODE_N, MODE_A, MODE_B = 0, 1, 2
-_MAX_ITERATIONS = 16
 
 
 @dataclass
@@ -450,8 +449,13 @@ class Network:
         flips = dict.fromkeys(self._lossy, 0)
         frozen: set[int] = set()
         eps = self.power_threshold * dt
+        was_slipping = [not st.stuck for st in states]
+        # Every iteration that changes something uses up one unit of a finite budget (two
+        # changes per clutch, three flips per mesh, one drop per viscous term), so this
+        # many iterations always reach a consistent set.
+        limit = 2 * len(states) + 3 * len(self._lossy) + len(self._vc_nonlinear) + 2
 
-        for _ in range(_MAX_ITERATIONS):
+        for _ in range(limit):
             stuck = tuple(st.stuck for st in states)
             cl_torque = np.array([0.0 if st.stuck else self._capacity[i, 0] * st.direction
                                   for i, st in enumerate(states)])
@@ -469,7 +473,7 @@ class Network:
                 changed |= self._drop_reversing_viscous(omega, omega_new, vc_torque)
             if not changed:
                 break
-        self._commit(cfg, lam, omega, omega_new, dt, torque, cl_torque, vc_torque)
+        self._commit(cfg, lam, omega, omega_new, dt, torque, cl_torque, vc_torque, was_slipping)
 
     def _viscous_torques(self, omega: np.ndarray) -> np.ndarray:
         if not self._vc_nonlinear:
@@ -494,6 +498,8 @@ class Network:
                          dt: float) -> bool:
         changed = False
         n_perm = len(self._rows)
+        if self._release_infeasible_lock(omega_new):
+            return True
         for i, st in enumerate(self._clutch_states):
             if st.changes >= 2:
                 continue
@@ -511,6 +517,24 @@ class Network:
                     st.changes += 1
                     changed = True
         return changed
+
+    def _release_infeasible_lock(self, omega_new: np.ndarray) -> bool:
+        """Stuck clutches whose rows contradict the rest (e.g. both packs of a lock while a rig
+        forces a speed difference) leave a least-squares solution that slips where it should
+        not. Release the one that slips most, in the direction it slips, and solve again."""
+        tol = 1e-8 * (1.0 + float(np.abs(omega_new).max(initial=0.0)))
+        worst, worst_slip = -1, 0.0
+        for i, st in enumerate(self._clutch_states):
+            if st.stuck and st.changes < 2:
+                slip = float(self._cl[i] @ omega_new)
+                if abs(slip) > tol and abs(slip) > abs(worst_slip):
+                    worst, worst_slip = i, slip
+        if worst < 0:
+            return False
+        st = self._clutch_states[worst]
+        st.stuck, st.direction = False, (1.0 if worst_slip > 0.0 else -1.0)
+        st.changes += 1
+        return True
 
     def _update_meshes(self, lam: np.ndarray, omega_mid: np.ndarray, eps: float,
                        flips: dict[int, int], frozen: set[int]) -> bool:
@@ -538,7 +562,7 @@ class Network:
 
     def _commit(self, cfg: _Config, lam: np.ndarray, omega: np.ndarray, omega_new: np.ndarray,
                 dt: float, torque: np.ndarray, cl_torque: np.ndarray,
-                vc_torque: np.ndarray) -> None:
+                vc_torque: np.ndarray, was_slipping: list[bool]) -> None:
         omega_mid = 0.5 * (omega + omega_new)
         n_perm = len(self._rows)
         transmitted = cl_torque.copy()
@@ -555,15 +579,26 @@ class Network:
             powers[self._rows[row].element] = -float(lam[row] * (self._jc_perm[row] @ omega_mid)
                                                      ) / dt
         for i in self._lossy:
-            loss = float(lam[i] * ((cfg.jt[i] - self._jc_perm[i]) @ omega_mid)) / dt
+            # (J_T − J_C)·ω̄ of the row, written through the energy the driving port gives,
+            # so that a consistent mode gives a loss ≥ 0 exactly, not merely to rounding.
+            mode = self._modes[i]
+            if mode == MODE_A:
+                loss = (1.0 - self._eta_ab[i]) * -float(lam[i] * (self._cb[i] @ omega_mid))
+            elif mode == MODE_B:
+                loss = (1.0 - self._eta_ba[i]) * -float(lam[i] * (self._ca[i] @ omega_mid))
+            else:
+                loss = 0.0
             name = self._rows[i].element
-            losses[name] = losses.get(name, 0.0) + loss
+            losses[name] = losses.get(name, 0.0) + loss / dt
         for c, clutch in enumerate(self._clutches):
             slip_mid = float(self._cl[c] @ omega_mid)
-            # slipping: kinetic torque·slip + drag; stuck: the lock-up impulse's dissipation
-            losses[clutch.name] = (transmitted[c] * slip_mid
-                                   + clutch.friction.viscous_drag * slip_mid * slip_mid)
-            transmitted[c] += clutch.friction.viscous_drag * slip_mid
+            st = self._clutch_states[c]
+            # Slipping: kinetic torque × slip. Stuck: the lock-up impulse dissipates in the
+            # step that locks; afterwards the slip is zero up to rounding and so is the loss.
+            friction = 0.0 if st.stuck and not was_slipping[c] else transmitted[c] * slip_mid
+            drag = clutch.friction.viscous_drag
+            losses[clutch.name] = friction + drag * slip_mid * slip_mid
+            transmitted[c] += drag * slip_mid
         for k, v in enumerate(self._viscous):
             dw = float(self._vc[k] @ omega_mid)
             losses[v.name] = (v.coefficients[0] * dw + vc_torque[k]) * dw

@@ -1,0 +1,33 @@
+"""Shared helpers for the tests: layouts by name and small networks built from dicts."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from awd_plant.driveline import Network, load_layout, run_rig
+from awd_plant.driveline.rig import RigResult
+
+ROOT = Path(__file__).resolve().parent.parent
+LAYOUTS = ROOT / "config" / "drivelines"
+
+
+def layout(name: str):
+    return load_layout(LAYOUTS / f"{name}.yaml")
+
+
+def rig(name: str, torque: float = 200.0, dw: float = 20.0, **kwargs) -> RigResult:
+    return run_rig(layout(name), torque, dw, **kwargs)
+
+
+def network(shafts: dict[str, float], elements: dict[str, dict], **extra) -> Network:
+    """A network from {shaft: inertia} and an element mapping."""
+    data = {"name": "test", "shafts": {k: {"inertia": v} for k, v in shafts.items()},
+            "elements": elements, **extra}
+    return Network.from_dict(data)
+
+
+@pytest.fixture
+def layouts_dir() -> Path:
+    return LAYOUTS
