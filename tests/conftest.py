@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from awd_plant.driveline import Network, load_layout, run_rig
+from awd_plant.driveline.elements import TorqueSource
 from awd_plant.driveline.rig import RigResult
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -19,6 +21,16 @@ def layout(name: str):
 
 def rig(name: str, torque: float = 200.0, dw: float = 20.0, **kwargs) -> RigResult:
     return run_rig(layout(name), torque, dw, **kwargs)
+
+
+def with_sources(lay, sources: dict[str, str]):
+    """The layout plus one torque source per {input name: shaft} (engines, wheel loads)."""
+    extra = tuple(TorqueSource(name, shaft, name) for name, shaft in sources.items())
+    return replace(lay, elements=lay.elements + extra)
+
+
+WHEEL_LOADS = {"load_fl": "wheel_fl", "load_fr": "wheel_fr", "load_rl": "wheel_rl",
+               "load_rr": "wheel_rr"}
 
 
 def network(shafts: dict[str, float], elements: dict[str, dict], **extra) -> Network:

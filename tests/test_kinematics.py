@@ -7,7 +7,7 @@ import pytest
 
 from awd_plant.driveline import Network
 from awd_plant.driveline.rig import rig_layout
-from conftest import layout, network, rig
+from conftest import WHEEL_LOADS, layout, network, rig, with_sources
 
 
 @pytest.mark.parametrize("ratio", [0.37, 1.0, 1.33, 2.0, 4.1])
@@ -87,20 +87,6 @@ def test_chain_tc_table_2_1_awd_mode():
     assert net.clutch("CL").slip == pytest.approx((1 + sigma) / sigma * 20.0, rel=1e-9)
     assert t_r == pytest.approx((1 + sigma) / sigma * t_cl, rel=0.05)
     assert net.multiplier("rig_front") + t_r == pytest.approx(200.0, rel=0.02)  # T_F = T_IN − T_R
-    # fully engaged at zero speed difference, the clutch locks: ω_R = ω_F
-    locked = Network(layout("chain_tc"))
-    locked.set_mode("AWD")
-    _free_run(locked, "front", "rear")
-
-
-def _free_run(net, a, b):
-    """Drive the input and load both outputs unequally; the two shafts must turn together."""
-    net.set_speeds({"input": 10.0})
-    inputs = [n for n in net.inputs]
-    assert inputs == []  # a plain layout has no sources: use the wheels as loads
-    for _ in range(300):
-        net.step(1e-3)
-    assert net.speed(a) == pytest.approx(net.speed(b), abs=1e-9)
 
 
 def test_onroad_tc_table_2_2_every_mode():
@@ -133,24 +119,26 @@ def test_onroad_tc_table_2_2_every_mode():
     assert t_r == pytest.approx(sigma / (1 + sigma) * (200.0 + tau), rel=0.03)
 
 
-@pytest.mark.parametrize(("name", "mode", "commands"), [
-    ("haldex", "AWD", {}),
-    ("active_torque_bias", "AWD", {}),
-    ("chain_tc", "AWD", {}),
-    ("onroad_tc", "LOCKED", {}),
+@pytest.mark.parametrize(("name", "mode"), [
+    ("haldex", "AWD"), ("active_torque_bias", "AWD"), ("chain_tc", "AWD"), ("onroad_tc", "LOCKED"),
 ])
-def test_locked_coupling_gives_equal_front_and_rear_speeds(name, mode, commands):
-    net = Network(layout(name))
+def test_locked_coupling_gives_equal_front_and_rear_speeds(name, mode):
+    """Full pressure, an engine torque and unequal axle loads (front on ice, rear on dry):
+    once the pack has locked, ω_F = ω_R at every step and the lock carries the difference."""
+    net = Network(with_sources(layout(name), {"engine": "input", **WHEEL_LOADS}))
     net.set_mode(mode)
-    net.set_speeds({"input": 30.0})
+    net.set_speeds({"front": 20.0, "rear": 20.0})
     rng = np.random.default_rng(7)
-    torque = {w: 0.0 for w in ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")}
-    lay = net.layout
-    assert all(w in lay.ports for w in torque)
-    for _ in range(400):
+    for k in range(600):
+        net.set_input("engine", 150.0 + 50.0 * rng.standard_normal())
+        for wheel, load in zip(WHEEL_LOADS, (-20.0, -20.0, -120.0, -120.0), strict=True):
+            net.set_input(wheel, load + 5.0 * rng.standard_normal())
         net.step(1e-3)
-        assert net.speed("front") == pytest.approx(net.speed("rear"), abs=1e-9)
-    del rng, commands
+        if k >= 10:
+            assert net.speed("front") == pytest.approx(net.speed("rear"), abs=1e-9)
+    clutches = [c.name for c in net.layout.elements if hasattr(c, "friction")]
+    assert any(net.clutch(c).state == "stuck" and abs(net.clutch(c).torque) > 1.0
+               for c in clutches)
 
 
 def test_tv_tc_follows_equations_2_21_and_2_22():

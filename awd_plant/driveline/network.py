@@ -2,23 +2,27 @@
 
 State: shaft speeds ω (rad/s). Each step of length h solves, at the velocity level,
 
-    [ J + h/2·D   J_Tᵀ ] [ ω⁺ ]   [ (J − h/2·D)·ω + h·T ]
-    [ J_C         0    ] [ λ  ] = [ v                   ]
+    [ J + h·D   J_Tᵀ ] [ ω⁺ ]   [ J·ω + h·T ]
+    [ J_C       0    ] [ λ  ] = [ v         ]
 
 J: diagonal inertias (kg·m²); D: constant damping matrix (shaft drag, the linear term of
-viscous couplings, clutch viscous drag; trapezoidal, so its dissipation h·ω̄ᵀDω̄ ≥ 0);
+viscous couplings, clutch viscous drag; implicit, so its dissipation h·ω⁺ᵀDω⁺ ≥ 0);
 T: explicit torques (sources, actuators, kinetic clutch torque, non-linear viscous terms);
 J_C: active constraint rows (meshes, joints, speed sources, stuck clutches); v: their
 right-hand side (speed-source targets at the end of the step, 0 otherwise); λ = h·F, the
 impulses of the multipliers F (mesh forces; a stuck clutch's F is its transmitted torque).
 J_T = J_C for loss-free rows; a lossy row scales its driven port by η (elements.py).
 
-Because the constraints are imposed on ω⁺ itself they never drift, and with ω̄ = (ω + ω⁺)/2
-the kinetic energy change is exactly
+Because the constraints are imposed on ω⁺ itself they never drift. Multiplying the first
+block row by ω⁺ᵀ gives the kinetic energy change exactly:
 
-    ΔE_k = h·Tᵀω̄ − h·ω̄ᵀDω̄ − λᵀJ_T·ω̄,
+    ΔE_k = h·Tᵀω⁺ − h·ω⁺ᵀDω⁺ − λᵀJ_T·ω⁺ − ½(ω⁺ − ω)ᵀJ(ω⁺ − ω),
 
 which is how the energy ledger counts work and losses, so the balance closes to rounding.
+Every term is sign-definite: the work of sources at ω⁺; the losses h·ω⁺ᵀDω⁺, mesh losses
+λ(J_T − J_C)ω⁺ (≥ 0 by the mode rules below) and kinetic clutch torque × slip⁺; and the last
+term, the implicit step's own dissipation (``numerical`` in the ledger: it includes the
+impact loss of a clutch locking within a step and shrinks with h).
 
 Discrete state, resolved per step by an active-set iteration on cached KKT inverses:
 
@@ -64,19 +68,22 @@ class EnergyLedger:
     ``input``: work done on the network by sources and actuators (positive parts per step);
     ``output``: work taken out by them (e.g. the rig's speed-held outputs);
     ``loss``: dissipated in meshes, clutches, couplings and drag (always ≥ 0);
+    ``numerical``: dissipated by the implicit step itself, Σ ½(ω⁺ − ω)ᵀJ(ω⁺ − ω) ≥ 0;
     ``kinetic`` / ``kinetic_initial``: Σ ½Jω² now and at the reset.
     """
 
     input: float = 0.0
     output: float = 0.0
     loss: float = 0.0
+    numerical: float = 0.0
     kinetic: float = 0.0
     kinetic_initial: float = 0.0
 
     @property
     def residual(self) -> float:
-        """input − output − loss − ΔE_k: zero for a consistent integration."""
-        return self.input - self.output - self.loss - (self.kinetic - self.kinetic_initial)
+        """input − output − loss − numerical − ΔE_k: zero for a consistent integration."""
+        return (self.input - self.output - self.loss - self.numerical
+                - (self.kinetic - self.kinetic_initial))
 
     @property
     def relative_residual(self) -> float:
@@ -122,7 +129,8 @@ class _StepRecord:
     lam: np.ndarray = field(default_factory=lambda: np.zeros(0))
     config: _Config | None = None
     dt: float = 0.0
-    omega_mid: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    omega_end: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    vc_torque: np.ndarray = field(default_factory=lambda: np.zeros(0))
     clutch_torque: np.ndarray = field(default_factory=lambda: np.zeros(0))
     powers: dict[str, float] = field(default_factory=dict)
     losses: dict[str, float] = field(default_factory=dict)
@@ -155,7 +163,7 @@ class Network:
         self._check_rank()
 
         self._configs: dict[tuple, _Config] = {}
-        self._record = _StepRecord(lam=np.zeros(0), omega_mid=self.omega.copy(),
+        self._record = _StepRecord(lam=np.zeros(0), omega_end=self.omega.copy(),
                                    clutch_torque=np.zeros(len(self._clutches)))
         self.ledger = EnergyLedger()
         self.commands: dict[str, float] = {a.name: a.default for a in layout.actuators.values()}
@@ -293,21 +301,34 @@ class Network:
             self._tact_value[i] = self.commands[e.actuator]
 
     def set_speeds(self, speeds: dict[str, float]) -> None:
-        """Set shaft speeds, then project them onto the permanent constraints.
+        """Prescribe some shaft speeds; the others follow the permanent constraints.
 
-        The projection is the J-weighted least change: ω = ω₀ − J⁻¹J_Cᵀ(J_C J⁻¹ J_Cᵀ)⁺(J_C ω₀ − v),
-        so the network starts consistent (no impulse in the first step).
+        The given speeds are held; every other shaft takes the J-weighted least change from its
+        current speed that satisfies J_C·ω = v, so the network starts consistent (no impulse
+        in the first step). Speeds that contradict the constraints are refused.
         """
+        fixed = {}
         for name, value in speeds.items():
             if name not in self._index:
-                raise KeyError(f"unknown shaft {name!r}")
-            self.omega[self._index[name]] = float(value)
-        if self._rows:
-            jc = self._jc_perm
-            jinv = 1.0 / self._inertia
-            s = (jc * jinv) @ jc.T
-            corr = np.linalg.pinv(s) @ (jc @ self.omega - self._targets)
-            self.omega = self.omega - jinv * (jc.T @ corr)
+                raise KeyError(f"unknown shaft {name!r}: expected one of "
+                               f"{', '.join(self.shaft_names)}")
+            fixed[self._index[name]] = float(value)
+        omega = self.omega.copy()
+        for i, value in fixed.items():
+            omega[i] = value
+        free = [i for i in range(self._n) if i not in fixed]
+        if self._rows and free:
+            jc, rhs = self._jc_perm, self._targets - self._jc_perm @ omega
+            a = jc[:, free]
+            jinv = 1.0 / self._inertia[free]
+            # least J-weighted change δ of the free speeds with A·δ = rhs
+            delta = jinv * (a.T @ (np.linalg.pinv((a * jinv) @ a.T) @ rhs))
+            omega[free] += delta
+        residual = self._jc_perm @ omega - self._targets if self._rows else np.zeros(0)
+        if residual.size and np.abs(residual).max() > 1e-8 * (1.0 + np.abs(omega).max()):
+            worst = self._rows[int(np.abs(residual).argmax())].element
+            raise ValueError(f"the speeds {speeds} contradict element {worst!r}")
+        self.omega = omega
         for i, st in enumerate(self._clutch_states):
             st.stuck = False
             st.direction = float(np.sign(self._cl[i] @ self.omega))
@@ -349,8 +370,8 @@ class Network:
             return float(-self._cl[c, i] * rec.clutch_torque[c])
         if isinstance(e, ViscousCoupling):
             k = self._viscous.index(e)
-            dw = float(self._vc[k] @ rec.omega_mid)
-            tau = e.coefficients[0] * dw + e.nonlinear_torque(dw)
+            dw = float(self._vc[k] @ rec.omega_end)
+            tau = e.coefficients[0] * dw + float(rec.vc_torque[k])
             return float(-self._vc[k, i] * tau)
         if isinstance(e, TorqueSource):
             return float(self._source_value[self._sources.index(e)] * (e.shaft == shaft))
@@ -407,8 +428,8 @@ class Network:
         jc = np.vstack([self._jc_perm, self._cl[active_cl]]).reshape(-1, n)
         jt = np.vstack([np.array(jt_rows).reshape(-1, n), self._cl[active_cl]]).reshape(-1, n)
         m = jc.shape[0]
-        implicit = np.diag(self._inertia) + 0.5 * dt * self._damping
-        explicit = np.diag(self._inertia) - 0.5 * dt * self._damping
+        implicit = np.diag(self._inertia) + dt * self._damping
+        explicit = np.diag(self._inertia)
         kkt = np.zeros((n + m, n + m))
         kkt[:n, :n] = implicit
         kkt[:n, n:] = jt.T
@@ -449,7 +470,6 @@ class Network:
         flips = dict.fromkeys(self._lossy, 0)
         frozen: set[int] = set()
         eps = self.power_threshold * dt
-        was_slipping = [not st.stuck for st in states]
         # Every iteration that changes something uses up one unit of a finite budget (two
         # changes per clutch, three flips per mesh, one drop per viscous term), so this
         # many iterations always reach a consistent set.
@@ -468,12 +488,12 @@ class Network:
             omega_new = sol[: self._n]
             lam = sol[self._n :]
             changed = self._update_clutches(cfg, lam, omega_new, dt)
-            changed |= self._update_meshes(lam, 0.5 * (omega + omega_new), eps, flips, frozen)
+            changed |= self._update_meshes(lam, omega_new, eps, flips, frozen)
             if self._vc_nonlinear:
                 changed |= self._drop_reversing_viscous(omega, omega_new, vc_torque)
             if not changed:
                 break
-        self._commit(cfg, lam, omega, omega_new, dt, torque, cl_torque, vc_torque, was_slipping)
+        self._commit(cfg, lam, omega, omega_new, dt, cl_torque, vc_torque)
 
     def _viscous_torques(self, omega: np.ndarray) -> np.ndarray:
         if not self._vc_nonlinear:
@@ -536,14 +556,14 @@ class Network:
         st.changes += 1
         return True
 
-    def _update_meshes(self, lam: np.ndarray, omega_mid: np.ndarray, eps: float,
+    def _update_meshes(self, lam: np.ndarray, omega_new: np.ndarray, eps: float,
                        flips: dict[int, int], frozen: set[int]) -> bool:
         changed = False
         for i in self._lossy:
             if i in frozen:
                 continue
-            q_a = lam[i] * float(self._ca[i] @ omega_mid)  # energy given by port a
-            q_b = lam[i] * float(self._cb[i] @ omega_mid)  # energy given by port b
+            q_a = lam[i] * float(self._ca[i] @ omega_new)  # energy given by port a
+            q_b = lam[i] * float(self._cb[i] @ omega_new)  # energy given by port b
             mode = self._modes[i]
             if mode == MODE_A:
                 new = mode if q_b <= 0.0 else (MODE_B if q_b > eps else MODE_N)
@@ -561,9 +581,9 @@ class Network:
         return changed
 
     def _commit(self, cfg: _Config, lam: np.ndarray, omega: np.ndarray, omega_new: np.ndarray,
-                dt: float, torque: np.ndarray, cl_torque: np.ndarray,
-                vc_torque: np.ndarray, was_slipping: list[bool]) -> None:
-        omega_mid = 0.5 * (omega + omega_new)
+                dt: float, cl_torque: np.ndarray, vc_torque: np.ndarray) -> None:
+        # The work of every torque is counted at ω⁺ (module docstring).
+        w = omega_new
         n_perm = len(self._rows)
         transmitted = cl_torque.copy()
         for pos, row in enumerate(cfg.rows):
@@ -572,44 +592,46 @@ class Network:
         powers: dict[str, float] = {}
         losses: dict[str, float] = {}
         for k, s in enumerate(self._sources):
-            powers[s.name] = self._source_value[k] * float(self._source_dir[k] @ omega_mid)
+            powers[s.name] = self._source_value[k] * float(self._source_dir[k] @ w)
         for k, a in enumerate(self._tactuators):
-            powers[a.name] = self._tact_value[k] * float(self._tact_dir[k] @ omega_mid)
+            powers[a.name] = self._tact_value[k] * float(self._tact_dir[k] @ w)
         for name, row in self._target_row.items():
-            powers[self._rows[row].element] = -float(lam[row] * (self._jc_perm[row] @ omega_mid)
+            powers[self._rows[row].element] = -float(lam[row] * (self._jc_perm[row] @ w)
                                                      ) / dt
         for i in self._lossy:
-            # (J_T − J_C)·ω̄ of the row, written through the energy the driving port gives,
+            # (J_T − J_C)·ω⁺ of the row, written through the energy the driving port gives,
             # so that a consistent mode gives a loss ≥ 0 exactly, not merely to rounding.
             mode = self._modes[i]
             if mode == MODE_A:
-                loss = (1.0 - self._eta_ab[i]) * -float(lam[i] * (self._cb[i] @ omega_mid))
+                loss = (1.0 - self._eta_ab[i]) * -float(lam[i] * (self._cb[i] @ w))
             elif mode == MODE_B:
-                loss = (1.0 - self._eta_ba[i]) * -float(lam[i] * (self._ca[i] @ omega_mid))
+                loss = (1.0 - self._eta_ba[i]) * -float(lam[i] * (self._ca[i] @ w))
             else:
                 loss = 0.0
             name = self._rows[i].element
             losses[name] = losses.get(name, 0.0) + loss / dt
         for c, clutch in enumerate(self._clutches):
-            slip_mid = float(self._cl[c] @ omega_mid)
+            slip = float(self._cl[c] @ w)
             st = self._clutch_states[c]
-            # Slipping: kinetic torque × slip. Stuck: the lock-up impulse dissipates in the
-            # step that locks; afterwards the slip is zero up to rounding and so is the loss.
-            friction = 0.0 if st.stuck and not was_slipping[c] else transmitted[c] * slip_mid
+            # Slipping: kinetic torque × slip⁺ (same sign by the state machine). Stuck: slip⁺
+            # is zero up to rounding, and so is the work; a lock-up's impact loss is part of
+            # the step's numerical dissipation.
+            friction = 0.0 if st.stuck else transmitted[c] * slip
             drag = clutch.friction.viscous_drag
-            losses[clutch.name] = friction + drag * slip_mid * slip_mid
-            transmitted[c] += drag * slip_mid
+            losses[clutch.name] = friction + drag * slip * slip
+            transmitted[c] += drag * slip
         for k, v in enumerate(self._viscous):
-            dw = float(self._vc[k] @ omega_mid)
+            dw = float(self._vc[k] @ w)
             losses[v.name] = (v.coefficients[0] * dw + vc_torque[k]) * dw
         for i, s in enumerate(self.layout.shafts):
             if s.damping:
-                losses[f"{s.name}.drag"] = s.damping * float(omega_mid[i]) ** 2
+                losses[f"{s.name}.drag"] = s.damping * float(w[i]) ** 2
 
         self.omega = omega_new.copy()
         self.time += dt
-        self._record = _StepRecord(lam=lam, config=cfg, dt=dt, omega_mid=omega_mid,
-                                   clutch_torque=transmitted, powers=powers, losses=losses)
+        self._record = _StepRecord(lam=lam, config=cfg, dt=dt, omega_end=w,
+                                   vc_torque=vc_torque.copy(), clutch_torque=transmitted,
+                                   powers=powers, losses=losses)
         self._update_sensed(dt)
         led = self.ledger
         for p in powers.values():
@@ -618,6 +640,8 @@ class Network:
             else:
                 led.output -= p * dt
         led.loss += sum(losses.values()) * dt
+        jump = omega_new - omega
+        led.numerical += 0.5 * float(self._inertia @ (jump * jump))
         led.kinetic = self.kinetic_energy()
 
     def _update_sensed(self, dt: float) -> None:
