@@ -385,7 +385,8 @@ class Layout:
 
     name: str
     description: str
-    source: str
+    reference: str  # where the parameters come from (the seeds' sections and tables)
+    file: str  # the file it was read from ("<dict>" when built in code)
     shafts: tuple[Shaft, ...]
     elements: tuple[Element, ...]
     ports: dict[str, str] = field(default_factory=dict)

@@ -429,7 +429,8 @@ def layout_from_dict(data: object, source: str = "<dict>", default_name: str = "
     layout = Layout(
         name=str(top.raw("name", default_name)),
         description=str(top.raw("description", "")),
-        source=str(top.raw("source", "")),
+        reference=str(top.raw("source", "")),
+        file=source,
         shafts=tuple(shafts.values()),
         elements=tuple(elements),
         ports=ports,

@@ -252,7 +252,7 @@ class Network:
         redundant = find_redundant_rows(self._jc_perm, names)
         if redundant:
             detail = "; ".join(r.describe() for r in redundant)
-            raise LayoutError(self.layout.source or self.layout.name, detail,
+            raise LayoutError(self.layout.file, detail,
                               redundant[0].element)
 
     # --- inputs -----------------------------------------------------------------------

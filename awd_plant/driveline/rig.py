@@ -61,7 +61,7 @@ def rig_layout(layout: Layout) -> Layout:
     """The layout with the rig's torque source on ``input`` and speed sources on the outputs."""
     ports = layout.ports
     if "input" not in ports or not ({"front", "rear"} & set(ports)):
-        raise LayoutError(layout.source or layout.name,
+        raise LayoutError(layout.file,
                           "the rig needs the ports 'input' and at least one of 'front', 'rear'",
                           field="ports")
     extra: list[TorqueSource | SpeedSource] = [TorqueSource(INPUT, ports["input"], INPUT)]
