@@ -83,8 +83,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_VALUE_OPTIONS = ("--sweep-torque", "--sweep-dw", "--dw", "--input-torque")
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    """``--sweep-dw -60:60:13`` would read "-60:60:13" as an option; join it as
+    ``--sweep-dw=-60:60:13`` so negative ranges work without the ``=``."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        arg = argv[i]
+        if arg in _VALUE_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+            out.append(f"{arg}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(arg)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(_join_negative_values(argv))
     try:
         return int(args.func(args) or 0)
     except (LayoutError, UsageError) as exc:

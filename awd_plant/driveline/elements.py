@@ -176,7 +176,10 @@ class WormGear:
     R_WG·τ_worm·h + τ_gear = 0 and τ_c = −τ_gear.
     ``efficiency_direct`` applies when the worm drives the gear, ``efficiency_inverse`` when
     the gear drives the worm. An inverse efficiency ≤ 0 makes the gear self-locking: power
-    cannot flow from the gear to the worm (with 0 the worm receives no torque at all).
+    cannot flow from the gear to the worm, whose mesh torque is then zero, so the gear only
+    moves as far as a torque applied to the worm turns it (the train is "released" by the
+    worm). A negative value is accepted as Simscape spells self-locking; its magnitude (the
+    release ratio) is not modelled.
     """
 
     name: str
@@ -198,7 +201,7 @@ class WormGear:
                 {self.worm: -float(self.hand)},
                 port_b,
                 self.efficiency_direct,
-                self.efficiency_inverse,
+                max(self.efficiency_inverse, 0.0),
             )
         ]
 

@@ -1,0 +1,80 @@
+"""The `awd` command line: layouts listing, rig JSON, sweeps and plots."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from awd_plant.cli import main
+from conftest import LAYOUTS
+
+REQUIRED = {"layout", "input_torque", "dw", "torque_front", "torque_rear", "split_front_pct",
+            "b", "tbr"}
+NAMES = ["fwd", "rwd", "open_ideal", "open_real", "open_real2", "lsd_zf_1", "lsd_zf_2",
+         "lsd_zf_3", "torsen_1", "torsen_2", "torsen_3", "torsen", "viscous", "haldex",
+         "chain_tc", "active_torque_bias", "onroad_tc", "tv_tc"]
+
+
+def test_layouts_lists_every_required_layout_one_line_each(capsys):
+    assert main(["layouts"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    listed = [line.split()[0] for line in lines]
+    assert sorted(listed) == sorted(p.stem for p in LAYOUTS.glob("*.yaml"))
+    assert set(NAMES) <= set(listed)
+    assert len(lines) == len(listed)
+
+
+def test_rig_json_single_object(capsys):
+    assert main(["rig", "open_real", "--input-torque", "200", "--dw", "20", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert isinstance(out, dict)
+    assert REQUIRED <= set(out)
+    assert out["layout"] == "open_real"
+    assert out["split_front_pct"] == pytest.approx(45.0, abs=1.0)
+
+
+def test_rig_sweeps_give_lists(capsys):
+    assert main(["rig", "torsen_1", "--sweep-torque", "50:250:3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["input_torque"] for r in out] == [50.0, 150.0, 250.0]
+    assert main(["rig", "open_real", "--sweep-dw", "-20:20:5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["dw"] for r in out] == [-20.0, -10.0, 0.0, 10.0, 20.0]
+    delta = [r["torque_front"] - r["torque_rear"] for r in out]
+    assert delta[0] > 0 and delta[2] == pytest.approx(0.0, abs=1e-6) and delta[-1] < 0
+
+
+def test_rig_fwd_has_no_tbr(capsys):
+    assert main(["rig", "fwd", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["tbr"] is None and out["split_front_pct"] == pytest.approx(100.0)
+
+
+@pytest.mark.parametrize("args", [["--sweep-torque", "20:200:4"], ["--sweep-dw", "-30:30:5"],
+                                  []])
+def test_rig_plots(tmp_path, args):
+    path = tmp_path / "rig.png"
+    assert main(["rig", "lsd_zf_1", "lsd_zf_2", *args, "--plot", str(path)]) == 0
+    assert path.stat().st_size > 10_000
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_rig_modes_and_commands(capsys):
+    assert main(["rig", "haldex", "--command", "haldex=300000", "--json"]) == 0
+    engaged = json.loads(capsys.readouterr().out)
+    assert engaged["torque_rear"] > 50.0
+    assert main(["rig", "chain_tc", "--mode", "FWD", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["split_front_pct"] > 99.0
+    assert main(["rig", "chain_tc", "--mode", "XWD"]) == 2
+    assert "no mode 'XWD'" in capsys.readouterr().err
+    assert main(["rig", "haldex", "--command", "haldex=1e9"]) == 2
+    assert "[0, 3e+06] Pa" in capsys.readouterr().err
+
+
+def test_thesis_table(capsys):
+    assert main(["rig", "--thesis"]) == 0
+    out = capsys.readouterr().out
+    assert "thesis F:R" in out
+    for name in ("open_real", "lsd_zf_2", "torsen_2", "torsen"):
+        assert name in out
