@@ -26,20 +26,30 @@ impact loss of a clutch locking within a step and shrinks with h).
 
 Discrete state, resolved per step by an active-set iteration on cached KKT inverses:
 
-* each lossy mesh is in mode A (port a drives), B (port b drives) or N (no power through it,
-  loss-free). A mode is kept while the power it assumes flows the right way; otherwise the
-  mesh flips. A mesh that would flip twice in one step is set to N for that step, so the
-  driving side never chatters and every loss is ≥ 0.
+* each lossy mesh is in mode A (port a drives), B (port b drives), S (stuck: its relative
+  motion locked, as Modelica's LossyGear) or N (no power through it, loss-free). A mode is
+  kept while the power it assumes flows the right way; otherwise the mesh flips. When
+  neither A nor B is consistent, the mesh is S if its relative speed reaches zero in the step
+  (a Torsen or lossy differential whose torque bias is within its TBR locks, thesis eq. 2-7)
+  and N otherwise (a torque reversal at speed). S is kept while the efforts of its two ports,
+  e_b/e_a, stay within [η_ab, 1/η_ba]. So the driving side never chatters and every loss is
+  ≥ 0.
 * each clutch is stuck (a row, valid while |F| ≤ static capacity) or slipping with a
   direction (kinetic torque applied). A slipping clutch whose slip reaches or crosses zero
   within the step is re-solved stuck; a stuck one whose torque exceeds the static capacity is
   re-solved slipping in the direction of that torque. At most two changes per clutch per step.
+  A stuck clutch whose row is implied by the other active rows (the second pack of a locked
+  ZF differential) adds no row and carries no torque while the others hold; a lock that
+  contradicts the other rows (a rig forcing a speed difference) is released.
+
+The discrete configurations are few, so the KKT inverse of each is computed once and cached:
+a step is a handful of matrix-vector products.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +60,7 @@ from .elements import (
     ConstantPressure,
     ConstraintRow,
     Layout,
+    SpeedSource,
     TorqueActuator,
     TorqueSensingPressure,
     TorqueSource,
@@ -58,26 +69,28 @@ from .elements import (
 from .layout import LayoutError, layout_from_dict, load_layout
 from .redundancy import find_redundant_rows
 
-MODE_N, MODE_A, MODE_B = 0, 1, 2
+MODE_N, MODE_A, MODE_B, MODE_S = 0, 1, 2, 3
 
 
-@dataclass
+
+@dataclass(frozen=True)
 class EnergyLedger:
-    """Cumulative energies since the last reset, in J.
+    """Energies since the last reset, in J (a snapshot; ``Network.ledger`` makes a new one).
 
-    ``input``: work done on the network by sources and actuators (positive parts per step);
-    ``output``: work taken out by them (e.g. the rig's speed-held outputs);
-    ``loss``: dissipated in meshes, clutches, couplings and drag (always ≥ 0);
+    ``input``: net work done on the network by each source, actuator and speed source, summed
+    over those whose net is positive; ``output``: the net work taken out by the others (the
+    rig's speed-held outputs, a vehicle's wheel loads);
+    ``loss``: dissipated in meshes, clutches, couplings and drag (every term ≥ 0 each step);
     ``numerical``: dissipated by the implicit step itself, Σ ½(ω⁺ − ω)ᵀJ(ω⁺ − ω) ≥ 0;
     ``kinetic`` / ``kinetic_initial``: Σ ½Jω² now and at the reset.
     """
 
-    input: float = 0.0
-    output: float = 0.0
-    loss: float = 0.0
-    numerical: float = 0.0
-    kinetic: float = 0.0
-    kinetic_initial: float = 0.0
+    input: float
+    output: float
+    loss: float
+    numerical: float
+    kinetic: float
+    kinetic_initial: float
 
     @property
     def residual(self) -> float:
@@ -106,44 +119,55 @@ class ClutchStatus:
 
 @dataclass
 class _Config:
-    """Cached solution operators for one discrete configuration."""
+    """Cached solution operators for one discrete configuration (modes, locks, dt).
 
-    k_omega: np.ndarray  # (n+m, n): multiplies ω
-    k_torque: np.ndarray  # (n+m, n): multiplies h·T
-    k_target: np.ndarray  # (n+m, m): multiplies v
+    ``k_all @ [ω; T] (+ k_target @ v)`` gives, in one product, ω⁺ (n), λ (m) and the
+    projections of ω⁺ that the step's checks and bookkeeping need (``observe`` rows, in the
+    order of :class:`_Obs`).
+    """
+
+    k_all: np.ndarray  # (n + m + n_obs, 2n)
+    k_target: np.ndarray  # (n + m + n_obs, n_perm)
     jt: np.ndarray  # (m, n) J_T of the active rows
-    rows: tuple[int, ...]  # active rows: permanent indices, then n_perm + clutch index
+    lock_pos: dict[int, int]  # clutch index → position of its row among the active rows
+    mesh_lock_pos: dict[int, int]  # stuck lossy mesh (index in _lossy) → its lock row
+    mesh_loss: np.ndarray  # (n_lossy, n): λ_k · (row k · ω⁺) is lossy row k's loss (J)
+    m: int
+
+
+@dataclass(frozen=True)
+class _Obs:
+    """Where each projection of ω⁺ sits in the observation block of a solution."""
+
+    ports: slice  # port a, then port b · ω⁺ of every lossy row (power-flow checks)
+    mesh_loss: slice  # mesh loss rows · ω⁺
+    damping: slice  # D·ω⁺
+    drive: slice  # source and actuator directions · ω⁺
+    slip: slice  # clutch slips
+    vc: slice  # viscous coupling slips
 
 
 @dataclass
-class _ClutchState:
-    stuck: bool = False
-    direction: float = 0.0
-    changes: int = 0
+class _Step:
+    """What the last step produced, kept for queries (powers and losses are derived on
+    demand from these, so a step books only the ledger's totals)."""
 
-
-@dataclass
-class _StepRecord:
-    """What the last step produced (for queries)."""
-
-    lam: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    config: _Config | None = None
     dt: float = 0.0
-    omega_end: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    vc_torque: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    clutch_torque: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    powers: dict[str, float] = field(default_factory=dict)
-    losses: dict[str, float] = field(default_factory=dict)
+    lam: np.ndarray | None = None
+    config: _Config | None = None
+    omega: np.ndarray | None = None
+    cl_torque: np.ndarray | None = None  # kinetic torque of the slipping clutches
+    vc_torque: np.ndarray | None = None  # explicit non-linear viscous torques
 
 
 class Network:
     """A driveline layout, solved step by step. Pure Python + numpy, no ROS.
 
-    >>> net = Network.from_file("config/drivelines/open_ideal.yaml")
-    >>> net.set_input("rig_input", 200.0)     # torque sources and speed sources by input name
+    >>> net = Network.from_file("config/drivelines/haldex.yaml")
     >>> net.set_command("haldex", 3e5)        # ECU-commanded actuators (Pa or N·m)
+    >>> net.set_speeds({"input": 30.0})       # the rest follows the constraints
     >>> net.step(1e-3)
-    >>> net.speed("front"), net.element_torque("centre_diff", "front")
+    >>> net.speed("rear"), net.clutch("coupling").torque
     """
 
     def __init__(self, layout: Layout, power_threshold: float = 1e-6) -> None:
@@ -151,8 +175,7 @@ class Network:
         self.power_threshold = power_threshold
         self.shaft_names = [s.name for s in layout.shafts]
         self._index = {name: i for i, name in enumerate(self.shaft_names)}
-        n = len(self.shaft_names)
-        self._n = n
+        self._n = len(self.shaft_names)
         self._inertia = np.array([s.inertia for s in layout.shafts])
         self.omega = np.array([s.speed for s in layout.shafts], dtype=float)
         self.time = 0.0
@@ -163,9 +186,7 @@ class Network:
         self._check_rank()
 
         self._configs: dict[tuple, _Config] = {}
-        self._record = _StepRecord(lam=np.zeros(0), omega_end=self.omega.copy(),
-                                   clutch_torque=np.zeros(len(self._clutches)))
-        self.ledger = EnergyLedger()
+        self._last = _Step()
         self.commands: dict[str, float] = {a.name: a.default for a in layout.actuators.values()}
         if layout.default_mode is not None:
             self.set_mode(layout.default_mode)
@@ -196,64 +217,89 @@ class Network:
             v[self._index[b]] -= 1.0
         return v
 
+    def _matrix(self, vectors: list[np.ndarray]) -> np.ndarray:
+        return np.array(vectors, dtype=float).reshape(len(vectors), self._n)
+
     def _build_rows(self) -> None:
         rows: list[ConstraintRow] = []
         for e in self.layout.elements:
             if hasattr(e, "rows"):
                 rows.extend(e.rows())
         self._rows = rows
-        self._ca = np.array([self._vector(r.port_a) for r in rows]).reshape(len(rows), self._n)
-        self._cb = np.array([self._vector(r.port_b) for r in rows]).reshape(len(rows), self._n)
+        self._n_perm = len(rows)
+        self._ca = self._matrix([self._vector(r.port_a) for r in rows])
+        self._cb = self._matrix([self._vector(r.port_b) for r in rows])
         self._jc_perm = self._ca + self._cb
         self._eta_ab = np.array([r.eta_ab for r in rows])
         self._eta_ba = np.array([r.eta_ba for r in rows])
         self._lossy = [i for i, r in enumerate(rows) if r.lossy]
-        self._modes = [MODE_N] * len(rows)
+        self._lossy_cab = np.vstack([self._ca[self._lossy], self._cb[self._lossy]])
+        self._lossy_twice = self._lossy + self._lossy
+        self._modes = [MODE_N] * len(self._lossy)  # per lossy row, in self._lossy order
+        self._lossy_pos = {row: k for k, row in enumerate(self._lossy)}
         self._target_row = {r.target: i for i, r in enumerate(rows) if r.target is not None}
+        self._target_rows = list(self._target_row.values())
         self._targets = np.zeros(len(rows))
         for e in self.layout.elements:
-            value = getattr(e, "value", None)
-            if hasattr(e, "rows") and value is not None:
-                self._targets[self._target_row[e.input]] = value
+            if isinstance(e, SpeedSource):
+                self._targets[self._target_row[e.input]] = e.value
         self._row_of_element = {r.element: i for i, r in enumerate(rows)}
 
     def _build_couplings(self) -> None:
-        n = self._n
-        self._damping = np.diag([s.damping for s in self.layout.shafts]).astype(float)
-        self._clutches = [e for e in self.layout.elements if isinstance(e, Clutch)]
+        layout = self.layout
+        self._damping = np.diag([s.damping for s in layout.shafts]).astype(float)
+        self._clutches = [e for e in layout.elements if isinstance(e, Clutch)]
         self._clutch_index = {c.name: i for i, c in enumerate(self._clutches)}
-        self._cl = np.array([self._pair(c.a, c.b) for c in self._clutches]).reshape(-1, n)
-        self._clutch_states = [_ClutchState() for _ in self._clutches]
-        self._capacity = np.zeros((len(self._clutches), 2))
-        self._pressure = np.zeros(len(self._clutches))
-        self._sensed = np.zeros(len(self._clutches))
-        for i, c in enumerate(self._clutches):
-            d = self._cl[i]
-            self._damping += c.friction.viscous_drag * np.outer(d, d)
-        self._viscous = [e for e in self.layout.elements if isinstance(e, ViscousCoupling)]
-        self._vc = np.array([self._pair(v.a, v.b) for v in self._viscous]).reshape(-1, n)
-        for i, v in enumerate(self._viscous):
-            self._damping += v.coefficients[0] * np.outer(self._vc[i], self._vc[i])
+        self._cl = self._matrix([self._pair(c.a, c.b) for c in self._clutches])
+        n_cl = len(self._clutches)
+        self._stuck = [False] * n_cl
+        self._direction = [0.0] * n_cl
+        self._changes = [0] * n_cl
+        per_pa = [c.friction.capacity_per_pascal() for c in self._clutches]
+        self._kin_per_pa = np.array([k for k, _ in per_pa])
+        self._sta_per_pa = np.array([s for _, s in per_pa])
+        self._threshold = np.array([c.friction.threshold_pressure for c in self._clutches])
+        self._cl_drag = np.array([c.friction.viscous_drag for c in self._clutches])
+        self._pressure = np.zeros(n_cl)
+        self._cap_kin = np.zeros(n_cl)
+        self._cap_sta = np.zeros(n_cl)
+        self._sensed = np.zeros(n_cl)
+        self._sensing = [i for i, c in enumerate(self._clutches)
+                         if isinstance(c.pressure, TorqueSensingPressure)]
+        for i in range(n_cl):
+            self._damping += self._cl_drag[i] * np.outer(self._cl[i], self._cl[i])
+        self._viscous = [e for e in layout.elements if isinstance(e, ViscousCoupling)]
+        self._vc = self._matrix([self._pair(v.a, v.b) for v in self._viscous])
+        self._vc_b1 = np.array([v.coefficients[0] for v in self._viscous])
+        for i in range(len(self._viscous)):
+            self._damping += self._vc_b1[i] * np.outer(self._vc[i], self._vc[i])
         self._vc_nonlinear = [i for i, v in enumerate(self._viscous) if any(v.coefficients[1:])]
-        self._sources = [e for e in self.layout.elements if isinstance(e, TorqueSource)]
+        self._shaft_drag = np.array([s.damping for s in layout.shafts], dtype=float)
+        self._sources = [e for e in layout.elements if isinstance(e, TorqueSource)]
         self._source_input = {s.input: i for i, s in enumerate(self._sources)}
-        self._source_dir = np.array([self._pair(s.shaft, None) for s in self._sources]
-                                    ).reshape(-1, n)
+        self._source_dir = self._matrix([self._pair(s.shaft, None) for s in self._sources])
         self._source_value = np.array([s.value for s in self._sources], dtype=float)
-        self._tactuators = [e for e in self.layout.elements if isinstance(e, TorqueActuator)]
-        self._tact_dir = np.array([e.gain * self._pair(e.a, e.b) for e in self._tactuators]
-                                  ).reshape(-1, n)
+        self._tactuators = [e for e in layout.elements if isinstance(e, TorqueActuator)]
+        self._tact_dir = self._matrix([e.gain * self._pair(e.a, e.b) for e in self._tactuators])
         self._tact_value = np.zeros(len(self._tactuators))
+        self._drive_dir = np.vstack([self._source_dir, self._tact_dir])
+        sizes = [2 * len(self._lossy), len(self._lossy), self._n, len(self._drive_dir),
+                 len(self._clutches), len(self._viscous)]
+        ends = np.cumsum(sizes).tolist()
+        self._obs = _Obs(*(slice(e - k, e) for e, k in zip(ends, sizes, strict=True)))
+        self._drive_value = np.zeros(len(self._drive_dir))
+        self._applied: np.ndarray | None = None  # Σ source and actuator torques, cached
+        # what each torque-sensing law reads: (clutch, row, shaft index)
+        self._sensors = [(i, self._row_of_element[self._clutches[i].pressure.element],
+                          self._index[self._clutches[i].pressure.shaft]) for i in self._sensing]
 
     def _check_rank(self) -> None:
         if not self._rows:
             return
-        names = [r.element for r in self._rows]
-        redundant = find_redundant_rows(self._jc_perm, names)
+        redundant = find_redundant_rows(self._jc_perm, [r.element for r in self._rows])
         if redundant:
             detail = "; ".join(r.describe() for r in redundant)
-            raise LayoutError(self.layout.file, detail,
-                              redundant[0].element)
+            raise LayoutError(self.layout.file, detail, redundant[0].element)
 
     # --- inputs -----------------------------------------------------------------------
 
@@ -267,8 +313,10 @@ class Network:
         value = float(value)
         if not math.isfinite(value):
             raise ValueError(f"input {name!r}: value must be finite, got {value!r}")
-        if name in self._source_input:
-            self._source_value[self._source_input[name]] = value
+        k = self._source_input.get(name)
+        if k is not None:
+            self._source_value[k] = value
+            self._applied = None
         elif name in self._target_row:
             self._targets[self._target_row[name]] = value
         else:
@@ -292,13 +340,13 @@ class Network:
         if mode not in self.layout.modes:
             raise KeyError(f"unknown mode {mode!r}: expected one of "
                            f"{', '.join(self.layout.modes) or '(none)'}")
-        for actuator, value in self.layout.modes[mode].items():
-            self.commands[actuator] = value
+        self.commands.update(self.layout.modes[mode])
         self._refresh_commands()
 
     def _refresh_commands(self) -> None:
         for i, e in enumerate(self._tactuators):
             self._tact_value[i] = self.commands[e.actuator]
+        self._applied = None
 
     def set_speeds(self, speeds: dict[str, float]) -> None:
         """Prescribe some shaft speeds; the others follow the permanent constraints.
@@ -318,25 +366,36 @@ class Network:
             omega[i] = value
         free = [i for i in range(self._n) if i not in fixed]
         if self._rows and free:
-            jc, rhs = self._jc_perm, self._targets - self._jc_perm @ omega
-            a = jc[:, free]
+            a = self._jc_perm[:, free]
+            rhs = self._targets - self._jc_perm @ omega
             jinv = 1.0 / self._inertia[free]
             # least J-weighted change δ of the free speeds with A·δ = rhs
-            delta = jinv * (a.T @ (np.linalg.pinv((a * jinv) @ a.T) @ rhs))
-            omega[free] += delta
+            omega[free] += jinv * (a.T @ (np.linalg.pinv((a * jinv) @ a.T) @ rhs))
         residual = self._jc_perm @ omega - self._targets if self._rows else np.zeros(0)
         if residual.size and np.abs(residual).max() > 1e-8 * (1.0 + np.abs(omega).max()):
             worst = self._rows[int(np.abs(residual).argmax())].element
             raise ValueError(f"the speeds {speeds} contradict element {worst!r}")
         self.omega = omega
-        for i, st in enumerate(self._clutch_states):
-            st.stuck = False
-            st.direction = float(np.sign(self._cl[i] @ self.omega))
+        for i in range(len(self._clutches)):
+            self._stuck[i] = False
+            self._direction[i] = float(np.sign(self._cl[i] @ omega))
         self.reset_ledger()
 
     def reset_ledger(self) -> None:
-        ke = self.kinetic_energy()
-        self.ledger = EnergyLedger(kinetic=ke, kinetic_initial=ke)
+        """Start the energy ledger afresh from the present state."""
+        self._work = np.zeros(len(self._sources) + len(self._tactuators) + len(self._target_rows))
+        self._loss_total = 0.0
+        self._numerical = 0.0
+        self._kinetic_initial = self.kinetic_energy()
+
+    @property
+    def ledger(self) -> EnergyLedger:
+        work = self._work
+        return EnergyLedger(input=float(work[work > 0.0].sum()),
+                            output=-float(work[work < 0.0].sum()),
+                            loss=self._loss_total, numerical=self._numerical,
+                            kinetic=self.kinetic_energy(),
+                            kinetic_initial=self._kinetic_initial)
 
     # --- queries ----------------------------------------------------------------------
 
@@ -352,95 +411,159 @@ class Network:
 
     def multiplier(self, element: str) -> float:
         """The last step's multiplier F of a constraint element's row (N·m per unit row)."""
-        rec = self._record
-        if rec.config is None:
+        last = self._last
+        if last.lam is None:
             return 0.0
-        row = self._row_of_element[element]
-        return float(rec.lam[rec.config.rows.index(row)] / rec.dt)
+        return float(last.lam[self._row_of_element[element]] / last.dt)
 
     def element_torque(self, element: str, shaft: str) -> float:
         """Torque (N·m) that ``element`` applied to ``shaft`` during the last step."""
-        i = self._index[shaft]
         e = self._elements.get(element)
         if e is None:
             raise KeyError(f"unknown element {element!r}")
-        rec = self._record
+        i = self._index[shaft]
+        last = self._last
+        if last.lam is None or last.config is None:
+            return 0.0
         if isinstance(e, Clutch):
             c = self._clutch_index[element]
-            return float(-self._cl[c, i] * rec.clutch_torque[c])
+            return float(-self._cl[c, i] * self._transmitted()[c])
         if isinstance(e, ViscousCoupling):
             k = self._viscous.index(e)
-            dw = float(self._vc[k] @ rec.omega_end)
-            tau = e.coefficients[0] * dw + float(rec.vc_torque[k])
-            return float(-self._vc[k, i] * tau)
+            dw = float(self._vc[k] @ last.omega)
+            return float(-self._vc[k, i] * (self._vc_b1[k] * dw + last.vc_torque[k]))
         if isinstance(e, TorqueSource):
             return float(self._source_value[self._sources.index(e)] * (e.shaft == shaft))
         if isinstance(e, TorqueActuator):
             k = self._tactuators.index(e)
             return float(self._tact_dir[k, i] * self._tact_value[k])
-        if rec.config is None:
-            return 0.0
-        pos = rec.config.rows.index(self._row_of_element[element])
-        return float(-rec.config.jt[pos, i] * rec.lam[pos] / rec.dt)
+        row = self._row_of_element[element]
+        return float(-last.config.jt[row, i] * last.lam[row] / last.dt)
 
     def clutch(self, name: str) -> ClutchStatus:
         i = self._clutch_index[name]
-        st = self._clutch_states[i]
-        kin, sta = self._capacity[i]
-        state = "stuck" if st.stuck else ("slipping" if sta > 0.0 else "open")
-        return ClutchStatus(state, float(self._cl[i] @ self.omega),
-                            float(self._record.clutch_torque[i]), float(self._pressure[i]),
-                            float(kin), float(sta))
+        sta = float(self._cap_sta[i])
+        state = "stuck" if self._stuck[i] else ("slipping" if sta > 0.0 else "open")
+        torque = float(self._transmitted()[i]) if self._last.lam is not None else 0.0
+        return ClutchStatus(state, float(self._cl[i] @ self.omega), torque,
+                            float(self._pressure[i]), float(self._cap_kin[i]), sta)
+
+    def _transmitted(self) -> np.ndarray:
+        """Torque each clutch transmitted a → b in the last step (kinetic or lock, plus drag)."""
+        last = self._last
+        out = last.cl_torque.copy()
+        for c, pos in last.config.lock_pos.items():
+            out[c] = last.lam[pos] / last.dt
+        return out + self._cl_drag * (self._cl @ last.omega)
 
     @property
     def powers(self) -> dict[str, float]:
-        """Mean power (W) each source, actuator and speed source put in during the last step."""
-        return dict(self._record.powers)
+        """Power (W) each torque source, actuator and speed source put in during the last step."""
+        last = self._last
+        if last.lam is None:
+            return {}
+        names = [e.name for e in self._sources] + [e.name for e in self._tactuators] + [
+            self._rows[r].element for r in self._target_rows]
+        values = self._step_work(last.lam, last.omega) / last.dt
+        return dict(zip(names, values.tolist(), strict=True))
 
     @property
     def losses(self) -> dict[str, float]:
-        """Mean power (W) each element dissipated during the last step (all ≥ 0)."""
-        return dict(self._record.losses)
+        """Power (W) each element dissipated during the last step (all ≥ 0)."""
+        last = self._last
+        if last.lam is None:
+            return {}
+        w, cfg = last.omega, last.config
+        mesh = last.lam[self._lossy] * (cfg.mesh_loss @ w) / last.dt
+        slip = self._cl @ w
+        friction = np.where(self._stuck, 0.0, last.cl_torque * slip) if len(slip) else slip
+        dw = self._vc @ w
+        parts = [
+            zip([self._rows[r].element for r in self._lossy], mesh.tolist(), strict=True),
+            zip([c.name for c in self._clutches],
+                (friction + self._cl_drag * slip * slip).tolist(), strict=True),
+            zip([v.name for v in self._viscous],
+                ((self._vc_b1 * dw + last.vc_torque) * dw).tolist(), strict=True),
+            ((f"{s.name}.drag", s.damping * float(w[i]) ** 2)
+             for i, s in enumerate(self.layout.shafts) if s.damping),
+        ]
+        out: dict[str, float] = {}
+        for part in parts:
+            for name, value in part:
+                out[name] = out.get(name, 0.0) + value
+        return out
+
+    def _step_work(self, lam: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Work (J) each source, actuator and speed source did in the step that ended at w."""
+        work = self._last.dt * self._drive_value * (self._drive_dir @ w)
+        if self._target_rows:
+            rows = self._target_rows
+            work = np.concatenate([work, -lam[rows] * (self._jc_perm[rows] @ w)])
+        return work
 
     def mesh_mode(self, element: str) -> str:
-        """Which port drove the element's mesh in the last step: 'a', 'b' or 'none'."""
-        return ("none", "a", "b")[self._modes[self._row_of_element[element]]]
+        """Which port drove the element's mesh in the last step: 'a', 'b', 'locked' (stuck:
+        no relative motion, the torque bias within what friction holds) or 'none'."""
+        k = self._lossy_pos.get(self._row_of_element[element])
+        return "none" if k is None else ("none", "a", "b", "locked")[self._modes[k]]
 
     # --- the step ---------------------------------------------------------------------
 
     def _config(self, dt: float, stuck: tuple[bool, ...]) -> _Config:
-        key = (dt, tuple(self._modes[i] for i in self._lossy), stuck)
+        key = (dt, tuple(self._modes), stuck)
         cfg = self._configs.get(key)
-        if cfg is not None:
-            return cfg
-        n = self._n
-        jt_rows = []
-        for i in range(len(self._rows)):
-            mode = self._modes[i]
-            if mode == MODE_A:
-                jt_rows.append(self._ca[i] + self._eta_ab[i] * self._cb[i])
-            elif mode == MODE_B:
-                jt_rows.append(self._eta_ba[i] * self._ca[i] + self._cb[i])
-            else:
-                jt_rows.append(self._jc_perm[i])
-        active_cl = [c for c, s in enumerate(stuck) if s]
-        rows = tuple(range(len(self._rows))) + tuple(len(self._rows) + c for c in active_cl)
-        jc = np.vstack([self._jc_perm, self._cl[active_cl]]).reshape(-1, n)
-        jt = np.vstack([np.array(jt_rows).reshape(-1, n), self._cl[active_cl]]).reshape(-1, n)
+        if cfg is None:
+            cfg = self._configs[key] = self._build_config(dt, stuck)
+        return cfg
+
+    def _build_config(self, dt: float, stuck: tuple[bool, ...]) -> _Config:
+        n, n_perm = self._n, self._n_perm
+        jt = self._jc_perm.copy()
+        for k, row in enumerate(self._lossy):
+            if self._modes[k] == MODE_A:
+                jt[row] = self._ca[row] + self._eta_ab[row] * self._cb[row]
+            elif self._modes[k] == MODE_B:
+                jt[row] = self._eta_ba[row] * self._ca[row] + self._cb[row]
+        # stuck clutches and stuck meshes add a row each, unless the active rows imply it
+        jc = self._jc_perm
+        lock_pos: dict[int, int] = {}
+        mesh_lock_pos: dict[int, int] = {}
+        locks: list[np.ndarray] = []
+        wanted = [(lock_pos, c, self._cl[c]) for c, is_stuck in enumerate(stuck) if is_stuck]
+        wanted += [(mesh_lock_pos, k, self._ca[row]) for k, row in enumerate(self._lossy)
+                   if self._modes[k] == MODE_S]
+        for where, key, vector in wanted:
+            candidate = np.vstack([jc, vector])
+            if np.linalg.matrix_rank(candidate, tol=1e-9) > jc.shape[0]:
+                where[key] = candidate.shape[0] - 1
+                jc = candidate
+                locks.append(vector)
+        # Mesh loss (J_T − J_C)·ω⁺ written through the energy the driving port gives, so a
+        # consistent mode gives a loss ≥ 0 exactly, not merely to rounding.
+        mesh_loss = np.zeros((len(self._lossy), n))
+        for k, row in enumerate(self._lossy):
+            if self._modes[k] == MODE_A:
+                mesh_loss[k] = (self._eta_ab[row] - 1.0) * self._cb[row]
+            elif self._modes[k] == MODE_B:
+                mesh_loss[k] = (self._eta_ba[row] - 1.0) * self._ca[row]
+        jt = np.vstack([jt, *locks]) if locks else jt
         m = jc.shape[0]
-        implicit = np.diag(self._inertia) + dt * self._damping
-        explicit = np.diag(self._inertia)
         kkt = np.zeros((n + m, n + m))
-        kkt[:n, :n] = implicit
+        kkt[:n, :n] = np.diag(self._inertia) + dt * self._damping
         kkt[:n, n:] = jt.T
         kkt[n:, :n] = jc
         inv = _inverse(kkt)
-        cfg = _Config(k_omega=inv[:, :n] @ explicit, k_torque=inv[:, :n].copy(),
-                      k_target=inv[:, n:].copy(), jt=jt, rows=rows)
-        self._configs[key] = cfg
-        return cfg
+        k_ot = np.hstack([inv[:, :n] * self._inertia, dt * inv[:, :n]])
+        k_target = inv[:, n:n + n_perm]
+        observe = np.vstack([self._lossy_cab.reshape(-1, n), mesh_loss, self._damping,
+                             self._drive_dir, self._cl, self._vc])
+        return _Config(k_all=np.vstack([k_ot, observe @ k_ot[:n]]),
+                       k_target=np.vstack([k_target, observe @ k_target[:n]]),
+                       jt=jt, lock_pos=lock_pos, mesh_lock_pos=mesh_lock_pos,
+                       mesh_loss=mesh_loss, m=m)
 
     def _update_clutch_capacities(self) -> None:
+        """Apply pressure of each pack from its law, then its kinetic and static capacity."""
         for i, c in enumerate(self._clutches):
             law = c.pressure
             if isinstance(law, ActuatorPressure):
@@ -448,214 +571,212 @@ class Network:
             elif isinstance(law, ConstantPressure):
                 p = law.value
             else:
-                p = law.preload + law.gain * abs(self._sensed[i])
+                p = law.preload + law.gain * abs(float(self._sensed[i]))
+            engaged = p >= self._threshold[i] and p > 0.0
             self._pressure[i] = p
-            self._capacity[i] = c.friction.capacity(p)
+            self._cap_kin[i] = self._kin_per_pa[i] * p if engaged else 0.0
+            self._cap_sta[i] = self._sta_per_pa[i] * p if engaged else 0.0
 
     def step(self, dt: float) -> None:
         """Advance the network by dt seconds."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
         omega = self.omega
-        self._update_clutch_capacities()
-        states = self._clutch_states
-        for i, st in enumerate(states):
-            st.changes = 0
-            if not st.stuck:
-                slip = float(self._cl[i] @ omega)
-                if slip != 0.0:
-                    st.direction = 1.0 if slip > 0.0 else -1.0
-        base_torque = self._source_value @ self._source_dir + self._tact_value @ self._tact_dir
+        n_cl = len(self._clutches)
+        if n_cl:
+            self._update_clutch_capacities()
+            slips = (self._cl @ omega).tolist()
+            for i in range(n_cl):
+                self._changes[i] = 0
+                if not self._stuck[i] and slips[i] != 0.0:
+                    self._direction[i] = 1.0 if slips[i] > 0.0 else -1.0
+        if self._applied is None:
+            self._drive_value = np.concatenate([self._source_value, self._tact_value])
+            self._applied = self._drive_value @ self._drive_dir
         vc_torque = self._viscous_torques(omega)
-        flips = dict.fromkeys(self._lossy, 0)
-        frozen: set[int] = set()
+        flips = [0] * len(self._lossy)
+        rel0 = (self._lossy_cab[: len(self._lossy)] @ omega).tolist() if self._lossy else []
         eps = self.power_threshold * dt
         # Every iteration that changes something uses up one unit of a finite budget (two
         # changes per clutch, three flips per mesh, one drop per viscous term), so this
         # many iterations always reach a consistent set.
-        limit = 2 * len(states) + 3 * len(self._lossy) + len(self._vc_nonlinear) + 2
-
+        limit = 2 * n_cl + 3 * len(self._lossy) + len(self._vc_nonlinear) + 2
         for _ in range(limit):
-            stuck = tuple(st.stuck for st in states)
-            cl_torque = np.array([0.0 if st.stuck else self._capacity[i, 0] * st.direction
-                                  for i, st in enumerate(states)])
-            torque = base_torque - cl_torque @ self._cl if len(states) else base_torque
+            torque = self._applied
+            if n_cl:
+                cl_torque = np.where(self._stuck, 0.0, self._cap_kin * self._direction)
+                torque = torque - cl_torque @ self._cl
+            else:
+                cl_torque = self._cap_kin
             if self._vc_nonlinear:
                 torque = torque - vc_torque @ self._vc
-            cfg = self._config(dt, stuck)
-            targets = np.concatenate([self._targets, np.zeros(len(cfg.rows) - len(self._rows))])
-            sol = cfg.k_omega @ omega + cfg.k_torque @ (dt * torque) + cfg.k_target @ targets
-            omega_new = sol[: self._n]
-            lam = sol[self._n :]
-            changed = self._update_clutches(cfg, lam, omega_new, dt)
-            changed |= self._update_meshes(lam, omega_new, eps, flips, frozen)
+            cfg = self._config(dt, tuple(self._stuck))
+            sol = cfg.k_all @ np.concatenate((omega, torque))
+            if self._target_rows:
+                sol += cfg.k_target @ self._targets
+            n_m = self._n + cfg.m
+            omega_new, lam, obs = sol[: self._n], sol[self._n : n_m], sol[n_m:]
+            changed = n_cl and self._update_clutches(cfg, lam, obs, dt)
+            if self._lossy:
+                changed |= self._update_meshes(cfg, lam, obs, eps, flips, rel0)
             if self._vc_nonlinear:
-                changed |= self._drop_reversing_viscous(omega, omega_new, vc_torque)
+                changed |= self._drop_reversing_viscous(omega, obs, vc_torque)
             if not changed:
                 break
-        self._commit(cfg, lam, omega, omega_new, dt, cl_torque, vc_torque)
+        self._commit(cfg, lam, omega, omega_new, obs, dt, cl_torque, vc_torque)
 
     def _viscous_torques(self, omega: np.ndarray) -> np.ndarray:
         if not self._vc_nonlinear:
             return np.zeros(len(self._viscous))
-        dw = self._vc @ omega
-        return np.array([v.nonlinear_torque(float(d)) for v, d in zip(self._viscous, dw,
-                                                                          strict=True)])
+        dw = (self._vc @ omega).tolist()
+        return np.array([v.nonlinear_torque(d) for v, d in zip(self._viscous, dw, strict=True)])
 
-    def _drop_reversing_viscous(self, omega: np.ndarray, omega_new: np.ndarray,
+    def _drop_reversing_viscous(self, omega: np.ndarray, obs: np.ndarray,
                                 vc_torque: np.ndarray) -> bool:
         """An explicit non-linear viscous torque whose slip reverses within the step would do
         negative work; near Δω = 0 it is O(Δω²), so it is dropped for that step."""
         changed = False
-        before, after = self._vc @ omega, self._vc @ omega_new
+        before, after = self._vc @ omega, obs[self._obs.vc]
         for k in self._vc_nonlinear:
             if vc_torque[k] != 0.0 and before[k] * after[k] < 0.0:
                 vc_torque[k] = 0.0
                 changed = True
         return changed
 
-    def _update_clutches(self, cfg: _Config, lam: np.ndarray, omega_new: np.ndarray,
+    def _update_clutches(self, cfg: _Config, lam: np.ndarray, obs: np.ndarray,
                          dt: float) -> bool:
-        changed = False
-        n_perm = len(self._rows)
-        if self._release_infeasible_lock(omega_new):
+        slips = obs[self._obs.slip].tolist()
+        if True in self._stuck and self._release_infeasible_lock(slips):
             return True
-        for i, st in enumerate(self._clutch_states):
-            if st.changes >= 2:
-                continue
-            kin, sta = self._capacity[i]
-            if st.stuck:
-                torque = lam[cfg.rows.index(n_perm + i)] / dt
-                if abs(torque) > sta:
-                    st.stuck, st.direction = False, (1.0 if torque > 0.0 else -1.0)
-                    st.changes += 1
-                    changed = True
-            elif sta > 0.0:
-                slip_new = float(self._cl[i] @ omega_new)
-                if slip_new * st.direction <= 0.0:
-                    st.stuck = True
-                    st.changes += 1
-                    changed = True
-        return changed
-
-    def _release_infeasible_lock(self, omega_new: np.ndarray) -> bool:
-        """Stuck clutches whose rows contradict the rest (e.g. both packs of a lock while a rig
-        forces a speed difference) leave a least-squares solution that slips where it should
-        not. Release the one that slips most, in the direction it slips, and solve again."""
-        tol = 1e-8 * (1.0 + float(np.abs(omega_new).max(initial=0.0)))
-        worst, worst_slip = -1, 0.0
-        for i, st in enumerate(self._clutch_states):
-            if st.stuck and st.changes < 2:
-                slip = float(self._cl[i] @ omega_new)
-                if abs(slip) > tol and abs(slip) > abs(worst_slip):
-                    worst, worst_slip = i, slip
-        if worst < 0:
-            return False
-        st = self._clutch_states[worst]
-        st.stuck, st.direction = False, (1.0 if worst_slip > 0.0 else -1.0)
-        st.changes += 1
-        return True
-
-    def _update_meshes(self, lam: np.ndarray, omega_new: np.ndarray, eps: float,
-                       flips: dict[int, int], frozen: set[int]) -> bool:
         changed = False
-        for i in self._lossy:
-            if i in frozen:
+        for i, slip in enumerate(slips):
+            if self._changes[i] >= 2:
                 continue
-            q_a = lam[i] * float(self._ca[i] @ omega_new)  # energy given by port a
-            q_b = lam[i] * float(self._cb[i] @ omega_new)  # energy given by port b
-            mode = self._modes[i]
-            if mode == MODE_A:
-                new = mode if q_b <= 0.0 else (MODE_B if q_b > eps else MODE_N)
-            elif mode == MODE_B:
-                new = mode if q_a <= 0.0 else (MODE_A if q_a > eps else MODE_N)
-            else:
-                new = MODE_A if q_a > eps else (MODE_B if q_b > eps else MODE_N)
-            if new != mode:
-                flips[i] += 1
-                if flips[i] > 2:
-                    new = MODE_N
-                    frozen.add(i)
-                self._modes[i] = new
+            sta = self._cap_sta[i]
+            if self._stuck[i]:
+                pos = cfg.lock_pos.get(i)
+                torque = 0.0 if pos is None else lam[pos] / dt
+                if abs(torque) > sta:
+                    self._stuck[i] = False
+                    self._direction[i] = 1.0 if torque > 0.0 else -1.0
+                    self._changes[i] += 1
+                    changed = True
+            elif sta > 0.0 and slip * self._direction[i] <= 0.0:
+                self._stuck[i] = True
+                self._changes[i] += 1
                 changed = True
         return changed
 
-    def _commit(self, cfg: _Config, lam: np.ndarray, omega: np.ndarray, omega_new: np.ndarray,
-                dt: float, cl_torque: np.ndarray, vc_torque: np.ndarray) -> None:
-        # The work of every torque is counted at ω⁺ (module docstring).
-        w = omega_new
-        n_perm = len(self._rows)
-        transmitted = cl_torque.copy()
-        for pos, row in enumerate(cfg.rows):
-            if row >= n_perm:
-                transmitted[row - n_perm] = lam[pos] / dt
-        powers: dict[str, float] = {}
-        losses: dict[str, float] = {}
-        for k, s in enumerate(self._sources):
-            powers[s.name] = self._source_value[k] * float(self._source_dir[k] @ w)
-        for k, a in enumerate(self._tactuators):
-            powers[a.name] = self._tact_value[k] * float(self._tact_dir[k] @ w)
-        for name, row in self._target_row.items():
-            powers[self._rows[row].element] = -float(lam[row] * (self._jc_perm[row] @ w)
-                                                     ) / dt
-        for i in self._lossy:
-            # (J_T − J_C)·ω⁺ of the row, written through the energy the driving port gives,
-            # so that a consistent mode gives a loss ≥ 0 exactly, not merely to rounding.
-            mode = self._modes[i]
-            if mode == MODE_A:
-                loss = (1.0 - self._eta_ab[i]) * -float(lam[i] * (self._cb[i] @ w))
-            elif mode == MODE_B:
-                loss = (1.0 - self._eta_ba[i]) * -float(lam[i] * (self._ca[i] @ w))
-            else:
-                loss = 0.0
-            name = self._rows[i].element
-            losses[name] = losses.get(name, 0.0) + loss / dt
-        for c, clutch in enumerate(self._clutches):
-            slip = float(self._cl[c] @ w)
-            st = self._clutch_states[c]
-            # Slipping: kinetic torque × slip⁺ (same sign by the state machine). Stuck: slip⁺
-            # is zero up to rounding, and so is the work; a lock-up's impact loss is part of
-            # the step's numerical dissipation.
-            friction = 0.0 if st.stuck else transmitted[c] * slip
-            drag = clutch.friction.viscous_drag
-            losses[clutch.name] = friction + drag * slip * slip
-            transmitted[c] += drag * slip
-        for k, v in enumerate(self._viscous):
-            dw = float(self._vc[k] @ w)
-            losses[v.name] = (v.coefficients[0] * dw + vc_torque[k]) * dw
-        for i, s in enumerate(self.layout.shafts):
-            if s.damping:
-                losses[f"{s.name}.drag"] = s.damping * float(w[i]) ** 2
+    def _release_infeasible_lock(self, slips: list[float]) -> bool:
+        """A stuck clutch that still slips contradicts the other rows (e.g. a lock while a rig
+        forces a speed difference). Release the one that slips most, in the direction it
+        slips, and solve again."""
+        tol = 1e-8 * (1.0 + float(np.abs(self.omega).max(initial=0.0)))
+        worst, worst_slip = -1, 0.0
+        for i, slip in enumerate(slips):
+            if self._stuck[i] and self._changes[i] < 2 and abs(slip) > max(tol, abs(worst_slip)):
+                worst, worst_slip = i, slip
+        if worst < 0:
+            return False
+        self._stuck[worst] = False
+        self._direction[worst] = 1.0 if worst_slip > 0.0 else -1.0
+        self._changes[worst] += 1
+        return True
 
-        self.omega = omega_new.copy()
-        self.time += dt
-        self._record = _StepRecord(lam=lam, config=cfg, dt=dt, omega_end=w,
-                                   vc_torque=vc_torque.copy(), clutch_torque=transmitted,
-                                   powers=powers, losses=losses)
-        self._update_sensed(dt)
-        led = self.ledger
-        for p in powers.values():
-            if p >= 0.0:
-                led.input += p * dt
+    def _update_meshes(self, cfg: _Config, lam: np.ndarray, obs: np.ndarray, eps: float,
+                       flips: list[int], rel0: list[float]) -> bool:
+        """Keep each lossy mesh's mode while the power it assumes flows that way (module
+        docstring); ``rel0`` are the port-a relative speeds at the start of the step."""
+        n_l = len(self._lossy)
+        ports = obs[self._obs.ports]
+        rel = ports[:n_l].tolist()  # port a relative speed at the end of the step
+        q = (lam[self._lossy_twice] * ports).tolist()
+        q_a, q_b = q[:n_l], q[n_l:]  # energy given by port a, by port b
+        tol = 1e-9 * (1.0 + float(np.abs(self.omega).max(initial=0.0)))
+        changed = False
+        for k, mode in enumerate(self._modes):
+            if flips[k] > 3:
+                continue
+            if mode == MODE_S:
+                new = self._stuck_mesh_mode(k, cfg, lam, rel[k], q_a[k], tol)
+            elif mode == MODE_A:
+                new = mode if q_b[k] <= 0.0 else (MODE_B if q_b[k] > eps else MODE_N)
+            elif mode == MODE_B:
+                new = mode if q_a[k] <= 0.0 else (MODE_A if q_a[k] > eps else MODE_N)
             else:
-                led.output -= p * dt
-        led.loss += sum(losses.values()) * dt
-        jump = omega_new - omega
-        led.numerical += 0.5 * float(self._inertia @ (jump * jump))
-        led.kinetic = self.kinetic_energy()
+                new = MODE_A if q_a[k] > eps else (MODE_B if q_b[k] > eps else MODE_N)
+            if new == mode:
+                continue
+            if mode in (MODE_A, MODE_B) and new in (MODE_A, MODE_B) and flips[k] >= 1:
+                # neither direction holds: locked if the relative motion stops in this step
+                crossing = rel0[k] * rel[k] <= 0.0 or abs(rel0[k]) <= tol
+                new = MODE_S if crossing else MODE_N
+            flips[k] += 1
+            self._modes[k] = new
+            changed = True
+        return changed
+
+    def _stuck_mesh_mode(self, k: int, cfg: _Config, lam: np.ndarray, rel: float, q_a: float,
+                         tol: float) -> int:
+        """A stuck mesh stays stuck while its lock holds and its port efforts e_a = F + G,
+        e_b = F (F the mesh force, G the lock's) keep e_b/e_a within [η_ab, 1/η_ba]."""
+        if abs(rel) > tol:  # the lock contradicts the other rows (a rig forcing motion)
+            return MODE_A if q_a > 0.0 else MODE_B
+        row = self._lossy[k]
+        pos = cfg.mesh_lock_pos.get(k)
+        e_b = float(lam[row])
+        e_a = e_b + (float(lam[pos]) if pos is not None else 0.0)
+        sign = 1.0 if e_a + e_b >= 0.0 else -1.0
+        if sign * e_b < self._eta_ab[row] * sign * e_a:
+            return MODE_A  # port a overpowers what friction can hold: it drives
+        if sign * e_a < self._eta_ba[row] * sign * e_b:
+            return MODE_B
+        return MODE_S
+
+    def _commit(self, cfg: _Config, lam: np.ndarray, omega: np.ndarray, omega_new: np.ndarray,
+                obs: np.ndarray, dt: float, cl_torque: np.ndarray, vc_torque: np.ndarray) -> None:
+        """Store the step and book its work and losses, all counted at ω⁺ (module docstring).
+
+        The per-element figures (``powers``, ``losses``) are derived from what is stored here
+        only when asked for; the ledger books their totals with the same formulas.
+        """
+        w, o = omega_new, self._obs
+        last = self._last
+        last.dt, last.lam, last.config, last.omega = dt, lam, cfg, w
+        last.cl_torque, last.vc_torque = cl_torque, vc_torque
+        self.omega = w
+        self.time += dt
+        if self._sensing:
+            self._update_sensed(dt)
+        self._work[: len(self._drive_value)] += dt * self._drive_value * obs[o.drive]
+        if self._target_rows:
+            rows = self._target_rows
+            self._work[len(self._drive_value):] -= lam[rows] * (self._jc_perm[rows] @ w)
+        loss = dt * float(w @ obs[o.damping])  # shaft, clutch and viscous drag
+        if self._lossy:
+            loss += float(lam[self._lossy] @ obs[o.mesh_loss])
+        if len(self._clutches):
+            # slipping packs: kinetic torque × slip⁺ (cl_torque is 0 for stuck ones, whose
+            # slip⁺ is zero: a lock-up's impact loss is part of the numerical dissipation)
+            loss += dt * float(cl_torque @ obs[o.slip])
+        if self._vc_nonlinear:
+            loss += dt * float(vc_torque @ obs[o.vc])
+        self._loss_total += loss
+        jump = w - omega
+        self._numerical += 0.5 * float(self._inertia @ (jump * jump))
 
     def _update_sensed(self, dt: float) -> None:
-        for i, c in enumerate(self._clutches):
-            law = c.pressure
-            if isinstance(law, TorqueSensingPressure):
-                measured = self.element_torque(law.element, law.shaft)
-                alpha = 1.0 if law.lag <= 0.0 else dt / (law.lag + dt)
-                self._sensed[i] += alpha * (measured - self._sensed[i])
+        last = self._last
+        for i, row, shaft in self._sensors:
+            lag = self._clutches[i].pressure.lag
+            measured = -last.config.jt[row, shaft] * last.lam[row] / dt
+            alpha = 1.0 if lag <= 0.0 else dt / (lag + dt)
+            self._sensed[i] += alpha * (measured - self._sensed[i])
 
 
 def _inverse(kkt: np.ndarray) -> np.ndarray:
-    """Inverse of the KKT matrix; the pseudo-inverse when active rows are dependent at run time
-    (e.g. a locked clutch parallel to speed sources), which picks the minimum-norm forces."""
+    """Inverse of the KKT matrix (the active rows are independent by construction); the
+    pseudo-inverse as a guard should rounding make it singular."""
     try:
         inv = np.linalg.inv(kkt)
         if np.allclose(inv @ kkt, np.eye(kkt.shape[0]), atol=1e-8):
