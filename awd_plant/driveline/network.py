@@ -121,12 +121,13 @@ class ClutchStatus:
 class _Config:
     """Cached solution operators for one discrete configuration (modes, locks, dt).
 
-    ``k_all @ [ω; T] (+ k_target @ v)`` gives, in one product, ω⁺ (n), λ (m) and the
+    ``k_all @ x (+ k_target @ v)``, x = [ω; drive values u; kinetic clutch torques; non-linear
+    viscous torques] (T = D_uᵀu − C_clᵀτ_cl − C_vcᵀτ_vc), gives in one product ω⁺ (n), λ (m) and the
     projections of ω⁺ that the step's checks and bookkeeping need (``observe`` rows, in the
     order of :class:`_Obs`).
     """
 
-    k_all: np.ndarray  # (n + m + n_obs, 2n)
+    k_all: np.ndarray  # (n + m + n_obs, n + n_drive + n_clutch + n_viscous)
     k_target: np.ndarray  # (n + m + n_obs, n_perm)
     jt: np.ndarray  # (m, n) J_T of the active rows
     lock_pos: dict[int, int]  # clutch index → position of its row among the active rows
@@ -183,7 +184,6 @@ class Network:
 
         self._build_rows()
         self._build_couplings()
-        self._check_rank()
 
         self._configs: dict[tuple, _Config] = {}
         self._last = _Step()
@@ -225,6 +225,9 @@ class Network:
         for e in self.layout.elements:
             if hasattr(e, "rows"):
                 rows.extend(e.rows())
+        self._check_rank(rows)
+        # lossy rows first, so that their multipliers are a slice of the solution
+        rows.sort(key=lambda r: not r.lossy)
         self._rows = rows
         self._n_perm = len(rows)
         self._ca = self._matrix([self._vector(r.port_a) for r in rows])
@@ -232,9 +235,9 @@ class Network:
         self._jc_perm = self._ca + self._cb
         self._eta_ab = np.array([r.eta_ab for r in rows])
         self._eta_ba = np.array([r.eta_ba for r in rows])
-        self._lossy = [i for i, r in enumerate(rows) if r.lossy]
-        self._lossy_cab = np.vstack([self._ca[self._lossy], self._cb[self._lossy]])
-        self._lossy_twice = self._lossy + self._lossy
+        self._lossy = [i for i, r in enumerate(rows) if r.lossy]  # = range(n_lossy)
+        self._n_lossy = n_l = len(self._lossy)
+        self._lossy_cab = np.vstack([self._ca[:n_l], self._cb[:n_l]])
         self._modes = [MODE_N] * len(self._lossy)  # per lossy row, in self._lossy order
         self._lossy_pos = {row: k for k, row in enumerate(self._lossy)}
         self._target_row = {r.target: i for i, r in enumerate(rows) if r.target is not None}
@@ -278,25 +281,29 @@ class Network:
         self._sources = [e for e in layout.elements if isinstance(e, TorqueSource)]
         self._source_input = {s.input: i for i, s in enumerate(self._sources)}
         self._source_dir = self._matrix([self._pair(s.shaft, None) for s in self._sources])
-        self._source_value = np.array([s.value for s in self._sources], dtype=float)
         self._tactuators = [e for e in layout.elements if isinstance(e, TorqueActuator)]
         self._tact_dir = self._matrix([e.gain * self._pair(e.a, e.b) for e in self._tactuators])
-        self._tact_value = np.zeros(len(self._tactuators))
+        # one array of what drives the network: torque sources, then actuator commands
+        self._drive_value = np.array([s.value for s in self._sources]
+                                     + [0.0] * len(self._tactuators), dtype=float)
+        self._source_value = self._drive_value[: len(self._sources)]  # views
+        self._tact_value = self._drive_value[len(self._sources):]
         self._drive_dir = np.vstack([self._source_dir, self._tact_dir])
         sizes = [2 * len(self._lossy), len(self._lossy), self._n, len(self._drive_dir),
                  len(self._clutches), len(self._viscous)]
         ends = np.cumsum(sizes).tolist()
         self._obs = _Obs(*(slice(e - k, e) for e, k in zip(ends, sizes, strict=True)))
-        self._drive_value = np.zeros(len(self._drive_dir))
-        self._applied: np.ndarray | None = None  # Σ source and actuator torques, cached
+        self._obs_last: np.ndarray | None = None  # the last step's projections of ω⁺
         # what each torque-sensing law reads: (clutch, row, shaft index)
         self._sensors = [(i, self._row_of_element[self._clutches[i].pressure.element],
                           self._index[self._clutches[i].pressure.shaft]) for i in self._sensing]
 
-    def _check_rank(self) -> None:
-        if not self._rows:
+    def _check_rank(self, rows: list[ConstraintRow]) -> None:
+        """Refuse over-constrained layouts, naming the redundant elements (document order)."""
+        if not rows:
             return
-        redundant = find_redundant_rows(self._jc_perm, [r.element for r in self._rows])
+        jc = self._matrix([self._vector(r.port_a) + self._vector(r.port_b) for r in rows])
+        redundant = find_redundant_rows(jc, [r.element for r in rows])
         if redundant:
             detail = "; ".join(r.describe() for r in redundant)
             raise LayoutError(self.layout.file, detail, redundant[0].element)
@@ -316,7 +323,6 @@ class Network:
         k = self._source_input.get(name)
         if k is not None:
             self._source_value[k] = value
-            self._applied = None
         elif name in self._target_row:
             self._targets[self._target_row[name]] = value
         else:
@@ -346,7 +352,6 @@ class Network:
     def _refresh_commands(self) -> None:
         for i, e in enumerate(self._tactuators):
             self._tact_value[i] = self.commands[e.actuator]
-        self._applied = None
 
     def set_speeds(self, speeds: dict[str, float]) -> None:
         """Prescribe some shaft speeds; the others follow the permanent constraints.
@@ -376,6 +381,7 @@ class Network:
             worst = self._rows[int(np.abs(residual).argmax())].element
             raise ValueError(f"the speeds {speeds} contradict element {worst!r}")
         self.omega = omega
+        self._obs_last = None
         for i in range(len(self._clutches)):
             self._stuck[i] = False
             self._direction[i] = float(np.sign(self._cl[i] @ omega))
@@ -474,7 +480,7 @@ class Network:
         if last.lam is None:
             return {}
         w, cfg = last.omega, last.config
-        mesh = last.lam[self._lossy] * (cfg.mesh_loss @ w) / last.dt
+        mesh = last.lam[: self._n_lossy] * (cfg.mesh_loss @ w) / last.dt
         slip = self._cl @ w
         friction = np.where(self._stuck, 0.0, last.cl_torque * slip) if len(slip) else slip
         dw = self._vc @ w
@@ -553,7 +559,10 @@ class Network:
         kkt[:n, n:] = jt.T
         kkt[n:, :n] = jc
         inv = _inverse(kkt)
-        k_ot = np.hstack([inv[:, :n] * self._inertia, dt * inv[:, :n]])
+        k_torque = dt * inv[:, :n]
+        # x = [ω; drive values; kinetic clutch torques; non-linear viscous torques]
+        k_ot = np.hstack([inv[:, :n] * self._inertia, k_torque @ self._drive_dir.T,
+                          -k_torque @ self._cl.T, -k_torque @ self._vc.T])
         k_target = inv[:, n:n + n_perm]
         observe = np.vstack([self._lossy_cab.reshape(-1, n), mesh_loss, self._damping,
                              self._drive_dir, self._cl, self._vc])
@@ -583,60 +592,62 @@ class Network:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
         omega = self.omega
         n_cl = len(self._clutches)
+        start = self._obs_last  # projections of the present ω, from the last step
+        if start is None:
+            start = self._observe(omega)
         if n_cl:
             self._update_clutch_capacities()
-            slips = (self._cl @ omega).tolist()
+            slips = start[self._obs.slip].tolist()
             for i in range(n_cl):
                 self._changes[i] = 0
                 if not self._stuck[i] and slips[i] != 0.0:
                     self._direction[i] = 1.0 if slips[i] > 0.0 else -1.0
-        if self._applied is None:
-            self._drive_value = np.concatenate([self._source_value, self._tact_value])
-            self._applied = self._drive_value @ self._drive_dir
-        vc_torque = self._viscous_torques(omega)
-        flips = [0] * len(self._lossy)
-        rel0 = (self._lossy_cab[: len(self._lossy)] @ omega).tolist() if self._lossy else []
+        vc_torque = self._viscous_torques(start)
+        flips = [0] * self._n_lossy
+        rel0 = start[self._obs.ports][: self._n_lossy].tolist()
         eps = self.power_threshold * dt
         # Every iteration that changes something uses up one unit of a finite budget (two
-        # changes per clutch, three flips per mesh, one drop per viscous term), so this
+        # changes per clutch, four flips per mesh, one drop per viscous term), so this
         # many iterations always reach a consistent set.
-        limit = 2 * n_cl + 3 * len(self._lossy) + len(self._vc_nonlinear) + 2
+        limit = 2 * n_cl + 4 * self._n_lossy + len(self._vc_nonlinear) + 2
         for _ in range(limit):
-            torque = self._applied
-            if n_cl:
-                cl_torque = np.where(self._stuck, 0.0, self._cap_kin * self._direction)
-                torque = torque - cl_torque @ self._cl
-            else:
-                cl_torque = self._cap_kin
-            if self._vc_nonlinear:
-                torque = torque - vc_torque @ self._vc
+            cl_torque = np.array([0.0 if stuck else cap * d for stuck, cap, d in
+                                  zip(self._stuck, self._cap_kin.tolist(), self._direction,
+                                      strict=True)])
             cfg = self._config(dt, tuple(self._stuck))
-            sol = cfg.k_all @ np.concatenate((omega, torque))
+            sol = cfg.k_all @ np.concatenate((omega, self._drive_value, cl_torque, vc_torque))
             if self._target_rows:
                 sol += cfg.k_target @ self._targets
             n_m = self._n + cfg.m
             omega_new, lam, obs = sol[: self._n], sol[self._n : n_m], sol[n_m:]
             changed = n_cl and self._update_clutches(cfg, lam, obs, dt)
-            if self._lossy:
+            if self._n_lossy:
                 changed |= self._update_meshes(cfg, lam, obs, eps, flips, rel0)
             if self._vc_nonlinear:
-                changed |= self._drop_reversing_viscous(omega, obs, vc_torque)
+                changed |= self._drop_reversing_viscous(start, obs, vc_torque)
             if not changed:
                 break
         self._commit(cfg, lam, omega, omega_new, obs, dt, cl_torque, vc_torque)
 
-    def _viscous_torques(self, omega: np.ndarray) -> np.ndarray:
+    def _observe(self, omega: np.ndarray) -> np.ndarray:
+        """The observation block (:class:`_Obs`) for speeds ω, outside a solve."""
+        mesh_loss = np.zeros((self._n_lossy, self._n))
+        return np.vstack([self._lossy_cab.reshape(-1, self._n), mesh_loss, self._damping,
+                          self._drive_dir, self._cl, self._vc]) @ omega
+
+    def _viscous_torques(self, start: np.ndarray) -> np.ndarray:
+        """Non-linear viscous torques at the slips of the step's start (explicit)."""
         if not self._vc_nonlinear:
             return np.zeros(len(self._viscous))
-        dw = (self._vc @ omega).tolist()
+        dw = start[self._obs.vc].tolist()
         return np.array([v.nonlinear_torque(d) for v, d in zip(self._viscous, dw, strict=True)])
 
-    def _drop_reversing_viscous(self, omega: np.ndarray, obs: np.ndarray,
+    def _drop_reversing_viscous(self, start: np.ndarray, obs: np.ndarray,
                                 vc_torque: np.ndarray) -> bool:
         """An explicit non-linear viscous torque whose slip reverses within the step would do
         negative work; near Δω = 0 it is O(Δω²), so it is dropped for that step."""
         changed = False
-        before, after = self._vc @ omega, obs[self._obs.vc]
+        before, after = start[self._obs.vc], obs[self._obs.vc]
         for k in self._vc_nonlinear:
             if vc_torque[k] != 0.0 and before[k] * after[k] < 0.0:
                 vc_torque[k] = 0.0
@@ -671,12 +682,11 @@ class Network:
         """A stuck clutch that still slips contradicts the other rows (e.g. a lock while a rig
         forces a speed difference). Release the one that slips most, in the direction it
         slips, and solve again."""
-        tol = 1e-8 * (1.0 + float(np.abs(self.omega).max(initial=0.0)))
-        worst, worst_slip = -1, 0.0
+        worst, worst_slip = -1, 1e-12
         for i, slip in enumerate(slips):
-            if self._stuck[i] and self._changes[i] < 2 and abs(slip) > max(tol, abs(worst_slip)):
+            if self._stuck[i] and self._changes[i] < 2 and abs(slip) > abs(worst_slip):
                 worst, worst_slip = i, slip
-        if worst < 0:
+        if worst < 0 or abs(worst_slip) <= 10.0 * self._speed_tolerance():
             return False
         self._stuck[worst] = False
         self._direction[worst] = 1.0 if worst_slip > 0.0 else -1.0
@@ -687,18 +697,17 @@ class Network:
                        flips: list[int], rel0: list[float]) -> bool:
         """Keep each lossy mesh's mode while the power it assumes flows that way (module
         docstring); ``rel0`` are the port-a relative speeds at the start of the step."""
-        n_l = len(self._lossy)
+        n_l = self._n_lossy
         ports = obs[self._obs.ports]
         rel = ports[:n_l].tolist()  # port a relative speed at the end of the step
-        q = (lam[self._lossy_twice] * ports).tolist()
+        q = (ports.reshape(2, n_l) * lam[:n_l]).ravel().tolist()
         q_a, q_b = q[:n_l], q[n_l:]  # energy given by port a, by port b
-        tol = 1e-9 * (1.0 + float(np.abs(self.omega).max(initial=0.0)))
         changed = False
         for k, mode in enumerate(self._modes):
             if flips[k] > 3:
                 continue
             if mode == MODE_S:
-                new = self._stuck_mesh_mode(k, cfg, lam, rel[k], q_a[k], tol)
+                new = self._stuck_mesh_mode(k, cfg, lam, rel[k], q_a[k])
             elif mode == MODE_A:
                 new = mode if q_b[k] <= 0.0 else (MODE_B if q_b[k] > eps else MODE_N)
             elif mode == MODE_B:
@@ -709,18 +718,23 @@ class Network:
                 continue
             if mode in (MODE_A, MODE_B) and new in (MODE_A, MODE_B) and flips[k] >= 1:
                 # neither direction holds: locked if the relative motion stops in this step
-                crossing = rel0[k] * rel[k] <= 0.0 or abs(rel0[k]) <= tol
+                crossing = rel0[k] * rel[k] <= 0.0 or abs(rel0[k]) <= self._speed_tolerance()
                 new = MODE_S if crossing else MODE_N
             flips[k] += 1
             self._modes[k] = new
             changed = True
         return changed
 
-    def _stuck_mesh_mode(self, k: int, cfg: _Config, lam: np.ndarray, rel: float, q_a: float,
-                         tol: float) -> int:
+    def _speed_tolerance(self) -> float:
+        """What counts as zero relative speed: rounding on the largest shaft speed."""
+        return 1e-9 * (1.0 + float(np.abs(self.omega).max(initial=0.0)))
+
+    def _stuck_mesh_mode(self, k: int, cfg: _Config, lam: np.ndarray, rel: float,
+                         q_a: float) -> int:
         """A stuck mesh stays stuck while its lock holds and its port efforts e_a = F + G,
         e_b = F (F the mesh force, G the lock's) keep e_b/e_a within [η_ab, 1/η_ba]."""
-        if abs(rel) > tol:  # the lock contradicts the other rows (a rig forcing motion)
+        if abs(rel) > 1e-12 and abs(rel) > self._speed_tolerance():
+            # the lock contradicts the other rows (a rig forcing motion)
             return MODE_A if q_a > 0.0 else MODE_B
         row = self._lossy[k]
         pos = cfg.mesh_lock_pos.get(k)
@@ -741,6 +755,7 @@ class Network:
         only when asked for; the ledger books their totals with the same formulas.
         """
         w, o = omega_new, self._obs
+        self._obs_last = obs
         last = self._last
         last.dt, last.lam, last.config, last.omega = dt, lam, cfg, w
         last.cl_torque, last.vc_torque = cl_torque, vc_torque
@@ -748,13 +763,13 @@ class Network:
         self.time += dt
         if self._sensing:
             self._update_sensed(dt)
-        self._work[: len(self._drive_value)] += dt * self._drive_value * obs[o.drive]
+        self._work[: len(self._drive_value)] += (dt * obs[o.drive]) * self._drive_value
         if self._target_rows:
             rows = self._target_rows
             self._work[len(self._drive_value):] -= lam[rows] * (self._jc_perm[rows] @ w)
         loss = dt * float(w @ obs[o.damping])  # shaft, clutch and viscous drag
         if self._lossy:
-            loss += float(lam[self._lossy] @ obs[o.mesh_loss])
+            loss += float(lam[: self._n_lossy] @ obs[o.mesh_loss])
         if len(self._clutches):
             # slipping packs: kinetic torque × slip⁺ (cl_torque is 0 for stuck ones, whose
             # slip⁺ is zero: a lock-up's impact loss is part of the numerical dissipation)
