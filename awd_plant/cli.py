@@ -167,7 +167,7 @@ def cmd_rig(args: argparse.Namespace) -> int:
         reference = _reference() if args.thesis else {}
         print(_table(results, reference))
     if args.plot:
-        from .rig_plots import plot_rig
+        from .rig_plots import plot_rig  # noqa: PLC0415 - matplotlib only when plotting
 
         plot_rig(results, args.plot, by="dw" if args.sweep_dw else
                  ("torque" if args.sweep_torque else "split"))

@@ -8,9 +8,9 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from .driveline.rig import RigResult  # noqa: E402
+from .driveline.rig import RigResult
 
 
 def plot_rig(results: list[RigResult], path: str | Path, by: str) -> None:
@@ -20,8 +20,8 @@ def plot_rig(results: list[RigResult], path: str | Path, by: str) -> None:
         groups[r.layout].append(r)
     if by == "torque":
         fig, (ax_b, ax_t) = plt.subplots(1, 2, figsize=(11, 4.2))
-        for name, rs in groups.items():
-            rs = sorted(rs, key=lambda r: r.input_torque)
+        for name, group in groups.items():
+            rs = sorted(group, key=lambda r: r.input_torque)
             x = [r.input_torque for r in rs]
             ax_b.plot(x, [r.b for r in rs], marker=".", label=name)
             ax_t.plot(x, [r.tbr if r.tbr is not None else float("nan") for r in rs],
@@ -34,8 +34,8 @@ def plot_rig(results: list[RigResult], path: str | Path, by: str) -> None:
             ax.legend()
     elif by == "dw":
         fig, ax = plt.subplots(figsize=(6.5, 4.2))
-        for name, rs in groups.items():
-            rs = sorted(rs, key=lambda r: r.dw)
+        for name, group in groups.items():
+            rs = sorted(group, key=lambda r: r.dw)
             ax.plot([r.dw for r in rs], [r.torque_front - r.torque_rear for r in rs],
                     marker=".", label=name)
         ax.set(xlabel="Δω = ω_F − ω_R [rad/s]", ylabel="ΔT = T_F − T_R [N·m]",

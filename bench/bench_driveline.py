@@ -61,10 +61,10 @@ def time_steps(net: Network, inputs: np.ndarray, batch: int = 100) -> list[float
 def naive_reference(net: Network, inputs: np.ndarray, batch: int = 100) -> list[float]:
     """The same loss-free KKT system assembled and solved from scratch every step."""
     n = len(net.shaft_names)
-    jc = net._jc_perm  # noqa: SLF001 - the reference solves the same rows
+    jc = net._jc_perm
     m = jc.shape[0]
     kkt = np.zeros((n + m, n + m))
-    kkt[:n, :n] = np.diag(net._inertia)  # noqa: SLF001
+    kkt[:n, :n] = np.diag(net._inertia)
     kkt[:n, n:], kkt[n:, :n] = jc.T, jc
     index = {s: i for i, s in enumerate(net.shaft_names)}
     cols = [index[s] for s in ("engine", "wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")]
@@ -76,7 +76,7 @@ def naive_reference(net: Network, inputs: np.ndarray, batch: int = 100) -> list[
         for row in inputs[start:start + batch]:
             torque = np.zeros(n)
             torque[cols] = row
-            rhs[:n] = net._inertia * omega + DT * torque  # noqa: SLF001
+            rhs[:n] = net._inertia * omega + DT * torque
             omega = np.linalg.solve(kkt, rhs)[:n]
         per_step.append((time.perf_counter() - t0) / batch * 1e6)
     return per_step

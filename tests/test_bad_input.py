@@ -50,7 +50,7 @@ def test_speed_source_on_a_fixed_shaft_is_over_constrained():
     data["elements"]["hold_front"] = {"type": "speed_source", "shaft": "front"}
     data["elements"]["hold_rear"] = {"type": "speed_source", "shaft": "rear"}
     data["elements"]["hold_input"] = {"type": "speed_source", "shaft": "input"}
-    with pytest.raises(LayoutError, match="element 'hold_input'.*over-constrained"):
+    with pytest.raises(LayoutError, match=r"element 'hold_input'.*over-constrained"):
         Network(layout_from_dict(data))
 
 
@@ -126,7 +126,7 @@ def test_set_command_checks_range_and_name():
     net = Network(load_layout(LAYOUTS / "haldex.yaml"))
     with pytest.raises(ValueError, match=r"\[0, 3e\+06\] Pa"):
         net.set_command("haldex", 5e6)
-    with pytest.raises(ValueError, match="finite|expected"):
+    with pytest.raises(ValueError, match=r"finite|expected"):
         net.set_command("haldex", float("nan"))
     with pytest.raises(KeyError, match="unknown actuator"):
         net.set_command("nope", 1.0)

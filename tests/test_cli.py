@@ -29,7 +29,7 @@ def test_rig_json_single_object(capsys):
     assert main(["rig", "open_real", "--input-torque", "200", "--dw", "20", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert isinstance(out, dict)
-    assert REQUIRED <= set(out)
+    assert set(out) >= REQUIRED
     assert out["layout"] == "open_real"
     assert out["split_front_pct"] == pytest.approx(45.0, abs=1.0)
 

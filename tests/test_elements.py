@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from awd_plant.driveline import Network
 from awd_plant.driveline import units as u
 from awd_plant.driveline.elements import ClutchFriction, ViscousCoupling
-from conftest import network, rig
+from awd_plant.driveline.rig import rig_layout
+from conftest import layout, network, rig
 
 DT = 1e-3
 
@@ -40,10 +42,6 @@ def test_viscous_coupling_on_the_rig_follows_its_polynomial():
 
 def test_zf_pressure_law_preload_plus_gain_times_input_torque():
     r = rig("lsd_zf_2", torque=150.0, dw=20.0)
-    from awd_plant.driveline import Network
-    from awd_plant.driveline.rig import rig_layout
-    from conftest import layout
-
     net = Network(rig_layout(layout("lsd_zf_2")))
     net.set_input("rig_front", 60.0)
     net.set_input("rig_rear", 40.0)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -110,7 +112,7 @@ def test_lossy_network_every_loss_non_negative_and_balance_closes():
             net.set_command("brake", rng.choice([0.0, rng.uniform(0.0, 5e6)]))
             net.set_command("lsd", rng.choice([0.0, rng.uniform(0.0, 2e6)]))
         if k:
-            worst = min(worst, min(net.losses.values()))
+            worst = min(worst, *net.losses.values())
             states.add(net.clutch("lsd").state)
             states.add(net.clutch("ring_brake").state)
             modes.update(net.mesh_mode(m) for m in ("gearbox", "diff", "worm_drive"))
@@ -144,7 +146,7 @@ def test_power_flow_direction_does_not_chatter():
     for _ in range(500):  # short of the speed reversal, which would be a second, real change
         net.step(DT)
         seen.append(net.mesh_mode("g"))
-    changes = sum(1 for x, y in zip(seen, seen[1:], strict=False) if x != y)
+    changes = sum(1 for x, y in itertools.pairwise(seen) if x != y)
     assert changes == 1
     assert net.losses["g"] > 0.0
 

@@ -3,6 +3,8 @@ the TBR there is no relative motion; beyond it the outputs slip with T_slow/T_fa
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 import yaml
 
@@ -55,7 +57,7 @@ def test_slips_at_tbr_beyond_it(name, tbr):
     net.set_speeds({"front": 25.0, "rear": 25.0})
     lo = 1.0 / (1.0 + tbr)
     rel = _run(net, 200.0, lo - 0.01)  # front lightly loaded: it runs ahead
-    assert rel[-1] > 0.1 and all(b >= a - 1e-12 for a, b in zip(rel, rel[1:], strict=False))
+    assert rel[-1] > 0.1 and all(b >= a - 1e-12 for a, b in itertools.pairwise(rel))
     t_front = sum(net.element_torque(e, "front") for e in _elements_on(net, "front"))
     t_rear = sum(net.element_torque(e, "rear") for e in _elements_on(net, "rear"))
     assert t_rear / t_front == pytest.approx(tbr, rel=1e-4)
@@ -66,4 +68,4 @@ def _bias_element(name):
 
 
 def _elements_on(net, shaft):
-    return [r.element for r in net._rows if shaft in (*r.port_a, *r.port_b)]  # noqa: SLF001
+    return [r.element for r in net._rows if shaft in (*r.port_a, *r.port_b)]

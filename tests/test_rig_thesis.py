@@ -3,6 +3,8 @@ Table 4.1.1) at T_in = 200 N·m and Δω = ω_F − ω_R = 20 rad/s."""
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 from conftest import rig
@@ -60,8 +62,8 @@ def test_lsd_split_moves_rearward_from_1_to_3():
 def test_lsd_b_falls_with_input_torque_towards_a_plateau(name):
     torques = [25.0, 50.0, 100.0, 200.0, 400.0, 800.0]
     b = [rig(name, torque=t).b for t in torques]
-    assert all(x > y for x, y in zip(b, b[1:], strict=False)), b
-    steps = [x - y for x, y in zip(b, b[1:], strict=False)]
+    assert all(x > y for x, y in itertools.pairwise(b)), b
+    steps = [x - y for x, y in itertools.pairwise(b)]
     assert steps[-1] < 0.2 * steps[0], steps  # it flattens out
     # The plateau is the gear-loss part plus the torque-proportional clutch part:
     # b∞ = (1 − η)/(1 + η) + 2·μ_k·N·r_eff·A·k / (i·η_in) with the layout's parameters.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -44,7 +46,7 @@ def test_capacity_follows_equations_3_6_and_3_7():
 
 def test_stays_locked_below_static_capacity():
     net = _pair()
-    kin, sta = _capacities(1e5)
+    _kin, sta = _capacities(1e5)
     net.set_speeds({"a": 10.0, "b": 10.0})
     # the torque the pack must carry: T·J_b/(J_a+J_b) for a drive T on a alone
     drive = 0.95 * sta * 0.5 / 0.3
@@ -107,8 +109,8 @@ def test_at_most_two_state_changes_per_crossing_under_oscillating_torque():
         net.step(DT)
         states.append(net.clutch("pack").state)
         slips.append(net.clutch("pack").slip)
-    changes = sum(1 for x, y in zip(states, states[1:], strict=False) if x != y)
-    crossings = sum(1 for x, y in zip(slips, slips[1:], strict=False)
+    changes = sum(1 for x, y in itertools.pairwise(states) if x != y)
+    crossings = sum(1 for x, y in itertools.pairwise(slips)
                     if (x > 0 >= y) or (x < 0 <= y) or (x == 0) != (y == 0))
     assert {"stuck", "slipping"} <= set(states)
     assert changes <= 2 * max(crossings, 1)
@@ -117,7 +119,7 @@ def test_at_most_two_state_changes_per_crossing_under_oscillating_torque():
     # event), but two single-step spells never follow each other
     spells = np.diff([i for i in range(1, len(states)) if states[i] != states[i - 1]])
     assert spells.size
-    assert not any(x == 1 and y == 1 for x, y in zip(spells, spells[1:], strict=False))
+    assert not any(x == 1 and y == 1 for x, y in itertools.pairwise(spells))
 
 
 def test_brake_holds_a_shaft_against_the_housing():

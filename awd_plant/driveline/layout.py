@@ -25,8 +25,8 @@ import yaml
 
 from . import units as u
 from .elements import (
-    ActuatorPressure,
     Actuator,
+    ActuatorPressure,
     BevelDifferential,
     Clutch,
     ClutchFriction,
@@ -208,7 +208,8 @@ def _planetary(name: str, f: _Fields) -> Planetary:
     sigma = _ratio(f, ratio_key="sigma")
     if sigma <= 1.0:
         raise f.error("sigma" if f.has("sigma") else "teeth",
-                      f"the ring must have more teeth than the sun (σ = z_r/z_s > 1), got {sigma:g}")
+                      "the ring must have more teeth than the sun (σ = z_r/z_s > 1), "
+                      f"got {sigma:g}")
     return Planetary(name, s, r, c, sigma, _efficiency(f))
 
 
@@ -411,6 +412,10 @@ def layout_from_dict(data: object, source: str = "<dict>", default_name: str = "
                      ) -> Layout:
     """Build and validate a layout from a mapping of the file schema."""
     top = _Fields(data, source, None, "a layout")
+    unknown = sorted(set(top.data) - set(_TOP_KEYS))
+    if unknown:
+        raise top.error(unknown[0], f"unknown top-level key; expected one of "
+                                    f"{', '.join(_TOP_KEYS)}")
     axle_shafts, axle_elements, axle_ports = _expand_axles(top)
     _merged(top, "shafts", axle_shafts)
     _merged(top, "elements", axle_elements)
@@ -439,9 +444,6 @@ def layout_from_dict(data: object, source: str = "<dict>", default_name: str = "
         default_mode=default_mode,
         meta=dict(meta) if isinstance(meta, Mapping) else {},
     )
-    unknown = sorted(set(top.data) - set(_TOP_KEYS))
-    if unknown:
-        raise top.error(unknown[0], f"unknown top-level key; expected one of {', '.join(_TOP_KEYS)}")
     return layout
 
 
@@ -469,8 +471,8 @@ def _read_elements(top: _Fields, shafts: dict[str, Shaft]) -> list[Element]:
     if not isinstance(raw, Mapping) or not raw:
         raise top.error("elements", "expected a non-empty mapping of element names to parameters")
     elements: list[Element] = []
-    for name, spec in raw.items():
-        name = str(name)
+    for key, spec in raw.items():
+        name = str(key)
         if name in shafts:
             raise LayoutError(top.source, "an element may not share a shaft's name", name)
         f = _Fields(spec, top.source, name, "an element", shafts)
