@@ -259,14 +259,15 @@ class Network:
         self._direction = [0.0] * n_cl
         self._changes = [0] * n_cl
         per_pa = [c.friction.capacity_per_pascal() for c in self._clutches]
-        self._kin_per_pa = np.array([k for k, _ in per_pa])
-        self._sta_per_pa = np.array([s for _, s in per_pa])
-        self._threshold = np.array([c.friction.threshold_pressure for c in self._clutches])
+        # per-pack scalars as Python floats: the step reads them one at a time
+        self._kin_per_pa = [k for k, _ in per_pa]
+        self._sta_per_pa = [s for _, s in per_pa]
+        self._threshold = [c.friction.threshold_pressure for c in self._clutches]
         self._cl_drag = np.array([c.friction.viscous_drag for c in self._clutches])
-        self._pressure = np.zeros(n_cl)
-        self._cap_kin = np.zeros(n_cl)
-        self._cap_sta = np.zeros(n_cl)
-        self._sensed = np.zeros(n_cl)
+        self._pressure = [0.0] * n_cl
+        self._cap_kin = [0.0] * n_cl
+        self._cap_sta = [0.0] * n_cl
+        self._sensed = [0.0] * n_cl
         self._sensing = [i for i, c in enumerate(self._clutches)
                          if isinstance(c.pressure, TorqueSensingPressure)]
         for i in range(n_cl):
@@ -580,7 +581,7 @@ class Network:
             elif isinstance(law, ConstantPressure):
                 p = law.value
             else:
-                p = law.preload + law.gain * abs(float(self._sensed[i]))
+                p = law.preload + law.gain * abs(self._sensed[i])
             engaged = p >= self._threshold[i] and p > 0.0
             self._pressure[i] = p
             self._cap_kin[i] = self._kin_per_pa[i] * p if engaged else 0.0
@@ -612,7 +613,7 @@ class Network:
         limit = 2 * n_cl + 4 * self._n_lossy + len(self._vc_nonlinear) + 2
         for _ in range(limit):
             cl_torque = np.array([0.0 if stuck else cap * d for stuck, cap, d in
-                                  zip(self._stuck, self._cap_kin.tolist(), self._direction,
+                                  zip(self._stuck, self._cap_kin, self._direction,
                                       strict=True)])
             cfg = self._config(dt, tuple(self._stuck))
             sol = cfg.k_all @ np.concatenate((omega, self._drive_value, cl_torque, vc_torque))
@@ -784,7 +785,7 @@ class Network:
         last = self._last
         for i, row, shaft in self._sensors:
             lag = self._clutches[i].pressure.lag
-            measured = -last.config.jt[row, shaft] * last.lam[row] / dt
+            measured = float(-last.config.jt[row, shaft] * last.lam[row]) / dt
             alpha = 1.0 if lag <= 0.0 else dt / (lag + dt)
             self._sensed[i] += alpha * (measured - self._sensed[i])
 
