@@ -9,7 +9,7 @@ import pytest
 
 from awd_plant.driveline import Network, load_layout, run_rig
 from awd_plant.driveline.elements import TorqueSource
-from awd_plant.driveline.rig import RigResult
+from awd_plant.driveline.rig import RigResult, prepare_rig
 
 ROOT = Path(__file__).resolve().parent.parent
 LAYOUTS = ROOT / "config" / "drivelines"
@@ -21,6 +21,17 @@ def layout(name: str):
 
 def rig(name: str, torque: float = 200.0, dw: float = 20.0, **kwargs) -> RigResult:
     return run_rig(layout(name), torque, dw, **kwargs)
+
+
+def held(name: str, dw: float, torque: float, *, steps: int = 200, mode: str | None = None,
+         commands: dict[str, float] | None = None) -> Network:
+    """The rig's network for a layout, outputs held at 50 ± dw/2 rad/s, after ``steps`` steps
+    of 1 ms with ``torque`` on the input."""
+    net = prepare_rig(layout(name), dw, mode=mode, commands=commands)
+    net.set_input("rig_input", torque)
+    for _ in range(steps):
+        net.step(1e-3)
+    return net
 
 
 def with_sources(lay, sources: dict[str, str]):

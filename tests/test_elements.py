@@ -5,11 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from awd_plant.driveline import Network
 from awd_plant.driveline import units as u
 from awd_plant.driveline.elements import ClutchFriction, ViscousCoupling
-from awd_plant.driveline.rig import rig_layout
-from conftest import layout, network, rig
+from conftest import held, network, rig
 
 DT = 1e-3
 
@@ -42,13 +40,7 @@ def test_viscous_coupling_on_the_rig_follows_its_polynomial():
 
 def test_zf_pressure_law_preload_plus_gain_times_input_torque():
     r = rig("lsd_zf_2", torque=150.0, dw=20.0)
-    net = Network(rig_layout(layout("lsd_zf_2")))
-    net.set_input("rig_front", 60.0)
-    net.set_input("rig_rear", 40.0)
-    net.set_speeds({"front": 60.0, "rear": 40.0})
-    for _ in range(300):
-        net.set_input("rig_input", 150.0)
-        net.step(DT)
+    net = held("lsd_zf_2", 20.0, 150.0, steps=300)
     status = net.clutch("clutch_front")
     assert status.pressure == pytest.approx(500.0 + 40.0 * 150.0, rel=1e-6)
     assert status.state == "slipping"

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from awd_plant.driveline import Network
-from awd_plant.driveline.rig import rig_layout
-from conftest import WHEEL_LOADS, layout, network, rig, with_sources
+from conftest import WHEEL_LOADS, held, layout, network, rig, with_sources
 
 
 @pytest.mark.parametrize("ratio", [0.37, 1.0, 1.33, 2.0, 4.1])
@@ -38,15 +37,7 @@ def test_open_differential_carrier_turns_at_mean_output_speed(ratio, efficiency)
 @pytest.mark.parametrize("pressure", [2e5, 6e5])
 def test_active_torque_bias_front_torque_is_five_times_clutch_torque(dw, pressure):
     """Eq. 2-25: T_F = T_CL + T_m = (1 + u)·T_CL with u = 4, while the clutch slips."""
-    lay = rig_layout(layout("active_torque_bias"))
-    net = Network(lay)
-    net.set_command("CL", pressure)
-    net.set_input("rig_front", 50 + dw / 2)
-    net.set_input("rig_rear", 50 - dw / 2)
-    net.set_speeds({"front": 50 + dw / 2, "rear": 50 - dw / 2})
-    for _ in range(200):
-        net.set_input("rig_input", 300.0)
-        net.step(1e-3)
+    net = held("active_torque_bias", dw, 300.0, commands={"CL": pressure})
     status = net.clutch("CL")
     assert status.state == "slipping"
     assert status.slip == pytest.approx(5.0 * (-dw), rel=1e-9)  # 5·(ω_R − ω_F)
@@ -72,15 +63,7 @@ def test_chain_tc_table_2_1_fwd_mode():
 
 def test_chain_tc_table_2_1_awd_mode():
     sigma = 2.0
-    lay = rig_layout(layout("chain_tc"))
-    net = Network(lay)
-    net.set_command("CL", 3e5)
-    net.set_input("rig_front", 60.0)
-    net.set_input("rig_rear", 40.0)
-    net.set_speeds({"front": 60.0, "rear": 40.0})
-    for _ in range(200):
-        net.set_input("rig_input", 200.0)
-        net.step(1e-3)
+    net = held("chain_tc", 20.0, 200.0, commands={"CL": 3e5})
     t_cl = net.element_torque("CL", "ring")
     t_r = net.multiplier("rig_rear")
     # T_c = (1 + σ)/σ · T_CL through planetary (98 %) and chain (98 %), to the rear output
@@ -102,15 +85,7 @@ def test_onroad_tc_table_2_2_every_mode():
     #   T_F = T_IN/(1 + σ) − σ/(1 + σ)·τ,  T_R = σ/(1 + σ)·(T_IN + τ)
     # (Table 2-2's "T_F = T_IN/σ + T_CL": the lock adds a torque to one output and takes it
     # from the other; its σ factors are garbled in the text, README "onroad_tc").
-    lay = rig_layout(layout("onroad_tc"))
-    net = Network(lay)
-    net.set_mode("LOCKED")
-    net.set_input("rig_front", 52.5)
-    net.set_input("rig_rear", 47.5)
-    net.set_speeds({"front": 52.5, "rear": 47.5})
-    for _ in range(200):
-        net.set_input("rig_input", 200.0)
-        net.step(1e-3)
+    net = held("onroad_tc", 5.0, 200.0, mode="LOCKED")
     assert net.clutch("CL1").state == "stuck"
     assert net.clutch("CL2").state == "slipping"
     tau = net.clutch("CL2").torque

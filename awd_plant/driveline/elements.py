@@ -60,6 +60,14 @@ class ConstraintRow:
         return self.eta_ab != 1.0 or self.eta_ba != 1.0
 
 
+def _carrier_mesh(name: str, carrier: str, a: str, z_a: float, b: str, z_b: float,
+                  efficiency: float) -> ConstraintRow:
+    """A mesh train seen from its carrier: z_a·(ω_a − ω_c) + z_b·(ω_b − ω_c) = 0, with the
+    same ordinary efficiency in both power-flow directions of the carrier frame."""
+    return ConstraintRow(name, {a: z_a, carrier: -z_a}, {b: z_b, carrier: -z_b},
+                         efficiency, efficiency)
+
+
 def _combine(*ports: Port) -> Port:
     out: Port = {}
     for port in ports:
@@ -128,15 +136,8 @@ class BevelDifferential:
     efficiency: float = 1.0
 
     def rows(self) -> list[ConstraintRow]:
-        return [
-            ConstraintRow(
-                self.name,
-                {self.a: 1.0, self.carrier: -1.0},
-                {self.b: 1.0, self.carrier: -1.0},
-                self.efficiency,
-                self.efficiency,
-            )
-        ]
+        return [_carrier_mesh(self.name, self.carrier, self.a, 1.0, self.b, 1.0,
+                              self.efficiency)]
 
 
 @dataclass(frozen=True)
@@ -156,15 +157,8 @@ class Planetary:
     efficiency: float = 1.0
 
     def rows(self) -> list[ConstraintRow]:
-        return [
-            ConstraintRow(
-                self.name,
-                {self.sun: 1.0, self.carrier: -1.0},
-                {self.ring: self.sigma, self.carrier: -self.sigma},
-                self.efficiency,
-                self.efficiency,
-            )
-        ]
+        return [_carrier_mesh(self.name, self.carrier, self.sun, 1.0, self.ring, self.sigma,
+                              self.efficiency)]
 
 
 @dataclass(frozen=True)

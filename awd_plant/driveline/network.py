@@ -399,7 +399,7 @@ class Network:
     def ledger(self) -> EnergyLedger:
         work = self._work
         return EnergyLedger(input=float(work[work > 0.0].sum()),
-                            output=-float(work[work < 0.0].sum()),
+                            output=-float(work[work < 0.0].sum()) + 0.0,
                             loss=self._loss_total, numerical=self._numerical,
                             kinetic=self.kinetic_energy(),
                             kinetic_initial=self._kinetic_initial)

@@ -72,26 +72,32 @@ def rig_layout(layout: Layout) -> Layout:
     return replace(layout, elements=layout.elements + tuple(extra))
 
 
-def run_rig(layout: Layout, input_torque: float, dw: float, *, mode: str | None = None,
-            commands: dict[str, float] | None = None,
-            settings: RigSettings = RigSettings()) -> RigResult:
-    """Run the rig to steady state and measure the split."""
+def prepare_rig(layout: Layout, dw: float, *, mode: str | None = None,
+                commands: dict[str, float] | None = None,
+                settings: RigSettings = RigSettings()) -> Network:
+    """The rig's network with its outputs held at ω_m ± Δω/2 and the layout's mode and
+    actuator commands applied; set ``rig_input`` and step it."""
     net = Network(rig_layout(layout))
     if mode is not None:
         net.set_mode(mode)
     for name, value in (commands or {}).items():
         net.set_command(name, value)
-    has_front, has_rear = "front" in layout.ports, "rear" in layout.ports
-    w_front = settings.mean_speed + 0.5 * dw
-    w_rear = settings.mean_speed - 0.5 * dw
-    if has_front:
-        net.set_input(FRONT, w_front)
-    if has_rear:
-        net.set_input(REAR, w_rear)
-    start = {layout.ports[p]: w for p, w in (("front", w_front), ("rear", w_rear))
-             if p in layout.ports}
+    held = {"front": settings.mean_speed + 0.5 * dw, "rear": settings.mean_speed - 0.5 * dw}
+    start = {}
+    for port, speed in held.items():
+        if port in layout.ports:
+            net.set_input(FRONT if port == "front" else REAR, speed)
+            start[layout.ports[port]] = speed
     net.set_speeds(start)
+    return net
 
+
+def run_rig(layout: Layout, input_torque: float, dw: float, *, mode: str | None = None,
+            commands: dict[str, float] | None = None,
+            settings: RigSettings = RigSettings()) -> RigResult:
+    """Run the rig to steady state and measure the split."""
+    net = prepare_rig(layout, dw, mode=mode, commands=commands, settings=settings)
+    has_front, has_rear = "front" in layout.ports, "rear" in layout.ports
     n_ramp = round(settings.ramp / settings.dt)
     n_hold = round(settings.hold / settings.dt)
     n_avg = max(1, round(settings.average / settings.dt))
