@@ -137,3 +137,20 @@ def test_brake_holds_a_shaft_against_the_housing():
     for _ in range(100):
         net.step(DT)
     assert net.speed("a") > 0.0
+
+
+def test_force_commanded_brake_uses_the_normal_force():
+    """A brake commanded by normal force N: capacity μ·D·n·r_eff·N (pressure N/A)."""
+    net = network(
+        {"a": 0.2},
+        {"hold": {"type": "brake", "shaft": "a", **PACK,
+                  "pressure": {"law": "actuator", "actuator": "clamp"}},
+         "drive": {"type": "torque_source", "shaft": "a"}},
+        actuators={"clamp": {"kind": "force", "max": "20 kN"}})
+    net.set_command("clamp", 2000.0)
+    net.step(DT)
+    kin, sta = _capacities(2000.0 / 0.01)
+    status = net.clutch("hold")
+    assert status.pressure == pytest.approx(2000.0 / 0.01)
+    assert status.capacity_kinetic == pytest.approx(kin, rel=1e-12)
+    assert status.capacity_static == pytest.approx(sta, rel=1e-12)

@@ -357,19 +357,23 @@ class TorqueActuator:
     actuator: str
 
 
+ACTUATOR_UNITS = {"pressure": "Pa", "force": "N", "torque": "N*m"}
+
+
 @dataclass(frozen=True)
 class Actuator:
-    """Something the ECU commands: a clutch pressure (Pa) or an actuator torque (N·m)."""
+    """Something the ECU commands: a clutch apply pressure (Pa) or normal force (N, the
+    pack's pressure is then F/A), or an actuator torque (N·m)."""
 
     name: str
-    kind: str  # "pressure" | "torque"
+    kind: str  # "pressure" | "force" | "torque"
     minimum: float
     maximum: float
     default: float = 0.0
 
     @property
     def unit(self) -> str:
-        return "Pa" if self.kind == "pressure" else "N*m"
+        return ACTUATOR_UNITS[self.kind]
 
 
 ConstraintElement = GearPair | RigidJoint | BevelDifferential | Planetary | WormGear | SpeedSource

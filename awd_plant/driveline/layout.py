@@ -10,7 +10,7 @@ is documented in the README ("Layout files"); in short::
     elements: {NAME: {type: gear|chain|joint|differential|planetary|worm_gear|speed_source|
                              clutch|brake|viscous_coupling|torque_source|torque_actuator, ...}}
     ports:    {input: SHAFT, front: SHAFT, rear: SHAFT, ...}
-    actuators: {NAME: {kind: pressure|torque, min: ..., max: ..., default: ...}}
+    actuators: {NAME: {kind: pressure|force|torque, min: ..., max: ..., default: ...}}
     modes:    {MODE: {ACTUATOR: value | on | off}}
     default_mode: MODE
 """
@@ -331,6 +331,7 @@ _READERS: dict[str, Callable[[str, _Fields], Element]] = {
     "brake": _brake,
 }
 
+_ACTUATOR_DIMS = {"pressure": u.PRESSURE, "force": u.FORCE, "torque": u.TORQUE}
 _TOP_KEYS = ("name", "description", "source", "shafts", "elements", "axles", "ports",
              "actuators", "modes", "default_mode", "meta")
 _WHEELS = {"front": ("wheel_fl", "wheel_fr"), "rear": ("wheel_rl", "wheel_rr")}
@@ -490,13 +491,13 @@ def _read_actuators(top: _Fields) -> dict[str, Actuator]:
     out: dict[str, Actuator] = {}
     for name, spec in raw.items():
         f = _Fields(spec, top.source, f"actuator {name}", "an actuator")
-        kind = f.text("kind", choices=("pressure", "torque"))
-        dim = u.PRESSURE if kind == "pressure" else u.TORQUE
+        kind = f.text("kind", choices=tuple(_ACTUATOR_DIMS))
+        dim = _ACTUATOR_DIMS[kind]
         lo = f.number("min", dim, 0.0)
         hi = f.number("max", dim, lo=lo, lo_open=True)
         default = f.number("default", dim, max(lo, 0.0) if lo <= 0.0 <= hi else lo, lo=lo, hi=hi)
-        if kind == "pressure" and lo < 0.0:
-            raise f.error("min", f"a pressure cannot be negative, got {lo:g} Pa")
+        if kind != "torque" and lo < 0.0:
+            raise f.error("min", f"a {kind} cannot be negative, got {lo:g} {dim.si}")
         out[str(name)] = Actuator(str(name), kind, lo, hi, default)
         f.finish()
     return out
@@ -507,11 +508,11 @@ def _check_references(top: _Fields, elements: list[Element],
     names = {e.name: e for e in elements}
     used: set[str] = set()
     for e in elements:
-        wanted: tuple[str, str] | None = None
+        wanted: tuple[str, tuple[str, ...]] | None = None
         if isinstance(e, Clutch) and isinstance(e.pressure, ActuatorPressure):
-            wanted, field = (e.pressure.actuator, "pressure"), "pressure.actuator"
+            wanted, field = (e.pressure.actuator, ("pressure", "force")), "pressure.actuator"
         elif isinstance(e, TorqueActuator):
-            wanted, field = (e.actuator, "torque"), "actuator"
+            wanted, field = (e.actuator, ("torque",)), "actuator"
         if isinstance(e, Clutch) and isinstance(e.pressure, TorqueSensingPressure):
             law = e.pressure
             sensed = names.get(law.element)
@@ -530,9 +531,9 @@ def _check_references(top: _Fields, elements: list[Element],
             raise LayoutError(top.source, f"unknown actuator {wanted[0]!r}: declare it under "
                               f"'actuators' (known: {', '.join(actuators) or 'none'})",
                               e.name, field)
-        if act.kind != wanted[1]:
+        if act.kind not in wanted[1]:
             raise LayoutError(top.source, f"actuator {wanted[0]!r} is a {act.kind} actuator, "
-                              f"this element needs a {wanted[1]} one", e.name, field)
+                              f"this element needs a {' or '.join(wanted[1])} one", e.name, field)
         used.add(act.name)
     unused = sorted(set(actuators) - used)
     if unused:
@@ -570,7 +571,7 @@ def _read_modes(top: _Fields, actuators: dict[str, Actuator]) -> dict[str, dict[
             elif value in ("off", False):
                 values[act_name] = act.minimum
             else:
-                dim = u.PRESSURE if act.kind == "pressure" else u.TORQUE
-                values[act_name] = f.number(act_name, dim, lo=act.minimum, hi=act.maximum)
+                values[act_name] = f.number(act_name, _ACTUATOR_DIMS[act.kind], lo=act.minimum,
+                                            hi=act.maximum)
         modes[str(mode)] = values
     return modes

@@ -263,6 +263,12 @@ class Network:
         self._kin_per_pa = [k for k, _ in per_pa]
         self._sta_per_pa = [s for _, s in per_pa]
         self._threshold = [c.friction.threshold_pressure for c in self._clutches]
+        # a force-commanded pack's pressure is F/A; a pressure-commanded one's is its command
+        self._per_command = [
+            1.0 / c.friction.piston_area
+            if isinstance(c.pressure, ActuatorPressure)
+            and layout.actuators[c.pressure.actuator].kind == "force" else 1.0
+            for c in self._clutches]
         self._cl_drag = np.array([c.friction.viscous_drag for c in self._clutches])
         self._pressure = [0.0] * n_cl
         self._cap_kin = [0.0] * n_cl
@@ -330,7 +336,8 @@ class Network:
             raise KeyError(f"unknown input {name!r}: expected one of {', '.join(self.inputs)}")
 
     def set_command(self, actuator: str, value: float) -> None:
-        """Command an actuator: clutch apply pressure (Pa) or actuator torque (N·m)."""
+        """Command an actuator: clutch apply pressure (Pa) or normal force (N), or an actuator
+        torque (N·m)."""
         act = self.layout.actuators.get(actuator)
         if act is None:
             known = ", ".join(self.layout.actuators) or "none"
@@ -577,7 +584,7 @@ class Network:
         for i, c in enumerate(self._clutches):
             law = c.pressure
             if isinstance(law, ActuatorPressure):
-                p = self.commands[law.actuator]
+                p = self.commands[law.actuator] * self._per_command[i]
             elif isinstance(law, ConstantPressure):
                 p = law.value
             else:

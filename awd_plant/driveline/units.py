@@ -30,6 +30,7 @@ DIMENSIONLESS = Dimension("number", "-", {"": 1.0, "-": 1.0, "%": 0.01})
 LENGTH = Dimension("length", "m", {"m": 1.0, "cm": 0.01, "mm": 1e-3})
 AREA = Dimension("area", "m^2", {"m^2": 1.0, "m2": 1.0, "cm^2": 1e-4, "mm^2": 1e-6})
 INERTIA = Dimension("inertia", "kg*m^2", {"kg*m^2": 1.0, "kg m^2": 1.0, "kgm2": 1.0})
+FORCE = Dimension("force", "N", {"N": 1.0, "kN": 1e3})
 TORQUE = Dimension("torque", "N*m", {"N*m": 1.0, "Nm": 1.0, "N m": 1.0})
 SPEED = Dimension("angular speed", "rad/s", {"rad/s": 1.0, "rpm": _RPM})
 PRESSURE = Dimension(

@@ -10,3 +10,5 @@ elements:
 axles:
   front: {input: front, ratio: 1.33}
 ports: {input: input, front: front}
+actuators: {}   # passive: nothing for an ECU to command
+modes: {}

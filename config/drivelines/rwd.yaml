@@ -10,3 +10,5 @@ elements:
 axles:
   rear: {input: rear, ratio: 1.33}
 ports: {input: input, rear: rear}
+actuators: {}   # passive: nothing for an ECU to command
+modes: {}

@@ -16,3 +16,5 @@ axles:
   front: {input: front, ratio: 1.33}
   rear: {input: rear, ratio: 1.33}
 ports: {input: input, front: front, rear: rear}
+actuators: {}   # passive: nothing for an ECU to command
+modes: {}
