@@ -19,3 +19,4 @@ axles:
 actuators:
   tv: {kind: torque, min: -150, max: 150}   # N·m at the actuator (chosen)
 ports: {input: input, front: front, rear: rear}
+modes: {}   # commanded continuously by the torque-vectoring strategy
