@@ -48,6 +48,7 @@ def test_loss_free_network_closes_its_energy_balance():
         pass
     led = net.ledger
     assert led.loss == 0.0
+    assert led.numerical == 0.0  # no damping, no locks: the step adds nothing of its own
     assert led.input > 100.0  # the test did real work
     assert led.relative_residual < 1e-9, led
 
@@ -121,6 +122,7 @@ def test_lossy_network_every_loss_non_negative_and_balance_closes():
     assert {"a", "b"} <= modes  # and both power-flow directions
     led = net.ledger
     assert led.loss > 10.0
+    assert 0.0 <= led.numerical < 1e-3 * led.loss  # lock-ups and reversals: small
     assert led.relative_residual < 1e-9, led
 
 

@@ -2,11 +2,11 @@
 
 State: shaft speeds ω (rad/s). Each step of length h solves, at the velocity level,
 
-    [ J + h·D   J_Tᵀ ] [ ω⁺ ]   [ J·ω + h·T ]
-    [ J_C       0    ] [ λ  ] = [ v         ]
+    [ J + h/2·D   J_Tᵀ ] [ ω⁺ ]   [ (J − h/2·D)·ω + h·T ]
+    [ J_C         0    ] [ λ  ] = [ v                   ]
 
 J: diagonal inertias (kg·m²); D: constant damping matrix (shaft drag, the linear term of
-viscous couplings, clutch viscous drag; implicit, so its dissipation h·ω⁺ᵀDω⁺ ≥ 0);
+viscous couplings, clutch viscous drag; trapezoidal, so its dissipation is h·ω̄ᵀDω̄ ≥ 0);
 T: explicit torques (sources, actuators, kinetic clutch torque, non-linear viscous terms);
 J_C: active constraint rows (meshes, joints, speed sources, stuck clutches); v: their
 right-hand side (speed-source targets at the end of the step, 0 otherwise); λ = h·F, the
@@ -14,15 +14,17 @@ impulses of the multipliers F (mesh forces; a stuck clutch's F is its transmitte
 J_T = J_C for loss-free rows; a lossy row scales its driven port by η (elements.py).
 
 Because the constraints are imposed on ω⁺ itself they never drift. Multiplying the first
-block row by ω⁺ᵀ gives the kinetic energy change exactly:
+block row by the step's mean speed ω̄ = (ω + ω⁺)/2 gives the kinetic energy change exactly:
 
-    ΔE_k = h·Tᵀω⁺ − h·ω⁺ᵀDω⁺ − λᵀJ_T·ω⁺ − ½(ω⁺ − ω)ᵀJ(ω⁺ − ω),
+    ΔE_k = h·Tᵀω̄ − h·ω̄ᵀDω̄ − λᵀJ_T·ω̄,
 
 which is how the energy ledger counts work and losses, so the balance closes to rounding.
-Every term is sign-definite: the work of sources at ω⁺; the losses h·ω⁺ᵀDω⁺, mesh losses
-λ(J_T − J_C)ω⁺ (≥ 0 by the mode rules below) and kinetic clutch torque × slip⁺; and the last
-term, the implicit step's own dissipation (``numerical`` in the ledger: it includes the
-impact loss of a clutch locking within a step and shrinks with h).
+The work of a torque held over the step is h·T·ω̄ (exact for a constant torque). The losses
+are sign-definite: h·ω̄ᵀDω̄, the mesh losses λ(J_T − J_C)ω̄ (≥ 0 by the mode rules below) and
+kinetic clutch torque × mean slip. ``numerical`` in the ledger collects the discrete events
+that a step cannot resolve in time: the work λ·(row·ω̄) of a lock row in the step that locks it
+(the impulsive lock-up of a discrete clutch, half the slip it removes) and the friction work of
+a pack whose slip reverses within one step.
 
 Discrete state, resolved per step by an active-set iteration on cached KKT inverses:
 
@@ -42,8 +44,9 @@ Discrete state, resolved per step by an active-set iteration on cached KKT inver
   ZF differential) adds no row and carries no torque while the others hold; a lock that
   contradicts the other rows (a rig forcing a speed difference) is released.
 
-The discrete configurations are few, so the KKT inverse of each is computed once and cached:
-a step is a handful of matrix-vector products.
+The discrete configurations are few, so the KKT inverse of each is computed once and cached,
+folded with every projection of the speeds that the checks and the ledger need: a step is one
+matrix-vector product and some scalar logic.
 """
 
 from __future__ import annotations
@@ -121,10 +124,10 @@ class ClutchStatus:
 class _Config:
     """Cached solution operators for one discrete configuration (modes, locks, dt).
 
-    ``k_all @ x (+ k_target @ v)``, x = [ω; drive values u; kinetic clutch torques; non-linear
-    viscous torques] (T = D_uᵀu − C_clᵀτ_cl − C_vcᵀτ_vc), gives in one product ω⁺ (n), λ (m) and the
-    projections of ω⁺ that the step's checks and bookkeeping need (``observe`` rows, in the
-    order of :class:`_Obs`).
+    ``k_all @ x (+ k_target @ v)``, with x = [ω; drive values u; kinetic clutch torques;
+    non-linear viscous torques] (T = D_uᵀu − C_clᵀτ_cl − C_vcᵀτ_vc), gives in one product
+    ω⁺ (n), λ (m), then the observations of :class:`_Obs`: means over the step (at ω̄) and
+    end values (at ω⁺).
     """
 
     k_all: np.ndarray  # (n + m + n_obs, n + n_drive + n_clutch + n_viscous)
@@ -132,20 +135,24 @@ class _Config:
     jt: np.ndarray  # (m, n) J_T of the active rows
     lock_pos: dict[int, int]  # clutch index → position of its row among the active rows
     mesh_lock_pos: dict[int, int]  # stuck lossy mesh (index in _lossy) → its lock row
-    mesh_loss: np.ndarray  # (n_lossy, n): λ_k · (row k · ω⁺) is lossy row k's loss (J)
+    mesh_loss: np.ndarray  # (n_lossy, n): λ_k · (row k · ω̄) is lossy row k's loss (J)
     m: int
 
 
 @dataclass(frozen=True)
 class _Obs:
-    """Where each projection of ω⁺ sits in the observation block of a solution."""
+    """Where each observation sits in the block after ω⁺ and λ. ``mean_*`` are at ω̄, the
+    rest at ω⁺ (and, kept from the last step, at the next step's start)."""
 
-    ports: slice  # port a, then port b · ω⁺ of every lossy row (power-flow checks)
-    mesh_loss: slice  # mesh loss rows · ω⁺
-    damping: slice  # D·ω⁺
-    drive: slice  # source and actuator directions · ω⁺
-    slip: slice  # clutch slips
-    vc: slice  # viscous coupling slips
+    mean_ports: slice  # port a, then port b · ω̄ of every lossy row (power-flow checks)
+    mean_mesh_loss: slice  # the configuration's mesh loss rows · ω̄
+    mean_drive: slice  # source and actuator directions · ω̄ (their work)
+    mean_slip: slice  # clutch slips at ω̄
+    mean_damping: slice  # √c-weighted drag rows · ω̄: the damping loss is h·|·|²
+    mean_vc: slice  # viscous coupling slips at ω̄
+    rel: slice  # port a · ω⁺ of every lossy row (locking checks)
+    slip: slice  # clutch slips at ω⁺
+    vc: slice  # viscous coupling slips at ω⁺
 
 
 @dataclass
@@ -157,6 +164,7 @@ class _Step:
     lam: np.ndarray | None = None
     config: _Config | None = None
     omega: np.ndarray | None = None
+    omega_start: np.ndarray | None = None  # the speeds at the start of the step
     cl_torque: np.ndarray | None = None  # kinetic torque of the slipping clutches
     vc_torque: np.ndarray | None = None  # explicit non-linear viscous torques
 
@@ -284,7 +292,6 @@ class Network:
         for i in range(len(self._viscous)):
             self._damping += self._vc_b1[i] * np.outer(self._vc[i], self._vc[i])
         self._vc_nonlinear = [i for i, v in enumerate(self._viscous) if any(v.coefficients[1:])]
-        self._shaft_drag = np.array([s.damping for s in layout.shafts], dtype=float)
         self._sources = [e for e in layout.elements if isinstance(e, TorqueSource)]
         self._source_input = {s.input: i for i, s in enumerate(self._sources)}
         self._source_dir = self._matrix([self._pair(s.shaft, None) for s in self._sources])
@@ -296,11 +303,27 @@ class Network:
         self._source_value = self._drive_value[: len(self._sources)]  # views
         self._tact_value = self._drive_value[len(self._sources):]
         self._drive_dir = np.vstack([self._source_dir, self._tact_dir])
-        sizes = [2 * len(self._lossy), len(self._lossy), self._n, len(self._drive_dir),
-                 len(self._clutches), len(self._viscous)]
+        # D = Σ c·d·dᵀ over drag rows d (shafts, packs, viscous b1): h·ω̄ᵀDω̄ = h·Σ(√c·d·ω̄)²
+        drag = ([(f"{sh.name}.drag", sh.damping, self._pair(sh.name, None))
+                 for sh in layout.shafts if sh.damping > 0.0]
+                + [(c.name, c.friction.viscous_drag, self._cl[i])
+                   for i, c in enumerate(self._clutches) if c.friction.viscous_drag > 0.0]
+                + [(v.name, v.coefficients[0], self._vc[i])
+                   for i, v in enumerate(self._viscous) if v.coefficients[0] > 0.0])
+        self._drag_names = [name for name, _, _ in drag]
+        self._drag_rows = self._matrix([np.sqrt(c) * d for _, c, d in drag])
+        n_l = len(self._lossy)
+        self._mean_rows = np.vstack([self._lossy_cab.reshape(-1, self._n),
+                                     np.zeros((n_l, self._n)),  # the config's mesh loss rows
+                                     self._drive_dir, self._cl, self._drag_rows, self._vc])
+        self._end_rows = np.vstack([self._lossy_cab[:n_l].reshape(-1, self._n),
+                                    self._cl, self._vc])
+        sizes = [2 * n_l, n_l, len(self._drive_dir), len(self._clutches), len(drag),
+                 len(self._viscous), n_l, len(self._clutches), len(self._viscous)]
         ends = np.cumsum(sizes).tolist()
         self._obs = _Obs(*(slice(e - k, e) for e, k in zip(ends, sizes, strict=True)))
-        self._obs_last: np.ndarray | None = None  # the last step's projections of ω⁺
+        self._n_mean = ends[5]
+        self._end_last: np.ndarray | None = None  # the last step's end observations
         # what each torque-sensing law reads: (clutch, row, shaft index)
         self._sensors = [(i, self._row_of_element[self._clutches[i].pressure.element],
                           self._index[self._clutches[i].pressure.shaft]) for i in self._sensing]
@@ -389,7 +412,7 @@ class Network:
             worst = self._rows[int(np.abs(residual).argmax())].element
             raise ValueError(f"the speeds {speeds} contradict element {worst!r}")
         self.omega = omega
-        self._obs_last = None
+        self._end_last = None
         for i in range(len(self._clutches)):
             self._stuck[i] = False
             self._direction[i] = float(np.sign(self._cl[i] @ omega))
@@ -444,7 +467,7 @@ class Network:
             return float(-self._cl[c, i] * self._transmitted()[c])
         if isinstance(e, ViscousCoupling):
             k = self._viscous.index(e)
-            dw = float(self._vc[k] @ last.omega)
+            dw = float(self._vc[k] @ self._mean_speeds())
             return float(-self._vc[k, i] * (self._vc_b1[k] * dw + last.vc_torque[k]))
         if isinstance(e, TorqueSource):
             return float(self._source_value[self._sources.index(e)] * (e.shaft == shaft))
@@ -468,7 +491,7 @@ class Network:
         out = last.cl_torque.copy()
         for c, pos in last.config.lock_pos.items():
             out[c] = last.lam[pos] / last.dt
-        return out + self._cl_drag * (self._cl @ last.omega)
+        return out + self._cl_drag * (self._cl @ self._mean_speeds())
 
     @property
     def powers(self) -> dict[str, float]:
@@ -478,7 +501,7 @@ class Network:
             return {}
         names = [e.name for e in self._sources] + [e.name for e in self._tactuators] + [
             self._rows[r].element for r in self._target_rows]
-        values = self._step_work(last.lam, last.omega) / last.dt
+        values = self._step_work(last.lam, self._mean_speeds()) / last.dt
         return dict(zip(names, values.tolist(), strict=True))
 
     @property
@@ -487,19 +510,19 @@ class Network:
         last = self._last
         if last.lam is None:
             return {}
-        w, cfg = last.omega, last.config
+        w, cfg = self._mean_speeds(), last.config
         mesh = last.lam[: self._n_lossy] * (cfg.mesh_loss @ w) / last.dt
-        slip = self._cl @ w
-        friction = np.where(self._stuck, 0.0, last.cl_torque * slip) if len(slip) else slip
+        slip = (self._cl @ w).tolist()
+        start = self._end_rows @ last.omega_start
+        friction = [0.0 if rev else float(t) * s for rev, t, s in
+                    zip(self._reversed(start), last.cl_torque, slip, strict=True)]
         dw = self._vc @ w
+        drag = (self._drag_rows @ w) ** 2
         parts = [
             zip([self._rows[r].element for r in self._lossy], mesh.tolist(), strict=True),
-            zip([c.name for c in self._clutches],
-                (friction + self._cl_drag * slip * slip).tolist(), strict=True),
-            zip([v.name for v in self._viscous],
-                ((self._vc_b1 * dw + last.vc_torque) * dw).tolist(), strict=True),
-            ((f"{s.name}.drag", s.damping * float(w[i]) ** 2)
-             for i, s in enumerate(self.layout.shafts) if s.damping),
+            zip([c.name for c in self._clutches], friction, strict=True),
+            zip([v.name for v in self._viscous], (last.vc_torque * dw).tolist(), strict=True),
+            zip(self._drag_names, drag.tolist(), strict=True),
         ]
         out: dict[str, float] = {}
         for part in parts:
@@ -507,8 +530,12 @@ class Network:
                 out[name] = out.get(name, 0.0) + value
         return out
 
+    def _mean_speeds(self) -> np.ndarray:
+        """ω̄ of the last step, at which its work and losses are counted."""
+        return 0.5 * (self._last.omega_start + self._last.omega)
+
     def _step_work(self, lam: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """Work (J) each source, actuator and speed source did in the step that ended at w."""
+        """Work (J) each source, actuator and speed source did in the last step (w = ω̄)."""
         work = self._last.dt * self._drive_value * (self._drive_dir @ w)
         if self._target_rows:
             rows = self._target_rows
@@ -552,7 +579,7 @@ class Network:
                 where[key] = candidate.shape[0] - 1
                 jc = candidate
                 locks.append(vector)
-        # Mesh loss (J_T − J_C)·ω⁺ written through the energy the driving port gives, so a
+        # Mesh loss (J_T − J_C)·ω̄ written through the energy the driving port gives, so a
         # consistent mode gives a loss ≥ 0 exactly, not merely to rounding.
         mesh_loss = np.zeros((len(self._lossy), n))
         for k, row in enumerate(self._lossy):
@@ -563,19 +590,23 @@ class Network:
         jt = np.vstack([jt, *locks]) if locks else jt
         m = jc.shape[0]
         kkt = np.zeros((n + m, n + m))
-        kkt[:n, :n] = np.diag(self._inertia) + dt * self._damping
+        kkt[:n, :n] = np.diag(self._inertia) + 0.5 * dt * self._damping
         kkt[:n, n:] = jt.T
         kkt[n:, :n] = jc
         inv = _inverse(kkt)
         k_torque = dt * inv[:, :n]
         # x = [ω; drive values; kinetic clutch torques; non-linear viscous torques]
-        k_ot = np.hstack([inv[:, :n] * self._inertia, k_torque @ self._drive_dir.T,
-                          -k_torque @ self._cl.T, -k_torque @ self._vc.T])
+        k_ot = np.hstack([inv[:, :n] @ (np.diag(self._inertia) - 0.5 * dt * self._damping),
+                          k_torque @ self._drive_dir.T, -k_torque @ self._cl.T,
+                          -k_torque @ self._vc.T])
         k_target = inv[:, n:n + n_perm]
-        observe = np.vstack([self._lossy_cab.reshape(-1, n), mesh_loss, self._damping,
-                             self._drive_dir, self._cl, self._vc])
-        return _Config(k_all=np.vstack([k_ot, observe @ k_ot[:n]]),
-                       k_target=np.vstack([k_target, observe @ k_target[:n]]),
+        mean_rows = self._mean_rows.copy()
+        mean_rows[self._obs.mean_mesh_loss] = mesh_loss
+        select_omega = np.eye(n, k_ot.shape[1])  # x ↦ ω
+        k_mean = 0.5 * (mean_rows @ select_omega + mean_rows @ k_ot[:n])
+        return _Config(k_all=np.vstack([k_ot, k_mean, self._end_rows @ k_ot[:n]]),
+                       k_target=np.vstack([k_target, 0.5 * mean_rows @ k_target[:n],
+                                           self._end_rows @ k_target[:n]]),
                        jt=jt, lock_pos=lock_pos, mesh_lock_pos=mesh_lock_pos,
                        mesh_loss=mesh_loss, m=m)
 
@@ -600,19 +631,20 @@ class Network:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
         omega = self.omega
         n_cl = len(self._clutches)
-        start = self._obs_last  # projections of the present ω, from the last step
+        start = self._end_last  # the present ω's observations, from the last step
         if start is None:
-            start = self._observe(omega)
+            start = self._end_rows @ omega
+        o = self._obs
         if n_cl:
             self._update_clutch_capacities()
-            slips = start[self._obs.slip].tolist()
+            slips = start[self._end(o.slip)].tolist()
             for i in range(n_cl):
                 self._changes[i] = 0
                 if not self._stuck[i] and slips[i] != 0.0:
                     self._direction[i] = 1.0 if slips[i] > 0.0 else -1.0
         vc_torque = self._viscous_torques(start)
         flips = [0] * self._n_lossy
-        rel0 = start[self._obs.ports][: self._n_lossy].tolist()
+        rel0 = start[self._end(o.rel)].tolist()
         eps = self.power_threshold * dt
         # Every iteration that changes something uses up one unit of a finite budget (two
         # changes per clutch, four flips per mesh, one drop per viscous term), so this
@@ -635,19 +667,17 @@ class Network:
                 changed |= self._drop_reversing_viscous(start, obs, vc_torque)
             if not changed:
                 break
-        self._commit(cfg, lam, omega, omega_new, obs, dt, cl_torque, vc_torque)
+        self._commit(cfg, lam, omega, omega_new, start, obs, dt, cl_torque, vc_torque)
 
-    def _observe(self, omega: np.ndarray) -> np.ndarray:
-        """The observation block (:class:`_Obs`) for speeds ω, outside a solve."""
-        mesh_loss = np.zeros((self._n_lossy, self._n))
-        return np.vstack([self._lossy_cab.reshape(-1, self._n), mesh_loss, self._damping,
-                          self._drive_dir, self._cl, self._vc]) @ omega
+    def _end(self, part: slice) -> slice:
+        """Where an end observation sits among the end observations alone."""
+        return slice(part.start - self._n_mean, part.stop - self._n_mean)
 
     def _viscous_torques(self, start: np.ndarray) -> np.ndarray:
         """Non-linear viscous torques at the slips of the step's start (explicit)."""
         if not self._vc_nonlinear:
             return np.zeros(len(self._viscous))
-        dw = start[self._obs.vc].tolist()
+        dw = start[self._end(self._obs.vc)].tolist()
         return np.array([v.nonlinear_torque(d) for v, d in zip(self._viscous, dw, strict=True)])
 
     def _drop_reversing_viscous(self, start: np.ndarray, obs: np.ndarray,
@@ -655,7 +685,7 @@ class Network:
         """An explicit non-linear viscous torque whose slip reverses within the step would do
         negative work; near Δω = 0 it is O(Δω²), so it is dropped for that step."""
         changed = False
-        before, after = start[self._obs.vc], obs[self._obs.vc]
+        before, after = start[self._end(self._obs.vc)], obs[self._obs.vc]
         for k in self._vc_nonlinear:
             if vc_torque[k] != 0.0 and before[k] * after[k] < 0.0:
                 vc_torque[k] = 0.0
@@ -706,9 +736,9 @@ class Network:
         """Keep each lossy mesh's mode while the power it assumes flows that way (module
         docstring); ``rel0`` are the port-a relative speeds at the start of the step."""
         n_l = self._n_lossy
-        ports = obs[self._obs.ports]
-        rel = ports[:n_l].tolist()  # port a relative speed at the end of the step
-        q = (ports.reshape(2, n_l) * lam[:n_l]).ravel().tolist()
+        rel = obs[self._obs.rel].tolist()  # port a relative speed at the end of the step
+        # energy given by port a, by port b, at ω̄ as the ledger counts it
+        q = (obs[self._obs.mean_ports].reshape(2, n_l) * lam[:n_l]).ravel().tolist()
         q_a, q_b = q[:n_l], q[n_l:]  # energy given by port a, by port b
         changed = False
         for k, mode in enumerate(self._modes):
@@ -756,37 +786,61 @@ class Network:
         return MODE_S
 
     def _commit(self, cfg: _Config, lam: np.ndarray, omega: np.ndarray, omega_new: np.ndarray,
-                obs: np.ndarray, dt: float, cl_torque: np.ndarray, vc_torque: np.ndarray) -> None:
-        """Store the step and book its work and losses, all counted at ω⁺ (module docstring).
+                start: np.ndarray, obs: np.ndarray, dt: float, cl_torque: np.ndarray,
+                vc_torque: np.ndarray) -> None:
+        """Store the step and book its work and losses at ω̄ (module docstring).
 
         The per-element figures (``powers``, ``losses``) are derived from what is stored here
         only when asked for; the ledger books their totals with the same formulas.
         """
-        w, o = omega_new, self._obs
-        self._obs_last = obs
+        o = self._obs
+        self._end_last = obs[self._n_mean:]
         last = self._last
-        last.dt, last.lam, last.config, last.omega = dt, lam, cfg, w
-        last.cl_torque, last.vc_torque = cl_torque, vc_torque
-        self.omega = w
+        last.dt, last.lam, last.config, last.omega = dt, lam, cfg, omega_new
+        last.omega_start, last.cl_torque, last.vc_torque = omega, cl_torque, vc_torque
+        self.omega = omega_new
         self.time += dt
         if self._sensing:
             self._update_sensed(dt)
-        self._work[: len(self._drive_value)] += (dt * obs[o.drive]) * self._drive_value
+        n_d = len(self._drive_value)
+        self._work[:n_d] += (dt * obs[o.mean_drive]) * self._drive_value
         if self._target_rows:
             rows = self._target_rows
-            self._work[len(self._drive_value):] -= lam[rows] * (self._jc_perm[rows] @ w)
-        loss = dt * float(w @ obs[o.damping])  # shaft, clutch and viscous drag
-        if self._lossy:
-            loss += float(lam[: self._n_lossy] @ obs[o.mesh_loss])
+            w_mean = 0.5 * (omega + omega_new)
+            self._work[n_d:] -= lam[rows] * (self._jc_perm[rows] @ w_mean)
+        drag = obs[o.mean_damping]
+        loss = dt * float(drag @ drag)  # shaft, pack and viscous drag
+        numerical = 0.0
+        if self._n_lossy:
+            loss += float(lam[: self._n_lossy] @ obs[o.mean_mesh_loss])
+            if cfg.mesh_lock_pos:
+                port_a = obs[o.mean_ports]
+                for k, pos in cfg.mesh_lock_pos.items():
+                    numerical += float(lam[pos] * port_a[k])
         if len(self._clutches):
-            # slipping packs: kinetic torque × slip⁺ (cl_torque is 0 for stuck ones, whose
-            # slip⁺ is zero: a lock-up's impact loss is part of the numerical dissipation)
-            loss += dt * float(cl_torque @ obs[o.slip])
+            # Slipping packs: kinetic torque × mean slip (cl_torque is 0 for stuck ones). A
+            # pack whose slip reversed within the step (it failed to lock at the crossing)
+            # applied the new direction's torque to the whole step: that work is the
+            # discrete event's, booked with the numerical terms as lock-ups are.
+            slip_mean = obs[o.mean_slip].tolist()
+            for c, is_reversed in enumerate(self._reversed(start)):
+                friction = dt * float(cl_torque[c]) * slip_mean[c]
+                if is_reversed:
+                    numerical += friction
+                else:
+                    loss += friction
+            for c, pos in cfg.lock_pos.items():
+                numerical += float(lam[pos]) * slip_mean[c]
         if self._vc_nonlinear:
-            loss += dt * float(vc_torque @ obs[o.vc])
+            loss += dt * float(vc_torque @ obs[o.mean_vc])
         self._loss_total += loss
-        jump = w - omega
-        self._numerical += 0.5 * float(self._inertia @ (jump * jump))
+        self._numerical += numerical
+
+    def _reversed(self, start: np.ndarray) -> list[bool]:
+        """Slipping packs whose slip at the start of the step opposes their direction now."""
+        return [not stuck and d * s0 < 0.0 for stuck, d, s0 in
+                zip(self._stuck, self._direction, start[self._end(self._obs.slip)].tolist(),
+                    strict=True)]
 
     def _update_sensed(self, dt: float) -> None:
         last = self._last
