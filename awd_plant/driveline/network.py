@@ -323,6 +323,14 @@ class Network:
         ends = np.cumsum(sizes).tolist()
         self._obs = _Obs(*(slice(e - k, e) for e, k in zip(ends, sizes, strict=True)))
         self._n_mean = ends[5]
+        o = self._obs
+        self._end_rel, self._end_slip, self._end_vc = (
+            slice(p.start - self._n_mean, p.stop - self._n_mean) for p in (o.rel, o.slip, o.vc))
+        self._start_slips: list[float] = [0.0] * len(self._clutches)
+        # how each pack's pressure is found: 0 commanded, 1 constant, 2 torque-sensing
+        self._law = [0 if isinstance(c.pressure, ActuatorPressure) else
+                     1 if isinstance(c.pressure, ConstantPressure) else 2
+                     for c in self._clutches]
         self._end_last: np.ndarray | None = None  # the last step's end observations
         # what each torque-sensing law reads: (clutch, row, shaft index)
         self._sensors = [(i, self._row_of_element[self._clutches[i].pressure.element],
@@ -513,9 +521,9 @@ class Network:
         w, cfg = self._mean_speeds(), last.config
         mesh = last.lam[: self._n_lossy] * (cfg.mesh_loss @ w) / last.dt
         slip = (self._cl @ w).tolist()
-        start = self._end_rows @ last.omega_start
+        start_slips = (self._cl @ last.omega_start).tolist()
         friction = [0.0 if rev else float(t) * s for rev, t, s in
-                    zip(self._reversed(start), last.cl_torque, slip, strict=True)]
+                    zip(self._reversed(start_slips), last.cl_torque, slip, strict=True)]
         dw = self._vc @ w
         drag = (self._drag_rows @ w) ** 2
         parts = [
@@ -613,10 +621,10 @@ class Network:
     def _update_clutch_capacities(self) -> None:
         """Apply pressure of each pack from its law, then its kinetic and static capacity."""
         for i, c in enumerate(self._clutches):
-            law = c.pressure
-            if isinstance(law, ActuatorPressure):
+            law, kind = c.pressure, self._law[i]
+            if kind == 0:
                 p = self.commands[law.actuator] * self._per_command[i]
-            elif isinstance(law, ConstantPressure):
+            elif kind == 1:
                 p = law.value
             else:
                 p = law.preload + law.gain * abs(self._sensed[i])
@@ -634,17 +642,16 @@ class Network:
         start = self._end_last  # the present ω's observations, from the last step
         if start is None:
             start = self._end_rows @ omega
-        o = self._obs
         if n_cl:
             self._update_clutch_capacities()
-            slips = start[self._end(o.slip)].tolist()
+            slips = self._start_slips = start[self._end_slip].tolist()
             for i in range(n_cl):
                 self._changes[i] = 0
                 if not self._stuck[i] and slips[i] != 0.0:
                     self._direction[i] = 1.0 if slips[i] > 0.0 else -1.0
         vc_torque = self._viscous_torques(start)
         flips = [0] * self._n_lossy
-        rel0 = start[self._end(o.rel)].tolist()
+        rel0 = start[self._end_rel].tolist()
         eps = self.power_threshold * dt
         # Every iteration that changes something uses up one unit of a finite budget (two
         # changes per clutch, four flips per mesh, one drop per viscous term), so this
@@ -669,15 +676,11 @@ class Network:
                 break
         self._commit(cfg, lam, omega, omega_new, start, obs, dt, cl_torque, vc_torque)
 
-    def _end(self, part: slice) -> slice:
-        """Where an end observation sits among the end observations alone."""
-        return slice(part.start - self._n_mean, part.stop - self._n_mean)
-
     def _viscous_torques(self, start: np.ndarray) -> np.ndarray:
         """Non-linear viscous torques at the slips of the step's start (explicit)."""
         if not self._vc_nonlinear:
             return np.zeros(len(self._viscous))
-        dw = start[self._end(self._obs.vc)].tolist()
+        dw = start[self._end_vc].tolist()
         return np.array([v.nonlinear_torque(d) for v, d in zip(self._viscous, dw, strict=True)])
 
     def _drop_reversing_viscous(self, start: np.ndarray, obs: np.ndarray,
@@ -685,7 +688,7 @@ class Network:
         """An explicit non-linear viscous torque whose slip reverses within the step would do
         negative work; near Δω = 0 it is O(Δω²), so it is dropped for that step."""
         changed = False
-        before, after = start[self._end(self._obs.vc)], obs[self._obs.vc]
+        before, after = start[self._end_vc], obs[self._obs.vc]
         for k in self._vc_nonlinear:
             if vc_torque[k] != 0.0 and before[k] * after[k] < 0.0:
                 vc_torque[k] = 0.0
@@ -823,7 +826,7 @@ class Network:
             # applied the new direction's torque to the whole step: that work is the
             # discrete event's, booked with the numerical terms as lock-ups are.
             slip_mean = obs[o.mean_slip].tolist()
-            for c, is_reversed in enumerate(self._reversed(start)):
+            for c, is_reversed in enumerate(self._reversed(self._start_slips)):
                 friction = dt * float(cl_torque[c]) * slip_mean[c]
                 if is_reversed:
                     numerical += friction
@@ -836,11 +839,10 @@ class Network:
         self._loss_total += loss
         self._numerical += numerical
 
-    def _reversed(self, start: np.ndarray) -> list[bool]:
+    def _reversed(self, start_slips: list[float]) -> list[bool]:
         """Slipping packs whose slip at the start of the step opposes their direction now."""
         return [not stuck and d * s0 < 0.0 for stuck, d, s0 in
-                zip(self._stuck, self._direction, start[self._end(self._obs.slip)].tolist(),
-                    strict=True)]
+                zip(self._stuck, self._direction, start_slips, strict=True)]
 
     def _update_sensed(self, dt: float) -> None:
         last = self._last
