@@ -84,21 +84,30 @@ def naive_reference(net: Network, inputs: np.ndarray, batch: int = 100) -> list[
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--steps", type=int, default=20_000, help="steps per layout")
+    parser.add_argument("--steps", type=int, default=4_000, help="steps per layout and round")
+    parser.add_argument("--rounds", type=int, default=5,
+                        help="rounds; every round times each network once, interleaved, so "
+                             "that the machine's slow spells spread over all of them")
     args = parser.parse_args()
     inputs = drive_inputs(args.steps)
-    print(f"driveline step benchmark: {args.steps} steps per layout, dt = {DT * 1e3:g} ms")
+    print(f"driveline step benchmark: {args.rounds} rounds × {args.steps} steps per network, "
+          f"dt = {DT * 1e3:g} ms")
+    nets = {name: full_network(name) for name in LAYOUTS}
+    reference = full_network("open_real")
+    samples: dict[str, list[float]] = {name: [] for name in ("naive", *LAYOUTS)}
+    for k in range(args.rounds):
+        samples["naive"] += naive_reference(reference, inputs)
+        for name, net in nets.items():
+            samples[name] += time_steps(net, inputs)
+        print(f"round {k + 1}/{args.rounds} done", file=sys.stderr)
+    ref_median = statistics.median(samples["naive"])
     print(f"{'network':<28} {'shafts':>6} {'median µs':>10} {'p90 µs':>8} {'vs naive':>9}")
-    ref = naive_reference(full_network("open_real"), inputs)
-    ref_median = statistics.median(ref)
     print(f"{'naive np.linalg.solve':<28} {'':>6} {ref_median:10.2f} "
-          f"{np.percentile(ref, 90):8.2f} {1.0:9.2f}")
-    for name in LAYOUTS:
-        net = full_network(name)
-        samples = time_steps(net, inputs)
-        median = statistics.median(samples)
+          f"{np.percentile(samples['naive'], 90):8.2f} {1.0:9.2f}")
+    for name, net in nets.items():
+        median = statistics.median(samples[name])
         print(f"{'full AWD, ' + name:<28} {len(net.shaft_names):6d} {median:10.2f} "
-              f"{np.percentile(samples, 90):8.2f} {median / ref_median:9.2f}")
+              f"{np.percentile(samples[name], 90):8.2f} {median / ref_median:9.2f}")
     return 0
 
 
