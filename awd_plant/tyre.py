@@ -1,0 +1,112 @@
+"""Tyre force laws: the Magic Formula on each surface, combined slip, load sensitivity, and the
+simple arctan law of seed 000 eq. 17.
+
+Conventions (SAE/ISO, REP-103 wheel frame: x forward along the wheel heading, y left):
+longitudinal slip κ = (ω·r − v_x)/max(|v_x|, v_min) (> 0 driving), slip angle α = −atan(v_y/|v_x|)
+(> 0 gives a force to the left), forces in N, positive along +x and +y of the wheel frame.
+
+Pure slip:    μ(s) = D·sin(C·arctan(B·s − E·(B·s − arctan(B·s))))      (thesis eq. 4-1 with C)
+Combined:     σ_x = κ, σ_y = tan α, σ = √(σ_x² + σ_y²) (the slip vector);
+              F = μ(σ)·F_z·λ(F_z) directed along (σ_x, σ_y): F_x = F·σ_x/σ, F_y = F·σ_y/σ,
+              which bounds the resultant by the friction circle μ_peak·F_z and keeps the pure-slip
+              curves exactly the surface's μ(κ) (the thesis's μ_max table) and μ(tan α).
+Load:         λ(F_z) = 1 − k_load·(F_z − F_z0)/F_z0, the usual fall of μ with load.
+Seed 000:     F = μ·F_z·(2/π)·arctan(20·κ)  (eq. 17 per wheel, F_z the wheel's share of m·g).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+
+@dataclass(frozen=True)
+class MagicFormula:
+    """μ(s) = D·sin(C·arctan(B·s − E·(B·s − arctan(B·s)))), odd in s."""
+
+    B: float
+    C: float
+    D: float
+    E: float
+
+    def mu(self, s: float) -> float:
+        bs = self.B * s
+        return self.D * math.sin(self.C * math.atan(bs - self.E * (bs - math.atan(bs))))
+
+    def peak(self, lo: float = 0.0, hi: float = 1.0, samples: int = 2001) -> tuple[float, float]:
+        """(s, μ) of the largest μ for s in [lo, hi], on a fine grid."""
+        best = max(((lo + (hi - lo) * k / (samples - 1)) for k in range(samples)), key=self.mu)
+        return best, self.mu(best)
+
+
+@dataclass(frozen=True)
+class Surface:
+    name: str
+    description: str
+    law: MagicFormula
+
+    @property
+    def mu_peak(self) -> float:
+        return self.law.peak()[1]
+
+
+def load_surfaces(path: str | Path) -> dict[str, Surface]:
+    """Read ``config/surfaces.yaml``; errors name the file, surface and field."""
+    path = Path(path)
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    if not isinstance(data, dict) or not data:
+        raise ValueError(f"{path}: expected a mapping of surface names")
+    out = {}
+    for name, spec in data.items():
+        if not isinstance(spec, dict) or set(spec) - {"description", "longitudinal"}:
+            raise ValueError(f"{path}: surface '{name}': expected the keys description, "
+                             f"longitudinal")
+        coeffs = spec.get("longitudinal")
+        if not isinstance(coeffs, dict) or set(coeffs) != {"B", "C", "D", "E"}:
+            raise ValueError(f"{path}: surface '{name}': field 'longitudinal': expected "
+                             f"{{B, C, D, E}}, got {coeffs!r}")
+        for key, value in coeffs.items():
+            if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
+                raise ValueError(f"{path}: surface '{name}': field 'longitudinal.{key}': "
+                                 f"expected a non-negative number, got {value!r}")
+        law = MagicFormula(**{k: float(v) for k, v in coeffs.items()})
+        out[str(name)] = Surface(str(name), str(spec.get("description", "")), law)
+    return out
+
+
+@dataclass(frozen=True)
+class TyreParams:
+    """Per-tyre parameters: rolling radius (m), nominal load F_z0 (N), load sensitivity
+    k_load (-), relaxation lengths (m) and the speed below which slip is measured against
+    v_min (m/s)."""
+
+    radius: float = 0.3
+    nominal_load: float = 2500.0
+    load_sensitivity: float = 0.0
+    relaxation_long: float = 0.15
+    relaxation_lat: float = 0.4
+    v_min: float = 0.5
+    law: str = "magic_formula"  # or "arctan" (seed 000 eq. 17)
+
+
+def combined_forces(kappa: float, alpha: float, fz: float, surface: Surface,
+                    params: TyreParams) -> tuple[float, float]:
+    """(F_x, F_y) in N in the wheel frame for slip κ, slip angle α (rad) and load F_z (N)."""
+    if fz <= 0.0:
+        return 0.0, 0.0
+    scale = fz * max(0.0, 1.0 - params.load_sensitivity * (fz - params.nominal_load)
+                     / params.nominal_load)
+    if params.law == "arctan":
+        peak = surface.mu_peak
+        return (scale * peak * (2.0 / math.pi) * math.atan(20.0 * kappa),
+                scale * peak * (2.0 / math.pi) * math.atan(20.0 * math.tan(alpha)))
+    sx = kappa
+    sy = math.tan(alpha)
+    sigma = math.hypot(sx, sy)
+    if sigma < 1e-12:
+        return 0.0, 0.0
+    force = scale * surface.law.mu(sigma)
+    return force * sx / sigma, force * sy / sigma
