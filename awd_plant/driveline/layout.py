@@ -342,7 +342,8 @@ def _expand_axles(top: _Fields) -> tuple[dict, dict, dict]:
 
     Each axle is a final drive (bevel pinion/crown, ``ratio`` = ω_input/ω_carrier, efficiency)
     and a differential (open bevel, or ``locked``: a spool) driving the two wheel shafts
-    ``wheel_<axle><l|r>``. The expansion is data: the generated parts are ordinary elements.
+    ``wheel_<axle><l|r>``; ``driven: false`` gives the free-rolling wheel shafts alone. The
+    expansion is data: the generated parts are ordinary elements.
     """
     raw = top.raw("axles", {}) or {}
     if not isinstance(raw, Mapping):
@@ -357,9 +358,13 @@ def _expand_axles(top: _Fields) -> tuple[dict, dict, dict]:
         left, right = _WHEELS[axle]
         carrier = f"{axle}_axle"
         wheel_j = f.raw("wheel_inertia", 1.0)
-        shafts[carrier] = {"inertia": f.raw("carrier_inertia", 0.05)}
         shafts[left] = {"inertia": wheel_j}
         shafts[right] = {"inertia": wheel_j}
+        ports[left], ports[right] = left, right
+        if f.raw("driven", True) is False:  # free-rolling wheels, no final drive
+            f.finish()
+            continue
+        shafts[carrier] = {"inertia": f.raw("carrier_inertia", 0.05)}
         elements[f"{axle}_final_drive"] = {
             "type": "gear", "mesh": "bevel", "a": f.text("input"), "b": carrier,
             "ratio": f.raw("ratio"), "efficiency": f.raw("efficiency", 1.0)}
@@ -371,7 +376,6 @@ def _expand_axles(top: _Fields) -> tuple[dict, dict, dict]:
         else:
             elements[f"{axle}_spool_l"] = {"type": "joint", "a": carrier, "b": left}
             elements[f"{axle}_spool_r"] = {"type": "joint", "a": carrier, "b": right}
-        ports[left], ports[right] = left, right
         f.finish()
     return shafts, elements, ports
 

@@ -8,6 +8,7 @@ shafts:
 elements:
   input_spline: {type: joint, a: input, b: front}
 axles:
+  rear: {driven: false}   # free-rolling wheels
   front: {input: front, ratio: 1.33}
 ports: {input: input, front: front}
 actuators: {}   # passive: nothing for an ECU to command

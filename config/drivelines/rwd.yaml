@@ -8,6 +8,7 @@ shafts:
 elements:
   input_spline: {type: joint, a: input, b: rear}
 axles:
+  front: {driven: false}   # free-rolling wheels
   rear: {input: rear, ratio: 1.33}
 ports: {input: input, rear: rear}
 actuators: {}   # passive: nothing for an ECU to command

@@ -1,0 +1,79 @@
+"""Engine and torque converter (thesis §3.1, Figs. 3-2, 3-3 and 4-5).
+
+Generic engine (Simscape "normalised 3rd-order polynomial matched to peak power"):
+    g(Ω) = P_max·(p1·w + p2·w² − p3·w³),  w = Ω/Ω_P  (spark ignition: p1 = p2 = p3 = 1),
+    P(Ω, θ) = θ·g(Ω) for throttle θ ∈ [0, 1];  τ = P/Ω;  no torque below the stall speed or
+    above the maximum speed (W, rad/s, N·m).
+At low speed τ = θ·P_max·(p1 + p2·w − p3·w²)/Ω_P stays finite, so launches are well posed.
+
+Torque converter (capacity factor K and torque ratio TR as functions of the speed ratio
+SR = Ω_turbine/Ω_pump, tabulated, linear interpolation):
+    τ_pump = sign(Ω_p)·(Ω_p/K(SR))²,  τ_turbine = TR(SR)·τ_pump        (SR ≤ 1, pump drives)
+    τ_turbine = τ_pump = −(Ω_t/K(1/SR))²                                  (SR > 1, overrun)
+K in rad/s/√(N·m). TR·SR ≤ 1 in the tables, so the converter only ever dissipates.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class GenericEngine:
+    max_power: float = 150e3  # W
+    speed_at_max_power: float = 4500.0 * math.pi / 30.0  # rad/s
+    max_speed: float = 6500.0 * math.pi / 30.0  # rad/s
+    stall_speed: float = 0.0  # rad/s
+    inertia: float = 0.2  # kg·m²
+    p1: float = 1.0
+    p2: float = 1.0
+    p3: float = 1.0
+
+    def power_demand(self, speed: float) -> float:
+        """g(Ω) in W: the maximum power at speed Ω."""
+        w = speed / self.speed_at_max_power
+        return self.max_power * (self.p1 * w + self.p2 * w * w - self.p3 * w**3)
+
+    def torque(self, speed: float, throttle: float) -> float:
+        """τ(Ω, θ) in N·m; θ is clipped to [0, 1]."""
+        if speed < self.stall_speed or speed > self.max_speed or speed < 0.0:
+            return 0.0
+        th = min(max(throttle, 0.0), 1.0)
+        w = speed / self.speed_at_max_power
+        return th * self.max_power * (self.p1 + self.p2 * w - self.p3 * w * w) / (
+            self.speed_at_max_power)
+
+
+def _interp(xs: tuple[float, ...], ys: tuple[float, ...], x: float) -> float:
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[-1]:
+        return ys[-1]
+    k = bisect.bisect_right(xs, x) - 1
+    t = (x - xs[k]) / (xs[k + 1] - xs[k])
+    return ys[k] + t * (ys[k + 1] - ys[k])
+
+
+@dataclass(frozen=True)
+class TorqueConverter:
+    """Tables of K(SR) (rad/s/√(N·m)) and TR(SR), SR ascending in [0, 1)."""
+
+    speed_ratio: tuple[float, ...] = (0.0, 0.5, 0.7, 0.8, 0.87, 0.92, 0.96, 0.99)
+    capacity_factor: tuple[float, ...] = (13.0, 13.5, 14.5, 15.5, 17.0, 20.0, 28.0, 60.0)
+    torque_ratio: tuple[float, ...] = (2.2, 1.6, 1.3, 1.15, 1.0, 1.0, 1.0, 1.0)
+
+    def torques(self, pump: float, turbine: float) -> tuple[float, float]:
+        """(τ_pump absorbed, τ_turbine delivered) in N·m for pump and turbine speeds (rad/s)."""
+        if pump <= 0.0 and turbine <= 0.0:
+            return 0.0, 0.0
+        if turbine <= pump:
+            sr = max(turbine, 0.0) / pump
+            k = _interp(self.speed_ratio, self.capacity_factor, sr)
+            t_pump = (pump / k) ** 2
+            return t_pump, _interp(self.speed_ratio, self.torque_ratio, sr) * t_pump
+        sr_inv = max(pump, 0.0) / turbine
+        k = _interp(self.speed_ratio, self.capacity_factor, sr_inv)
+        t = -((turbine / k) ** 2)
+        return t, t
