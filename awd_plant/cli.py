@@ -80,6 +80,34 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write the figure: b and TBR vs input torque (torque sweep), "
                         "dT vs dw (speed sweep), or the split bars")
     p.set_defaults(func=cmd_rig)
+
+    p = sub.add_parser("scenarios", help="list the scenarios, one line each",
+                       description="List config/scenarios/*.yaml: name, duration, description.")
+    p.set_defaults(func=cmd_scenarios)
+
+    p = sub.add_parser(
+        "run", help="run a scenario and record it",
+        description="Run a scenario with a driveline layout, record a rosbag2/MCAP bag and "
+                    "print a KPI summary. The direct transport couples the plant and a fixed "
+                    "or passive command source in-process (no DDS).")
+    p.add_argument("scenario", metavar="SCENARIO", help="scenario name or .yaml path")
+    p.add_argument("--layout", help="driveline layout (default: the scenario's or vehicle's)")
+    p.add_argument("--vehicle", help="vehicle name or .yaml path (default: the scenario's)")
+    p.add_argument("--ecu", default="passive", choices=("passive", "fixed"),
+                   help="command source: passive (actuators at rest) or fixed (the "
+                        "scenario's commands and --command)")
+    p.add_argument("--command", action="append", type=_assignment, default=[],
+                   metavar="ACTUATOR=VALUE", help="a fixed command (with --ecu fixed)")
+    p.add_argument("--transport", default="direct", choices=("direct",),
+                   help="direct: in-process, no DDS (lockstep and realtime come with the "
+                        "ROS 2 nodes)")
+    p.add_argument("--duration", type=float, metavar="S", help="override the duration (s)")
+    p.add_argument("--out", metavar="DIR",
+                   help="bag directory (default bags/<scenario>-<layout>-<ecu>-<time>); "
+                        "never overwritten")
+    p.add_argument("--no-bag", action="store_true", help="run without recording")
+    p.add_argument("--json", action="store_true", help="print the KPI summary as one object")
+    p.set_defaults(func=cmd_run)
     return parser
 
 
@@ -107,9 +135,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_join_negative_values(argv))
     try:
         return int(args.func(args) or 0)
-    except (LayoutError, UsageError) as exc:
+    except (LayoutError, UsageError, FileExistsError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted: the bag so far is closed and readable", file=sys.stderr)
+        return 130
     except BrokenPipeError:
         return 0
 
@@ -125,6 +156,56 @@ def cmd_layouts(args: argparse.Namespace) -> int:
     for name, acts, modes, desc in rows:
         print(f"{name:<{width}}  actuators={acts:<9} modes={modes:<16} {desc}")
     return 0
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    from .config import load_scenario, scenario_names  # noqa: PLC0415
+
+    for name in scenario_names():
+        sc = load_scenario(name)
+        print(f"{name:<20} {sc.duration:6.1f} s  {sc.description}")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    import time  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    from .config import load_scenario  # noqa: PLC0415
+    from .headless import run_direct  # noqa: PLC0415
+
+    scenario = load_scenario(args.scenario)
+    layout = args.layout or scenario.layout
+    if layout is not None:
+        find_layout(layout)  # fail before the run on an unknown layout
+    out = None
+    if not args.no_bag:
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        name = f"{scenario.name}-{layout or 'default'}-{args.ecu}-{stamp}"
+        out = Path(args.out) if args.out else config_dir().parent / "bags" / name
+        if out.exists():
+            raise UsageError(f"{out} exists: refusing to overwrite a recording")
+
+    def progress(t: float, total: float) -> None:
+        if not args.json and sys.stderr.isatty():
+            print(f"\r{scenario.name}: {t:6.2f} / {total:.2f} s", end="", file=sys.stderr,
+                  flush=True)
+
+    try:
+        kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
+                          duration=args.duration, out=out, ecu=args.ecu,
+                          commands=dict(args.command), progress=progress)
+    except (ValueError, KeyError) as exc:
+        raise UsageError(str(exc).strip("'\"")) from None
+    if not args.json and sys.stderr.isatty():
+        print(file=sys.stderr)
+    if args.json:
+        print(json.dumps(kpis, indent=2))
+    else:
+        width = max(len(k) for k in kpis)
+        for key, value in kpis.items():
+            print(f"{key:<{width}}  {value}")
+    return 0 if kpis.get("finite", True) else 1
 
 
 def _rig_runs(args: argparse.Namespace) -> list[RigResult]:

@@ -173,6 +173,7 @@ class Vehicle:
         self.wheels = {w: WheelState() for w in WHEELS}
         self.engine_speed = params.initial_engine_speed
         self.engine_torque = 0.0
+        self.neutral = False  # gearbox in neutral: the engine drives nothing
         self.time = 0.0
         self._positions = params.wheel_positions()
         self._static = params.static_loads()
@@ -280,6 +281,10 @@ class Vehicle:
 
     def _drive(self, dt: float, throttle: float) -> None:
         p = self.params
+        if self.neutral:
+            self.engine_torque = 0.0
+            self.net.set_input(f"{self.net.layout.ports['powertrain']}_torque", 0.0)
+            return
         if p.torque_converter is None:
             self.engine_speed = self.net.speed("engine")
             self.engine_torque = p.engine.torque(self.engine_speed, throttle)

@@ -67,8 +67,9 @@ class LayoutError(ValueError):
         super().__init__(": ".join([*where, message]))
 
 
-class _Fields:
-    """Reads the fields of one mapping, converting units and checking ranges and names."""
+class Fields:
+    """Reads the fields of one mapping, converting units and checking ranges and names; every
+    error names the file, the element (or section) and the field."""
 
     def __init__(self, data: object, source: str, element: str | None, context: str,
                  shafts: Mapping[str, Shaft] | None = None) -> None:
@@ -152,11 +153,11 @@ def _kind(value: object) -> str:
 
 # --- element readers ----------------------------------------------------------------------
 
-def _efficiency(f: _Fields, key: str = "efficiency") -> float:
+def _efficiency(f: Fields, key: str = "efficiency") -> float:
     return f.number(key, u.DIMENSIONLESS, 1.0, lo=0.0, hi=1.0, lo_open=True)
 
 
-def _ratio(f: _Fields, *, teeth_key: str = "teeth", ratio_key: str = "ratio") -> float:
+def _ratio(f: Fields, *, teeth_key: str = "teeth", ratio_key: str = "ratio") -> float:
     """ω_a/ω_b from ``teeth: [z_a, z_b]`` (ratio z_b/z_a) or directly from ``ratio``."""
     if f.has(teeth_key) == f.has(ratio_key):
         raise f.error(ratio_key, f"give exactly one of '{teeth_key}' and '{ratio_key}'")
@@ -170,13 +171,13 @@ def _ratio(f: _Fields, *, teeth_key: str = "teeth", ratio_key: str = "ratio") ->
     return float(teeth[1]) / float(teeth[0])
 
 
-def _distinct(f: _Fields, *keys: str) -> None:
+def _distinct(f: Fields, *keys: str) -> None:
     names = [f.data.get(k) for k in keys if f.data.get(k) not in (None, GROUND)]
     if len(set(names)) != len(names):
         raise f.error(keys[-1], f"the shafts {', '.join(keys)} must be different, got {names}")
 
 
-def _gear(name: str, f: _Fields) -> GearPair:
+def _gear(name: str, f: Fields) -> GearPair:
     a, b = f.shaft("a"), f.shaft("b")
     _distinct(f, "a", "b")
     mesh = f.text("mesh", "external", ("external", "internal", "bevel"))
@@ -184,25 +185,25 @@ def _gear(name: str, f: _Fields) -> GearPair:
     return GearPair(name, a, b, ratio, mesh == "external", _efficiency(f))
 
 
-def _chain(name: str, f: _Fields) -> GearPair:
+def _chain(name: str, f: Fields) -> GearPair:
     a, b = f.shaft("a"), f.shaft("b")
     _distinct(f, "a", "b")
     return GearPair(name, a, b, _ratio(f), False, _efficiency(f))
 
 
-def _joint(name: str, f: _Fields) -> RigidJoint:
+def _joint(name: str, f: Fields) -> RigidJoint:
     a, b = f.shaft("a"), f.shaft("b")
     _distinct(f, "a", "b")
     return RigidJoint(name, a, b)
 
 
-def _differential(name: str, f: _Fields) -> BevelDifferential:
+def _differential(name: str, f: Fields) -> BevelDifferential:
     c, a, b = f.shaft("carrier"), f.shaft("a"), f.shaft("b")
     _distinct(f, "carrier", "a", "b")
     return BevelDifferential(name, c, a, b, _efficiency(f))
 
 
-def _planetary(name: str, f: _Fields) -> Planetary:
+def _planetary(name: str, f: Fields) -> Planetary:
     s, r, c = f.shaft("sun"), f.shaft("ring"), f.shaft("carrier")
     _distinct(f, "sun", "ring", "carrier")
     sigma = _ratio(f, ratio_key="sigma")
@@ -213,7 +214,7 @@ def _planetary(name: str, f: _Fields) -> Planetary:
     return Planetary(name, s, r, c, sigma, _efficiency(f))
 
 
-def _worm(name: str, f: _Fields) -> WormGear:
+def _worm(name: str, f: Fields) -> WormGear:
     worm, gear = f.shaft("worm"), f.shaft("gear")
     carrier = f.shaft("carrier", default=None)
     _distinct(f, "worm", "gear", "carrier")
@@ -227,24 +228,24 @@ def _worm(name: str, f: _Fields) -> WormGear:
     )
 
 
-def _speed_source(name: str, f: _Fields) -> SpeedSource:
+def _speed_source(name: str, f: Fields) -> SpeedSource:
     return SpeedSource(name, f.shaft("shaft"), f.text("input", name),
                        f.number("value", u.SPEED, 0.0))
 
 
-def _torque_source(name: str, f: _Fields) -> TorqueSource:
+def _torque_source(name: str, f: Fields) -> TorqueSource:
     return TorqueSource(name, f.shaft("shaft"), f.text("input", name),
                         f.number("value", u.TORQUE, 0.0))
 
 
-def _torque_actuator(name: str, f: _Fields) -> TorqueActuator:
+def _torque_actuator(name: str, f: Fields) -> TorqueActuator:
     a, b = f.shaft("a"), f.shaft("b", ground=True, default=None)
     _distinct(f, "a", "b")
     return TorqueActuator(name, a, b, f.number("gain", u.DIMENSIONLESS, 1.0, lo=0.0,
                                                  lo_open=True), f.text("actuator"))
 
 
-def _viscous(name: str, f: _Fields) -> ViscousCoupling:
+def _viscous(name: str, f: Fields) -> ViscousCoupling:
     a, b = f.shaft("a"), f.shaft("b")
     _distinct(f, "a", "b")
     coeffs = f.raw("coefficients")
@@ -257,7 +258,7 @@ def _viscous(name: str, f: _Fields) -> ViscousCoupling:
     return ViscousCoupling(name, a, b, tuple(padded))  # type: ignore[arg-type]
 
 
-def _friction(f: _Fields) -> ClutchFriction:
+def _friction(f: Fields) -> ClutchFriction:
     if f.has("outer_diameter") or f.has("inner_diameter"):
         ro = f.number("outer_diameter", u.LENGTH, lo=0.0, lo_open=True) / 2.0
         ri = f.number("inner_diameter", u.LENGTH, lo=0.0) / 2.0
@@ -283,8 +284,8 @@ def _friction(f: _Fields) -> ClutchFriction:
     )
 
 
-def _pressure_law(f: _Fields) -> PressureLaw:
-    p = _Fields(f.raw("pressure"), f.source, f.element, "pressure", f.shafts)
+def _pressure_law(f: Fields) -> PressureLaw:
+    p = Fields(f.raw("pressure"), f.source, f.element, "pressure", f.shafts)
     law = p.text("law", choices=("actuator", "constant", "torque_sensing"))
     result: PressureLaw
     if law == "actuator":
@@ -306,17 +307,17 @@ def _pressure_law(f: _Fields) -> PressureLaw:
     return result
 
 
-def _clutch(name: str, f: _Fields) -> Clutch:
+def _clutch(name: str, f: Fields) -> Clutch:
     a, b = f.shaft("a"), f.shaft("b", ground=True)
     _distinct(f, "a", "b")
     return Clutch(name, a, b, _friction(f), _pressure_law(f))
 
 
-def _brake(name: str, f: _Fields) -> Clutch:
+def _brake(name: str, f: Fields) -> Clutch:
     return Clutch(name, f.shaft("shaft"), None, _friction(f), _pressure_law(f))
 
 
-_READERS: dict[str, Callable[[str, _Fields], Element]] = {
+_READERS: dict[str, Callable[[str, Fields], Element]] = {
     "gear": _gear,
     "chain": _chain,
     "joint": _joint,
@@ -337,7 +338,7 @@ _TOP_KEYS = ("name", "description", "source", "shafts", "elements", "axles", "po
 _WHEELS = {"front": ("wheel_fl", "wheel_fr"), "rear": ("wheel_rl", "wheel_rr")}
 
 
-def _expand_axles(top: _Fields) -> tuple[dict, dict, dict]:
+def _expand_axles(top: Fields) -> tuple[dict, dict, dict]:
     """Expand ``axles: {front|rear: {...}}`` into shafts, elements and wheel ports.
 
     Each axle is a final drive (bevel pinion/crown, ``ratio`` = ω_input/ω_carrier, efficiency)
@@ -354,7 +355,7 @@ def _expand_axles(top: _Fields) -> tuple[dict, dict, dict]:
     for axle, spec in raw.items():
         if axle not in _WHEELS:
             raise top.error(f"axles.{axle}", "unknown axle: expected front or rear")
-        f = _Fields(spec, top.source, f"axles.{axle}", "an axle")
+        f = Fields(spec, top.source, f"axles.{axle}", "an axle")
         left, right = _WHEELS[axle]
         carrier = f"{axle}_axle"
         wheel_j = f.raw("wheel_inertia", 1.0)
@@ -380,7 +381,7 @@ def _expand_axles(top: _Fields) -> tuple[dict, dict, dict]:
     return shafts, elements, ports
 
 
-def _merged(top: _Fields, key: str, extra: dict) -> None:
+def _merged(top: Fields, key: str, extra: dict) -> None:
     """Add generated entries to ``top.data[key]``, refusing name clashes."""
     base = top.data.get(key)
     if not extra:
@@ -416,7 +417,7 @@ def load_layout(path: str | Path) -> Layout:
 def layout_from_dict(data: object, source: str = "<dict>", default_name: str = "layout"
                      ) -> Layout:
     """Build and validate a layout from a mapping of the file schema."""
-    top = _Fields(data, source, None, "a layout")
+    top = Fields(data, source, None, "a layout")
     unknown = sorted(set(top.data) - set(_TOP_KEYS))
     if unknown:
         raise top.error(unknown[0], f"unknown top-level key; expected one of "
@@ -452,7 +453,7 @@ def layout_from_dict(data: object, source: str = "<dict>", default_name: str = "
     return layout
 
 
-def _read_shafts(top: _Fields) -> dict[str, Shaft]:
+def _read_shafts(top: Fields) -> dict[str, Shaft]:
     raw = top.raw("shafts")
     if not isinstance(raw, Mapping) or not raw:
         raise top.error("shafts", "expected a non-empty mapping of shaft names to parameters")
@@ -460,7 +461,7 @@ def _read_shafts(top: _Fields) -> dict[str, Shaft]:
     for name, spec in raw.items():
         if name == GROUND:
             raise LayoutError(top.source, f"'{GROUND}' is reserved for the housing", str(name))
-        f = _Fields(spec, top.source, str(name), "a shaft")
+        f = Fields(spec, top.source, str(name), "a shaft")
         shafts[str(name)] = Shaft(
             str(name),
             inertia=f.number("inertia", u.INERTIA, lo=0.0, lo_open=True),
@@ -471,7 +472,7 @@ def _read_shafts(top: _Fields) -> dict[str, Shaft]:
     return shafts
 
 
-def _read_elements(top: _Fields, shafts: dict[str, Shaft]) -> list[Element]:
+def _read_elements(top: Fields, shafts: dict[str, Shaft]) -> list[Element]:
     raw = top.raw("elements")
     if not isinstance(raw, Mapping) or not raw:
         raise top.error("elements", "expected a non-empty mapping of element names to parameters")
@@ -480,7 +481,7 @@ def _read_elements(top: _Fields, shafts: dict[str, Shaft]) -> list[Element]:
         name = str(key)
         if name in shafts:
             raise LayoutError(top.source, "an element may not share a shaft's name", name)
-        f = _Fields(spec, top.source, name, "an element", shafts)
+        f = Fields(spec, top.source, name, "an element", shafts)
         kind = f.text("type", choices=tuple(_READERS))
         f.context = f"a {kind} element"
         elements.append(_READERS[kind](name, f))
@@ -488,13 +489,13 @@ def _read_elements(top: _Fields, shafts: dict[str, Shaft]) -> list[Element]:
     return elements
 
 
-def _read_actuators(top: _Fields) -> dict[str, Actuator]:
+def _read_actuators(top: Fields) -> dict[str, Actuator]:
     raw = top.raw("actuators", {}) or {}
     if not isinstance(raw, Mapping):
         raise top.error("actuators", "expected a mapping of actuator names to parameters")
     out: dict[str, Actuator] = {}
     for name, spec in raw.items():
-        f = _Fields(spec, top.source, f"actuator {name}", "an actuator")
+        f = Fields(spec, top.source, f"actuator {name}", "an actuator")
         kind = f.text("kind", choices=tuple(_ACTUATOR_DIMS))
         dim = _ACTUATOR_DIMS[kind]
         lo = f.number("min", dim, 0.0)
@@ -507,7 +508,7 @@ def _read_actuators(top: _Fields) -> dict[str, Actuator]:
     return out
 
 
-def _check_references(top: _Fields, elements: list[Element],
+def _check_references(top: Fields, elements: list[Element],
                       actuators: dict[str, Actuator]) -> None:
     names = {e.name: e for e in elements}
     used: set[str] = set()
@@ -545,7 +546,7 @@ def _check_references(top: _Fields, elements: list[Element],
                           f"actuator {unused[0]}")
 
 
-def _read_ports(top: _Fields, shafts: dict[str, Shaft]) -> dict[str, str]:
+def _read_ports(top: Fields, shafts: dict[str, Shaft]) -> dict[str, str]:
     raw = top.raw("ports", {}) or {}
     if not isinstance(raw, Mapping):
         raise top.error("ports", "expected a mapping of port names to shaft names")
@@ -556,13 +557,13 @@ def _read_ports(top: _Fields, shafts: dict[str, Shaft]) -> dict[str, str]:
     return {str(k): str(v) for k, v in raw.items()}
 
 
-def _read_modes(top: _Fields, actuators: dict[str, Actuator]) -> dict[str, dict[str, float]]:
+def _read_modes(top: Fields, actuators: dict[str, Actuator]) -> dict[str, dict[str, float]]:
     raw = top.raw("modes", {}) or {}
     if not isinstance(raw, Mapping):
         raise top.error("modes", "expected a mapping of mode names to actuator commands")
     modes: dict[str, dict[str, float]] = {}
     for mode, commands in raw.items():
-        f = _Fields(commands or {}, top.source, f"mode {mode}", "a mode")
+        f = Fields(commands or {}, top.source, f"mode {mode}", "a mode")
         values: dict[str, float] = {}
         for act_name in list(f.data):
             act = actuators.get(act_name)

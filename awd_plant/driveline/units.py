@@ -45,6 +45,11 @@ DAMPING = Dimension(
     {"N*m*s/rad": 1.0, "N*m/(rad/s)": 1.0, "Nm/(rad/s)": 1.0, "Nms/rad": 1.0},
 )
 TIME = Dimension("time", "s", {"s": 1.0, "ms": 1e-3})
+POWER = Dimension("power", "W", {"W": 1.0, "kW": 1e3})
+MASS = Dimension("mass", "kg", {"kg": 1.0, "t": 1e3})
+VELOCITY = Dimension("speed", "m/s", {"m/s": 1.0, "km/h": 1.0 / 3.6})
+ANGLE = Dimension("angle", "rad", {"rad": 1.0, "deg": 3.141592653589793 / 180.0})
+DENSITY = Dimension("density", "kg/m^3", {"kg/m^3": 1.0})
 
 
 class UnitError(ValueError):

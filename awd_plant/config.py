@@ -1,0 +1,258 @@
+"""Reading vehicles (``config/vehicles/*.yaml``) and scenarios (``config/scenarios/*.yaml``).
+
+Both use the layout reader's field checks, so every error names the file, the section and
+the field, and says what was expected — before anything runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .driveline import units as u
+from .driveline.layout import Fields, LayoutError
+from .engine import GenericEngine, TorqueConverter
+from .paths import config_dir, layout_names
+from .road import Road, Segment
+from .tyre import TyreParams, load_surfaces
+from .vehicle import VehicleParams
+
+ConfigError = LayoutError  # same message shape: file: section: field: what was expected
+
+
+def _read_yaml(path: Path) -> Any:
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ConfigError(str(path), f"cannot read: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise ConfigError(str(path), f"not valid YAML{where}") from None
+
+
+def _section(f: Fields, key: str, context: str) -> Fields:
+    return Fields(f.raw(key, {}) or {}, f.source, key, context)
+
+
+def _named(path: str | Path, kind: str, folder: str) -> Path:
+    candidate = Path(path)
+    if candidate.suffix in (".yaml", ".yml") or candidate.is_file():
+        return candidate
+    found = config_dir() / folder / f"{path}.yaml"
+    if not found.is_file():
+        known = ", ".join(sorted(p.stem for p in (config_dir() / folder).glob("*.yaml")))
+        raise ConfigError(str(config_dir() / folder), f"unknown {kind} {path!r}: expected one "
+                          f"of {known} or a path to a .yaml file")
+    return found
+
+
+# --- vehicles --------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    params: VehicleParams
+    layout: str
+    file: str
+
+
+def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
+    path = _named(name_or_path, "vehicle", "vehicles")
+    f = Fields(_read_yaml(path), str(path), None, "a vehicle")
+    layout = f.text("layout", "open_ideal")
+    if layout not in layout_names():
+        raise f.error("layout", f"unknown layout {layout!r}: expected one of "
+                                f"{', '.join(layout_names())}")
+    t = _section(f, "tyre", "the tyre")
+    tyre = TyreParams(
+        radius=t.number("radius", u.LENGTH, 0.3, lo=0.05, hi=2.0),
+        nominal_load=t.number("nominal_load", u.FORCE, 2500.0, lo=0.0, lo_open=True),
+        load_sensitivity=t.number("load_sensitivity", u.DIMENSIONLESS, 0.0, lo=0.0, hi=1.0),
+        relaxation_long=t.number("relaxation_long", u.LENGTH, 0.15, lo=0.01, hi=2.0),
+        relaxation_lat=t.number("relaxation_lat", u.LENGTH, 0.4, lo=0.01, hi=5.0),
+        v_min=t.number("v_min", u.VELOCITY, 0.5, lo=0.05, hi=5.0),
+        law=t.text("law", "magic_formula", ("magic_formula", "arctan")))
+    t.finish()
+    e = _section(f, "engine", "the engine")
+    engine = GenericEngine(
+        max_power=e.number("max_power", u.POWER, 150e3, lo=0.0, lo_open=True),
+        speed_at_max_power=e.number("speed_at_max_power", u.SPEED, "4500 rpm", lo=0.0,
+                                    lo_open=True),
+        max_speed=e.number("max_speed", u.SPEED, "6500 rpm", lo=0.0, lo_open=True),
+        stall_speed=e.number("stall_speed", u.SPEED, 0.0, lo=0.0),
+        inertia=e.number("inertia", u.INERTIA, 0.2, lo=0.0, lo_open=True))
+    initial_speed = e.number("initial_speed", u.SPEED, "500 rpm", lo=0.0)
+    e.finish()
+    if engine.max_speed <= engine.speed_at_max_power:
+        raise ConfigError(str(path), "must exceed speed_at_max_power", "engine", "max_speed")
+    converter = TorqueConverter() if f.raw("torque_converter", True) else None
+    g = _section(f, "gearbox", "the gearbox")
+    overall = g.number("overall_ratio", u.DIMENSIONLESS, 2.66, lo=0.0, lo_open=True)
+    gear_eta = g.number("efficiency", u.DIMENSIONLESS, 0.99, lo=0.0, lo_open=True, hi=1.0)
+    g.finish()
+    b = _section(f, "brakes", "the brakes")
+    brake_front = b.number("front", u.TORQUE, 1500.0, lo=0.0)
+    brake_rear = b.number("rear", u.TORQUE, 800.0, lo=0.0)
+    b.finish()
+    params = VehicleParams(
+        name=str(f.raw("name", path.stem)),
+        mass=f.number("mass", u.MASS, lo=0.0, lo_open=True),
+        cg_to_front=f.number("cg_to_front", u.LENGTH, lo=0.0, lo_open=True),
+        cg_to_rear=f.number("cg_to_rear", u.LENGTH, lo=0.0, lo_open=True),
+        cg_height=f.number("cg_height", u.LENGTH, lo=0.0),
+        track=f.number("track", u.LENGTH, lo=0.0, lo_open=True),
+        yaw_inertia=f.number("yaw_inertia", u.INERTIA, lo=0.0, lo_open=True),
+        frontal_area=f.number("frontal_area", u.AREA, lo=0.0),
+        drag_coefficient=f.number("drag_coefficient", u.DIMENSIONLESS, lo=0.0),
+        air_density=f.number("air_density", u.DENSITY, 1.18, lo=0.0),
+        rolling_resistance=f.number("rolling_resistance", u.DIMENSIONLESS, lo=0.0, hi=0.5),
+        tyre=tyre, engine=engine, torque_converter=converter,
+        initial_engine_speed=initial_speed, overall_ratio=overall,
+        gearbox_efficiency=gear_eta, brake_torque_front=brake_front,
+        brake_torque_rear=brake_rear)
+    f.raw("description", "")
+    f.finish()
+    return VehicleConfig(params, layout, str(path))
+
+
+# --- scenarios -------------------------------------------------------------------------------
+
+Table = tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
+class PathSpec:
+    """What the path follower tracks: ``straight`` (y = offset), ``circle`` (radius, centre
+    on the left at (0, R)) or ``lane_change`` (ISO 3888-1 centre line)."""
+
+    kind: str = "none"
+    radius: float = 0.0
+    offset: float = 0.0
+    start: float = 50.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    file: str
+    duration: float
+    vehicle: str
+    layout: str | None
+    road: Road
+    initial_speed: float
+    throttle: Table
+    brake: Table
+    steer: Table
+    speed_target: Table | None
+    path: PathSpec
+    neutral: bool = False
+    commands: dict[str, float] = field(default_factory=dict)
+    digest: str = ""
+
+
+def _table(f: Fields, key: str, dim: u.Dimension, default: Table | None,
+           lo: float | None = None, hi: float | None = None) -> Table | None:
+    raw = f.raw(key, None)
+    if raw is None:
+        return default
+    if isinstance(raw, int | float | str) and not isinstance(raw, bool):
+        raw = [[0.0, raw]]
+    if not isinstance(raw, list) or not raw:
+        raise f.error(key, "expected a value or a list of [time s, value] pairs")
+    points = []
+    for item in raw:
+        if not isinstance(item, list) or len(item) != 2:
+            raise f.error(key, f"expected [time s, value] pairs, got {item!r}")
+        try:
+            t, v = u.to_si(item[0], u.TIME), u.to_si(item[1], dim)
+        except u.UnitError as exc:
+            raise f.error(key, str(exc)) from None
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise f.error(key, f"expected values in [{lo:g}, {hi:g}] {dim.si}, got {item[1]!r}")
+        if points and t <= points[-1][0]:
+            raise f.error(key, "times must increase")
+        points.append((t, v))
+    return tuple(points)
+
+
+def _road(f: Fields, surfaces: set[str]) -> Road:
+    r = _section(f, "road", "the road")
+    default = r.text("default", "dry")
+    segments = []
+    for k, spec in enumerate(r.raw("segments", []) or []):
+        s = Fields(spec, f.source, f"road.segments[{k}]", "a road segment")
+        side = s.text("side", "both", ("both", "left", "right"))
+        def bound(key: str, default: float, s: Fields = s) -> float:
+            return s.number(key, u.LENGTH) if s.has(key) else default
+
+        segments.append(Segment(
+            surface=s.text("surface"),
+            x_start=bound("x_start", -math.inf), x_end=bound("x_end", math.inf),
+            y_min=bound("y_min", 0.0 if side == "left" else -math.inf),
+            y_max=bound("y_max", 0.0 if side == "right" else math.inf)))
+        if segments[-1].surface not in surfaces:
+            raise s.error("surface", f"unknown surface {segments[-1].surface!r}: expected one "
+                                     f"of {', '.join(sorted(surfaces))}")
+        s.finish()
+    if default not in surfaces:
+        raise r.error("default", f"unknown surface {default!r}: expected one of "
+                                 f"{', '.join(sorted(surfaces))}")
+    grade = r.number("grade", u.ANGLE, 0.0, lo=-0.5, hi=0.5)
+    r.finish()
+    return Road(default, tuple(segments), grade)
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    path = _named(name_or_path, "scenario", "scenarios")
+    text = path.read_text(encoding="utf-8") if path.is_file() else ""
+    f = Fields(_read_yaml(path), str(path), None, "a scenario")
+    surfaces = set(load_surfaces(config_dir() / "surfaces.yaml"))
+    layout = f.raw("layout", None)
+    if layout is not None and layout not in layout_names():
+        raise f.error("layout", f"unknown layout {layout!r}: expected one of "
+                                f"{', '.join(layout_names())}")
+    d = _section(f, "driver", "the driver")
+    p = _section(d, "path", "the path")
+    path_spec = PathSpec(kind=p.text("type", "none", ("none", "straight", "circle",
+                                                       "lane_change")),
+                         radius=p.number("radius", u.LENGTH, 0.0, lo=0.0),
+                         offset=p.number("offset", u.LENGTH, 0.0),
+                         start=p.number("start", u.LENGTH, 50.0))
+    p.finish()
+    if path_spec.kind == "circle" and path_spec.radius <= 0.0:
+        raise ConfigError(str(path), "a circle needs a radius > 0 m", "driver.path", "radius")
+    scenario = Scenario(
+        name=str(f.raw("name", path.stem)),
+        description=str(f.raw("description", "")),
+        file=str(path),
+        duration=f.number("duration", u.TIME, lo=0.0, lo_open=True),
+        vehicle=f.text("vehicle", "thesis"),
+        layout=layout,
+        road=_road(f, surfaces),
+        initial_speed=_section(f, "initial", "the initial state").number(
+            "speed", u.VELOCITY, 0.0, lo=0.0),
+        throttle=_table(d, "throttle", u.DIMENSIONLESS, ((0.0, 0.0),), 0.0, 1.0),
+        brake=_table(d, "brake", u.DIMENSIONLESS, ((0.0, 0.0),), 0.0, 1.0),
+        steer=_table(d, "steer", u.ANGLE, ((0.0, 0.0),), -0.7, 0.7),
+        speed_target=_table(d, "speed", u.VELOCITY, None, 0.0, 80.0),
+        path=path_spec,
+        neutral=bool(d.raw("neutral", False)),
+        commands=dict(f.raw("commands", {}) or {}),
+        digest=hashlib.sha256(text.encode()).hexdigest()[:16],
+    )
+    initial = _section(f, "initial", "the initial state")
+    initial.raw("speed", 0.0)
+    initial.finish()
+    d.finish()
+    f.finish()
+    return scenario
+
+
+def scenario_names() -> list[str]:
+    return sorted(p.stem for p in (config_dir() / "scenarios").glob("*.yaml"))

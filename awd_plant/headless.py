@@ -1,0 +1,168 @@
+"""Headless runs: the vehicle and a command source coupled in-process (the ``direct``
+transport), recorded in the bag format of the ROS path.
+
+Ordering (DESIGN.md §2): a control period (10 ms) is N physics sub-steps (1 ms); the command
+source sees the sensor frame of tick k and its command applies from tick k+1.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .config import Scenario, load_vehicle
+from .driver import Driver
+from .paths import config_dir, find_layout
+from .recorder import BagRecorder, Frame
+from .tyre import load_surfaces
+from .vehicle import WHEELS, Vehicle
+
+VERSION = "0.1.0"
+
+
+@dataclass
+class RunSeries:
+    """The time series the KPIs are computed from (one entry per control tick)."""
+
+    t: list[float] = field(default_factory=list)
+    v: list[float] = field(default_factory=list)
+    ax: list[float] = field(default_factory=list)
+    x: list[float] = field(default_factory=list)
+    yaw_rate: list[float] = field(default_factory=list)
+    slip: list[list[float]] = field(default_factory=list)
+    finite: bool = True
+    max_wheel_speed: float = 0.0
+
+
+def build_vehicle(scenario: Scenario, layout: str | None = None,
+                  vehicle: str | None = None) -> Vehicle:
+    cfg = load_vehicle(vehicle or scenario.vehicle)
+    lay = find_layout(layout or scenario.layout or cfg.layout)
+    car = Vehicle(cfg.params, lay, scenario.road, load_surfaces(config_dir() / "surfaces.yaml"))
+    if scenario.initial_speed > 0.0:
+        car.set_speed(scenario.initial_speed)
+    car.neutral = scenario.neutral
+    return car
+
+
+def _frame(car: Vehicle, angles: list[float], drive: tuple[float, float, float]) -> Frame:
+    net, b = car.net, car.body
+    hub = car.hub_torques()
+    names = list(net.shaft_names)
+    speeds = net.omega.tolist()
+    torques = [0.0] * len(names)
+    for c in net.layout.elements:
+        if hasattr(c, "friction") and not c.name.startswith("brake_"):
+            status = net.clutch(c.name)
+            names.append(c.name)
+            speeds.append(status.slip)
+            torques.append(status.torque)
+    return Frame(
+        stamp=car.time, wheel_angle=list(angles),
+        wheel_speed=[net.speed(car.layout.ports[f"wheel_{w}"]) for w in WHEELS],
+        hub_torque=[hub[w] for w in WHEELS],
+        slip_ratio=[car.wheels[w].kappa for w in WHEELS],
+        slip_angle=[math.atan(car.wheels[w].tan_alpha) for w in WHEELS],
+        x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
+        driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
+        throttle=drive[0], brake=drive[1], steering=drive[2])
+
+
+def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | None = None,
+               duration: float | None = None, out: Path | None = None, ecu: str = "passive",
+               commands: dict[str, float] | None = None, dt: float = 1e-3,
+               control_period: float = 0.01,
+               progress: Callable[[float, float], None] | None = None) -> dict[str, object]:
+    """Run a scenario headless; record to ``out`` when given; return the KPI summary."""
+    car = build_vehicle(scenario, layout, vehicle)
+    fixed = {**scenario.commands, **(commands or {})} if ecu == "fixed" else {}
+    for name, value in fixed.items():
+        car.command(name, float(value))
+    driver = Driver(scenario, car.params.wheelbase)
+    total = scenario.duration if duration is None else duration
+    substeps = max(1, round(control_period / dt))
+    ticks = round(total / control_period)
+    actuators = {a.name: ("torque" if a.kind == "torque" else "pressure")
+                 for a in car.layout.actuators.values()}
+    recorder = None
+    if out is not None:
+        meta = {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
+                "vehicle": car.params.name, "transport": "direct",
+                "config_hash": scenario.digest, "version": VERSION}
+        recorder = BagRecorder(out, meta, actuators)
+    series = RunSeries()
+    angles = [0.0] * 4
+    wheel_shafts = [car.layout.ports[f"wheel_{w}"] for w in WHEELS]
+    wall = time.perf_counter()
+    try:
+        for k in range(ticks):
+            inputs = driver(car.time, car.body, control_period)
+            for _ in range(substeps):
+                car.step(dt, inputs)
+                for i, shaft in enumerate(wheel_shafts):
+                    angles[i] += dt * car.net.speed(shaft)
+            frame = _frame(car, angles, (inputs.throttle, inputs.brake, inputs.steer))
+            _record_series(series, frame)
+            if recorder is not None:
+                recorder.write_frame(frame)
+                recorder.write_commands(frame.stamp, {a: car.net.commands[a]
+                                                      for a in actuators})
+            if not series.finite:
+                break
+            if progress is not None and (k % 100 == 0 or k == ticks - 1):
+                progress(car.time, total)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    wall = time.perf_counter() - wall
+    kpis = kpi_summary(series)
+    kpis.update(scenario=scenario.name, layout=car.layout.name, ecu=ecu,
+                sim_time=round(car.time, 6), wall_time=round(wall, 3),
+                real_time_factor=round(car.time / wall, 2) if wall > 0 else None,
+                bag=str(out) if out is not None else None)
+    return kpis
+
+
+def _record_series(s: RunSeries, f: Frame) -> None:
+    s.t.append(f.stamp)
+    s.v.append(math.hypot(f.vx, f.vy))
+    s.ax.append(f.ax)
+    s.x.append(f.x)
+    s.yaw_rate.append(f.yaw_rate)
+    s.slip.append(list(f.slip_ratio))
+    values = [f.vx, f.vy, f.yaw_rate, *f.wheel_speed, *f.slip_ratio]
+    s.finite = s.finite and all(math.isfinite(v) for v in values)
+    s.max_wheel_speed = max(s.max_wheel_speed, *(abs(w) for w in f.wheel_speed))
+
+
+def _time_to(t: np.ndarray, v: np.ndarray, target: float) -> float | None:
+    hit = np.nonzero(v >= target)[0]
+    return round(float(t[hit[0]]), 3) if hit.size else None
+
+
+def kpi_summary(s: RunSeries) -> dict[str, object]:
+    t, v = np.array(s.t), np.array(s.v)
+    slip = np.array(s.slip).reshape(-1, 4)
+    if not t.size:
+        return {"finite": s.finite}
+    front = slip[:, :2].mean(axis=1)
+    rear = slip[:, 2:].mean(axis=1)
+    return {
+        "finite": s.finite,
+        "distance_m": round(float(s.x[-1]), 3),
+        "final_speed_mps": round(float(v[-1]), 3),
+        "mean_accel_mps2": round(float((v[-1] - v[0]) / max(t[-1], 1e-9)), 4),
+        "peak_accel_mps2": round(float(np.max(s.ax)), 4),
+        "time_0_50_kmh_s": _time_to(t, v, 50 / 3.6),
+        "time_0_100_kmh_s": _time_to(t, v, 100 / 3.6),
+        "peak_front_slip": round(float(np.max(np.abs(slip[:, :2]))), 4),
+        "peak_rear_slip": round(float(np.max(np.abs(slip[:, 2:]))), 4),
+        "peak_slip_difference": round(float(np.max(np.abs(front - rear))), 4),
+        "peak_yaw_rate_rps": round(float(np.max(np.abs(s.yaw_rate))), 4),
+        "max_wheel_speed_rps": round(s.max_wheel_speed, 3),
+    }

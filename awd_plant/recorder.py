@@ -1,0 +1,198 @@
+"""Recording runs as rosbag2 directories with one zstd-chunked MCAP file (DESIGN.md §5).
+
+rosbags ``Writer(version=9, storage_plugin=MCAP)`` with ``CompressionMode.STORAGE`` and the
+Jazzy typestore gives a bag that ``ros2 bag``, Foxglove, PlotJuggler, rosbags and the mcap
+readers open. Every message is stamped with the sim time of the tick it describes, and the
+log time is that stamp. The run's scenario, layout, ECU and config hash go in the bag's
+custom metadata. An existing output directory is never overwritten; ``close()`` (also on an
+exception or Ctrl-C, through the context manager) finishes the bag with its metadata.yaml.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from .paths import config_dir
+
+
+def load_contract() -> dict[str, Any]:
+    return yaml.safe_load((config_dir() / "contract.yaml").read_text(encoding="utf-8"))
+
+
+@dataclass
+class Frame:
+    """One sensor frame of the plant, in SI units (what the ROS node will publish)."""
+
+    stamp: float
+    wheel_angle: list[float]
+    wheel_speed: list[float]
+    hub_torque: list[float]
+    slip_ratio: list[float]
+    slip_angle: list[float]
+    x: float
+    y: float
+    yaw: float
+    vx: float
+    vy: float
+    yaw_rate: float
+    ax: float
+    ay: float
+    driveline_names: list[str]
+    driveline_speed: list[float]
+    driveline_torque: list[float]
+    throttle: float
+    brake: float
+    steering: float
+
+
+class BagRecorder:
+    """Writes frames and commands to ``path`` (a new rosbag2 directory)."""
+
+    def __init__(self, path: str | Path, metadata: dict[str, str],
+                 actuators: dict[str, str]) -> None:
+        self.path = Path(path)
+        if self.path.exists():
+            raise FileExistsError(f"{self.path} exists: refusing to overwrite a recording "
+                                  "(choose another --out)")
+        self.contract = load_contract()
+        self.ts = get_typestore(Stores.ROS2_JAZZY)
+        self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        self.writer.open()
+        for key, value in metadata.items():
+            self.writer.set_custom_data(f"awd.{key}", str(value))
+        self.conn = {}
+        for key, spec in self.contract["topics"].items():
+            self.conn[key] = self.writer.add_connection(spec["name"], spec["type"],
+                                                        typestore=self.ts)
+        self.actuators = actuators
+        for act, kind in actuators.items():
+            spec = self.contract["commands"][kind]
+            self.conn[f"cmd:{act}"] = self.writer.add_connection(
+                spec["name"].format(actuator=act), spec["type"], typestore=self.ts)
+        self.counts: dict[str, int] = {}
+        self._last_diag = -math.inf
+        self._closed = False
+
+    # --- messages -----------------------------------------------------------------------
+
+    def _t(self, name: str) -> Any:
+        return self.ts.types[name]
+
+    def _stamp(self, t: float) -> Any:
+        sec = math.floor(t)
+        return self._t("builtin_interfaces/msg/Time")(sec=int(sec),
+                                                      nanosec=round((t - sec) * 1e9) % 10**9)
+
+    def _header(self, t: float, frame: str = "") -> Any:
+        return self._t("std_msgs/msg/Header")(stamp=self._stamp(t), frame_id=frame)
+
+    def _joint_state(self, t: float, names: list[str], position: list[float],
+                     velocity: list[float], effort: list[float]) -> Any:
+        return self._t("sensor_msgs/msg/JointState")(
+            header=self._header(t), name=names, position=np.array(position, dtype=np.float64),
+            velocity=np.array(velocity, dtype=np.float64),
+            effort=np.array(effort, dtype=np.float64))
+
+    def _write(self, key: str, msg: Any, msgtype: str, t: float) -> None:
+        data = self.ts.serialize_cdr(msg, msgtype)
+        self.writer.write(self.conn[key], round(t * 1e9), data)
+        self.counts[key] = self.counts.get(key, 0) + 1
+
+    def write_frame(self, f: Frame) -> None:
+        wheels = self.contract["wheels"]
+        t = f.stamp
+        self._write("clock", self._t("rosgraph_msgs/msg/Clock")(clock=self._stamp(t)),
+                    "rosgraph_msgs/msg/Clock", t)
+        js = "sensor_msgs/msg/JointState"
+        self._write("wheel_states", self._joint_state(t, wheels, f.wheel_angle, f.wheel_speed,
+                                                      f.hub_torque), js, t)
+        self._write("wheel_slip", self._joint_state(t, wheels, f.slip_ratio, f.slip_angle,
+                                                    [0.0] * 4), js, t)
+        self._write("driveline", self._joint_state(
+            t, f.driveline_names, [0.0] * len(f.driveline_names), f.driveline_speed,
+            f.driveline_torque), js, t)
+        self._write("driver", self._joint_state(
+            t, self.contract["driver_inputs"], [f.throttle, f.brake, f.steering], [0.0] * 3,
+            [0.0] * 3), js, t)
+        self._write_odometry(f)
+        if t - self._last_diag >= 1.0 - 1e-9:
+            self._last_diag = t
+            self._write_diagnostics(t, "plant", 0, "running")
+
+    def _write_odometry(self, f: Frame) -> None:
+        t = f.stamp
+        frames = self.contract["frames"]
+        q = self._t("geometry_msgs/msg/Quaternion")(x=0.0, y=0.0, z=math.sin(f.yaw / 2),
+                                                    w=math.cos(f.yaw / 2))
+        vec = self._t("geometry_msgs/msg/Vector3")
+        point = self._t("geometry_msgs/msg/Point")(x=f.x, y=f.y, z=0.0)
+        pose = self._t("geometry_msgs/msg/PoseWithCovariance")(
+            pose=self._t("geometry_msgs/msg/Pose")(position=point, orientation=q),
+            covariance=_zeros(36))
+        twist = self._t("geometry_msgs/msg/TwistWithCovariance")(
+            twist=self._t("geometry_msgs/msg/Twist")(linear=vec(x=f.vx, y=f.vy, z=0.0),
+                                                     angular=vec(x=0.0, y=0.0, z=f.yaw_rate)),
+            covariance=_zeros(36))
+        odom = self._t("nav_msgs/msg/Odometry")(
+            header=self._header(t, frames["odom"]), child_frame_id=frames["base_link"],
+            pose=pose, twist=twist)
+        self._write("odometry", odom, "nav_msgs/msg/Odometry", t)
+        imu = self._t("sensor_msgs/msg/Imu")(
+            header=self._header(t, frames["base_link"]), orientation=q,
+            orientation_covariance=_zeros(9),
+            angular_velocity=vec(x=0.0, y=0.0, z=f.yaw_rate),
+            angular_velocity_covariance=_zeros(9),
+            linear_acceleration=vec(x=f.ax, y=f.ay, z=9.81),
+            linear_acceleration_covariance=_zeros(9))
+        self._write("imu", imu, "sensor_msgs/msg/Imu", t)
+
+    def write_commands(self, t: float, commands: dict[str, float]) -> None:
+        """The ECU commands in effect for the frame stamped t."""
+        for act, value in commands.items():
+            kind = self.actuators.get(act)
+            if kind is None:
+                continue
+            if kind == "torque":
+                vec = self._t("geometry_msgs/msg/Vector3")
+                wrench = self._t("geometry_msgs/msg/Wrench")(force=vec(x=0.0, y=0.0, z=0.0),
+                                                             torque=vec(x=0.0, y=0.0, z=value))
+                msg = self._t("geometry_msgs/msg/WrenchStamped")(header=self._header(t),
+                                                                wrench=wrench)
+                self._write(f"cmd:{act}", msg, "geometry_msgs/msg/WrenchStamped", t)
+            else:
+                msg = self._t("sensor_msgs/msg/FluidPressure")(header=self._header(t),
+                                                               fluid_pressure=value,
+                                                               variance=0.0)
+                self._write(f"cmd:{act}", msg, "sensor_msgs/msg/FluidPressure", t)
+
+    def _write_diagnostics(self, t: float, name: str, level: int, message: str) -> None:
+        status = self._t("diagnostic_msgs/msg/DiagnosticStatus")(
+            level=level, name=name, message=message,
+            hardware_id="awd_plant", values=[])
+        msg = self._t("diagnostic_msgs/msg/DiagnosticArray")(header=self._header(t),
+                                                             status=[status])
+        self._write("diagnostics", msg, "diagnostic_msgs/msg/DiagnosticArray", t)
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self.writer.close()
+
+    def __enter__(self) -> BagRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _zeros(n: int) -> np.ndarray:
+    return np.zeros(n, dtype=np.float64)

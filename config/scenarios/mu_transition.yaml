@@ -1,0 +1,12 @@
+name: mu_transition
+description: "Thesis §4.1.2: full-throttle start on a track whose surface goes ice → snow → wet → dry"
+duration: 20
+road:
+  default: ice
+  segments:
+    - {surface: snow, x_start: 20}
+    - {surface: wet, x_start: 50}
+    - {surface: dry, x_start: 100}
+driver:
+  throttle: 1.0
+  path: {type: straight}
