@@ -88,9 +88,8 @@ class BagRecorder:
         return self.ts.types[name]
 
     def _stamp(self, t: float) -> Any:
-        sec = math.floor(t)
-        return self._t("builtin_interfaces/msg/Time")(sec=int(sec),
-                                                      nanosec=round((t - sec) * 1e9) % 10**9)
+        sec, nanosec = divmod(round(t * 1e9), 10**9)
+        return self._t("builtin_interfaces/msg/Time")(sec=sec, nanosec=nanosec)
 
     def _header(self, t: float, frame: str = "") -> Any:
         return self._t("std_msgs/msg/Header")(stamp=self._stamp(t), frame_id=frame)
