@@ -77,8 +77,10 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                duration: float | None = None, out: Path | None = None, ecu: str = "passive",
                commands: dict[str, float] | None = None, dt: float = 1e-3,
                control_period: float = 0.01,
-               progress: Callable[[float, float], None] | None = None) -> dict[str, object]:
-    """Run a scenario headless; record to ``out`` when given; return the KPI summary."""
+               progress: Callable[[float, float], None] | None = None,
+               series: RunSeries | None = None) -> dict[str, object]:
+    """Run a scenario headless; record to ``out`` when given; return the KPI summary (and
+    fill ``series`` with the per-tick time series when given)."""
     car = build_vehicle(scenario, layout, vehicle)
     fixed = {**scenario.commands, **(commands or {})} if ecu == "fixed" else {}
     for name, value in fixed.items():
@@ -95,7 +97,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                 "vehicle": car.params.name, "transport": "direct",
                 "config_hash": scenario.digest, "version": VERSION}
         recorder = BagRecorder(out, meta, actuators)
-    series = RunSeries()
+    series = RunSeries() if series is None else series
     angles = [0.0] * 4
     wheel_shafts = [car.layout.ports[f"wheel_{w}"] for w in WHEELS]
     wall = time.perf_counter()
