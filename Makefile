@@ -28,7 +28,9 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 
 bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
 	$(BIN)/python bench/bench_driveline.py
+	$(BIN)/python bench/bench_vehicle.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -19,6 +19,13 @@ def ackermann(delta: float, track: float, wheelbase: float) -> tuple[float, floa
     if not target < math.pi / 2:
         raise ValueError(f"steering angle must be below 90°, got {delta!r} rad")
     half = 0.5 * track
+    t = math.tan(2.0 * target)
+    if 0.0 < 2.0 * target < math.pi / 2 - 1e-6:
+        # tan(δ_i + δ_o) = tan 2δ with tan δ_i,o = L/(R ∓ B/2): a quadratic in R
+        radius = (wheelbase + math.sqrt(wheelbase**2 + t * t * (half**2 + wheelbase**2))) / t
+        inner = math.atan2(wheelbase, radius - half)
+        outer = math.atan2(wheelbase, radius + half)
+        return (sign * inner, sign * outer) if sign > 0 else (sign * outer, sign * inner)
 
     def mean(radius: float) -> float:
         return 0.5 * (math.atan2(wheelbase, radius - half) + math.atan2(wheelbase, radius + half))

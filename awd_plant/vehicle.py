@@ -180,6 +180,7 @@ class Vehicle:
         self._wheel_shaft = {w: layout.ports[f"wheel_{w}"] for w in WHEELS}
         self._brake_force = {w: self.net.layout.actuators[f"brake_{w}"].maximum for w in WHEELS}
         self._brake = -1.0
+        self._steer_in, self._steer_lr = 0.0, (0.0, 0.0)
         # the driveline elements (not brakes or tyre loads) acting on each wheel shaft
         self._drivers = {w: [r.element for r in self.net._rows
                              if self._wheel_shaft[w] in (*r.port_a, *r.port_b)]
@@ -219,7 +220,10 @@ class Vehicle:
 
     def step(self, dt: float, driver: DriverInput) -> None:
         p, b, tyre = self.params, self.body, self.params.tyre
-        steer_l, steer_r = ackermann(driver.steer, p.track, p.wheelbase)
+        if driver.steer != self._steer_in:
+            self._steer_in = driver.steer
+            self._steer_lr = ackermann(driver.steer, p.track, p.wheelbase)
+        steer_l, steer_r = self._steer_lr
         steers = {"fl": steer_l, "fr": steer_r, "rl": 0.0, "rr": 0.0}
         cos_y, sin_y = math.cos(b.yaw), math.sin(b.yaw)
         long_t = p.mass * b.ax * p.cg_height / (2.0 * p.wheelbase)

@@ -1,0 +1,85 @@
+"""Benchmark: headless full-AWD vehicle runs at 1 kHz physics, against real time and against
+commonroad-vehicle-models' multi-body model (PyPI, bench-only) on the same 5 s step steer.
+
+Prints, for the `step_steer` scenario (80 km/h, 0.04 rad step) on the haldex and open_ideal
+layouts: sim seconds per wall second with and without recording, and the CommonRoad
+multi-body model (BMW 320i parameters, explicit Euler at 1 ms, the same 5 s) run in the same
+process, and the ratio between the two. Run: `make bench` or `python bench/bench_vehicle.py`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from awd_plant.config import load_scenario  # noqa: E402
+from awd_plant.headless import run_direct  # noqa: E402
+
+DT = 1e-3
+DURATION = 5.0
+
+
+def ours(layout: str, record: bool) -> float:
+    """Wall seconds for a 5 s step steer."""
+    scenario = load_scenario("step_steer")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "bag" if record else None
+        t0 = time.perf_counter()
+        run_direct(scenario, layout=layout, duration=DURATION, out=out)
+        return time.perf_counter() - t0
+
+
+def commonroad_mb() -> float:
+    """Wall seconds for the CommonRoad multi-body model over the same manoeuvre."""
+    from vehiclemodels.init_mb import init_mb  # noqa: PLC0415 - bench-only dependency
+    from vehiclemodels.parameters_vehicle2 import parameters_vehicle2  # noqa: PLC0415
+    from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb  # noqa: PLC0415
+
+    p = parameters_vehicle2()
+    x = init_mb([0.0, 0.0, 0.0, 80 / 3.6, 0.0, 0.0, 0.0], p)
+    steps = round(DURATION / DT)
+    t0 = time.perf_counter()
+    for k in range(steps):
+        t = k * DT
+        steer_rate = 0.04 / 0.15 if 1.0 <= t < 1.15 else 0.0  # the same 0.04 rad step
+        f = vehicle_dynamics_mb(x, [steer_rate, 0.0], p)
+        x = [xi + DT * fi for xi, fi in zip(x, f, strict=True)]
+    elapsed = time.perf_counter() - t0
+    if not all(math.isfinite(v) for v in x):
+        raise RuntimeError("the CommonRoad model diverged")
+    return elapsed
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds")
+    args = parser.parse_args()
+    cases = {"haldex (no bag)": lambda: ours("haldex", False),
+             "haldex (recorded)": lambda: ours("haldex", True),
+             "open_ideal (no bag)": lambda: ours("open_ideal", False),
+             "commonroad MB": commonroad_mb}
+    samples: dict[str, list[float]] = {name: [] for name in cases}
+    for k in range(args.rounds):
+        for name, run in cases.items():
+            samples[name].append(run())
+        print(f"round {k + 1}/{args.rounds} done", file=sys.stderr)
+    ref = statistics.median(samples["commonroad MB"])
+    print(f"vehicle benchmark: {DURATION:g} s step steer at {DT * 1e3:g} ms physics, "
+          f"{args.rounds} interleaved rounds (median)")
+    print(f"{'run':<24} {'wall s':>8} {'× real time':>12} {'vs CommonRoad MB':>17}")
+    for name, values in samples.items():
+        wall = statistics.median(values)
+        print(f"{name:<24} {wall:8.3f} {DURATION / wall:12.1f} {ref / wall:17.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
