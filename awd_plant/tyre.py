@@ -17,7 +17,7 @@ Seed 000:     F = μ·F_z·(2/π)·arctan(20·κ)  (eq. 17 per wheel, F_z the wh
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
@@ -47,10 +47,10 @@ class Surface:
     name: str
     description: str
     law: MagicFormula
+    mu_peak: float = field(init=False)  # max μ for κ in [0, 1]
 
-    @property
-    def mu_peak(self) -> float:
-        return self.law.peak()[1]
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mu_peak", self.law.peak()[1])
 
 
 def load_surfaces(path: str | Path) -> dict[str, Surface]:
@@ -95,6 +95,13 @@ class TyreParams:
 def combined_forces(kappa: float, alpha: float, fz: float, surface: Surface,
                     params: TyreParams) -> tuple[float, float]:
     """(F_x, F_y) in N in the wheel frame for slip κ, slip angle α (rad) and load F_z (N)."""
+    return slip_forces(kappa, math.tan(alpha), fz, surface, params)
+
+
+def slip_forces(kappa: float, tan_alpha: float, fz: float, surface: Surface,
+                params: TyreParams) -> tuple[float, float]:
+    """:func:`combined_forces` with the slip angle given as tan α (what the relaxation
+    equations integrate)."""
     if fz <= 0.0:
         return 0.0, 0.0
     scale = fz * max(0.0, 1.0 - params.load_sensitivity * (fz - params.nominal_load)
@@ -102,9 +109,9 @@ def combined_forces(kappa: float, alpha: float, fz: float, surface: Surface,
     if params.law == "arctan":
         peak = surface.mu_peak
         return (scale * peak * (2.0 / math.pi) * math.atan(20.0 * kappa),
-                scale * peak * (2.0 / math.pi) * math.atan(20.0 * math.tan(alpha)))
+                scale * peak * (2.0 / math.pi) * math.atan(20.0 * tan_alpha))
     sx = kappa
-    sy = math.tan(alpha)
+    sy = tan_alpha
     sigma = math.hypot(sx, sy)
     if sigma < 1e-12:
         return 0.0, 0.0

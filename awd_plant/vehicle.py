@@ -37,7 +37,7 @@ from .driveline.network import Network
 from .engine import GenericEngine, TorqueConverter
 from .road import Road
 from .steering import ackermann
-from .tyre import Surface, TyreParams, combined_forces
+from .tyre import Surface, TyreParams, slip_forces
 
 WHEELS = ("fl", "fr", "rl", "rr")
 G = 9.81
@@ -180,6 +180,9 @@ class Vehicle:
         self._wheel_shaft = {w: layout.ports[f"wheel_{w}"] for w in WHEELS}
         self._brake_force = {w: self.net.layout.actuators[f"brake_{w}"].maximum for w in WHEELS}
         self._brake = -1.0
+        self._wheel_geometry = [(w, *self._positions[w],
+                                 self.net.shaft_names.index(self._wheel_shaft[w]))
+                                for w in WHEELS]
         self._steer_in, self._steer_lr = 0.0, (0.0, 0.0)
         # the driveline elements (not brakes or tyre loads) acting on each wheel shaft
         self._drivers = {w: [r.element for r in self.net._rows
@@ -231,8 +234,8 @@ class Vehicle:
         lat_t = {"f": lat * p.cg_to_rear / p.wheelbase, "r": lat * p.cg_to_front / p.wheelbase}
         fx_body = fy_body = mz = 0.0
         contact = {}
-        for w in WHEELS:
-            xi, yi = self._positions[w]
+        omega_now = self.net.omega.tolist()
+        for w, xi, yi, shaft in self._wheel_geometry:
             st = self.wheels[w]
             delta = steers[w]
             c, s = math.cos(delta), math.sin(delta)
@@ -244,11 +247,9 @@ class Vehicle:
             fz = max(fz, 0.0)
             surface = self.road.surface_at(b.x + cos_y * xi - sin_y * yi,
                                            b.y + sin_y * xi + cos_y * yi)
-            fx, fy = combined_forces(st.kappa, math.atan(st.tan_alpha), fz,
-                                     self.surfaces[surface], tyre)
+            fx, fy = slip_forces(st.kappa, st.tan_alpha, fz, self.surfaces[surface], tyre)
             st.fz, st.fx, st.fy, st.steer, st.surface = fz, fx, fy, delta, surface
-            omega = self.net.speed(self._wheel_shaft[w])
-            rolling = p.rolling_resistance * fz * tyre.radius * math.tanh(omega / 0.5)
+            rolling = p.rolling_resistance * fz * tyre.radius * math.tanh(omega_now[shaft] / 0.5)
             self.net.set_input(f"load_{w}", -fx * tyre.radius - rolling)
             bx, by = c * fx - s * fy, s * fx + c * fy
             fx_body += bx
@@ -274,10 +275,11 @@ class Vehicle:
         alpha = dt / (0.02 + dt)  # load-transfer accelerations, low-passed (20 ms)
         b.ax += alpha * (ax - b.ax)
         b.ay += alpha * (ay - b.ay)
-        for w in WHEELS:
+        omega_now = self.net.omega.tolist()
+        for w, _, _, shaft in self._wheel_geometry:
             st = self.wheels[w]
             vcx, vcy = contact[w]
-            omega = self.net.speed(self._wheel_shaft[w])
+            omega = omega_now[shaft]
             damp = max(abs(vcx), tyre.v_min)
             st.kappa += dt * (omega * tyre.radius - vcx - damp * st.kappa) / tyre.relaxation_long
             st.tan_alpha += dt * (-vcy - damp * st.tan_alpha) / tyre.relaxation_lat
