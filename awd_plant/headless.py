@@ -7,6 +7,7 @@ source sees the sensor frame of tick k and its command applies from tick k+1.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 from collections.abc import Callable
@@ -48,6 +49,19 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
         car.set_speed(scenario.initial_speed)
     car.neutral = scenario.neutral
     return car
+
+
+def car_file(car: Vehicle) -> str:
+    return str(config_dir() / "vehicles" / f"{car.params.name}.yaml")
+
+
+def config_hash(*files: str) -> str:
+    """SHA-256 (first 16 hex digits) over the configuration files a run was built from."""
+    digest = hashlib.sha256()
+    for name in files:
+        path = Path(name)
+        digest.update(path.read_bytes() if path.is_file() else name.encode())
+    return digest.hexdigest()[:16]
 
 
 def _frame(car: Vehicle, angles: list[float], drive: tuple[float, float, float]) -> Frame:
@@ -95,7 +109,8 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     if out is not None:
         meta = {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
                 "vehicle": car.params.name, "transport": "direct",
-                "config_hash": scenario.digest, "version": VERSION}
+                "config_hash": config_hash(scenario.file, car.layout.file, car_file(car)),
+                "version": VERSION}
         recorder = BagRecorder(out, meta, actuators)
     series = RunSeries() if series is None else series
     angles = [0.0] * 4
