@@ -327,6 +327,8 @@ class Network:
         self._end_rel, self._end_slip, self._end_vc = (
             slice(p.start - self._n_mean, p.stop - self._n_mean) for p in (o.rel, o.slip, o.vc))
         self._start_slips: list[float] = [0.0] * len(self._clutches)
+        self._live: list[int] = []
+        self._commands_dirty = True
         # how each pack's pressure is found: 0 commanded, 1 constant, 2 torque-sensing
         self._law = [0 if isinstance(c.pressure, ActuatorPressure) else
                      1 if isinstance(c.pressure, ConstantPressure) else 2
@@ -391,6 +393,7 @@ class Network:
     def _refresh_commands(self) -> None:
         for i, e in enumerate(self._tactuators):
             self._tact_value[i] = self.commands[e.actuator]
+        self._commands_dirty = True
 
     def set_speeds(self, speeds: dict[str, float]) -> None:
         """Prescribe some shaft speeds; the others follow the permanent constraints.
@@ -421,6 +424,7 @@ class Network:
             raise ValueError(f"the speeds {speeds} contradict element {worst!r}")
         self.omega = omega
         self._end_last = None
+        self._commands_dirty = True  # recompute the live packs
         for i in range(len(self._clutches)):
             self._stuck[i] = False
             self._direction[i] = float(np.sign(self._cl[i] @ omega))
@@ -618,9 +622,13 @@ class Network:
                        jt=jt, lock_pos=lock_pos, mesh_lock_pos=mesh_lock_pos,
                        mesh_loss=mesh_loss, m=m)
 
-    def _update_clutch_capacities(self) -> None:
-        """Apply pressure of each pack from its law, then its kinetic and static capacity."""
-        for i, c in enumerate(self._clutches):
+    def _update_clutch_capacities(self, packs: list[int] | range) -> None:
+        """Apply pressure of the given packs from their laws, then their kinetic and static
+        capacities; then the packs that can transmit torque this step (``_live``): engaged
+        or stuck. An open pack (below its threshold) transmits only its viscous drag, so the
+        state machine skips it."""
+        for i in packs:
+            c = self._clutches[i]
             law, kind = c.pressure, self._law[i]
             if kind == 0:
                 p = self.commands[law.actuator] * self._per_command[i]
@@ -632,6 +640,8 @@ class Network:
             self._pressure[i] = p
             self._cap_kin[i] = self._kin_per_pa[i] * p if engaged else 0.0
             self._cap_sta[i] = self._sta_per_pa[i] * p if engaged else 0.0
+        self._live = [i for i in range(len(self._clutches))
+                      if self._cap_sta[i] > 0.0 or self._stuck[i]]
 
     def step(self, dt: float) -> None:
         """Advance the network by dt seconds."""
@@ -643,9 +653,12 @@ class Network:
         if start is None:
             start = self._end_rows @ omega
         if n_cl:
-            self._update_clutch_capacities()
+            # commanded and constant packs change only with a command; sensing ones each step
+            self._update_clutch_capacities(range(n_cl) if self._commands_dirty
+                                           else self._sensing)
+            self._commands_dirty = False
             slips = self._start_slips = start[self._end_slip].tolist()
-            for i in range(n_cl):
+            for i in self._live:
                 self._changes[i] = 0
                 if not self._stuck[i] and slips[i] != 0.0:
                     self._direction[i] = 1.0 if slips[i] > 0.0 else -1.0
@@ -658,9 +671,7 @@ class Network:
         # many iterations always reach a consistent set.
         limit = 2 * n_cl + 4 * self._n_lossy + len(self._vc_nonlinear) + 2
         for _ in range(limit):
-            cl_torque = np.array([0.0 if stuck else cap * d for stuck, cap, d in
-                                  zip(self._stuck, self._cap_kin, self._direction,
-                                      strict=True)])
+            cl_torque = self._kinetic_torques()
             cfg = self._config(dt, tuple(self._stuck))
             sol = cfg.k_all @ np.concatenate((omega, self._drive_value, cl_torque, vc_torque))
             if self._target_rows:
@@ -675,6 +686,14 @@ class Network:
             if not changed:
                 break
         self._commit(cfg, lam, omega, omega_new, start, obs, dt, cl_torque, vc_torque)
+
+    def _kinetic_torques(self) -> np.ndarray:
+        """Kinetic torque of each slipping live pack (a → b), 0 for the others."""
+        torque = [0.0] * len(self._clutches)
+        for i in self._live:
+            if not self._stuck[i]:
+                torque[i] = self._cap_kin[i] * self._direction[i]
+        return np.array(torque)
 
     def _viscous_torques(self, start: np.ndarray) -> np.ndarray:
         """Non-linear viscous torques at the slips of the step's start (explicit)."""
@@ -701,7 +720,8 @@ class Network:
         if True in self._stuck and self._release_infeasible_lock(slips):
             return True
         changed = False
-        for i, slip in enumerate(slips):
+        for i in self._live:
+            slip = slips[i]
             if self._changes[i] >= 2:
                 continue
             sta = self._cap_sta[i]
@@ -714,7 +734,7 @@ class Network:
                     self._changes[i] += 1
                     changed = True
             elif sta > 0.0 and slip * self._direction[i] <= 0.0:
-                self._stuck[i] = True
+                self._stuck[i] = True  # stays in _live: it is engaged
                 self._changes[i] += 1
                 changed = True
         return changed
@@ -826,9 +846,10 @@ class Network:
             # applied the new direction's torque to the whole step: that work is the
             # discrete event's, booked with the numerical terms as lock-ups are.
             slip_mean = obs[o.mean_slip].tolist()
-            for c, is_reversed in enumerate(self._reversed(self._start_slips)):
+            reversed_ = self._reversed(self._start_slips)
+            for c in self._live:
                 friction = dt * float(cl_torque[c]) * slip_mean[c]
-                if is_reversed:
+                if reversed_[c]:
                     numerical += friction
                 else:
                     loss += friction
