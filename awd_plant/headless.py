@@ -113,17 +113,17 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                 "version": VERSION}
         recorder = BagRecorder(out, meta, actuators)
     series = RunSeries() if series is None else series
-    angles = [0.0] * 4
-    wheel_shafts = [car.layout.ports[f"wheel_{w}"] for w in WHEELS]
+    angles = np.zeros(4)
+    wheel_idx = np.array([car.net.shaft_names.index(car.layout.ports[f"wheel_{w}"])
+                          for w in WHEELS])
     wall = time.perf_counter()
     try:
         for k in range(ticks):
             inputs = driver(car.time, car.body, control_period)
             for _ in range(substeps):
                 car.step(dt, inputs)
-                for i, shaft in enumerate(wheel_shafts):
-                    angles[i] += dt * car.net.speed(shaft)
-            frame = _frame(car, angles, (inputs.throttle, inputs.brake, inputs.steer))
+                angles += dt * car.net.omega[wheel_idx]
+            frame = _frame(car, angles.tolist(), (inputs.throttle, inputs.brake, inputs.steer))
             _record_series(series, frame)
             if recorder is not None:
                 recorder.write_frame(frame)

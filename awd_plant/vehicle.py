@@ -23,6 +23,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
+from . import vehicle_kernel as kernel
 from .driveline.elements import (
     Actuator,
     ActuatorPressure,
@@ -37,7 +40,7 @@ from .driveline.network import Network
 from .engine import GenericEngine, TorqueConverter
 from .road import Road
 from .steering import ackermann
-from .tyre import Surface, TyreParams, slip_forces
+from .tyre import Surface, TyreParams
 
 WHEELS = ("fl", "fr", "rl", "rr")
 G = 9.81
@@ -93,29 +96,76 @@ class DriverInput:
     steer: float = 0.0  # mean road-wheel angle, rad, > 0 left
 
 
-@dataclass
+def _slot(i: int, doc: str) -> property:
+    def get(self: BodyState) -> float:
+        return float(self.a[i])
+
+    def put(self: BodyState, value: float) -> None:
+        self.a[i] = value
+
+    return property(get, put, doc=doc)
+
+
 class BodyState:
-    x: float = 0.0
-    y: float = 0.0
-    yaw: float = 0.0
-    vx: float = 0.0
-    vy: float = 0.0
-    r: float = 0.0
-    ax: float = 0.0  # low-passed accelerations for the load transfer (m/s²)
-    ay: float = 0.0
+    """The body state, a view of the array the kernel integrates (vehicle_kernel.py)."""
+
+    __slots__ = ("a",)
+
+    def __init__(self) -> None:
+        self.a = np.zeros(8)
+
+    x = _slot(0, "odom x, m")
+    y = _slot(1, "odom y, m")
+    yaw = _slot(2, "yaw ψ, rad")
+    vx = _slot(3, "body-frame forward speed, m/s")
+    vy = _slot(4, "body-frame lateral speed, m/s")
+    r = _slot(5, "yaw rate, rad/s")
+    ax = _slot(6, "low-passed longitudinal acceleration (load transfer), m/s²")
+    ay = _slot(7, "low-passed lateral acceleration, m/s²")
 
 
-@dataclass
 class WheelState:
-    """Per wheel, after the last step."""
+    """One wheel's row of the tyre state array, after the last step."""
 
-    kappa: float = 0.0
-    tan_alpha: float = 0.0
-    fz: float = 0.0
-    fx: float = 0.0
-    fy: float = 0.0
-    steer: float = 0.0
-    surface: str = ""
+    __slots__ = ("_car", "_i")
+
+    def __init__(self, car: Vehicle, i: int) -> None:
+        self._car, self._i = car, i
+
+    def _get(self, column: int) -> float:
+        return float(self._car._wheel[self._i, column])
+
+    @property
+    def kappa(self) -> float:
+        return self._get(kernel.KAPPA)
+
+    @kappa.setter
+    def kappa(self, value: float) -> None:
+        self._car._wheel[self._i, kernel.KAPPA] = value
+
+    @property
+    def tan_alpha(self) -> float:
+        return self._get(kernel.TAN_ALPHA)
+
+    @property
+    def fz(self) -> float:
+        return self._get(kernel.FZ)
+
+    @property
+    def fx(self) -> float:
+        return self._get(kernel.FX)
+
+    @property
+    def fy(self) -> float:
+        return self._get(kernel.FY)
+
+    @property
+    def steer(self) -> float:
+        return float(self._car._steer4[self._i])
+
+    @property
+    def surface(self) -> str:
+        return self._car._surface_names[int(self._get(kernel.SURFACE))]
 
 
 def gearbox_ratio(layout: Layout, overall: float) -> float:
@@ -170,26 +220,49 @@ class Vehicle:
         self.surfaces = surfaces
         self.net = Network(vehicle_layout(layout, params))
         self.body = BodyState()
-        self.wheels = {w: WheelState() for w in WHEELS}
         self.engine_speed = params.initial_engine_speed
         self.engine_torque = 0.0
         self.neutral = False  # gearbox in neutral: the engine drives nothing
         self.time = 0.0
-        self._positions = params.wheel_positions()
-        self._static = params.static_loads()
         self._wheel_shaft = {w: layout.ports[f"wheel_{w}"] for w in WHEELS}
         self._brake_force = {w: self.net.layout.actuators[f"brake_{w}"].maximum for w in WHEELS}
         self._brake = -1.0
-        self._wheel_geometry = [(w, *self._positions[w],
-                                 self.net.shaft_names.index(self._wheel_shaft[w]))
-                                for w in WHEELS]
-        self._steer_in, self._steer_lr = 0.0, (0.0, 0.0)
+        self._steer_in = 0.0
+        self._steer4 = np.zeros(4)
         # the driveline elements (not brakes or tyre loads) acting on each wheel shaft
         self._drivers = {w: [r.element for r in self.net._rows
                              if self._wheel_shaft[w] in (*r.port_a, *r.port_b)]
                          for w in WHEELS}
+        self._arrays(params, road, surfaces)
+        self.wheels = {w: WheelState(self, i) for i, w in enumerate(WHEELS)}
         if params.torque_converter is None:
             self.net.set_speeds({"engine": params.initial_engine_speed})
+
+    def _arrays(self, p: VehicleParams, road: Road, surfaces: dict[str, Surface]) -> None:
+        """The flat arrays the kernel works on (layouts in vehicle_kernel.py)."""
+        t = p.tyre
+        self._par = np.array([
+            p.mass, p.cg_to_front, p.cg_to_rear, p.cg_height, p.track, p.yaw_inertia,
+            0.5 * p.air_density * p.drag_coefficient * p.frontal_area, p.rolling_resistance,
+            t.radius, t.relaxation_long, t.relaxation_lat, t.v_min, t.nominal_load,
+            t.load_sensitivity, road.grade, G])
+        positions, static = p.wheel_positions(), p.static_loads()
+        self._geo = np.array([[*positions[w], static[w], 1.0 if w[0] == "f" else 0.0]
+                              for w in WHEELS])
+        self._surface_names = sorted(surfaces)
+        index = {name: k for k, name in enumerate(self._surface_names)}
+        self._mf = np.array([[s.law.B, s.law.C, s.law.D, s.law.E, s.mu_peak]
+                             for s in (surfaces[n] for n in self._surface_names)])
+        self._seg = np.array([[g.x_start, g.x_end, g.y_min, g.y_max, index[g.surface]]
+                              for g in road.segments]).reshape(-1, 5)
+        self._default_surface = index[road.default]
+        self._arctan = t.law == "arctan"
+        self._wheel = np.zeros((4, 8))
+        self._wheel[:, kernel.SURFACE] = self._default_surface
+        self._load = np.zeros(4)
+        self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
+                                    for w in WHEELS])
+        self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
 
     # --- helpers ------------------------------------------------------------------------
 
@@ -222,39 +295,15 @@ class Vehicle:
     # --- the step -----------------------------------------------------------------------
 
     def step(self, dt: float, driver: DriverInput) -> None:
-        p, b, tyre = self.params, self.body, self.params.tyre
+        p = self.params
         if driver.steer != self._steer_in:
             self._steer_in = driver.steer
-            self._steer_lr = ackermann(driver.steer, p.track, p.wheelbase)
-        steer_l, steer_r = self._steer_lr
-        steers = {"fl": steer_l, "fr": steer_r, "rl": 0.0, "rr": 0.0}
-        cos_y, sin_y = math.cos(b.yaw), math.sin(b.yaw)
-        long_t = p.mass * b.ax * p.cg_height / (2.0 * p.wheelbase)
-        lat = p.mass * b.ay * p.cg_height / p.track
-        lat_t = {"f": lat * p.cg_to_rear / p.wheelbase, "r": lat * p.cg_to_front / p.wheelbase}
-        fx_body = fy_body = mz = 0.0
-        contact = {}
-        omega_now = self.net.omega.tolist()
-        for w, xi, yi, shaft in self._wheel_geometry:
-            st = self.wheels[w]
-            delta = steers[w]
-            c, s = math.cos(delta), math.sin(delta)
-            vxi, vyi = b.vx - b.r * yi, b.vy + b.r * xi
-            vcx, vcy = c * vxi + s * vyi, -s * vxi + c * vyi
-            contact[w] = (vcx, vcy)
-            side = 1.0 if yi > 0.0 else -1.0  # left wheels lose load when a_y > 0
-            fz = self._static[w] + (-long_t if w[0] == "f" else long_t) - side * lat_t[w[0]]
-            fz = max(fz, 0.0)
-            surface = self.road.surface_at(b.x + cos_y * xi - sin_y * yi,
-                                           b.y + sin_y * xi + cos_y * yi)
-            fx, fy = slip_forces(st.kappa, st.tan_alpha, fz, self.surfaces[surface], tyre)
-            st.fz, st.fx, st.fy, st.steer, st.surface = fz, fx, fy, delta, surface
-            rolling = p.rolling_resistance * fz * tyre.radius * math.tanh(omega_now[shaft] / 0.5)
-            self.net.set_input(f"load_{w}", -fx * tyre.radius - rolling)
-            bx, by = c * fx - s * fy, s * fx + c * fy
-            fx_body += bx
-            fy_body += by
-            mz += xi * by - yi * bx
+            self._steer4[:2] = ackermann(driver.steer, p.track, p.wheelbase)
+        omega = self.net.omega[self._wheel_idx]
+        fxb, fyb, mz = kernel.tyre_forces(
+            self.body.a, self._wheel, omega, self._steer4, self._par, self._geo, self._mf,
+            self._seg, self._default_surface, self._arctan, self._load)
+        self.net.set_source_values(self._load_idx, self._load)
         if driver.brake != self._brake:
             self._brake = driver.brake
             pedal = min(max(driver.brake, 0.0), 1.0)
@@ -262,27 +311,8 @@ class Vehicle:
                 self.net.set_command(f"brake_{w}", pedal * self._brake_force[w])
         self._drive(dt, driver.throttle)
         self.net.step(dt)
-
-        aero = 0.5 * p.air_density * p.drag_coefficient * p.frontal_area * b.vx * abs(b.vx)
-        ax = (fx_body - aero - p.mass * G * math.sin(self.road.grade)) / p.mass
-        ay = fy_body / p.mass
-        b.vx += dt * (ax + b.r * b.vy)
-        b.vy += dt * (ay - b.r * b.vx)
-        b.r += dt * mz / p.yaw_inertia
-        b.x += dt * (cos_y * b.vx - sin_y * b.vy)
-        b.y += dt * (sin_y * b.vx + cos_y * b.vy)
-        b.yaw += dt * b.r
-        alpha = dt / (0.02 + dt)  # load-transfer accelerations, low-passed (20 ms)
-        b.ax += alpha * (ax - b.ax)
-        b.ay += alpha * (ay - b.ay)
-        omega_now = self.net.omega.tolist()
-        for w, _, _, shaft in self._wheel_geometry:
-            st = self.wheels[w]
-            vcx, vcy = contact[w]
-            omega = omega_now[shaft]
-            damp = max(abs(vcx), tyre.v_min)
-            st.kappa += dt * (omega * tyre.radius - vcx - damp * st.kappa) / tyre.relaxation_long
-            st.tan_alpha += dt * (-vcy - damp * st.tan_alpha) / tyre.relaxation_lat
+        kernel.advance_body(self.body.a, self._wheel, self.net.omega[self._wheel_idx],
+                            self._par, fxb, fyb, mz, dt)
         self.time += dt
 
     def _drive(self, dt: float, throttle: float) -> None:
