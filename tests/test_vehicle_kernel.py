@@ -1,0 +1,59 @@
+"""The compiled tyre/body kernel against the reference tyre functions, state by state."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from awd_plant import vehicle_kernel as kernel
+from awd_plant.road import Road, Segment
+from awd_plant.tyre import combined_forces, load_surfaces
+from awd_plant.vehicle import WHEELS, Vehicle, VehicleParams
+from conftest import ROOT, layout
+
+SURFACES = load_surfaces(ROOT / "config" / "surfaces.yaml")
+
+
+def test_kernel_tyre_forces_match_the_reference_functions():
+    p = VehicleParams()
+    road = Road("wet", (Segment("ice", x_start=5.0), Segment("snow", y_min=0.0, x_start=8.0)))
+    car = Vehicle(p, layout("open_ideal"), road, SURFACES)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        car.body.a[:] = [rng.uniform(0, 12), rng.uniform(-2, 2), rng.uniform(-0.3, 0.3),
+                         rng.uniform(0, 30), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5),
+                         rng.uniform(-5, 5), rng.uniform(-5, 5)]
+        car._wheel[:, kernel.KAPPA] = rng.uniform(-0.5, 0.5, 4)
+        car._wheel[:, kernel.TAN_ALPHA] = rng.uniform(-0.2, 0.2, 4)
+        steer = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0, 0.0])
+        omega = rng.uniform(0, 100, 4)
+        load = np.zeros(4)
+        fxb, fyb, mz = kernel.tyre_forces(car.body.a, car._wheel, omega, steer, car._par,
+                                          car._geo, car._mf, car._seg,
+                                          car._default_surface, False, load)
+        b = car.body
+        wb = p.wheelbase
+        pos, static = p.wheel_positions(), p.static_loads()
+        sum_x = sum_y = moment = 0.0
+        for i, w in enumerate(WHEELS):
+            xi, yi = pos[w]
+            share = (p.cg_to_rear if w[0] == "f" else p.cg_to_front) / wb
+            long_t = p.mass * b.ax * p.cg_height / (2 * wb)
+            fz = (static[w] + (-long_t if w[0] == "f" else long_t)
+                  - (1 if yi > 0 else -1) * p.mass * b.ay * p.cg_height / p.track * share)
+            wx = b.x + math.cos(b.yaw) * xi - math.sin(b.yaw) * yi
+            wy = b.y + math.sin(b.yaw) * xi + math.cos(b.yaw) * yi
+            surface = SURFACES[road.surface_at(wx, wy)]
+            fx, fy = combined_forces(car.wheels[w].kappa, math.atan(car.wheels[w].tan_alpha),
+                                     max(fz, 0.0), surface, p.tyre)
+            assert car.wheels[w].surface == surface.name
+            assert (car.wheels[w].fx, car.wheels[w].fy) == pytest.approx((fx, fy), abs=1e-9)
+            c, s = math.cos(steer[i]), math.sin(steer[i])
+            bx, by = c * fx - s * fy, s * fx + c * fy
+            sum_x, sum_y, moment = sum_x + bx, sum_y + by, moment + xi * by - yi * bx
+            rolling = p.rolling_resistance * max(fz, 0.0) * p.tyre.radius * math.tanh(
+                omega[i] / 0.5)
+            assert load[i] == pytest.approx(-fx * p.tyre.radius - rolling, abs=1e-9)
+        assert (fxb, fyb, mz) == pytest.approx((sum_x, sum_y, moment), abs=1e-8)
