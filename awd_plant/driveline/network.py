@@ -535,9 +535,9 @@ class Network:
         w, cfg = self._mean_speeds(), last.config
         mesh = last.lam[: self._n_lossy] * (cfg.mesh_loss @ w) / last.dt
         slip = (self._cl @ w).tolist()
-        start_slips = (self._cl @ last.omega_start).tolist()
-        friction = [0.0 if rev else float(t) * s for rev, t, s in
-                    zip(self._reversed(start_slips), last.cl_torque, slip, strict=True)]
+        reversed_ = self._reversed((self._cl @ last.omega_start).tolist())
+        friction = [0.0 if c in reversed_ else float(t) * s
+                    for c, (t, s) in enumerate(zip(last.cl_torque, slip, strict=True))]
         dw = self._vc @ w
         drag = (self._drag_rows @ w) ** 2
         parts = [
@@ -650,8 +650,9 @@ class Network:
             self._pressure[i] = p
             self._cap_kin[i] = self._kin_per_pa[i] * p if engaged else 0.0
             self._cap_sta[i] = self._sta_per_pa[i] * p if engaged else 0.0
-        self._live = [i for i in range(len(self._clutches))
-                      if self._cap_sta[i] > 0.0 or self._stuck[i]]
+        if packs:
+            self._live = [i for i in range(len(self._clutches))
+                          if self._cap_sta[i] > 0.0 or self._stuck[i]]
 
     def step(self, dt: float) -> None:
         """Advance the network by dt seconds."""
@@ -855,25 +856,28 @@ class Network:
             # pack whose slip reversed within the step (it failed to lock at the crossing)
             # applied the new direction's torque to the whole step: that work is the
             # discrete event's, booked with the numerical terms as lock-ups are.
-            slip_mean = obs[o.mean_slip].tolist()
-            reversed_ = self._reversed(self._start_slips)
-            for c in self._live:
-                friction = dt * float(cl_torque[c]) * slip_mean[c]
-                if reversed_[c]:
-                    numerical += friction
-                else:
-                    loss += friction
-            for c, pos in cfg.lock_pos.items():
-                numerical += float(lam[pos]) * slip_mean[c]
+            if self._live:
+                slip_mean = obs[o.mean_slip].tolist()
+                reversed_ = self._reversed(self._start_slips)
+                for c in self._live:
+                    friction = dt * float(cl_torque[c]) * slip_mean[c]
+                    if c in reversed_:
+                        numerical += friction
+                    else:
+                        loss += friction
+            if cfg.lock_pos:
+                slip_mean = obs[o.mean_slip].tolist()
+                for c, pos in cfg.lock_pos.items():
+                    numerical += float(lam[pos]) * slip_mean[c]
         if self._vc_nonlinear:
             loss += dt * float(vc_torque @ obs[o.mean_vc])
         self._loss_total += loss
         self._numerical += numerical
 
-    def _reversed(self, start_slips: list[float]) -> list[bool]:
-        """Slipping packs whose slip at the start of the step opposes their direction now."""
-        return [not stuck and d * s0 < 0.0 for stuck, d, s0 in
-                zip(self._stuck, self._direction, start_slips, strict=True)]
+    def _reversed(self, start_slips: list[float]) -> set[int]:
+        """Live slipping packs whose slip at the start of the step opposes their direction."""
+        return {i for i in self._live
+                if not self._stuck[i] and self._direction[i] * start_slips[i] < 0.0}
 
     def _update_sensed(self, dt: float) -> None:
         last = self._last
