@@ -16,12 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
+from . import vehicle_kernel as kernel
 from .config import Scenario, load_vehicle
+from .driveline.elements import Clutch
 from .driver import Driver
 from .paths import config_dir, find_layout
 from .recorder import BagRecorder, Frame
 from .tyre import load_surfaces
-from .vehicle import WHEELS, Vehicle
+from .vehicle import Vehicle
 
 VERSION = "0.1.0"
 
@@ -64,24 +66,23 @@ def config_hash(*files: str) -> str:
     return digest.hexdigest()[:16]
 
 
-def _frame(car: Vehicle, angles: list[float], drive: tuple[float, float, float]) -> Frame:
+def _frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float]) -> Frame:
+    """The sensor frame of the present state: wheels, body, every shaft and coupling."""
     net, b = car.net, car.body
-    hub = car.hub_torques()
-    names = list(net.shaft_names)
+    names = [*net.shaft_names, *couplings]
     speeds = net.omega.tolist()
-    torques = [0.0] * len(names)
-    for c in net.layout.elements:
-        if hasattr(c, "friction") and not c.name.startswith("brake_"):
-            status = net.clutch(c.name)
-            names.append(c.name)
-            speeds.append(status.slip)
-            torques.append(status.torque)
+    torques = [0.0] * len(speeds)
+    for name in couplings:
+        status = net.clutch(name)
+        speeds.append(status.slip)
+        torques.append(status.torque)
+    wheel = car.wheel_array
     return Frame(
-        stamp=car.time, wheel_angle=list(angles),
-        wheel_speed=[net.speed(car.layout.ports[f"wheel_{w}"]) for w in WHEELS],
-        hub_torque=[hub[w] for w in WHEELS],
-        slip_ratio=[car.wheels[w].kappa for w in WHEELS],
-        slip_angle=[math.atan(car.wheels[w].tan_alpha) for w in WHEELS],
+        stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),
+        wheel_speed=net.omega[car.wheel_index].tolist(),
+        hub_torque=car.hub_torques(),
+        slip_ratio=wheel[:, kernel.KAPPA].tolist(),
+        slip_angle=np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist(),
         x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
         driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
         throttle=drive[0], brake=drive[1], steering=drive[2])
@@ -113,17 +114,14 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                 "version": VERSION}
         recorder = BagRecorder(out, meta, actuators)
     series = RunSeries() if series is None else series
-    angles = np.zeros(4)
-    wheel_idx = np.array([car.net.shaft_names.index(car.layout.ports[f"wheel_{w}"])
-                          for w in WHEELS])
+    couplings = [c.name for c in car.layout.elements if isinstance(c, Clutch)]
     wall = time.perf_counter()
     try:
         for k in range(ticks):
             inputs = driver(car.time, car.body, control_period)
             for _ in range(substeps):
                 car.step(dt, inputs)
-                angles += dt * car.net.omega[wheel_idx]
-            frame = _frame(car, angles.tolist(), (inputs.throttle, inputs.brake, inputs.steer))
+            frame = _frame(car, couplings, (inputs.throttle, inputs.brake, inputs.steer))
             _record_series(series, frame)
             if recorder is not None:
                 recorder.write_frame(frame)
@@ -152,9 +150,10 @@ def _record_series(s: RunSeries, f: Frame) -> None:
     s.x.append(f.x)
     s.yaw_rate.append(f.yaw_rate)
     s.slip.append(list(f.slip_ratio))
-    values = [f.vx, f.vy, f.yaw_rate, *f.wheel_speed, *f.slip_ratio]
-    s.finite = s.finite and all(math.isfinite(v) for v in values)
-    s.max_wheel_speed = max(s.max_wheel_speed, *(abs(w) for w in f.wheel_speed))
+    # NaN and ±inf survive a sum, so one test covers every value
+    s.finite = s.finite and math.isfinite(f.vx + f.vy + f.yaw_rate + sum(f.wheel_speed)
+                                          + sum(f.slip_ratio))
+    s.max_wheel_speed = max(s.max_wheel_speed, *f.wheel_speed, -min(f.wheel_speed))
 
 
 def _time_to(t: np.ndarray, v: np.ndarray, target: float) -> float | None:

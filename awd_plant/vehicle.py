@@ -164,6 +164,11 @@ class WheelState:
         return float(self._car._steer4[self._i])
 
     @property
+    def angle(self) -> float:
+        """Wheel rotation angle since the start, rad."""
+        return self._get(kernel.ANGLE)
+
+    @property
     def surface(self) -> str:
         return self._car._surface_names[int(self._get(kernel.SURFACE))]
 
@@ -257,7 +262,7 @@ class Vehicle:
                               for g in road.segments]).reshape(-1, 5)
         self._default_surface = index[road.default]
         self._arctan = t.law == "arctan"
-        self._wheel = np.zeros((4, 8))
+        self._wheel = np.zeros((4, 9))
         self._wheel[:, kernel.SURFACE] = self._default_surface
         self._load = np.zeros(4)
         self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
@@ -280,13 +285,21 @@ class Vehicle:
         """An ECU command to one of the layout's actuators."""
         self.net.set_command(actuator, value)
 
-    def hub_torques(self) -> dict[str, float]:
-        """Drive torque (N·m) the driveline delivered into each wheel in the last step."""
-        out = {}
-        for w in WHEELS:
-            shaft = self._wheel_shaft[w]
-            out[w] = sum(self.net.element_torque(e, shaft) for e in self._drivers[w])
-        return out
+    @property
+    def wheel_array(self) -> np.ndarray:
+        """The tyre state array (rows fl, fr, rl, rr; columns in vehicle_kernel)."""
+        return self._wheel
+
+    @property
+    def wheel_index(self) -> np.ndarray:
+        """Positions of the wheel shafts (fl, fr, rl, rr) in ``net.omega``."""
+        return self._wheel_idx
+
+    def hub_torques(self) -> list[float]:
+        """Drive torque (N·m) the driveline delivered into each wheel (fl, fr, rl, rr) in the
+        last step."""
+        return [sum(self.net.element_torque(e, self._wheel_shaft[w]) for e in self._drivers[w])
+                for w in WHEELS]
 
     @property
     def speed(self) -> float:

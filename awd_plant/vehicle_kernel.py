@@ -11,7 +11,7 @@ Array layouts (all float64 unless noted):
     geo   4 × [x_i, y_i, F_z,static, front (1/0)]                 (wheel fl, fr, rl, rr)
     mf    n_surfaces × [B, C, D, E, μ_peak]
     seg   n_segments × [x_start, x_end, y_min, y_max, surface]
-    wheel 4 × [κ, tan α, F_z, F_x, F_y, v_cx, v_cy, surface]
+    wheel 4 × [κ, tan α, F_z, F_x, F_y, v_cx, v_cy, surface, wheel angle]
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE = range(8)
+KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE, ANGLE = range(9)
 
 
 @njit(cache=True)
@@ -92,8 +92,8 @@ def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: n
 @njit(cache=True)
 def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np.ndarray,
                  fxb: float, fyb: float, mz: float, dt: float) -> None:
-    """Integrate the body (semi-implicit Euler) and relax the tyre slips with the wheel
-    speeds ω⁺ that the driveline step produced."""
+    """Integrate the body (semi-implicit Euler), relax the tyre slips with the wheel speeds ω⁺
+    that the driveline step produced, and advance the wheel angles."""
     mass, iz, drag, grade, g = par[0], par[5], par[6], par[14], par[15]
     radius, lx, ly, v_min = par[8], par[9], par[10], par[11]
     vx, vy, r = body[3], body[4], body[5]
@@ -116,3 +116,4 @@ def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np
         damp = max(abs(vcx), v_min)
         wheel[i, KAPPA] += dt * (omega[i] * radius - vcx - damp * wheel[i, KAPPA]) / lx
         wheel[i, TAN_ALPHA] += dt * (-vcy - damp * wheel[i, TAN_ALPHA]) / ly
+        wheel[i, ANGLE] += dt * omega[i]
