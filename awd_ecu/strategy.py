@@ -1,0 +1,83 @@
+"""The ECU strategy interface and the two baselines (no rclpy here).
+
+A strategy is a pure object: ``step(frame)`` maps the sensor frame of tick k to the actuator
+commands (Pa or N·m, by actuator name) that apply from tick k + 1. ``reset()`` returns it to
+its initial state. Every command is finite and within the actuator's range [min, max], which
+the strategy is given at construction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+from .frame import SensorFrame
+
+
+@dataclass(frozen=True)
+class ActuatorRange:
+    name: str
+    kind: str  # "pressure" | "torque"
+    minimum: float
+    maximum: float
+
+    def clamp(self, value: float) -> float:
+        """The nearest value in range; a non-finite value becomes the safe minimum-magnitude
+        value (0 when 0 is in range)."""
+        if not math.isfinite(value):
+            return min(max(0.0, self.minimum), self.maximum)
+        return min(max(value, self.minimum), self.maximum)
+
+
+class Strategy(Protocol):
+    name: str
+
+    def reset(self) -> None: ...
+
+    def step(self, frame: SensorFrame) -> dict[str, float]: ...
+
+
+class PassiveStrategy:
+    """Commands nothing: every actuator stays at rest (its layout default)."""
+
+    name = "passive"
+
+    def __init__(self, actuators: dict[str, ActuatorRange]) -> None:
+        self.actuators = actuators
+
+    def reset(self) -> None:
+        pass
+
+    def step(self, frame: SensorFrame) -> dict[str, float]:
+        return {}
+
+
+class FixedStrategy:
+    """Constant commands, clamped to each actuator's range."""
+
+    name = "fixed"
+
+    def __init__(self, actuators: dict[str, ActuatorRange], commands: dict[str, float]) -> None:
+        unknown = sorted(set(commands) - set(actuators))
+        if unknown:
+            raise ValueError(f"fixed strategy: unknown actuator {unknown[0]!r}: expected one "
+                             f"of {', '.join(actuators) or '(none)'}")
+        self.actuators = actuators
+        self.commands = {name: actuators[name].clamp(float(v)) for name, v in commands.items()}
+
+    def reset(self) -> None:
+        pass
+
+    def step(self, frame: SensorFrame) -> dict[str, float]:
+        return dict(self.commands)
+
+
+def make_strategy(name: str, actuators: dict[str, ActuatorRange],
+                  commands: dict[str, float] | None = None) -> Strategy:
+    """The strategy called ``name`` for these actuators."""
+    if name == "passive":
+        return PassiveStrategy(actuators)
+    if name == "fixed":
+        return FixedStrategy(actuators, commands or {})
+    raise ValueError(f"unknown ECU strategy {name!r}: expected one of passive, fixed")
