@@ -21,6 +21,7 @@ from .config import Scenario, load_vehicle
 from .driveline.elements import Clutch
 from .driver import Driver
 from .paths import config_dir, find_layout
+from .plugins import load_ecu_class
 from .recorder import BagRecorder, Frame
 from .tyre import load_surfaces
 from .vehicle import Vehicle
@@ -51,6 +52,19 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
         car.set_speed(scenario.initial_speed)
     car.neutral = scenario.neutral
     return car
+
+
+def apply_commands(car: Vehicle, commands: dict[str, float]) -> int:
+    """Apply ECU commands; a non-finite or out-of-range value is refused (the last valid
+    command stays). Returns how many were refused."""
+    refused = 0
+    for name, value in commands.items():
+        act = car.layout.actuators.get(name)
+        if act is None or not math.isfinite(value) or not act.minimum <= value <= act.maximum:
+            refused += 1
+            continue
+        car.command(name, value)
+    return refused
 
 
 def car_file(car: Vehicle) -> str:
@@ -97,9 +111,11 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     """Run a scenario headless; record to ``out`` when given; return the KPI summary (and
     fill ``series`` with the per-tick time series when given)."""
     car = build_vehicle(scenario, layout, vehicle)
+    acts = car.layout.actuators
     fixed = {**scenario.commands, **(commands or {})} if ecu == "fixed" else {}
-    for name, value in fixed.items():
-        car.command(name, float(value))
+    core = load_ecu_class()(ecu, {a.name: (a.kind, a.minimum, a.maximum)
+                                  for a in acts.values()}, fixed)
+    refused = 0
     driver = Driver(scenario, car.params.wheelbase)
     total = scenario.duration if duration is None else duration
     substeps = max(1, round(control_period / dt))
@@ -123,10 +139,12 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                 car.step(dt, inputs)
             frame = _frame(car, couplings, (inputs.throttle, inputs.brake, inputs.steer))
             _record_series(series, frame)
+            # the ECU answers frame k; its commands apply from tick k + 1
+            answer = core.answer_direct(frame)
+            refused += apply_commands(car, answer)
             if recorder is not None:
                 recorder.write_frame(frame)
-                recorder.write_commands(frame.stamp, {a: car.net.commands[a]
-                                                      for a in actuators})
+                recorder.write_commands(frame.stamp, answer)
             if not series.finite:
                 break
             if progress is not None and (k % 100 == 0 or k == ticks - 1):
@@ -137,6 +155,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     wall = time.perf_counter() - wall
     kpis = kpi_summary(series)
     kpis.update(scenario=scenario.name, layout=car.layout.name, ecu=ecu,
+                refused_commands=refused,
                 sim_time=round(car.time, 6), wall_time=round(wall, 3),
                 real_time_factor=round(car.time / wall, 2) if wall > 0 else None,
                 bag=str(out) if out is not None else None)

@@ -1,0 +1,34 @@
+"""Finding ECU strategies without importing the ECU package (DESIGN.md §2: the plant and the
+ECU never import each other). Strategies register under the entry-point group
+``awd.strategies``; a strategy class is built as ``cls(actuators)`` or, for ``fixed``,
+``cls(actuators, commands)``, and offers ``reset()`` and ``step(frame) -> {actuator: value}``.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import entry_points
+from typing import Any
+
+GROUP = "awd.strategies"
+ECU_GROUP = "awd.ecu"
+
+
+def strategy_names() -> list[str]:
+    return sorted(ep.name for ep in entry_points(group=GROUP))
+
+
+def load_strategy_class(name: str) -> Any:
+    for ep in entry_points(group=GROUP):
+        if ep.name == name:
+            return ep.load()
+    raise ValueError(f"unknown ECU strategy {name!r}: expected one of "
+                     f"{', '.join(strategy_names()) or '(none installed)'}")
+
+
+def load_ecu_class(name: str = "default") -> Any:
+    """The ECU core class (``awd.ecu`` group): ``cls(strategy, actuators, commands)`` with
+    ``answer(messages) -> {actuator: command message}``."""
+    for ep in entry_points(group=ECU_GROUP):
+        if ep.name == name:
+            return ep.load()
+    raise ValueError(f"no ECU installed under {ECU_GROUP}:{name}")
