@@ -25,10 +25,20 @@ def load_strategy_class(name: str) -> Any:
                      f"{', '.join(strategy_names()) or '(none installed)'}")
 
 
-def load_ecu_class(name: str = "default") -> Any:
-    """The ECU core class (``awd.ecu`` group): ``cls(strategy, actuators, commands)`` with
-    ``answer(messages) -> {actuator: command message}``."""
-    for ep in entry_points(group=ECU_GROUP):
+def _load(group: str, name: str) -> Any:
+    for ep in entry_points(group=group):
         if ep.name == name:
             return ep.load()
-    raise ValueError(f"no ECU installed under {ECU_GROUP}:{name}")
+    raise ValueError(f"no ECU installed under {group}:{name}")
+
+
+def load_ecu_class(name: str = "default") -> Any:
+    """The ECU core class (``awd.ecu`` group): ``cls(strategy, actuators, commands)`` with
+    ``answer(messages) -> {actuator: command message}`` and ``answer_direct(frame)``."""
+    return _load(ECU_GROUP, name)
+
+
+def load_ecu_node_class(name: str = "default") -> Any:
+    """The ECU's ROS 2 node class (``awd.ecu_node`` group), built as ``cls(context=...,
+    parameter_overrides=[...])``."""
+    return _load("awd.ecu_node", name)

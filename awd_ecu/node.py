@@ -1,0 +1,108 @@
+"""The ECU as a ROS 2 node: a thin adapter around :class:`awd_ecu.core.EcuCore`.
+
+Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descriptors:
+    strategy (passive | fixed), actuator_names / actuator_kinds (pressure | torque) /
+    actuator_min / actuator_max (parallel arrays: what this ECU commands and the ranges),
+    fixed_values (the fixed strategy's commands, parallel to actuator_names).
+It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
+command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
+same stamp: the lockstep plant waits for it. ``/diagnostics`` reports the strategy at 1 Hz of
+sim time.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import FluidPressure, Imu, JointState
+from std_msgs.msg import Header
+
+from .core import EcuCore
+from .messages import REQUIRED, seconds
+
+QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                 history=HistoryPolicy.KEEP_LAST)
+SENSORS = {"wheel_states": ("/vehicle/wheel_states", JointState),
+           "wheel_slip": ("/vehicle/wheel_slip", JointState),
+           "odometry": ("/vehicle/odometry", Odometry),
+           "imu": ("/vehicle/imu", Imu),
+           "driveline": ("/vehicle/driveline", JointState),
+           "driver": ("/driver/inputs", JointState)}
+
+
+class EcuParameterError(ValueError):
+    """A parameter outside what the ECU accepts, naming it and the allowed values."""
+
+
+class EcuNode(Node):
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("ecu", **kwargs)
+        p = self._param
+        strategy = p("strategy", "passive", "passive | fixed")
+        names = list(p("actuator_names", [""], "the actuators this ECU commands"))
+        kinds = list(p("actuator_kinds", [""], "pressure | torque, per actuator"))
+        lo = list(p("actuator_min", [0.0], "lower limits (Pa or N·m), per actuator"))
+        hi = list(p("actuator_max", [0.0], "upper limits, per actuator"))
+        fixed = list(p("fixed_values", [0.0], "the fixed strategy's commands, per actuator"))
+        names = [n for n in names if n]
+        if any(len(x) < len(names) for x in (kinds, lo, hi)):
+            raise EcuParameterError("parameters 'actuator_kinds', 'actuator_min' and "
+                                    "'actuator_max' need one entry per actuator_names entry")
+        for name, kind, a, b in zip(names, kinds, lo, hi, strict=False):
+            if kind not in ("pressure", "torque") or not (math.isfinite(a) and math.isfinite(b)
+                                                          and a < b):
+                raise EcuParameterError(f"actuator '{name}': expected kind pressure|torque and "
+                                        f"finite min < max, got {kind!r} [{a}, {b}]")
+        actuators = {n: (k, float(a), float(b)) for n, k, a, b in zip(names, kinds, lo, hi,
+                                                                       strict=False)}
+        commands = dict(zip(names, fixed, strict=False)) if strategy == "fixed" else {}
+        try:
+            self.core = EcuCore(strategy, actuators, commands)
+        except ValueError as exc:
+            raise EcuParameterError(f"parameter 'strategy': {exc}") from None
+        self.pub = {n: self.create_publisher(
+            WrenchStamped if k == "torque" else FluidPressure,
+            f"/ecu/{n}/{'torque' if k == 'torque' else 'pressure'}", QOS)
+            for n, (k, _, _) in actuators.items()}
+        self.ack = self.create_publisher(Header, "/ecu/ack", QOS)
+        self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", QOS)
+        self.frames: dict[int, dict[str, Any]] = {}
+        for key, (topic, msg_type) in SENSORS.items():
+            self.create_subscription(msg_type, topic, lambda m, k=key: self._on_sensor(k, m),
+                                     QOS)
+        self.answered = 0
+        self._last_diag = -math.inf
+
+    def _param(self, name: str, default: Any, doc: str) -> Any:
+        return self.declare_parameter(name, default,
+                                      ParameterDescriptor(description=doc)).value
+
+    def _on_sensor(self, key: str, msg: Any) -> None:
+        stamp_ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        frame = self.frames.setdefault(stamp_ns, {})
+        frame[key] = msg
+        if all(k in frame for k in REQUIRED) and "driveline" in frame:
+            del self.frames[stamp_ns]
+            self._answer(frame)
+
+    def _answer(self, frame: dict[str, Any]) -> None:
+        stamp = frame["wheel_states"].header.stamp
+        for name, msg in self.core.answer(frame).items():
+            self.pub[name].publish(msg)
+        self.ack.publish(Header(stamp=stamp, frame_id=self.core.strategy.name))
+        self.answered += 1
+        t = seconds(stamp)
+        if t - self._last_diag >= 1.0 - 1e-9:
+            self._last_diag = t
+            status = DiagnosticStatus(level=b"\x00", name="awd_ecu", hardware_id="awd_ecu",
+                                      message=f"strategy {self.core.strategy.name}",
+                                      values=[KeyValue(key=k, value=f"{v:g}")
+                                              for k, v in self.core.last.items()])
+            self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))

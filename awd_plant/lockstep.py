@@ -1,0 +1,180 @@
+"""The lockstep transport: plant, ECU and recorder nodes in one process over real DDS.
+
+The plant ticks and publishes frame k; the runner spins the executor until the ECU's
+``/ecu/ack`` for frame k has arrived (its commands, published before the ack on reliable
+topics, are then in), or fails after ``timeout`` wall seconds with a clear error; the commands
+apply from tick k + 1, as on the direct transport, so both give the same numbers. The ECU node
+is found through the ``awd.ecu_node`` plugin group (the plant never imports the ECU).
+rclpy traps (DESIGN.md §5): ``spin_once`` loops, one Context per run.
+"""
+
+from __future__ import annotations
+
+import struct
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from .headless import VERSION, car_file, config_hash
+from .node import _TYPES, QOS, PlantNode
+from .plugins import load_ecu_node_class
+
+
+class LockstepTimeout(RuntimeError):
+    """The ECU did not answer a frame in time."""
+
+
+class RecorderNode(Node):
+    """Raw (serialized) subscriptions on every topic given, written to a new rosbag2 MCAP
+    directory with the log time taken from each message's stamp (the first field of every
+    contract message: header.stamp, or the Clock's clock)."""
+
+    def __init__(self, path: Path, topics: dict[str, str], metadata: dict[str, str],
+                 **kwargs: Any) -> None:
+        super().__init__("recorder", **kwargs)
+        if path.exists():
+            raise FileExistsError(f"{path} exists: refusing to overwrite a recording")
+        ts = get_typestore(Stores.ROS2_JAZZY)
+        self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        self.writer.open()
+        for key, value in metadata.items():
+            self.writer.set_custom_data(f"awd.{key}", str(value))
+        self.counts: dict[str, int] = dict.fromkeys(topics, 0)
+        self._conn = {}
+        for topic, type_name in topics.items():
+            self._conn[topic] = self.writer.add_connection(topic, type_name, typestore=ts)
+            self.create_subscription(_TYPES[type_name], topic,
+                                     lambda raw, t=topic: self._on(t, raw), QOS, raw=True)
+        self._closed = False
+
+    def _on(self, topic: str, raw: bytes) -> None:
+        sec, nanosec = struct.unpack_from("<iI", raw, 4)  # after the 4-byte CDR header
+        self.writer.write(self._conn[topic], sec * 10**9 + nanosec, raw)
+        self.counts[topic] += 1
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self.writer.close()
+
+
+def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float]) -> list[Parameter]:
+    acts = list(plant.actuators.values())
+    names = [a.name for a in acts] or [""]
+    return [Parameter("strategy", value=ecu),
+            Parameter("actuator_names", value=names),
+            Parameter("actuator_kinds", value=[("torque" if a.kind == "torque" else "pressure")
+                                               for a in acts] or [""]),
+            Parameter("actuator_min", value=[float(a.minimum) for a in acts] or [0.0]),
+            Parameter("actuator_max", value=[float(a.maximum) for a in acts] or [0.0]),
+            Parameter("fixed_values", value=[float(commands.get(a.name, a.default))
+                                             for a in acts] or [0.0])]
+
+
+def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | None = None,
+                 ecu: str = "passive", commands: dict[str, float] | None = None,
+                 duration: float | None = None, out: Path | None = None,
+                 timeout: float = 5.0,
+                 progress: Callable[[float, float], None] | None = None) -> dict[str, object]:
+    """Run a scenario in lockstep over ROS 2; record to ``out`` when given."""
+    ctx = Context()
+    rclpy.init(context=ctx, args=[])
+    nodes: list[Node] = []
+    recorder: RecorderNode | None = None
+    try:
+        overrides = [Parameter("scenario", value=scenario), Parameter("ecu", value=ecu),
+                     Parameter("layout", value=layout or ""),
+                     Parameter("vehicle", value=vehicle or ""),
+                     Parameter("lockstep_timeout", value=float(timeout))]
+        if duration is not None:
+            overrides.append(Parameter("duration", value=float(duration)))
+        plant = PlantNode(context=ctx, parameter_overrides=overrides)
+        fixed = {**plant.scenario.commands, **(commands or {})} if ecu == "fixed" else {}
+        ecu_node = load_ecu_node_class()(context=ctx, parameter_overrides=_ecu_overrides(
+            plant, ecu, fixed))
+        nodes = [plant, ecu_node]
+        if out is not None:
+            topics = {spec["name"]: spec["type"] for spec in plant.contract["topics"].values()}
+            for name, pub in ecu_node.pub.items():
+                topics[pub.topic_name] = ("geometry_msgs/msg/WrenchStamped"
+                                          if pub.topic_name.endswith("torque")
+                                          else "sensor_msgs/msg/FluidPressure")
+                del name
+            car = plant.car
+            meta = {"scenario": plant.scenario.name, "layout": car.layout.name, "ecu": ecu,
+                    "vehicle": car.params.name, "transport": "lockstep",
+                    "config_hash": config_hash(plant.scenario.file, car.layout.file,
+                                               car_file(car)),
+                    "version": VERSION}
+            recorder = RecorderNode(out, topics, meta, context=ctx)
+            nodes.append(recorder)
+        executor = SingleThreadedExecutor(context=ctx)
+        for node in nodes:
+            executor.add_node(node)
+        _wait_for_matching(executor, plant, ecu_node, recorder, timeout)
+        wall = time.perf_counter()
+        for k in range(1, plant.ticks + 1):
+            stamp = plant.tick()
+            deadline = time.monotonic() + timeout
+            while not plant.answered(k):
+                executor.spin_once(timeout_sec=0.01)
+                if time.monotonic() > deadline:
+                    raise LockstepTimeout(
+                        f"lockstep: the ECU did not answer the frame at t = {stamp:.3f} s "
+                        f"within {timeout:g} s (is an ECU node running with this plant?)")
+            if progress is not None and (k % 100 == 0 or k == plant.ticks):
+                progress(stamp, plant.duration)
+        if recorder is not None:
+            _drain(executor, recorder, plant, ecu_node, timeout)
+        wall = time.perf_counter() - wall
+        return {"scenario": plant.scenario.name, "layout": plant.car.layout.name, "ecu": ecu,
+                "transport": "lockstep", "sim_time": round(plant.car.time, 6),
+                "wall_time": round(wall, 3),
+                "real_time_factor": round(plant.car.time / wall, 2) if wall > 0 else None,
+                "frames": plant.tick_count, "refused_commands": plant.refused,
+                "published": dict(plant.published),
+                "recorded": dict(recorder.counts) if recorder else None,
+                "bag": str(out) if out is not None else None}
+    finally:
+        if recorder is not None:
+            recorder.close()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.shutdown(context=ctx)
+
+
+def _wait_for_matching(executor: SingleThreadedExecutor, plant: PlantNode, ecu: Node,
+                       recorder: RecorderNode | None, timeout: float) -> None:
+    """Wait until every publisher has its subscribers (no sleeping: spin and check)."""
+    wanted = 2 if recorder is not None else 1
+    deadline = time.monotonic() + timeout
+    while True:
+        ok = plant.pub["wheel_states"].get_subscription_count() >= wanted
+        ok = ok and ecu.ack.get_subscription_count() >= 1
+        if ok:
+            return
+        if time.monotonic() > deadline:
+            raise LockstepTimeout("lockstep: the nodes did not discover each other in time")
+        executor.spin_once(timeout_sec=0.01)
+
+
+def _drain(executor: SingleThreadedExecutor, recorder: RecorderNode, plant: PlantNode,
+           ecu: Node, timeout: float) -> None:
+    """Spin until the recorder has every message the plant published."""
+    deadline = time.monotonic() + timeout
+    expected = {plant.contract["topics"][k]["name"]: n for k, n in plant.published.items()}
+    while any(recorder.counts.get(t, 0) < n for t, n in expected.items()):
+        if time.monotonic() > deadline:
+            break
+        executor.spin_once(timeout_sec=0.01)
+    del ecu

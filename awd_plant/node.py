@@ -1,0 +1,171 @@
+"""The plant as a ROS 2 node: a thin adapter around the vehicle simulation.
+
+Parameters (ROS params YAML ``config/plant.yaml``, ``plant: ros__parameters:``), each declared
+with a descriptor and range; an invalid value stops the node at start-up naming the parameter
+and what is allowed:
+
+    scenario (string), layout (string, '' = the scenario's), vehicle (string, ''),
+    ecu (string: passive | fixed, the command source named in the bag), duration (s, 0 = the
+    scenario's), control_period (s), physics_dt (s), lockstep_timeout (s)
+
+Each :meth:`tick` advances one control period (``control_period / physics_dt`` physics steps),
+then publishes ``/clock`` and the sensor frame stamped with the new sim time (topic contract,
+``config/contract.yaml``). ECU commands arrive on ``/ecu/<actuator>/pressure|torque`` stamped
+with the frame they answer; they are checked (finite, in range — otherwise refused, the last
+valid command kept, a diagnostic raised) and apply from the next tick. The ECU's
+``/ecu/ack`` (std_msgs/Header, stamped with the frame) tells a lockstep runner that all the
+commands for that frame have been sent.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu, JointState
+from std_msgs.msg import Header
+
+from .config import load_scenario, scenario_names
+from .driver import Driver
+from .headless import _frame, build_vehicle
+from .messages import command_value, frame_messages, plant_diagnostics, seconds
+from .paths import layout_names
+from .recorder import load_contract
+
+# Reliable and deep: in lockstep nothing may be dropped, and a recorder subscribing with the
+# same profile is compatible with every publisher here.
+QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                 history=HistoryPolicy.KEEP_LAST)
+
+
+class ParameterError(ValueError):
+    """A parameter outside what the node accepts; the message names it and the allowed."""
+
+
+def _float_param(node: Node, name: str, default: float, lo: float, hi: float,
+                 doc: str) -> float:
+    descriptor = ParameterDescriptor(description=doc, floating_point_range=[
+        FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+    try:
+        value = node.declare_parameter(name, default, descriptor).value
+    except Exception as exc:  # rclpy raises its own types for type and range errors
+        raise ParameterError(f"parameter '{name}': expected a number in [{lo:g}, {hi:g}] "
+                             f"({doc}): {exc}") from None
+    if not isinstance(value, float) or not lo <= value <= hi:
+        raise ParameterError(f"parameter '{name}': expected a number in [{lo:g}, {hi:g}] "
+                             f"({doc}), got {value!r}")
+    return value
+
+
+def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: str) -> str:
+    value = node.declare_parameter(name, default, ParameterDescriptor(description=doc)).value
+    if value not in choices:
+        raise ParameterError(f"parameter '{name}': expected one of {', '.join(choices)} "
+                             f"({doc}), got {value!r}")
+    return value
+
+
+class PlantNode(Node):
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("plant", **kwargs)
+        self.contract = load_contract()
+        scenario = _choice_param(self, "scenario", "mu_transition", scenario_names(),
+                                 "scenario name (config/scenarios)")
+        layout = _choice_param(self, "layout", "", ["", *layout_names()],
+                               "driveline layout; '' = the scenario's or vehicle's")
+        vehicle = self.declare_parameter("vehicle", "", ParameterDescriptor(
+            description="vehicle name; '' = the scenario's")).value
+        self.ecu_name = _choice_param(self, "ecu", "passive", ["passive", "fixed"],
+                                      "the command source, recorded in the bag")
+        duration = _float_param(self, "duration", 0.0, 0.0, 3600.0,
+                                "run length in s; 0 = the scenario's")
+        self.control_period = _float_param(self, "control_period", 0.01, 0.001, 1.0,
+                                           "ECU period in s")
+        self.physics_dt = _float_param(self, "physics_dt", 0.001, 1e-4, 0.01,
+                                       "physics step in s")
+        self.lockstep_timeout = _float_param(self, "lockstep_timeout", 5.0, 0.01, 600.0,
+                                             "wall seconds to wait for the ECU's answer")
+        self.substeps = max(1, round(self.control_period / self.physics_dt))
+        self.scenario = load_scenario(scenario)
+        self.car = build_vehicle(self.scenario, layout or None, vehicle or None)
+        self.driver = Driver(self.scenario, self.car.params.wheelbase)
+        self.duration = duration or self.scenario.duration
+        self.ticks = round(self.duration / self.control_period)
+        self.couplings = [c.name for c in self.car.layout.elements if hasattr(c, "friction")]
+        self.pub = {key: self.create_publisher(_TYPES[spec["type"]], spec["name"], QOS)
+                    for key, spec in self.contract["topics"].items()}
+        self.actuators = {a.name: a for a in self.car.layout.actuators.values()}
+        self.pending: dict[str, float] = {}
+        self.refused = 0
+        self.acked: set[int] = set()
+        self.published: dict[str, int] = {}
+        self.tick_count = 0
+        self._last_diag = -math.inf
+        for act in self.actuators.values():
+            kind = "torque" if act.kind == "torque" else "pressure"
+            spec = self.contract["commands"][kind]
+            msg_type = WrenchStamped if kind == "torque" else FluidPressure
+            self.create_subscription(msg_type, spec["name"].format(actuator=act.name),
+                                     lambda m, a=act.name: self._on_command(a, m), QOS)
+        self.create_subscription(Header, "/ecu/ack", self._on_ack, QOS)
+
+    # --- commands -----------------------------------------------------------------------
+
+    def _on_command(self, actuator: str, msg: Any) -> None:
+        value = command_value(msg)
+        act = self.actuators[actuator]
+        if not math.isfinite(value) or not act.minimum <= value <= act.maximum:
+            self.refused += 1
+            self._publish("diagnostics", plant_diagnostics(
+                self.car.time, 1, f"refused command {actuator} = {value!r}: expected a "
+                f"finite value in [{act.minimum:g}, {act.maximum:g}] {act.unit}"))
+            return
+        self.pending[actuator] = value
+
+    def _on_ack(self, msg: Header) -> None:
+        self.acked.add(round(seconds(msg.stamp) / self.control_period))
+
+    def answered(self, tick: int) -> bool:
+        return tick in self.acked
+
+    def apply_pending(self) -> None:
+        for name, value in self.pending.items():
+            self.car.command(name, value)
+        self.pending.clear()
+
+    # --- the tick -----------------------------------------------------------------------
+
+    def _publish(self, key: str, msg: Any) -> None:
+        self.pub[key].publish(msg)
+        self.published[key] = self.published.get(key, 0) + 1
+
+    def tick(self) -> float:
+        """Advance one control period and publish its frame; returns its sim time."""
+        self.apply_pending()
+        inputs = self.driver(self.car.time, self.car.body, self.control_period)
+        for _ in range(self.substeps):
+            self.car.step(self.physics_dt, inputs)
+        self.tick_count += 1
+        frame = _frame(self.car, self.couplings, (inputs.throttle, inputs.brake, inputs.steer))
+        for key, msg in frame_messages(frame, self.contract).items():
+            self._publish(key, msg)
+        if frame.stamp - self._last_diag >= 1.0 - 1e-9:
+            self._last_diag = frame.stamp
+            self._publish("diagnostics", plant_diagnostics(
+                frame.stamp, 0, "running", {"layout": self.car.layout.name,
+                                            "refused_commands": str(self.refused)}))
+        return frame.stamp
+
+
+_TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState": JointState,
+          "nav_msgs/msg/Odometry": Odometry, "sensor_msgs/msg/Imu": Imu,
+          "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray,
+          "sensor_msgs/msg/FluidPressure": FluidPressure,
+          "geometry_msgs/msg/WrenchStamped": WrenchStamped}
