@@ -6,7 +6,8 @@ Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descr
     fixed_values (the fixed strategy's commands, parallel to actuator_names).
 It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
-same stamp: the lockstep plant waits for it. ``/diagnostics`` reports the strategy at 1 Hz of
+same stamp and ``frame_id`` = "<strategy>:<number of commands>": the lockstep plant waits for
+the ack and that many commands. ``/diagnostics`` reports the strategy at 1 Hz of
 sim time.
 """
 
@@ -78,6 +79,7 @@ class EcuNode(Node):
             self.create_subscription(msg_type, topic, lambda m, k=key: self._on_sensor(k, m),
                                      QOS)
         self.answered = 0
+        self.diagnostics_sent = 0
         self._last_diag = -math.inf
 
     def _param(self, name: str, default: Any, doc: str) -> Any:
@@ -94,9 +96,11 @@ class EcuNode(Node):
 
     def _answer(self, frame: dict[str, Any]) -> None:
         stamp = frame["wheel_states"].header.stamp
-        for name, msg in self.core.answer(frame).items():
+        answer = self.core.answer(frame)
+        for name, msg in answer.items():
             self.pub[name].publish(msg)
-        self.ack.publish(Header(stamp=stamp, frame_id=self.core.strategy.name))
+        # topics are not ordered among themselves: the ack says how many commands to expect
+        self.ack.publish(Header(stamp=stamp, frame_id=f"{self.core.strategy.name}:{len(answer)}"))
         self.answered += 1
         t = seconds(stamp)
         if t - self._last_diag >= 1.0 - 1e-9:
@@ -106,3 +110,4 @@ class EcuNode(Node):
                                       values=[KeyValue(key=k, value=f"{v:g}")
                                               for k, v in self.core.last.items()])
             self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))
+            self.diagnostics_sent += 1

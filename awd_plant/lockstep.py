@@ -29,7 +29,7 @@ from .node import _TYPES, QOS, PlantNode
 from .plugins import load_ecu_node_class
 
 
-class LockstepTimeout(RuntimeError):
+class LockstepTimeoutError(RuntimeError):
     """The ECU did not answer a frame in time."""
 
 
@@ -129,7 +129,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             while not plant.answered(k):
                 executor.spin_once(timeout_sec=0.01)
                 if time.monotonic() > deadline:
-                    raise LockstepTimeout(
+                    raise LockstepTimeoutError(
                         f"lockstep: the ECU did not answer the frame at t = {stamp:.3f} s "
                         f"within {timeout:g} s (is an ECU node running with this plant?)")
             if progress is not None and (k % 100 == 0 or k == plant.ticks):
@@ -164,17 +164,23 @@ def _wait_for_matching(executor: SingleThreadedExecutor, plant: PlantNode, ecu: 
         if ok:
             return
         if time.monotonic() > deadline:
-            raise LockstepTimeout("lockstep: the nodes did not discover each other in time")
+            raise LockstepTimeoutError("lockstep: the nodes did not discover each other in time")
         executor.spin_once(timeout_sec=0.01)
 
 
 def _drain(executor: SingleThreadedExecutor, recorder: RecorderNode, plant: PlantNode,
            ecu: Node, timeout: float) -> None:
-    """Spin until the recorder has every message the plant published."""
+    """Spin until the recorder has every message the plant and the ECU published."""
     deadline = time.monotonic() + timeout
     expected = {plant.contract["topics"][k]["name"]: n for k, n in plant.published.items()}
+    for pub in ecu.pub.values():
+        expected[pub.topic_name] = ecu.answered
+    diagnostics = plant.contract["topics"]["diagnostics"]["name"]
+    expected[diagnostics] = expected.get(diagnostics, 0) + ecu.diagnostics_sent
     while any(recorder.counts.get(t, 0) < n for t, n in expected.items()):
         if time.monotonic() > deadline:
-            break
+            missing = {t: n - recorder.counts.get(t, 0) for t, n in expected.items()
+                       if recorder.counts.get(t, 0) < n}
+            raise LockstepTimeoutError(f"recorder: messages still missing after {timeout:g} s: "
+                                       f"{missing}")
         executor.spin_once(timeout_sec=0.01)
-    del ecu

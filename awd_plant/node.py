@@ -13,8 +13,9 @@ then publishes ``/clock`` and the sensor frame stamped with the new sim time (to
 ``config/contract.yaml``). ECU commands arrive on ``/ecu/<actuator>/pressure|torque`` stamped
 with the frame they answer; they are checked (finite, in range — otherwise refused, the last
 valid command kept, a diagnostic raised) and apply from the next tick. The ECU's
-``/ecu/ack`` (std_msgs/Header, stamped with the frame) tells a lockstep runner that all the
-commands for that frame have been sent.
+``/ecu/ack`` (std_msgs/Header, stamped with the frame, frame_id "<strategy>:<n>") tells a
+lockstep runner how many commands answer that frame; :meth:`answered` is true once they are
+all in.
 """
 
 from __future__ import annotations
@@ -104,7 +105,8 @@ class PlantNode(Node):
         self.actuators = {a.name: a for a in self.car.layout.actuators.values()}
         self.pending: dict[str, float] = {}
         self.refused = 0
-        self.acked: set[int] = set()
+        self.acked: dict[int, int] = {}  # tick → number of commands the ECU sent for it
+        self.received: dict[int, int] = {}  # tick → number of commands received
         self.published: dict[str, int] = {}
         self.tick_count = 0
         self._last_diag = -math.inf
@@ -119,6 +121,8 @@ class PlantNode(Node):
     # --- commands -----------------------------------------------------------------------
 
     def _on_command(self, actuator: str, msg: Any) -> None:
+        tick = round(seconds(msg.header.stamp) / self.control_period)
+        self.received[tick] = self.received.get(tick, 0) + 1
         value = command_value(msg)
         act = self.actuators[actuator]
         if not math.isfinite(value) or not act.minimum <= value <= act.maximum:
@@ -130,10 +134,14 @@ class PlantNode(Node):
         self.pending[actuator] = value
 
     def _on_ack(self, msg: Header) -> None:
-        self.acked.add(round(seconds(msg.stamp) / self.control_period))
+        count = msg.frame_id.rpartition(":")[2]
+        self.acked[round(seconds(msg.stamp) / self.control_period)] = (
+            int(count) if count.isdigit() else 0)
 
     def answered(self, tick: int) -> bool:
-        return tick in self.acked
+        """The ECU acknowledged frame ``tick`` and all its commands have arrived."""
+        expected = self.acked.get(tick)
+        return expected is not None and self.received.get(tick, 0) >= expected
 
     def apply_pending(self) -> None:
         for name, value in self.pending.items():

@@ -1,0 +1,81 @@
+"""Launch-free ROS 2 integration: plant, ECU and recorder nodes in-process (a Context per run),
+lockstep over real DDS, against the direct transport."""
+
+from __future__ import annotations
+
+import itertools
+import os
+
+import pytest
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+
+from awd_plant.config import load_scenario
+from awd_plant.headless import run_direct
+from awd_plant.lockstep import run_lockstep
+
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "OFF"  # in-process: no network discovery
+TS = get_typestore(Stores.ROS2_JAZZY)
+
+
+def _decoded(bag) -> dict[str, list[tuple]]:
+    """{topic: [(stamp ns, values...)]} for the sensor and command topics."""
+    out: dict[str, list[tuple]] = {}
+    with AnyReader([bag], default_typestore=TS) as reader:
+        for conn, t, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.msgtype == "sensor_msgs/msg/JointState":
+                row = (t, *msg.position.tolist(), *msg.velocity.tolist(), *msg.effort.tolist())
+            elif conn.msgtype == "sensor_msgs/msg/FluidPressure":
+                row = (t, msg.fluid_pressure)
+            elif conn.msgtype == "nav_msgs/msg/Odometry":
+                row = (t, msg.pose.pose.position.x, msg.pose.pose.position.y,
+                       msg.twist.twist.linear.x, msg.twist.twist.angular.z)
+            elif conn.msgtype == "rosgraph_msgs/msg/Clock":
+                row = (t, msg.clock.sec, msg.clock.nanosec)
+            else:
+                continue
+            out.setdefault(conn.topic, []).append(row)
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("bags")
+    args = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 2e5}, "duration": 0.6}
+    lock1 = run_lockstep("split_mu_launch", out=base / "lock1", **args)
+    lock2 = run_lockstep("split_mu_launch", out=base / "lock2", **args)
+    direct = run_direct(load_scenario("split_mu_launch"), out=base / "direct", **args)
+    return base, lock1, lock2, direct
+
+
+def test_every_contract_topic_is_published_stamped_with_sim_time(runs):
+    base, lock1, _, _ = runs
+    data = _decoded(base / "lock1")
+    for topic in ("/vehicle/wheel_states", "/vehicle/wheel_slip", "/vehicle/driveline",
+                  "/driver/inputs", "/vehicle/odometry", "/clock", "/ecu/haldex/pressure"):
+        assert len(data[topic]) == 60, topic
+    clock = [sec + ns * 1e-9 for _, sec, ns in data["/clock"]]
+    steps = [b - a for a, b in itertools.pairwise(clock)]
+    assert clock[0] == pytest.approx(0.01)
+    assert all(s == pytest.approx(0.01, abs=1e-9) for s in steps)  # one control period
+    assert lock1["recorded"]["/vehicle/wheel_states"] == lock1["published"]["wheel_states"]
+
+
+def test_lockstep_is_deterministic_and_equals_direct(runs):
+    base, _, _, _ = runs
+    lock1, lock2, direct = (_decoded(base / n) for n in ("lock1", "lock2", "direct"))
+    for topic in ("/vehicle/wheel_states", "/vehicle/wheel_slip", "/vehicle/odometry",
+                  "/ecu/haldex/pressure", "/driver/inputs"):
+        assert lock1[topic] == lock2[topic], topic
+        assert lock1[topic] == direct[topic], topic
+
+
+def test_ecu_that_stops_answering_times_out_with_a_clear_error(monkeypatch):
+    from awd_ecu.node import EcuNode  # noqa: PLC0415 - the test silences the real ECU
+
+    monkeypatch.setattr(EcuNode, "_answer", lambda self, frame: None)
+    from awd_plant.lockstep import LockstepTimeoutError  # noqa: PLC0415
+
+    with pytest.raises(LockstepTimeoutError, match=r"did not answer the frame at t = 0\.010 s"):
+        run_lockstep("coast_down", duration=0.1, timeout=0.3)
