@@ -14,12 +14,15 @@ sim time.
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any
 
+import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import FluidPressure, Imu, JointState
@@ -111,3 +114,22 @@ class EcuNode(Node):
                                               for k, v in self.core.last.items()])
             self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))
             self.diagnostics_sent += 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``ros2 run awd_ecu ecu [--ros-args ...]``: answer sensor frames until shut down."""
+    rclpy.init(args=sys.argv if argv is None else argv)
+    try:
+        try:
+            node = EcuNode()
+        except EcuParameterError as exc:
+            print(f"ecu: {exc}", file=sys.stderr)
+            return 2
+        while rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.1)
+        return 0
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        if rclpy.ok():
+            rclpy.shutdown()

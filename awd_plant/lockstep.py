@@ -123,17 +123,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             executor.add_node(node)
         _wait_for_matching(executor, plant, ecu_node, recorder, timeout)
         wall = time.perf_counter()
-        for k in range(1, plant.ticks + 1):
-            stamp = plant.tick()
-            deadline = time.monotonic() + timeout
-            while not plant.answered(k):
-                executor.spin_once(timeout_sec=0.01)
-                if time.monotonic() > deadline:
-                    raise LockstepTimeoutError(
-                        f"lockstep: the ECU did not answer the frame at t = {stamp:.3f} s "
-                        f"within {timeout:g} s (is an ECU node running with this plant?)")
-            if progress is not None and (k % 100 == 0 or k == plant.ticks):
-                progress(stamp, plant.duration)
+        drive_lockstep(executor, plant, timeout, progress)
         if recorder is not None:
             _drain(executor, recorder, plant, ecu_node, timeout)
         wall = time.perf_counter() - wall
@@ -151,6 +141,23 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         for node in nodes:
             node.destroy_node()
         rclpy.shutdown(context=ctx)
+
+
+def drive_lockstep(executor: SingleThreadedExecutor, plant: PlantNode, timeout: float,
+                   progress: Callable[[float, float], None] | None = None) -> None:
+    """Tick the plant to the end of its run, waiting after each frame for the ECU's answer."""
+    for k in range(1, plant.ticks + 1):
+        stamp = plant.tick()
+        deadline = time.monotonic() + timeout
+        while not plant.answered(k):
+            executor.spin_once(timeout_sec=0.01)
+            if time.monotonic() > deadline:
+                plant.report_timeout(stamp)
+                raise LockstepTimeoutError(
+                    f"lockstep: the ECU did not answer the frame at t = {stamp:.3f} s "
+                    f"within {timeout:g} s (is an ECU node running with this plant?)")
+        if progress is not None and (k % 100 == 0 or k == plant.ticks):
+            progress(stamp, plant.duration)
 
 
 def _wait_for_matching(executor: SingleThreadedExecutor, plant: PlantNode, ecu: Node,

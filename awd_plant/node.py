@@ -21,12 +21,16 @@ all in.
 from __future__ import annotations
 
 import math
+import sys
+import time
 from typing import Any
 
+import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -143,6 +147,10 @@ class PlantNode(Node):
         expected = self.acked.get(tick)
         return expected is not None and self.received.get(tick, 0) >= expected
 
+    def report_timeout(self, stamp: float) -> None:
+        self._publish("diagnostics", plant_diagnostics(
+            stamp, 2, f"lockstep timeout: no ECU answer for the frame at t = {stamp:.3f} s"))
+
     def apply_pending(self) -> None:
         for name, value in self.pending.items():
             self.car.command(name, value)
@@ -177,3 +185,41 @@ _TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState": JointS
           "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray,
           "sensor_msgs/msg/FluidPressure": FluidPressure,
           "geometry_msgs/msg/WrenchStamped": WrenchStamped}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``ros2 run awd_plant plant [--ros-args ...]``: the plant in lockstep with an ECU that
+    runs in another process (it waits for the ECU to appear, then for each answer)."""
+    from .lockstep import LockstepTimeoutError, drive_lockstep  # noqa: PLC0415 - it imports us
+
+    rclpy.init(args=sys.argv if argv is None else argv)
+    try:
+        try:
+            node = PlantNode()
+        except (ParameterError, ValueError) as exc:
+            print(f"plant: {exc}", file=sys.stderr)
+            return 2
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        deadline = time.monotonic() + node.lockstep_timeout
+        while node.count_publishers("/ecu/ack") == 0:
+            if time.monotonic() > deadline:
+                print(f"plant: no ECU found on /ecu/ack within {node.lockstep_timeout:g} s",
+                      file=sys.stderr)
+                return 1
+            executor.spin_once(timeout_sec=0.05)
+        while node.pub["wheel_states"].get_subscription_count() == 0:
+            executor.spin_once(timeout_sec=0.05)
+        try:
+            drive_lockstep(executor, node, node.lockstep_timeout)
+        except LockstepTimeoutError as exc:
+            print(f"plant: {exc}", file=sys.stderr)
+            return 1
+        print(f"plant: {node.tick_count} frames, {node.car.time:.2f} s of sim time",
+              file=sys.stderr)
+        return 0
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 130
+    finally:
+        if rclpy.ok():
+            rclpy.shutdown()

@@ -1,0 +1,10 @@
+# ROS 2 parameters of the ECU node (`ros2 run awd_ecu ecu --ros-args --params-file
+# config/ecu.yaml`). The actuator arrays are parallel: one entry per commanded actuator.
+ecu:
+  ros__parameters:
+    strategy: fixed              # passive | fixed
+    actuator_names: [haldex]
+    actuator_kinds: [pressure]   # pressure (Pa) | torque (N·m)
+    actuator_min: [0.0]
+    actuator_max: [3.0e6]
+    fixed_values: [2.0e5]        # the fixed strategy's commands
