@@ -98,9 +98,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "scenario's commands and --command)")
     p.add_argument("--command", action="append", type=_assignment, default=[],
                    metavar="ACTUATOR=VALUE", help="a fixed command (with --ecu fixed)")
-    p.add_argument("--transport", default="direct", choices=("direct",),
-                   help="direct: in-process, no DDS (lockstep and realtime come with the "
-                        "ROS 2 nodes)")
+    p.add_argument("--transport", default="lockstep", choices=("lockstep", "direct"),
+                   help="lockstep (default): plant, ECU and recorder nodes in one process "
+                        "over ROS 2, the plant waiting for each ECU answer; direct: "
+                        "in-process without DDS (same numbers, faster)")
+    p.add_argument("--timeout", type=float, default=5.0, metavar="S",
+                   help="lockstep: wall seconds to wait for each ECU answer")
     p.add_argument("--duration", type=float, metavar="S", help="override the duration (s)")
     p.add_argument("--out", metavar="DIR",
                    help="bag directory (default bags/<scenario>-<layout>-<ecu>-<time>); "
@@ -192,9 +195,21 @@ def cmd_run(args: argparse.Namespace) -> int:
                   flush=True)
 
     try:
-        kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
-                          duration=args.duration, out=out, ecu=args.ecu,
-                          commands=dict(args.command), progress=progress)
+        if args.transport == "direct":
+            kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
+                              duration=args.duration, out=out, ecu=args.ecu,
+                              commands=dict(args.command), progress=progress)
+        else:
+            from .lockstep import LockstepTimeoutError, run_lockstep  # noqa: PLC0415 - rclpy
+
+            try:
+                kpis = run_lockstep(args.scenario, layout=args.layout, vehicle=args.vehicle,
+                                    duration=args.duration, out=out, ecu=args.ecu,
+                                    commands=dict(args.command), timeout=args.timeout,
+                                    progress=progress)
+            except LockstepTimeoutError as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 1
     except (ValueError, KeyError) as exc:
         raise UsageError(str(exc).strip("'\"")) from None
     if not args.json and sys.stderr.isatty():

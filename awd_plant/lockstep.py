@@ -24,7 +24,7 @@ from rclpy.parameter import Parameter
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from .headless import VERSION, car_file, config_hash
+from .headless import VERSION, car_file, config_hash, kpi_summary
 from .node import _TYPES, QOS, PlantNode
 from .plugins import load_ecu_node_class
 
@@ -127,8 +127,9 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         if recorder is not None:
             _drain(executor, recorder, plant, ecu_node, timeout)
         wall = time.perf_counter() - wall
-        return {"scenario": plant.scenario.name, "layout": plant.car.layout.name, "ecu": ecu,
-                "transport": "lockstep", "sim_time": round(plant.car.time, 6),
+        return {**kpi_summary(plant.series), "scenario": plant.scenario.name,
+                "layout": plant.car.layout.name, "ecu": ecu, "transport": "lockstep",
+                "sim_time": round(plant.car.time, 6),
                 "wall_time": round(wall, 3),
                 "real_time_factor": round(plant.car.time / wall, 2) if wall > 0 else None,
                 "frames": plant.tick_count, "refused_commands": plant.refused,

@@ -39,7 +39,7 @@ from std_msgs.msg import Header
 
 from .config import load_scenario, scenario_names
 from .driver import Driver
-from .headless import _frame, build_vehicle
+from .headless import RunSeries, _frame, _record_series, build_vehicle
 from .messages import command_value, frame_messages, plant_diagnostics, seconds
 from .paths import layout_names
 from .recorder import load_contract
@@ -81,8 +81,12 @@ class PlantNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)
         self.contract = load_contract()
-        scenario = _choice_param(self, "scenario", "mu_transition", scenario_names(),
-                                 "scenario name (config/scenarios)")
+        scenario = self.declare_parameter("scenario", "mu_transition", ParameterDescriptor(
+            description="scenario name (config/scenarios) or .yaml path")).value
+        if scenario not in scenario_names() and not scenario.endswith((".yaml", ".yml")):
+            raise ParameterError(f"parameter 'scenario': expected one of "
+                                 f"{', '.join(scenario_names())} or a .yaml path, got "
+                                 f"{scenario!r}")
         layout = _choice_param(self, "layout", "", ["", *layout_names()],
                                "driveline layout; '' = the scenario's or vehicle's")
         vehicle = self.declare_parameter("vehicle", "", ParameterDescriptor(
@@ -113,6 +117,7 @@ class PlantNode(Node):
         self.received: dict[int, int] = {}  # tick → number of commands received
         self.published: dict[str, int] = {}
         self.tick_count = 0
+        self.series = RunSeries()
         self._last_diag = -math.inf
         for act in self.actuators.values():
             kind = "torque" if act.kind == "torque" else "pressure"
@@ -170,6 +175,7 @@ class PlantNode(Node):
             self.car.step(self.physics_dt, inputs)
         self.tick_count += 1
         frame = _frame(self.car, self.couplings, (inputs.throttle, inputs.brake, inputs.steer))
+        _record_series(self.series, frame)
         for key, msg in frame_messages(frame, self.contract).items():
             self._publish(key, msg)
         if frame.stamp - self._last_diag >= 1.0 - 1e-9:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -10,6 +11,10 @@ import pytest
 from awd_plant.driveline import Network, load_layout, run_rig
 from awd_plant.driveline.elements import TorqueSource
 from awd_plant.driveline.rig import RigResult, prepare_rig
+
+# In-process ROS 2 tests talk to themselves only (multi-process tests set LOCALHOST and a
+# unique ROS_DOMAIN_ID for their subprocesses).
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
 
 ROOT = Path(__file__).resolve().parent.parent
 LAYOUTS = ROOT / "config" / "drivelines"
