@@ -10,9 +10,17 @@ from .driveline.layout import LayoutError, load_layout
 
 
 def config_dir() -> Path:
-    """``$AWD_CONFIG_DIR`` if set, else the repository's ``config/``."""
+    """``$AWD_CONFIG_DIR`` if set; else the repository's ``config/`` (a source checkout or an
+    editable install); else ``<prefix>/share/awd_plant/config`` (a colcon install, where this
+    file is ``<prefix>/lib/pythonX.Y/site-packages/awd_plant/paths.py``)."""
     env = os.environ.get("AWD_CONFIG_DIR")
-    return Path(env) if env else Path(__file__).resolve().parent.parent / "config"
+    if env:
+        return Path(env)
+    here = Path(__file__).resolve().parent
+    repo = here.parent / "config"
+    if repo.is_dir():
+        return repo
+    return here.parents[3] / "share" / "awd_plant" / "config"
 
 
 def layouts_dir() -> Path:
