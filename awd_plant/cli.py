@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -144,6 +145,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted: the bag so far is closed and readable", file=sys.stderr)
         return 130
+    except Exception as exc:
+        if type(exc).__name__ == "ExternalShutdownException":  # rclpy on SIGINT/SIGTERM
+            print("interrupted: the bag so far is closed and readable", file=sys.stderr)
+            return 130
+        raise
     except BrokenPipeError:
         return 0
 
@@ -177,6 +183,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario  # noqa: PLC0415
     from .headless import run_direct  # noqa: PLC0415
 
+    def on_sigterm(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # unwinds through the recorder's close()
+
+    signal.signal(signal.SIGTERM, on_sigterm)
     scenario = load_scenario(args.scenario)
     layout = args.layout or scenario.layout
     if layout is not None:

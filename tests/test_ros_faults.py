@@ -1,0 +1,74 @@
+"""Faults on the ROS path: SIGTERM mid-run, a refused command."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+from sensor_msgs.msg import FluidPressure
+from std_msgs.msg import Header
+
+from awd_plant.node import QOS, PlantNode
+from conftest import ROOT
+
+BIN = Path(sys.executable).parent
+
+
+def test_sigterm_mid_run_leaves_a_complete_readable_bag(tmp_path):
+    out = tmp_path / "bag"
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
+    proc = subprocess.Popen([str(BIN / "awd"), "run", "mu_transition", "--layout", "haldex",
+                             "--out", str(out)], env=env, cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (out / "metadata.yaml").exists() and not list(out.glob("*.mcap")):
+        assert time.monotonic() < deadline, "the run did not start"
+        time.sleep(0.05)
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    assert (out / "metadata.yaml").is_file()
+    with AnyReader([out], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        n = sum(1 for _ in reader.messages())
+        assert n > 100
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+
+
+def test_nan_and_out_of_range_commands_are_refused():
+    ctx = Context()
+    rclpy.init(context=ctx, args=[])
+    try:
+        plant = PlantNode(context=ctx, parameter_overrides=[
+            Parameter("scenario", value="coast_down"), Parameter("layout", value="haldex")])
+        sender = Node("sender", context=ctx)
+        pub = sender.create_publisher(FluidPressure, "/ecu/haldex/pressure", QOS)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(plant)
+        executor.add_node(sender)
+        while pub.get_subscription_count() == 0:
+            executor.spin_once(timeout_sec=0.01)
+        for value in (2e5, math.nan, 9e9, -1.0):
+            pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
+        deadline = time.monotonic() + 10
+        while plant.refused < 3 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.01)
+        assert plant.refused == 3
+        assert plant.pending == {"haldex": 2e5}  # the last valid command is kept
+        assert plant.published["diagnostics"] == 3  # one per refused command
+    finally:
+        rclpy.shutdown(context=ctx)
