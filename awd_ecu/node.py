@@ -23,6 +23,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import FluidPressure, Imu, JointState
@@ -125,8 +126,10 @@ def main(argv: list[str] | None = None) -> int:
         except EcuParameterError as exc:
             print(f"ecu: {exc}", file=sys.stderr)
             return 2
+        executor = EventsExecutor()  # spin_once loops: its spin() hangs (DESIGN.md §5)
+        executor.add_node(node)
         while rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
         return 0
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0

@@ -5,7 +5,8 @@ The plant ticks and publishes frame k; the runner spins the executor until the E
 topics, are then in), or fails after ``timeout`` wall seconds with a clear error; the commands
 apply from tick k + 1, as on the direct transport, so both give the same numbers. The ECU node
 is found through the ``awd.ecu_node`` plugin group (the plant never imports the ECU).
-rclpy traps (DESIGN.md §5): ``spin_once`` loops, one Context per run.
+rclpy traps (DESIGN.md §5): ``spin_once`` loops on an EventsExecutor (its ``spin_once`` is fast,
+where the single-threaded executor rebuilds its wait set every call), one Context per run.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ from typing import Any
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
@@ -118,7 +120,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                     "version": VERSION}
             recorder = RecorderNode(out, topics, meta, context=ctx)
             nodes.append(recorder)
-        executor = SingleThreadedExecutor(context=ctx)
+        executor = EventsExecutor(context=ctx)
         for node in nodes:
             executor.add_node(node)
         _wait_for_matching(executor, plant, ecu_node, recorder, timeout)
@@ -144,7 +146,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         rclpy.shutdown(context=ctx)
 
 
-def drive_lockstep(executor: SingleThreadedExecutor, plant: PlantNode, timeout: float,
+def drive_lockstep(executor: Executor, plant: PlantNode, timeout: float,
                    progress: Callable[[float, float], None] | None = None) -> None:
     """Tick the plant to the end of its run, waiting after each frame for the ECU's answer."""
     for k in range(1, plant.ticks + 1):
@@ -161,7 +163,7 @@ def drive_lockstep(executor: SingleThreadedExecutor, plant: PlantNode, timeout: 
             progress(stamp, plant.duration)
 
 
-def _wait_for_matching(executor: SingleThreadedExecutor, plant: PlantNode, ecu: Node,
+def _wait_for_matching(executor: Executor, plant: PlantNode, ecu: Node,
                        recorder: RecorderNode | None, timeout: float) -> None:
     """Wait until every publisher has its subscribers (no sleeping: spin and check)."""
     wanted = 2 if recorder is not None else 1
@@ -176,7 +178,7 @@ def _wait_for_matching(executor: SingleThreadedExecutor, plant: PlantNode, ecu: 
         executor.spin_once(timeout_sec=0.01)
 
 
-def _drain(executor: SingleThreadedExecutor, recorder: RecorderNode, plant: PlantNode,
+def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,
            ecu: Node, timeout: float) -> None:
     """Spin until the recorder has every message the plant and the ECU published."""
     deadline = time.monotonic() + timeout

@@ -30,7 +30,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -205,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         except (ParameterError, ValueError) as exc:
             print(f"plant: {exc}", file=sys.stderr)
             return 2
-        executor = SingleThreadedExecutor()
+        executor = EventsExecutor()  # its spin_once is fast (DESIGN.md §5)
         executor.add_node(node)
         deadline = time.monotonic() + node.lockstep_timeout
         while node.count_publishers("/ecu/ack") == 0:
