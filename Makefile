@@ -31,6 +31,7 @@ bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
 	$(BIN)/python bench/bench_driveline.py
 	$(BIN)/python bench/bench_vehicle.py
+	$(BIN)/python bench/bench_closed_loop.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -1,0 +1,65 @@
+"""Benchmark: the closed loop — plant, ECU and recorder — at 100 Hz ECU and 1 kHz physics.
+
+Times `mu_transition` on the haldex layout with the fixed ECU for 10 s of sim time, recorded,
+over the lockstep transport (three nodes in one process, real DDS) and the direct transport
+(no DDS), interleaved round by round, and prints sim seconds per wall second and the ratio.
+Run: `make bench` or `python bench/bench_closed_loop.py`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
+
+from awd_plant.config import load_scenario  # noqa: E402
+from awd_plant.headless import run_direct  # noqa: E402
+from awd_plant.lockstep import run_lockstep  # noqa: E402
+
+DURATION = 10.0
+ARGS = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 3e5}, "duration": DURATION}
+
+
+def lockstep() -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_lockstep("mu_transition", out=Path(tmp) / "bag", **ARGS)
+        return time.perf_counter() - t0
+
+
+def direct() -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_direct(load_scenario("mu_transition"), out=Path(tmp) / "bag", **ARGS)
+        return time.perf_counter() - t0
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--rounds", type=int, default=3)
+    args = parser.parse_args()
+    samples: dict[str, list[float]] = {"lockstep (recorded)": [], "direct (recorded)": []}
+    for k in range(args.rounds):
+        samples["lockstep (recorded)"].append(lockstep())
+        samples["direct (recorded)"].append(direct())
+        print(f"round {k + 1}/{args.rounds} done", file=sys.stderr)
+    ref = statistics.median(samples["direct (recorded)"])
+    print(f"closed-loop benchmark: mu_transition, haldex, fixed ECU, {DURATION:g} s at 100 Hz "
+          f"ECU / 1 kHz physics, {args.rounds} interleaved rounds (median)")
+    print(f"{'transport':<22} {'wall s':>8} {'× real time':>12} {'vs direct':>10}")
+    for name, values in samples.items():
+        wall = statistics.median(values)
+        print(f"{name:<22} {wall:8.3f} {DURATION / wall:12.1f} {ref / wall:10.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
