@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test lint bench venv clean
+.PHONY: run rig test lint bench venv clean
 
 $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found (Python 3.11 is required)"; exit 1; }
@@ -16,8 +16,13 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-# Until the closed loop exists, `make run` runs the differential rig on the thesis's layouts.
+# The default scenario: the thesis's mu-transition on the Haldex layout with a fixed coupling
+# command, plant + ECU + recorder in lockstep over ROS 2, recorded to bags/.
 run: $(STAMP)
+	$(BIN)/awd run mu_transition --layout haldex --ecu fixed --command haldex=300000
+
+# The differential test rig on the thesis's layouts, beside the thesis's figures.
+rig: $(STAMP)
 	$(BIN)/awd rig --thesis
 
 test: $(STAMP)

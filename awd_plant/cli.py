@@ -204,11 +204,14 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(f"\r{scenario.name}: {t:6.2f} / {total:.2f} s", end="", file=sys.stderr,
                   flush=True)
 
+    from .headless import RunSeries  # noqa: PLC0415
+
+    series = RunSeries()
     try:
         if args.transport == "direct":
             kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
                               duration=args.duration, out=out, ecu=args.ecu,
-                              commands=dict(args.command), progress=progress)
+                              commands=dict(args.command), progress=progress, series=series)
         else:
             from .lockstep import LockstepTimeoutError, run_lockstep  # noqa: PLC0415 - rclpy
 
@@ -216,7 +219,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 kpis = run_lockstep(args.scenario, layout=args.layout, vehicle=args.vehicle,
                                     duration=args.duration, out=out, ecu=args.ecu,
                                     commands=dict(args.command), timeout=args.timeout,
-                                    progress=progress)
+                                    progress=progress, series=series)
             except LockstepTimeoutError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 1
@@ -224,6 +227,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc).strip("'\"")) from None
     if not args.json and sys.stderr.isatty():
         print(file=sys.stderr)
+    if out is not None:
+        from .run_plots import plot_run  # noqa: PLC0415 - matplotlib only when recording
+
+        plot = out.with_suffix(".png")
+        plot_run(series, plot, f"{scenario.name} — {kpis['layout']} — {args.ecu}")
+        kpis["plot"] = str(plot)
     if args.json:
         print(json.dumps(kpis, indent=2))
     else:

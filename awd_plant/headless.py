@@ -112,7 +112,9 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     fill ``series`` with the per-tick time series when given)."""
     car = build_vehicle(scenario, layout, vehicle)
     acts = car.layout.actuators
-    fixed = {**scenario.commands, **(commands or {})} if ecu == "fixed" else {}
+    # the scenario's fixed commands for the actuators this layout has, then the caller's
+    fixed = ({**{k: v for k, v in scenario.commands.items() if k in acts}, **(commands or {})}
+             if ecu == "fixed" else {})
     core = load_ecu_class()(ecu, {a.name: (a.kind, a.minimum, a.maximum)
                                   for a in acts.values()}, fixed)
     refused = 0

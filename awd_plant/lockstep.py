@@ -11,6 +11,7 @@ where the single-threaded executor rebuilds its wait set every call), one Contex
 
 from __future__ import annotations
 
+import os
 import struct
 import time
 from collections.abc import Callable
@@ -26,7 +27,7 @@ from rclpy.parameter import Parameter
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from .headless import VERSION, car_file, config_hash, kpi_summary
+from .headless import VERSION, RunSeries, car_file, config_hash, kpi_summary
 from .node import _TYPES, QOS, PlantNode
 from .plugins import load_ecu_node_class
 
@@ -87,8 +88,12 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                  ecu: str = "passive", commands: dict[str, float] | None = None,
                  duration: float | None = None, out: Path | None = None,
                  timeout: float = 5.0,
-                 progress: Callable[[float, float], None] | None = None) -> dict[str, object]:
-    """Run a scenario in lockstep over ROS 2; record to ``out`` when given."""
+                 progress: Callable[[float, float], None] | None = None,
+                 series: RunSeries | None = None) -> dict[str, object]:
+    """Run a scenario in lockstep over ROS 2; record to ``out`` when given (and fill
+    ``series`` with the per-tick time series when given)."""
+    # the run's topics stay on this machine unless the user chose otherwise
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     ctx = Context()
     rclpy.init(context=ctx, args=[])
     nodes: list[Node] = []
@@ -101,7 +106,10 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         if duration is not None:
             overrides.append(Parameter("duration", value=float(duration)))
         plant = PlantNode(context=ctx, parameter_overrides=overrides)
-        fixed = {**plant.scenario.commands, **(commands or {})} if ecu == "fixed" else {}
+        if series is not None:
+            plant.series = series
+        fixed = ({**{k: v for k, v in plant.scenario.commands.items() if k in plant.actuators},
+                  **(commands or {})} if ecu == "fixed" else {})
         ecu_node = load_ecu_node_class()(context=ctx, parameter_overrides=_ecu_overrides(
             plant, ecu, fixed))
         nodes = [plant, ecu_node]
