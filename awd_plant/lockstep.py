@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import struct
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,6 +31,20 @@ from rosbags.typesys import Stores, get_typestore
 from .headless import VERSION, RunSeries, car_file, config_hash, kpi_summary
 from .node import _TYPES, QOS, PlantNode
 from .plugins import load_ecu_node_class
+
+
+def events_executor(context: Context | None = None) -> EventsExecutor:
+    """An EventsExecutor. It enables faulthandler on sys.stderr, which needs a real file
+    descriptor: under a captured stderr (pytest, a GUI) lend it the process's own."""
+    saved = sys.stderr
+    try:
+        try:
+            sys.stderr.fileno()
+        except (AttributeError, OSError, ValueError):
+            sys.stderr = sys.__stderr__
+        return EventsExecutor(context=context)
+    finally:
+        sys.stderr = saved
 
 
 class LockstepTimeoutError(RuntimeError):
@@ -128,7 +143,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                     "version": VERSION}
             recorder = RecorderNode(out, topics, meta, context=ctx)
             nodes.append(recorder)
-        executor = EventsExecutor(context=ctx)
+        executor = events_executor(ctx)
         for node in nodes:
             executor.add_node(node)
         _wait_for_matching(executor, plant, ecu_node, recorder, timeout)

@@ -31,7 +31,6 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -197,7 +196,11 @@ _TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState": JointS
 def main(argv: list[str] | None = None) -> int:
     """``ros2 run awd_plant plant [--ros-args ...]``: the plant in lockstep with an ECU that
     runs in another process (it waits for the ECU to appear, then for each answer)."""
-    from .lockstep import LockstepTimeoutError, drive_lockstep  # noqa: PLC0415 - it imports us
+    from .lockstep import (  # noqa: PLC0415 - it imports this module
+        LockstepTimeoutError,
+        drive_lockstep,
+        events_executor,
+    )
 
     rclpy.init(args=sys.argv if argv is None else argv)
     try:
@@ -206,7 +209,7 @@ def main(argv: list[str] | None = None) -> int:
         except (ParameterError, ValueError) as exc:
             print(f"plant: {exc}", file=sys.stderr)
             return 2
-        executor = EventsExecutor()  # its spin_once is fast (DESIGN.md §5)
+        executor = events_executor()  # its spin_once is fast (DESIGN.md §5)
         executor.add_node(node)
         deadline = time.monotonic() + node.lockstep_timeout
         while node.count_publishers("/ecu/ack") == 0:
