@@ -56,6 +56,9 @@ class EcuNode(Node):
         lo = list(p("actuator_min", [0.0], "lower limits (Pa or N·m), per actuator"))
         hi = list(p("actuator_max", [0.0], "upper limits, per actuator"))
         fixed = list(p("fixed_values", [0.0], "the fixed strategy's commands, per actuator"))
+        period = float(p("period", 0.0, "0: answer each frame as it completes (lockstep); "
+                                        "> 0: answer the latest frame on a wall-clock timer of "
+                                        "this period in s (real time)"))
         names = [n for n in names if n]
         if any(len(x) < len(names) for x in (kinds, lo, hi)):
             raise EcuParameterError("parameters 'actuator_kinds', 'actuator_min' and "
@@ -85,6 +88,8 @@ class EcuNode(Node):
         self.answered = 0
         self.diagnostics_sent = 0
         self._last_diag = -math.inf
+        self._latest: dict[str, Any] | None = None
+        self._timer = self.create_timer(period, self._on_timer) if period > 0.0 else None
 
     def _param(self, name: str, default: Any, doc: str) -> Any:
         return self.declare_parameter(name, default,
@@ -96,6 +101,16 @@ class EcuNode(Node):
         frame[key] = msg
         if all(k in frame for k in REQUIRED) and "driveline" in frame:
             del self.frames[stamp_ns]
+            for old in [s for s in self.frames if s < stamp_ns]:  # incomplete, superseded
+                del self.frames[old]
+            if self._timer is None:
+                self._answer(frame)
+            else:
+                self._latest = frame
+
+    def _on_timer(self) -> None:
+        if self._latest is not None:
+            frame, self._latest = self._latest, None
             self._answer(frame)
 
     def _answer(self, frame: dict[str, Any]) -> None:

@@ -99,10 +99,14 @@ def build_parser() -> argparse.ArgumentParser:
                         "scenario's commands and --command)")
     p.add_argument("--command", action="append", type=_assignment, default=[],
                    metavar="ACTUATOR=VALUE", help="a fixed command (with --ecu fixed)")
-    p.add_argument("--transport", default="lockstep", choices=("lockstep", "direct"),
-                   help="lockstep (default): plant, ECU and recorder nodes in one process "
-                        "over ROS 2, the plant waiting for each ECU answer; direct: "
-                        "in-process without DDS (same numbers, faster)")
+    p.add_argument("--transport", default="lockstep",
+                   choices=("lockstep", "realtime", "direct"),
+                   help="lockstep (default): plant, ECU and recorder nodes over ROS 2, the "
+                        "plant waiting for each ECU answer (deterministic); realtime: the "
+                        "plant on the wall clock, the ECU on its own timer; direct: "
+                        "in-process without DDS (the lockstep numbers, faster)")
+    p.add_argument("--processes", action="store_true",
+                   help="run the ECU as a separate process over DDS on localhost")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="lockstep: wall seconds to wait for each ECU answer")
     p.add_argument("--duration", type=float, metavar="S", help="override the duration (s)")
@@ -209,6 +213,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     series = RunSeries()
     try:
         if args.transport == "direct":
+            if args.processes:
+                raise UsageError("--processes needs a ROS transport (lockstep or realtime)")
             kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
                               duration=args.duration, out=out, ecu=args.ecu,
                               commands=dict(args.command), progress=progress, series=series)
@@ -216,7 +222,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             from .lockstep import LockstepTimeoutError, run_lockstep  # noqa: PLC0415 - rclpy
 
             try:
-                kpis = run_lockstep(args.scenario, layout=args.layout, vehicle=args.vehicle,
+                kpis = run_lockstep(args.scenario, transport=args.transport,
+                                    processes=args.processes, layout=args.layout,
+                                    vehicle=args.vehicle,
                                     duration=args.duration, out=out, ecu=args.ecu,
                                     commands=dict(args.command), timeout=args.timeout,
                                     progress=progress, series=series)

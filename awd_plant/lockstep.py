@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import struct
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -102,17 +103,29 @@ def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float]) -> li
 def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | None = None,
                  ecu: str = "passive", commands: dict[str, float] | None = None,
                  duration: float | None = None, out: Path | None = None,
-                 timeout: float = 5.0,
+                 timeout: float = 5.0, transport: str = "lockstep", processes: bool = False,
                  progress: Callable[[float, float], None] | None = None,
                  series: RunSeries | None = None) -> dict[str, object]:
-    """Run a scenario in lockstep over ROS 2; record to ``out`` when given (and fill
-    ``series`` with the per-tick time series when given)."""
+    """Run a scenario over ROS 2 and record it to ``out`` when given (``series``, when given,
+    receives the per-tick time series).
+
+    ``transport``: ``lockstep`` (the plant waits for each ECU answer; deterministic) or
+    ``realtime`` (the plant ticks on the wall clock, the ECU answers on its own timer, commands
+    apply from the first tick after they arrive). ``processes``: the ECU runs as a separate
+    process (the installed ``ecu`` executable) over DDS on localhost, on a run-unique domain.
+    """
+    if transport not in ("lockstep", "realtime"):
+        raise ValueError(f"unknown transport {transport!r}: expected lockstep or realtime")
     # the run's topics stay on this machine unless the user chose otherwise
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    if processes:
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
     ctx = Context()
     rclpy.init(context=ctx, args=[])
     nodes: list[Node] = []
     recorder: RecorderNode | None = None
+    ecu_process: subprocess.Popen | None = None
     try:
         overrides = [Parameter("scenario", value=scenario), Parameter("ecu", value=ecu),
                      Parameter("layout", value=layout or ""),
@@ -125,19 +138,24 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             plant.series = series
         fixed = ({**{k: v for k, v in plant.scenario.commands.items() if k in plant.actuators},
                   **(commands or {})} if ecu == "fixed" else {})
-        ecu_node = load_ecu_node_class()(context=ctx, parameter_overrides=_ecu_overrides(
-            plant, ecu, fixed))
-        nodes = [plant, ecu_node]
+        ecu_params = _ecu_overrides(plant, ecu, fixed)
+        if transport == "realtime":
+            ecu_params.append(Parameter("period", value=plant.control_period))
+        nodes = [plant]
+        if processes:
+            ecu_process = _spawn_ecu(ecu_params)
+        else:
+            nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params))
         if out is not None:
             topics = {spec["name"]: spec["type"] for spec in plant.contract["topics"].values()}
-            for name, pub in ecu_node.pub.items():
-                topics[pub.topic_name] = ("geometry_msgs/msg/WrenchStamped"
-                                          if pub.topic_name.endswith("torque")
-                                          else "sensor_msgs/msg/FluidPressure")
-                del name
+            for act in plant.actuators.values():
+                kind = "torque" if act.kind == "torque" else "pressure"
+                spec = plant.contract["commands"][kind]
+                topics[spec["name"].format(actuator=act.name)] = spec["type"]
             car = plant.car
             meta = {"scenario": plant.scenario.name, "layout": car.layout.name, "ecu": ecu,
-                    "vehicle": car.params.name, "transport": "lockstep",
+                    "vehicle": car.params.name, "transport": transport,
+                    "processes": str(processes),
                     "config_hash": config_hash(plant.scenario.file, car.layout.file,
                                                car_file(car)),
                     "version": VERSION}
@@ -146,15 +164,18 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         executor = events_executor(ctx)
         for node in nodes:
             executor.add_node(node)
-        _wait_for_matching(executor, plant, ecu_node, recorder, timeout)
+        _wait_for_matching(executor, plant, recorder, timeout)
         wall = time.perf_counter()
-        drive_lockstep(executor, plant, timeout, progress)
+        if transport == "lockstep":
+            drive_lockstep(executor, plant, timeout, progress)
+        else:
+            drive_realtime(executor, plant, progress)
         if recorder is not None:
-            _drain(executor, recorder, plant, ecu_node, timeout)
+            _drain(executor, recorder, plant, timeout)
         wall = time.perf_counter() - wall
         return {**kpi_summary(plant.series), "scenario": plant.scenario.name,
-                "layout": plant.car.layout.name, "ecu": ecu, "transport": "lockstep",
-                "sim_time": round(plant.car.time, 6),
+                "layout": plant.car.layout.name, "ecu": ecu, "transport": transport,
+                "processes": processes, "sim_time": round(plant.car.time, 6),
                 "wall_time": round(wall, 3),
                 "real_time_factor": round(plant.car.time / wall, 2) if wall > 0 else None,
                 "frames": plant.tick_count, "refused_commands": plant.refused,
@@ -167,6 +188,45 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         for node in nodes:
             node.destroy_node()
         rclpy.shutdown(context=ctx)
+        if ecu_process is not None:
+            ecu_process.terminate()
+            ecu_process.wait(timeout=30)
+
+
+def _spawn_ecu(params: list[Parameter]) -> subprocess.Popen:
+    """The installed ``ecu`` executable with these parameters (``-p name:=value``)."""
+    exe = Path(sys.executable).parent / "ecu"
+    if not exe.is_file():
+        raise FileNotFoundError(f"--processes needs the installed 'ecu' executable, not found "
+                                f"at {exe}")
+    args = [str(exe), "--ros-args"]
+    for p in params:
+        value = p.value
+        text = ("[" + ",".join(_ros_value(v) for v in value) + "]"
+                if isinstance(value, list) else _ros_value(value))
+        args += ["-p", f"{p.name}:={text}"]
+    return subprocess.Popen(args, env=dict(os.environ), stderr=subprocess.PIPE, text=True)
+
+
+def _ros_value(value: object) -> str:
+    if isinstance(value, str):
+        return f"'{value}'" if value else "''"
+    return repr(float(value)) if isinstance(value, float) else str(value)
+
+
+def drive_realtime(executor: Executor, plant: PlantNode,
+                   progress: Callable[[float, float], None] | None = None) -> None:
+    """Tick the plant on the wall clock, one control period per period; the ECU answers on its
+    own timer and its commands apply from the first tick after they arrive."""
+    start = time.monotonic()
+    for k in range(1, plant.ticks + 1):
+        due = start + k * plant.control_period
+        while (left := due - time.monotonic()) > 0.0:
+            executor.spin_once(timeout_sec=min(left, 0.005))
+        stamp = plant.tick()
+        executor.spin_once(timeout_sec=0.0)
+        if progress is not None and (k % 100 == 0 or k == plant.ticks):
+            progress(stamp, plant.duration)
 
 
 def drive_lockstep(executor: Executor, plant: PlantNode, timeout: float,
@@ -186,30 +246,35 @@ def drive_lockstep(executor: Executor, plant: PlantNode, timeout: float,
             progress(stamp, plant.duration)
 
 
-def _wait_for_matching(executor: Executor, plant: PlantNode, ecu: Node,
-                       recorder: RecorderNode | None, timeout: float) -> None:
-    """Wait until every publisher has its subscribers (no sleeping: spin and check)."""
+def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderNode | None,
+                       timeout: float) -> None:
+    """Wait until the ECU and the recorder are subscribed to the plant and the ECU's ack
+    reaches the plant (no sleeping: spin and check)."""
     wanted = 2 if recorder is not None else 1
     deadline = time.monotonic() + timeout
     while True:
         ok = plant.pub["wheel_states"].get_subscription_count() >= wanted
-        ok = ok and ecu.ack.get_subscription_count() >= 1
+        ok = ok and plant.count_publishers("/ecu/ack") >= 1
         if ok:
             return
         if time.monotonic() > deadline:
-            raise LockstepTimeoutError("lockstep: the nodes did not discover each other in time")
+            raise LockstepTimeoutError("lockstep: the plant found no ECU (on /ecu/ack) within "
+                                       f"{timeout:g} s")
         executor.spin_once(timeout_sec=0.01)
 
 
 def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,
-           ecu: Node, timeout: float) -> None:
-    """Spin until the recorder has every message the plant and the ECU published."""
+           timeout: float) -> None:
+    """Spin until the recorder has every message the plant published and every command the
+    plant received (what the ECU sent)."""
     deadline = time.monotonic() + timeout
     expected = {plant.contract["topics"][k]["name"]: n for k, n in plant.published.items()}
-    for pub in ecu.pub.values():
-        expected[pub.topic_name] = ecu.answered
+    for act in plant.actuators.values():
+        kind = "torque" if act.kind == "torque" else "pressure"
+        topic = plant.contract["commands"][kind]["name"].format(actuator=act.name)
+        expected[topic] = plant.commands_received.get(act.name, 0)
     diagnostics = plant.contract["topics"]["diagnostics"]["name"]
-    expected[diagnostics] = expected.get(diagnostics, 0) + ecu.diagnostics_sent
+    expected[diagnostics] = expected.get(diagnostics, 0) + plant.ecu_diagnostics
     while any(recorder.counts.get(t, 0) < n for t, n in expected.items()):
         if time.monotonic() > deadline:
             missing = {t: n - recorder.counts.get(t, 0) for t, n in expected.items()

@@ -115,6 +115,8 @@ class PlantNode(Node):
         self.refused = 0
         self.acked: dict[int, int] = {}  # tick → number of commands the ECU sent for it
         self.received: dict[int, int] = {}  # tick → number of commands received
+        self.commands_received: dict[str, int] = {}  # actuator → messages received
+        self.ecu_diagnostics = 0  # the ECU's /diagnostics messages seen
         self.published: dict[str, int] = {}
         self.tick_count = 0
         self.series = RunSeries()
@@ -126,12 +128,15 @@ class PlantNode(Node):
             self.create_subscription(msg_type, spec["name"].format(actuator=act.name),
                                      lambda m, a=act.name: self._on_command(a, m), QOS)
         self.create_subscription(Header, "/ecu/ack", self._on_ack, QOS)
+        self.create_subscription(DiagnosticArray, self.contract["topics"]["diagnostics"]["name"],
+                                 self._on_diagnostics, QOS)
 
     # --- commands -----------------------------------------------------------------------
 
     def _on_command(self, actuator: str, msg: Any) -> None:
         tick = round(seconds(msg.header.stamp) / self.control_period)
         self.received[tick] = self.received.get(tick, 0) + 1
+        self.commands_received[actuator] = self.commands_received.get(actuator, 0) + 1
         value = command_value(msg)
         act = self.actuators[actuator]
         if not math.isfinite(value) or not act.minimum <= value <= act.maximum:
@@ -146,6 +151,10 @@ class PlantNode(Node):
         count = msg.frame_id.rpartition(":")[2]
         self.acked[round(seconds(msg.stamp) / self.control_period)] = (
             int(count) if count.isdigit() else 0)
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        if any(status.hardware_id != "awd_plant" for status in msg.status):
+            self.ecu_diagnostics += 1
 
     def answered(self, tick: int) -> bool:
         """The ECU acknowledged frame ``tick`` and all its commands have arrived."""

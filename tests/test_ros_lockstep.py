@@ -79,3 +79,24 @@ def test_ecu_that_stops_answering_times_out_with_a_clear_error(monkeypatch):
 
     with pytest.raises(LockstepTimeoutError, match=r"did not answer the frame at t = 0\.010 s"):
         run_lockstep("coast_down", duration=0.1, timeout=0.3)
+
+
+def test_ecu_in_its_own_process_gives_the_same_lockstep_run(runs, tmp_path):
+    base, _, _, _ = runs
+    run_lockstep("split_mu_launch", layout="haldex", ecu="fixed", commands={"haldex": 2e5},
+                 duration=0.6, out=tmp_path / "proc", processes=True)
+    proc, lock = _decoded(tmp_path / "proc"), _decoded(base / "lock1")
+    for topic in ("/vehicle/wheel_states", "/vehicle/odometry", "/ecu/haldex/pressure"):
+        assert proc[topic] == lock[topic], topic
+
+
+def test_realtime_transport_runs_on_the_wall_clock():
+    import time  # noqa: PLC0415
+
+    t0 = time.monotonic()
+    kpis = run_lockstep("step_steer", layout="tv_tc", ecu="fixed", commands={"tv": 50.0},
+                        duration=0.5, transport="realtime")
+    wall = time.monotonic() - t0
+    assert kpis["frames"] == 50 and kpis["finite"]
+    assert 0.45 <= kpis["wall_time"] <= 1.5 and wall >= 0.45  # paced by the wall clock
+    assert kpis["real_time_factor"] == pytest.approx(1.0, abs=0.2)
