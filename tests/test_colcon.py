@@ -48,3 +48,23 @@ def test_colcon_build_and_ros2_run_layout(tmp_path):
                            capture_output=True, text=True, check=True, cwd=tmp_path)
     assert str(tmp_path / "install") in check.stdout.splitlines()[0]
     assert check.stdout.splitlines()[1].endswith("share/awd_plant/config")
+
+
+def test_pip_install_ships_the_ros2_run_layout(tmp_path):
+    """A (non-editable) pip install into a prefix puts lib/<pkg>/<exe> wrappers and the ament
+    package markers there, beside bin/<exe>."""
+    wheel = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
+                            str(tmp_path / "dist"), str(ROOT)], capture_output=True, text=True,
+                           timeout=600, check=False)
+    assert wheel.returncode == 0, wheel.stderr
+    prefix = tmp_path / "prefix"
+    inst = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
+                           "--prefix", str(prefix), *map(str, (tmp_path / "dist").glob("*.whl"))],
+                          capture_output=True, text=True, timeout=600, check=False)
+    assert inst.returncode == 0, inst.stderr
+    for pkg, exe in (("awd_plant", "plant"), ("awd_ecu", "ecu")):
+        wrapper = prefix / "lib" / pkg / exe
+        assert wrapper.is_file() and os.access(wrapper, os.X_OK)
+        assert (prefix / "bin" / exe).is_file()
+        assert (prefix / "share" / "ament_index" / "resource_index" / "packages" / pkg).is_file()
+        assert (prefix / "share" / pkg / "package.xml").is_file()
