@@ -59,6 +59,7 @@ def test_pip_install_ships_the_ros2_run_layout(tmp_path):
     assert wheel.returncode == 0, wheel.stderr
     prefix = tmp_path / "prefix"
     inst = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
+                           "--ignore-installed",  # never touch this environment's install
                            "--prefix", str(prefix), *map(str, (tmp_path / "dist").glob("*.whl"))],
                           capture_output=True, text=True, timeout=600, check=False)
     assert inst.returncode == 0, inst.stderr

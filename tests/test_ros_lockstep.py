@@ -13,6 +13,7 @@ from rosbags.typesys import Stores, get_typestore
 from awd_plant.config import load_scenario
 from awd_plant.headless import run_direct
 from awd_plant.lockstep import run_lockstep
+from conftest import ROOT
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "OFF"  # in-process: no network discovery
 TS = get_typestore(Stores.ROS2_JAZZY)
@@ -100,3 +101,33 @@ def test_realtime_transport_runs_on_the_wall_clock():
     assert kpis["frames"] == 50 and kpis["finite"]
     assert 0.45 <= kpis["wall_time"] <= 1.5 and wall >= 0.45  # paced by the wall clock
     assert kpis["real_time_factor"] == pytest.approx(1.0, abs=0.2)
+
+
+def test_a_20_s_run_loses_nothing_and_every_reader_decodes_it(tmp_path):
+    """No loss: each topic's count in the bag equals what was published, the types are the
+    contract's, and rosbags and mcap + mcap-ros2-support decode every message."""
+    import yaml  # noqa: PLC0415
+    from mcap.reader import make_reader  # noqa: PLC0415
+    from mcap_ros2.decoder import DecoderFactory  # noqa: PLC0415
+
+    out = tmp_path / "long"
+    kpis = run_lockstep("mu_transition", layout="haldex", ecu="fixed",
+                        commands={"haldex": 3e5}, duration=20.0, out=out)
+    contract = yaml.safe_load((ROOT / "config" / "contract.yaml").read_text())
+    types = {spec["name"]: spec["type"] for spec in contract["topics"].values()}
+    types["/ecu/haldex/pressure"] = "sensor_msgs/msg/FluidPressure"
+    counts: dict[str, int] = {}
+    with AnyReader([out], default_typestore=TS) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections} == types
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    for key, n in kpis["published"].items():
+        if key != "diagnostics":
+            assert counts[contract["topics"][key]["name"]] == n == 2000, key
+    assert counts["/ecu/haldex/pressure"] == 2000
+    assert counts["/diagnostics"] == kpis["recorded"]["/diagnostics"] >= 40  # plant + ECU, 1 Hz
+    with next(out.glob("*.mcap")).open("rb") as f:
+        decoded = sum(1 for _ in make_reader(f, decoder_factories=[DecoderFactory()])
+                      .iter_decoded_messages())
+    assert decoded == sum(counts.values())

@@ -46,3 +46,29 @@ def test_invalid_parameters_stop_the_nodes_with_a_message():
                          capture_output=True, text=True, timeout=60, check=False)
     assert ecu.returncode == 2
     assert "parameter 'strategy'" in ecu.stderr and "passive, fixed" in ecu.stderr
+
+
+def test_plant_times_out_when_the_ecu_dies_mid_run():
+    """Lockstep: the ECU process is killed mid-run; the plant reports on /diagnostics and
+    ends with a non-zero exit and a clear message instead of hanging."""
+    import time  # noqa: PLC0415
+
+    env = _env(10 + os.getpid() % 20)
+    ecu = subprocess.Popen([str(BIN / "ecu"), "--ros-args", "--params-file",
+                            str(ROOT / "config" / "ecu.yaml")], env=env,
+                           stderr=subprocess.DEVNULL)
+    plant = subprocess.Popen([str(BIN / "plant"), "--ros-args", "--params-file",
+                              str(ROOT / "config" / "plant.yaml"), "-p", "duration:=600.0",
+                              "-p", "lockstep_timeout:=1.0"], env=env,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(3.0)  # well into the run
+        ecu.kill()
+        _, err = plant.communicate(timeout=60)
+    finally:
+        for proc in (ecu, plant):
+            if proc.poll() is None:
+                proc.kill()
+    assert plant.returncode == 1
+    assert "the ECU did not answer the frame at t =" in err
+    assert "within 1 s" in err
