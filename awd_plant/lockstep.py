@@ -166,10 +166,14 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             executor.add_node(node)
         _wait_for_matching(executor, plant, recorder, timeout)
         wall = time.perf_counter()
-        if transport == "lockstep":
-            drive_lockstep(executor, plant, timeout, progress)
-        else:
-            drive_realtime(executor, plant, progress)
+        try:
+            if transport == "lockstep":
+                drive_lockstep(executor, plant, timeout, progress)
+            else:
+                drive_realtime(executor, plant, progress)
+        except (LockstepTimeoutError, KeyboardInterrupt):
+            _flush(executor, 0.3)  # let the recorder take the last frames and the diagnostic
+            raise
         if recorder is not None:
             _drain(executor, recorder, plant, timeout)
         wall = time.perf_counter() - wall
@@ -191,6 +195,15 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         if ecu_process is not None:
             ecu_process.terminate()
             ecu_process.wait(timeout=30)
+
+
+def _flush(executor: Executor, seconds: float) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        try:
+            executor.spin_once(timeout_sec=0.01)
+        except Exception:
+            return
 
 
 def _spawn_ecu(params: list[Parameter]) -> subprocess.Popen:

@@ -72,14 +72,19 @@ def test_lockstep_is_deterministic_and_equals_direct(runs):
         assert lock1[topic] == direct[topic], topic
 
 
-def test_ecu_that_stops_answering_times_out_with_a_clear_error(monkeypatch):
+def test_ecu_that_stops_answering_times_out_with_a_clear_error(monkeypatch, tmp_path):
     from awd_ecu.node import EcuNode  # noqa: PLC0415 - the test silences the real ECU
 
     monkeypatch.setattr(EcuNode, "_answer", lambda self, frame: None)
     from awd_plant.lockstep import LockstepTimeoutError  # noqa: PLC0415
 
     with pytest.raises(LockstepTimeoutError, match=r"did not answer the frame at t = 0\.010 s"):
-        run_lockstep("coast_down", duration=0.1, timeout=0.3)
+        run_lockstep("coast_down", duration=0.1, timeout=0.3, out=tmp_path / "bag")
+    # the plant said so on /diagnostics, at ERROR level, and the bag is readable
+    with AnyReader([tmp_path / "bag"], default_typestore=TS) as reader:
+        statuses = [s for c, _, raw in reader.messages() if c.topic == "/diagnostics"
+                    for s in reader.deserialize(raw, c.msgtype).status]
+    assert any(s.level == 2 and "lockstep timeout" in s.message for s in statuses)
 
 
 def test_ecu_in_its_own_process_gives_the_same_lockstep_run(runs, tmp_path):
