@@ -14,7 +14,9 @@ sim time.
 from __future__ import annotations
 
 import math
+import signal
 import sys
+import threading
 from typing import Any
 
 import rclpy
@@ -26,6 +28,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
@@ -133,8 +136,13 @@ class EcuNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``ros2 run awd_ecu ecu [--ros-args ...]``: answer sensor frames until shut down."""
-    rclpy.init(args=sys.argv if argv is None else argv)
+    """``ros2 run awd_ecu ecu [--ros-args ...]``: answer sensor frames until SIGINT or SIGTERM
+    (handled as a flag checked between spins, never inside rclpy's C++ calls)."""
+    stop = threading.Event()
+    rclpy.init(args=sys.argv if argv is None else argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.set())
     try:
         try:
             node = EcuNode()
@@ -143,10 +151,10 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         executor = EventsExecutor()  # spin_once loops: its spin() hangs (DESIGN.md §5)
         executor.add_node(node)
-        while rclpy.ok():
+        while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
         return 0
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         return 0
     finally:
         if rclpy.ok():

@@ -9,11 +9,10 @@ import signal
 import sys
 from collections.abc import Sequence
 
-import yaml
-
 from .driveline.layout import LayoutError
 from .driveline.rig import RigResult, run_rig, sweep
 from .paths import config_dir, find_layout, layout_names
+from .yaml_io import load_yaml
 
 THESIS_LAYOUTS = ("open_ideal", "open_real", "open_real2", "lsd_zf_1", "lsd_zf_2", "lsd_zf_3",
                   "torsen_1", "torsen_2", "torsen_3", "torsen")
@@ -188,7 +187,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .headless import run_direct  # noqa: PLC0415
 
     def on_sigterm(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt  # unwinds through the recorder's close()
+        raise KeyboardInterrupt  # unwinds through the recorder's close() (direct transport;
+        # the ROS transports install their own flag-setting handlers while they run)
 
     signal.signal(signal.SIGTERM, on_sigterm)
     scenario = load_scenario(args.scenario)
@@ -306,7 +306,7 @@ def _jsonable(d: dict) -> dict:
 
 def _reference() -> dict[str, dict[str, float]]:
     path = config_dir() / "rig_reference.yaml"
-    return yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    return load_yaml(path.read_text(encoding="utf-8")) or {}
 
 
 def _fmt(x: float | None, spec: str) -> str:

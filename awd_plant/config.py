@@ -21,13 +21,14 @@ from .paths import config_dir, layout_names
 from .road import Road, Segment
 from .tyre import TyreParams, load_surfaces
 from .vehicle import VehicleParams
+from .yaml_io import load_yaml
 
 ConfigError = LayoutError  # same message shape: file: section: field: what was expected
 
 
 def _read_yaml(path: Path) -> Any:
     try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
+        return load_yaml(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise ConfigError(str(path), f"cannot read: {exc.strerror}") from None
     except yaml.YAMLError as exc:

@@ -12,9 +12,11 @@ where the single-threaded executor rebuilds its wait set every call), one Contex
 from __future__ import annotations
 
 import os
+import signal
 import struct
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -26,6 +28,7 @@ from rclpy.executors import Executor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
@@ -122,7 +125,9 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
     ctx = Context()
-    rclpy.init(context=ctx, args=[])
+    # signals are ours: a flag the loops check, so nothing is raised inside rclpy's C++ calls
+    rclpy.init(context=ctx, args=[], signal_handler_options=SignalHandlerOptions.NO)
+    previous = catch_signals()
     nodes: list[Node] = []
     recorder: RecorderNode | None = None
     ecu_process: subprocess.Popen | None = None
@@ -148,10 +153,9 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params))
         if out is not None:
             topics = {spec["name"]: spec["type"] for spec in plant.contract["topics"].values()}
-            for act in plant.actuators.values():
+            for name, act in plant.actuators.items():
                 kind = "torque" if act.kind == "torque" else "pressure"
-                spec = plant.contract["commands"][kind]
-                topics[spec["name"].format(actuator=act.name)] = spec["type"]
+                topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
             meta = {"scenario": plant.scenario.name, "layout": car.layout.name, "ecu": ecu,
                     "vehicle": car.params.name, "transport": transport,
@@ -192,9 +196,30 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         for node in nodes:
             node.destroy_node()
         rclpy.shutdown(context=ctx)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         if ecu_process is not None:
             ecu_process.terminate()
             ecu_process.wait(timeout=30)
+
+
+_INTERRUPTED = threading.Event()
+
+
+def _on_signal(signum: int, frame: object) -> None:
+    _INTERRUPTED.set()
+
+
+def catch_signals() -> dict[int, Any]:
+    """SIGINT and SIGTERM set a flag that the tick loops turn into KeyboardInterrupt, so
+    nothing is raised inside rclpy's C++ calls; returns the previous handlers."""
+    _INTERRUPTED.clear()
+    return {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+
+def _check_interrupted() -> None:
+    if _INTERRUPTED.is_set():
+        raise KeyboardInterrupt
 
 
 def _flush(executor: Executor, seconds: float) -> None:
@@ -236,6 +261,7 @@ def drive_realtime(executor: Executor, plant: PlantNode,
         due = start + k * plant.control_period
         while (left := due - time.monotonic()) > 0.0:
             executor.spin_once(timeout_sec=min(left, 0.005))
+            _check_interrupted()
         stamp = plant.tick()
         executor.spin_once(timeout_sec=0.0)
         if progress is not None and (k % 100 == 0 or k == plant.ticks):
@@ -246,10 +272,12 @@ def drive_lockstep(executor: Executor, plant: PlantNode, timeout: float,
                    progress: Callable[[float, float], None] | None = None) -> None:
     """Tick the plant to the end of its run, waiting after each frame for the ECU's answer."""
     for k in range(1, plant.ticks + 1):
+        _check_interrupted()
         stamp = plant.tick()
         deadline = time.monotonic() + timeout
         while not plant.answered(k):
             executor.spin_once(timeout_sec=0.01)
+            _check_interrupted()
             if time.monotonic() > deadline:
                 plant.report_timeout(stamp)
                 raise LockstepTimeoutError(
@@ -259,15 +287,21 @@ def drive_lockstep(executor: Executor, plant: PlantNode, timeout: float,
             progress(stamp, plant.duration)
 
 
+SENSOR_KEYS = ("wheel_states", "wheel_slip", "odometry", "imu", "driveline", "driver")
+
+
 def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderNode | None,
                        timeout: float) -> None:
-    """Wait until the ECU and the recorder are subscribed to the plant and the ECU's ack
-    reaches the plant (no sleeping: spin and check)."""
+    """Wait until every sensor topic has the ECU (and the recorder) subscribed, and the ECU's
+    command and ack publishers reach the plant: with volatile durability a message sent
+    before its subscriber matched is lost (no sleeping: spin and check)."""
     wanted = 2 if recorder is not None else 1
+    commands = [plant.command_topic(a) for a in plant.actuators]
     deadline = time.monotonic() + timeout
     while True:
-        ok = plant.pub["wheel_states"].get_subscription_count() >= wanted
+        ok = all(plant.pub[k].get_subscription_count() >= wanted for k in SENSOR_KEYS)
         ok = ok and plant.count_publishers("/ecu/ack") >= 1
+        ok = ok and all(plant.count_publishers(t) >= 1 for t in commands)
         if ok:
             return
         if time.monotonic() > deadline:
@@ -282,10 +316,8 @@ def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,
     plant received (what the ECU sent)."""
     deadline = time.monotonic() + timeout
     expected = {plant.contract["topics"][k]["name"]: n for k, n in plant.published.items()}
-    for act in plant.actuators.values():
-        kind = "torque" if act.kind == "torque" else "pressure"
-        topic = plant.contract["commands"][kind]["name"].format(actuator=act.name)
-        expected[topic] = plant.commands_received.get(act.name, 0)
+    for name in plant.actuators:
+        expected[plant.command_topic(name)] = plant.commands_received.get(name, 0)
     diagnostics = plant.contract["topics"]["diagnostics"]["name"]
     expected[diagnostics] = expected.get(diagnostics, 0) + plant.ecu_diagnostics
     while any(recorder.counts.get(t, 0) < n for t, n in expected.items()):

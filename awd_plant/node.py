@@ -33,6 +33,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
@@ -122,16 +123,19 @@ class PlantNode(Node):
         self.series = RunSeries()
         self._last_diag = -math.inf
         for act in self.actuators.values():
-            kind = "torque" if act.kind == "torque" else "pressure"
-            spec = self.contract["commands"][kind]
-            msg_type = WrenchStamped if kind == "torque" else FluidPressure
-            self.create_subscription(msg_type, spec["name"].format(actuator=act.name),
+            msg_type = WrenchStamped if act.kind == "torque" else FluidPressure
+            self.create_subscription(msg_type, self.command_topic(act.name),
                                      lambda m, a=act.name: self._on_command(a, m), QOS)
         self.create_subscription(Header, "/ecu/ack", self._on_ack, QOS)
         self.create_subscription(DiagnosticArray, self.contract["topics"]["diagnostics"]["name"],
                                  self._on_diagnostics, QOS)
 
     # --- commands -----------------------------------------------------------------------
+
+    def command_topic(self, actuator: str) -> str:
+        """``/ecu/<actuator>/pressure`` or ``/ecu/<actuator>/torque`` (the contract)."""
+        kind = "torque" if self.actuators[actuator].kind == "torque" else "pressure"
+        return self.contract["commands"][kind]["name"].format(actuator=actuator)
 
     def _on_command(self, actuator: str, msg: Any) -> None:
         tick = round(seconds(msg.header.stamp) / self.control_period)
@@ -207,11 +211,14 @@ def main(argv: list[str] | None = None) -> int:
     runs in another process (it waits for the ECU to appear, then for each answer)."""
     from .lockstep import (  # noqa: PLC0415 - it imports this module
         LockstepTimeoutError,
+        catch_signals,
         drive_lockstep,
         events_executor,
     )
 
-    rclpy.init(args=sys.argv if argv is None else argv)
+    rclpy.init(args=sys.argv if argv is None else argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    catch_signals()
     try:
         try:
             node = PlantNode()

@@ -6,6 +6,7 @@ ECU never import each other). Strategies register under the entry-point group
 
 from __future__ import annotations
 
+from functools import cache
 from importlib.metadata import entry_points
 from typing import Any
 
@@ -17,6 +18,7 @@ def strategy_names() -> list[str]:
     return sorted(ep.name for ep in entry_points(group=GROUP))
 
 
+@cache
 def load_strategy_class(name: str) -> Any:
     for ep in entry_points(group=GROUP):
         if ep.name == name:
@@ -25,6 +27,7 @@ def load_strategy_class(name: str) -> Any:
                      f"{', '.join(strategy_names()) or '(none installed)'}")
 
 
+@cache  # scanning the installed distributions takes tens of milliseconds
 def _load(group: str, name: str) -> Any:
     for ep in entry_points(group=group):
         if ep.name == name:

@@ -16,15 +16,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from .paths import config_dir
+from .yaml_io import load_yaml
 
 
 def load_contract() -> dict[str, Any]:
-    return yaml.safe_load((config_dir() / "contract.yaml").read_text(encoding="utf-8"))
+    return load_yaml((config_dir() / "contract.yaml").read_text(encoding="utf-8"))
 
 
 @dataclass

@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 
-import yaml
+from .yaml_io import load_yaml
 
 
 @dataclass(frozen=True)
@@ -54,9 +55,15 @@ class Surface:
 
 
 def load_surfaces(path: str | Path) -> dict[str, Surface]:
-    """Read ``config/surfaces.yaml``; errors name the file, surface and field."""
+    """Read ``config/surfaces.yaml``; errors name the file, surface and field. Cached per
+    file and modification time (the peaks take a few milliseconds to find)."""
     path = Path(path)
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    return dict(_load_surfaces(path, path.stat().st_mtime_ns))
+
+
+@cache
+def _load_surfaces(path: Path, mtime_ns: int) -> dict[str, Surface]:
+    data = load_yaml(path.read_text(encoding="utf-8"))
     if not isinstance(data, dict) or not data:
         raise ValueError(f"{path}: expected a mapping of surface names")
     out = {}

@@ -23,6 +23,7 @@ from typing import Any
 
 import yaml
 
+from ..yaml_io import load_yaml
 from . import units as u
 from .elements import (
     Actuator,
@@ -406,7 +407,7 @@ def load_layout(path: str | Path) -> Layout:
     except OSError as exc:
         raise LayoutError(str(path), f"cannot read: {exc.strerror}") from None
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
