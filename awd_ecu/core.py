@@ -17,10 +17,11 @@ class EcuCore:
     """Strategy + message conversion. ``actuators``: {name: (kind, min, max)}."""
 
     def __init__(self, strategy: str, actuators: dict[str, tuple[str, float, float]],
-                 commands: dict[str, float] | None = None) -> None:
+                 commands: dict[str, float] | None = None,
+                 calibration: str | None = None) -> None:
         self.ranges = {name: ActuatorRange(name, kind, lo, hi)
                        for name, (kind, lo, hi) in actuators.items()}
-        self.strategy: Strategy = make_strategy(strategy, self.ranges, commands)
+        self.strategy: Strategy = make_strategy(strategy, self.ranges, commands, calibration)
         self.last: dict[str, float] = {}
 
     def decide(self, frame: SensorFrame) -> dict[str, float]:

@@ -53,7 +53,8 @@ class EcuNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("ecu", **kwargs)
         p = self._param
-        strategy = p("strategy", "passive", "passive | fixed")
+        strategy = p("strategy", "passive", "passive | fixed | haldex")
+        calibration = p("calibration", "", "the strategy's calibration YAML ('' = none)")
         names = list(p("actuator_names", [""], "the actuators this ECU commands"))
         kinds = list(p("actuator_kinds", [""], "pressure | torque, per actuator"))
         lo = list(p("actuator_min", [0.0], "lower limits (Pa or N·m), per actuator"))
@@ -75,7 +76,7 @@ class EcuNode(Node):
                                                                        strict=False)}
         commands = dict(zip(names, fixed, strict=False)) if strategy == "fixed" else {}
         try:
-            self.core = EcuCore(strategy, actuators, commands)
+            self.core = EcuCore(strategy, actuators, commands, calibration or None)
         except ValueError as exc:
             raise EcuParameterError(f"parameter 'strategy': {exc}") from None
         self.pub = {n: self.create_publisher(

@@ -73,11 +73,21 @@ class FixedStrategy:
         return dict(self.commands)
 
 
+STRATEGIES = ("passive", "fixed", "haldex")
+
+
 def make_strategy(name: str, actuators: dict[str, ActuatorRange],
-                  commands: dict[str, float] | None = None) -> Strategy:
-    """The strategy called ``name`` for these actuators."""
+                  commands: dict[str, float] | None = None,
+                  calibration: str | None = None) -> Strategy:
+    """The strategy called ``name`` for these actuators (``calibration``: its YAML file)."""
     if name == "passive":
         return PassiveStrategy(actuators)
     if name == "fixed":
         return FixedStrategy(actuators, commands or {})
-    raise ValueError(f"unknown ECU strategy {name!r}: expected one of passive, fixed")
+    if name == "haldex":
+        from .haldex import HaldexStrategy  # noqa: PLC0415 - it imports this module
+
+        if not calibration:
+            raise ValueError("the haldex strategy needs a calibration file")
+        return HaldexStrategy.from_file(actuators, calibration)
+    raise ValueError(f"unknown ECU strategy {name!r}: expected one of {', '.join(STRATEGIES)}")

@@ -93,9 +93,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help="scenario name or .yaml path")
     p.add_argument("--layout", help="driveline layout (default: the scenario's or vehicle's)")
     p.add_argument("--vehicle", help="vehicle name or .yaml path (default: the scenario's)")
-    p.add_argument("--ecu", default="passive", choices=("passive", "fixed"),
-                   help="command source: passive (actuators at rest) or fixed (the "
-                        "scenario's commands and --command)")
+    p.add_argument("--ecu", default="passive",
+                   help="ECU strategy: passive (actuators at rest), fixed (the scenario's "
+                        "commands and --command), haldex, ... (the installed awd.strategies)")
+    p.add_argument("--calibration", metavar="FILE",
+                   help="the strategy's calibration (default config/ecu/<strategy>.yaml)")
     p.add_argument("--command", action="append", type=_assignment, default=[],
                    metavar="ACTUATOR=VALUE", help="a fixed command (with --ecu fixed)")
     p.add_argument("--transport", default="lockstep",
@@ -217,7 +219,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                 raise UsageError("--processes needs a ROS transport (lockstep or realtime)")
             kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
                               duration=args.duration, out=out, ecu=args.ecu,
-                              commands=dict(args.command), progress=progress, series=series)
+                              commands=dict(args.command), progress=progress, series=series,
+                              calibration=args.calibration)
         else:
             from .lockstep import LockstepTimeoutError, run_lockstep  # noqa: PLC0415 - rclpy
 
@@ -227,7 +230,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                                     vehicle=args.vehicle,
                                     duration=args.duration, out=out, ecu=args.ecu,
                                     commands=dict(args.command), timeout=args.timeout,
-                                    progress=progress, series=series)
+                                    progress=progress, series=series,
+                                    calibration=args.calibration)
             except LockstepTimeoutError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 1

@@ -54,6 +54,12 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
     return car
 
 
+def default_calibration(strategy: str) -> str | None:
+    """``config/ecu/<strategy>.yaml`` when the strategy has one."""
+    path = config_dir() / "ecu" / f"{strategy}.yaml"
+    return str(path) if path.is_file() else None
+
+
 def apply_commands(car: Vehicle, commands: dict[str, float]) -> int:
     """Apply ECU commands; a non-finite or out-of-range value is refused (the last valid
     command stays). Returns how many were refused."""
@@ -107,7 +113,8 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                commands: dict[str, float] | None = None, dt: float = 1e-3,
                control_period: float = 0.01,
                progress: Callable[[float, float], None] | None = None,
-               series: RunSeries | None = None) -> dict[str, object]:
+               series: RunSeries | None = None,
+               calibration: str | None = None) -> dict[str, object]:
     """Run a scenario headless; record to ``out`` when given; return the KPI summary (and
     fill ``series`` with the per-tick time series when given)."""
     car = build_vehicle(scenario, layout, vehicle)
@@ -116,7 +123,8 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     fixed = ({**{k: v for k, v in scenario.commands.items() if k in acts}, **(commands or {})}
              if ecu == "fixed" else {})
     core = load_ecu_class()(ecu, {a.name: (a.kind, a.minimum, a.maximum)
-                                  for a in acts.values()}, fixed)
+                                  for a in acts.values()}, fixed,
+                            calibration or default_calibration(ecu))
     refused = 0
     driver = Driver(scenario, car.params.wheelbase)
     total = scenario.duration if duration is None else duration

@@ -32,7 +32,14 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from .headless import VERSION, RunSeries, car_file, config_hash, kpi_summary
+from .headless import (
+    VERSION,
+    RunSeries,
+    car_file,
+    config_hash,
+    default_calibration,
+    kpi_summary,
+)
 from .node import _TYPES, QOS, PlantNode
 from .plugins import load_ecu_node_class
 
@@ -90,10 +97,12 @@ class RecorderNode(Node):
             self.writer.close()
 
 
-def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float]) -> list[Parameter]:
+def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float],
+                   calibration: str | None) -> list[Parameter]:
     acts = list(plant.actuators.values())
     names = [a.name for a in acts] or [""]
     return [Parameter("strategy", value=ecu),
+            Parameter("calibration", value=calibration or default_calibration(ecu) or ""),
             Parameter("actuator_names", value=names),
             Parameter("actuator_kinds", value=[("torque" if a.kind == "torque" else "pressure")
                                                for a in acts] or [""]),
@@ -108,7 +117,8 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                  duration: float | None = None, out: Path | None = None,
                  timeout: float = 5.0, transport: str = "lockstep", processes: bool = False,
                  progress: Callable[[float, float], None] | None = None,
-                 series: RunSeries | None = None) -> dict[str, object]:
+                 series: RunSeries | None = None,
+                 calibration: str | None = None) -> dict[str, object]:
     """Run a scenario over ROS 2 and record it to ``out`` when given (``series``, when given,
     receives the per-tick time series).
 
@@ -143,7 +153,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             plant.series = series
         fixed = ({**{k: v for k, v in plant.scenario.commands.items() if k in plant.actuators},
                   **(commands or {})} if ecu == "fixed" else {})
-        ecu_params = _ecu_overrides(plant, ecu, fixed)
+        ecu_params = _ecu_overrides(plant, ecu, fixed, calibration)
         if transport == "realtime":
             ecu_params.append(Parameter("period", value=plant.control_period))
         nodes = [plant]

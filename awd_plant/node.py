@@ -43,6 +43,7 @@ from .driver import Driver
 from .headless import RunSeries, _frame, _record_series, build_vehicle
 from .messages import command_value, frame_messages, plant_diagnostics, seconds
 from .paths import layout_names
+from .plugins import strategy_names
 from .recorder import load_contract
 
 # Reliable and deep: in lockstep nothing may be dropped, and a recorder subscribing with the
@@ -92,7 +93,7 @@ class PlantNode(Node):
                                "driveline layout; '' = the scenario's or vehicle's")
         vehicle = self.declare_parameter("vehicle", "", ParameterDescriptor(
             description="vehicle name; '' = the scenario's")).value
-        self.ecu_name = _choice_param(self, "ecu", "passive", ["passive", "fixed"],
+        self.ecu_name = _choice_param(self, "ecu", "passive", strategy_names(),
                                       "the command source, recorded in the bag")
         duration = _float_param(self, "duration", 0.0, 0.0, 3600.0,
                                 "run length in s; 0 = the scenario's")

@@ -1,0 +1,118 @@
+"""The Haldex strategy: a front-driven car, a hang-on clutch to the rear axle.
+
+Per control period h, from the estimate (estimation.py):
+
+    T_ff  = k_ff · θ · T_drive · F_z,r/(F_z,f + F_z,r)        rear torque feedforward (N·m):
+            the driver's torque demand (throttle θ × the props' torque at full throttle)
+            shared as the dynamic axle loads
+    e     = max(Δω_c − d, 0)                                    slip beyond the deadband d
+    T_fb  = k_p·e + k_i·∫e dt                                   PI, integral frozen at the limits
+    T     = T_ff + T_fb, then: launch pre-engagement (v̂ < v_launch and θ > 0.2 ⇒ T ≥ T_launch),
+            tight-turn suppression (v̂ < v_tt and |δ| > δ_tt ⇒ T × 0.1), braking attenuation
+            (brake > 0.05 ⇒ T × (1 − a_b)), T ∈ [0, T_max], |ΔT| ≤ ρ·h
+    p     = T/(μ_k·N·r_eff·A) + p_kiss  for T > 0, else 0       inverse clutch model (Pa)
+
+Δω_c is the front-over-rear speed difference compensated for cornering, so a turning car does
+not engage the coupling for its geometry alone. A frame with a non-finite input gives the safe
+state (pressure 0) and restarts the estimates.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .calibration import load_calibration
+from .estimation import Estimator, VehicleModel
+from .frame import SensorFrame
+from .strategy import ActuatorRange
+
+
+@dataclass(frozen=True)
+class HaldexCalibration:
+    drive_torque: float  # N·m at the propeller shafts at full throttle
+    feedforward_gain: float  # -
+    kp: float  # N·m per rad/s of compensated front-over-rear speed difference
+    ki: float  # N·m per rad
+    deadband: float  # rad/s
+    max_torque: float  # N·m
+    launch_speed: float  # m/s
+    launch_torque: float  # N·m
+    tight_turn_speed: float  # m/s
+    tight_turn_steer: float  # rad
+    brake_attenuation: float  # -
+    rate_limit: float  # N·m/s
+    mu_kinetic: float  # the coupling's pack, for the inverse clutch model
+    surfaces: float
+    effective_radius: float  # m
+    piston_area: float  # m²
+    kiss_pressure: float  # Pa
+
+
+RANGES = {
+    "drive_torque": (0.0, 2e4), "feedforward_gain": (0.0, 2.0), "kp": (0.0, 1e4),
+    "ki": (0.0, 1e5), "deadband": (0.0, 50.0), "max_torque": (0.0, 1e4),
+    "launch_speed": (0.0, 30.0), "launch_torque": (0.0, 1e4), "tight_turn_speed": (0.0, 30.0),
+    "tight_turn_steer": (0.0, 1.0), "brake_attenuation": (0.0, 1.0), "rate_limit": (1.0, 1e6),
+    "mu_kinetic": (0.01, 1.0), "surfaces": (1.0, 100.0), "effective_radius": (0.005, 1.0),
+    "piston_area": (1e-5, 1.0), "kiss_pressure": (0.0, 1e6),
+}
+
+
+@dataclass
+class HaldexStrategy:
+    actuators: dict[str, ActuatorRange]
+    calibration: HaldexCalibration
+    car: VehicleModel = field(default_factory=VehicleModel)
+    period: float = 0.01
+    name: str = "haldex"
+
+    def __post_init__(self) -> None:
+        pressures = [a for a in self.actuators.values() if a.kind == "pressure"]
+        if len(pressures) != 1:
+            raise ValueError("the haldex strategy needs exactly one pressure actuator, got "
+                             f"{', '.join(self.actuators) or 'none'}")
+        self.actuator = pressures[0]
+        self.estimator = Estimator(self.car, self.period)
+        self.reset()
+
+    @classmethod
+    def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path) -> HaldexStrategy:
+        return cls(actuators, load_calibration(HaldexCalibration, path, RANGES))
+
+    def reset(self) -> None:
+        self.estimator.reset()
+        self.integral = 0.0
+        self.torque = 0.0
+
+    def step(self, frame: SensorFrame) -> dict[str, float]:
+        c, h = self.calibration, self.period
+        values = (*frame.wheel_speed, frame.throttle, frame.brake, frame.steering, frame.ax,
+                  frame.ay)
+        if not all(math.isfinite(v) for v in values):
+            # implausible input: the safe state (coupling open), estimates restarted
+            self.reset()
+            return {self.actuator.name: self.actuator.clamp(0.0)}
+        est = self.estimator.update(frame)
+        total = est.load_front + est.load_rear
+        share = est.load_rear / total if total > 0.0 else 0.0
+        throttle = min(max(frame.throttle, 0.0), 1.0)
+        torque = c.feedforward_gain * throttle * c.drive_torque * share
+        error = max(est.axle_difference - c.deadband, 0.0)
+        feedback = c.kp * error + c.ki * self.integral
+        if 0.0 <= torque + feedback < c.max_torque:  # anti-windup
+            self.integral += error * h
+        torque += feedback
+        if est.speed < c.launch_speed and throttle > 0.2:
+            torque = max(torque, c.launch_torque)
+        if est.speed < c.tight_turn_speed and abs(frame.steering) > c.tight_turn_steer:
+            torque *= 0.1
+        if frame.brake > 0.05:
+            torque *= 1.0 - c.brake_attenuation
+        torque = min(max(torque, 0.0), c.max_torque)
+        step = c.rate_limit * h
+        self.torque = min(max(torque, self.torque - step), self.torque + step)
+        per_pa = c.mu_kinetic * c.surfaces * c.effective_radius * c.piston_area
+        pressure = self.torque / per_pa + c.kiss_pressure if self.torque > 0.0 else 0.0
+        return {self.actuator.name: self.actuator.clamp(pressure)}

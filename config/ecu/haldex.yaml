@@ -1,0 +1,20 @@
+# Calibration of the haldex strategy (awd_ecu/haldex.py) for the thesis vehicle on the haldex
+# layout. The clutch numbers mirror config/drivelines/haldex.yaml's pack (r_o 70 mm, r_i 50 mm:
+# r_eff = 60.3 mm; 16 surfaces; 35 cm²; μ_k 0.12; kiss point 1 bar): the ECU's model of it.
+drive_torque: 1500        # N·m at the props at full throttle (engine × converter × 2.66, launch)
+feedforward_gain: 1.0
+kp: 60                    # N·m per rad/s of front-over-rear speed difference
+ki: 300                   # N·m per rad
+deadband: 1.0             # rad/s
+max_torque: 1200          # N·m
+launch_speed: 3.0         # m/s
+launch_torque: 300        # N·m pre-engaged at a launch
+tight_turn_speed: 4.0     # m/s
+tight_turn_steer: 0.25    # rad
+brake_attenuation: 0.8
+rate_limit: 20000         # N·m/s
+mu_kinetic: 0.12
+surfaces: 16
+effective_radius: 0.06033
+piston_area: 0.0035
+kiss_pressure: 100000    # Pa

@@ -1,0 +1,91 @@
+"""The haldex strategy: calibration checks, safe outputs for any input, and the thesis run."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from awd_ecu.calibration import CalibrationError
+from awd_ecu.frame import SensorFrame
+from awd_ecu.haldex import HaldexStrategy
+from awd_ecu.strategy import ActuatorRange
+from awd_plant.config import load_scenario
+from awd_plant.headless import run_direct
+from conftest import ROOT
+
+CAL = ROOT / "config" / "ecu" / "haldex.yaml"
+ACTS = {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)}
+
+
+def _with(tmp_path, change: dict, drop: str | None = None):
+    data = yaml.safe_load(CAL.read_text())
+    data.update(change)
+    if drop:
+        data.pop(drop)
+    path = tmp_path / "cal.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize(("change", "drop", "field", "words"), [
+    ({"kq": 1.0}, None, "kq", "unknown key"),
+    ({}, "kp", "kp", "missing"),
+    ({"deadband": -1.0}, None, "deadband", "expected a value in [0, 50]"),
+    ({"ki": "lots"}, None, "ki", "expected a finite number"),
+])
+def test_bad_calibration_fails_naming_file_and_field(tmp_path, change, drop, field, words):
+    path = _with(tmp_path, change, drop)
+    with pytest.raises(CalibrationError) as info:
+        HaldexStrategy.from_file(ACTS, path)
+    assert info.value.field == field and str(path) in str(info.value) and words in str(info.value)
+
+
+finite = st.floats(-1e3, 1e3, allow_nan=False)
+anything = st.floats(allow_nan=True, allow_infinity=True)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.one_of(finite, anything), st.one_of(finite, anything),
+                          st.one_of(finite, anything), st.one_of(finite, anything)),
+                min_size=1, max_size=8))
+def test_commands_are_always_finite_and_in_range(frames):
+    strategy = HaldexStrategy.from_file(ACTS, CAL)
+    for k, (w, th, steer, ax) in enumerate(frames):
+        frame = SensorFrame(stamp=0.01 * (k + 1), wheel_speed=(w, w * 1.1, w * 0.9, w),
+                            throttle=th, steering=steer, ax=ax, brake=0.0)
+        for value in strategy.step(frame).values():
+            assert math.isfinite(value) and 0.0 <= value <= 3e6
+
+
+def test_tight_turn_suppression_and_launch_pre_engagement():
+    """At parking speed with a large steer the coupling torque is a tenth of what the same
+    throttle asks for straight ahead (past the rate limit's ramp); a launch pre-engages."""
+    def settle(frame):
+        strategy = HaldexStrategy.from_file(ACTS, CAL)
+        for k in range(30):
+            frame = SensorFrame(**{**frame.__dict__, "stamp": 0.01 * (k + 1)})
+            pressure = strategy.step(frame)["haldex"]
+        return strategy.torque, pressure
+
+    wheels = (3.0, 3.3, 2.9, 3.1)  # about 0.9 m/s
+    straight, p_straight = settle(SensorFrame(stamp=0.0, throttle=1.0, wheel_speed=wheels))
+    turning, _ = settle(SensorFrame(stamp=0.0, throttle=1.0, steering=0.5, wheel_speed=wheels))
+    assert straight >= 300.0  # at least the launch pre-engagement
+    assert p_straight > 1e5  # beyond the kiss point
+    assert turning == pytest.approx(0.1 * straight, rel=0.05)
+
+
+def test_mu_transition_haldex_beats_fwd():
+    """Issue 5: lower peak front slip and higher mean acceleration than FWD."""
+    scenario = load_scenario("mu_transition")
+    haldex = run_direct(scenario, layout="haldex", ecu="haldex")
+    fwd = run_direct(scenario, layout="fwd", ecu="passive")
+    print(f"peak front slip {haldex['peak_front_slip']:.2f} vs {fwd['peak_front_slip']:.2f}; "
+          f"mean acceleration {haldex['mean_accel_mps2']:.3f} vs {fwd['mean_accel_mps2']:.3f}")
+    assert haldex["peak_front_slip"] < fwd["peak_front_slip"]
+    assert haldex["mean_accel_mps2"] > fwd["mean_accel_mps2"]
+    assert haldex["refused_commands"] == 0
