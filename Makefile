@@ -16,10 +16,10 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-# The default scenario: the thesis's mu-transition on the Haldex layout with a fixed coupling
-# command, plant + ECU + recorder in lockstep over ROS 2, recorded to bags/.
+# The default scenario: the thesis's mu-transition on the Haldex layout with the haldex ECU
+# strategy, plant + ECU + recorder in lockstep over ROS 2, recorded to bags/.
 run: $(STAMP)
-	$(BIN)/awd run mu_transition --layout haldex --ecu fixed --command haldex=300000
+	$(BIN)/awd run mu_transition --layout haldex --ecu haldex
 
 # The differential test rig on the thesis's layouts, beside the thesis's figures.
 rig: $(STAMP)
