@@ -73,7 +73,7 @@ class FixedStrategy:
         return dict(self.commands)
 
 
-STRATEGIES = ("passive", "fixed", "haldex")
+STRATEGIES = ("passive", "fixed", "haldex", "active_torque_bias")
 
 
 def make_strategy(name: str, actuators: dict[str, ActuatorRange],
@@ -84,10 +84,10 @@ def make_strategy(name: str, actuators: dict[str, ActuatorRange],
         return PassiveStrategy(actuators)
     if name == "fixed":
         return FixedStrategy(actuators, commands or {})
-    if name == "haldex":
-        from .haldex import HaldexStrategy  # noqa: PLC0415 - it imports this module
+    if name in ("haldex", "active_torque_bias"):
+        from .hang_on import HangOnStrategy  # noqa: PLC0415 - it imports this module
 
         if not calibration:
-            raise ValueError("the haldex strategy needs a calibration file")
-        return HaldexStrategy.from_file(actuators, calibration)
+            raise ValueError(f"the {name} strategy needs a calibration file")
+        return HangOnStrategy.from_file(actuators, calibration, name)
     raise ValueError(f"unknown ECU strategy {name!r}: expected one of {', '.join(STRATEGIES)}")

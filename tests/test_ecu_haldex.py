@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from awd_ecu.calibration import CalibrationError
 from awd_ecu.frame import SensorFrame
-from awd_ecu.haldex import HaldexStrategy
+from awd_ecu.hang_on import HangOnStrategy as HaldexStrategy
 from awd_ecu.strategy import ActuatorRange
 from awd_plant.config import load_scenario
 from awd_plant.headless import run_direct
@@ -89,3 +89,17 @@ def test_mu_transition_haldex_beats_fwd():
     assert haldex["peak_front_slip"] < fwd["peak_front_slip"]
     assert haldex["mean_accel_mps2"] > fwd["mean_accel_mps2"]
     assert haldex["refused_commands"] == 0
+
+
+def test_active_torque_bias_strategy_beats_rear_drive_on_split_mu():
+    """The same hang-on law, rear-driven with T_F = 5·T_CL: on the split-μ launch it doubles
+    the rear-driven car's acceleration. (Against an open centre it is equal: with open axle
+    differentials both saturate at 4·T_min, the ice wheels' limit.)"""
+    scenario = load_scenario("split_mu_launch")
+    atb = run_direct(scenario, layout="active_torque_bias", ecu="active_torque_bias")
+    rear_only = run_direct(scenario, layout="active_torque_bias", ecu="passive")
+    open_centre = run_direct(scenario, layout="open_ideal", ecu="passive")
+    print(f"mean acceleration: ATB {atb['mean_accel_mps2']:.3f}, passive (RWD) "
+          f"{rear_only['mean_accel_mps2']:.3f}, open centre {open_centre['mean_accel_mps2']:.3f}")
+    assert atb["mean_accel_mps2"] > 1.5 * rear_only["mean_accel_mps2"]
+    assert atb["mean_accel_mps2"] == pytest.approx(open_centre["mean_accel_mps2"], rel=0.02)

@@ -1,6 +1,8 @@
 # Calibration of the haldex strategy (awd_ecu/haldex.py) for the thesis vehicle on the haldex
 # layout. The clutch numbers mirror config/drivelines/haldex.yaml's pack (r_o 70 mm, r_i 50 mm:
 # r_eff = 60.3 mm; 16 surfaces; 35 cm²; μ_k 0.12; kiss point 1 bar): the ECU's model of it.
+primary_front: 1          # front-driven: the coupling feeds the rear axle
+torque_ratio: 1.0         # the rear prop shaft gets the clutch torque
 drive_torque: 1500        # N·m at the props at full throttle (engine × converter × 2.66, launch)
 feedforward_gain: 1.0
 kp: 60                    # N·m per rad/s of front-over-rear speed difference

@@ -1,16 +1,22 @@
-"""The Haldex strategy: a front-driven car, a hang-on clutch to the rear axle.
+"""Hang-on coupling strategies: one axle is driven, a clutch sends torque to the other.
 
-Per control period h, from the estimate (estimation.py):
+* ``haldex``: front-driven, the clutch drives the rear axle (secondary torque = clutch torque);
+* ``active_torque_bias``: rear-driven, the clutch + planetary (u = 4) drives the front axle with
+  T_F = 5·T_CL (thesis eq. 2-25), so the clutch is asked for T_secondary/5.
 
-    T_ff  = k_ff · θ · T_drive · F_z,r/(F_z,f + F_z,r)        rear torque feedforward (N·m):
-            the driver's torque demand (throttle θ × the props' torque at full throttle)
-            shared as the dynamic axle loads
-    e     = max(Δω_c − d, 0)                                    slip beyond the deadband d
+Per control period h, from the estimate (estimation.py), with s = +1 when the front axle is
+the primary one and −1 when it is the rear:
+
+    T_ff  = k_ff · θ · T_drive · F_z,secondary/(F_z,f + F_z,r)   secondary-axle feedforward
+            (N·m): the driver's torque demand (throttle θ × the props' torque at full
+            throttle) shared as the dynamic axle loads
+    e     = max(s·Δω_c − d, 0)                                   primary-axle slip beyond d
     T_fb  = k_p·e + k_i·∫e dt                                   PI, integral frozen at the limits
     T     = T_ff + T_fb, then: launch pre-engagement (v̂ < v_launch and θ > 0.2 ⇒ T ≥ T_launch),
             tight-turn suppression (v̂ < v_tt and |δ| > δ_tt ⇒ T × 0.1), braking attenuation
             (brake > 0.05 ⇒ T × (1 − a_b)), T ∈ [0, T_max], |ΔT| ≤ ρ·h
-    p     = T/(μ_k·N·r_eff·A) + p_kiss  for T > 0, else 0       inverse clutch model (Pa)
+    T_CL  = T / i_CL                                              i_CL = 1 (Haldex), 5 (ATB)
+    p     = T_CL/(μ_k·N·r_eff·A) + p_kiss  for T_CL > 0, else 0   inverse clutch model (Pa)
 
 Δω_c is the front-over-rear speed difference compensated for cornering, so a turning car does
 not engage the coupling for its geometry alone. A frame with a non-finite input gives the safe
@@ -30,7 +36,9 @@ from .strategy import ActuatorRange
 
 
 @dataclass(frozen=True)
-class HaldexCalibration:
+class HangOnCalibration:
+    primary_front: float  # 1: front-driven (the clutch feeds the rear), 0: rear-driven
+    torque_ratio: float  # secondary-axle torque per unit of clutch torque (1 Haldex, 5 ATB)
     drive_torque: float  # N·m at the propeller shafts at full throttle
     feedforward_gain: float  # -
     kp: float  # N·m per rad/s of compensated front-over-rear speed difference
@@ -51,6 +59,7 @@ class HaldexCalibration:
 
 
 RANGES = {
+    "primary_front": (0.0, 1.0), "torque_ratio": (0.1, 20.0),
     "drive_torque": (0.0, 2e4), "feedforward_gain": (0.0, 2.0), "kp": (0.0, 1e4),
     "ki": (0.0, 1e5), "deadband": (0.0, 50.0), "max_torque": (0.0, 1e4),
     "launch_speed": (0.0, 30.0), "launch_torque": (0.0, 1e4), "tight_turn_speed": (0.0, 30.0),
@@ -61,9 +70,9 @@ RANGES = {
 
 
 @dataclass
-class HaldexStrategy:
+class HangOnStrategy:
     actuators: dict[str, ActuatorRange]
-    calibration: HaldexCalibration
+    calibration: HangOnCalibration
     car: VehicleModel = field(default_factory=VehicleModel)
     period: float = 0.01
     name: str = "haldex"
@@ -71,15 +80,16 @@ class HaldexStrategy:
     def __post_init__(self) -> None:
         pressures = [a for a in self.actuators.values() if a.kind == "pressure"]
         if len(pressures) != 1:
-            raise ValueError("the haldex strategy needs exactly one pressure actuator, got "
-                             f"{', '.join(self.actuators) or 'none'}")
+            raise ValueError(f"the {self.name} strategy needs exactly one pressure actuator, "
+                             f"got {', '.join(self.actuators) or 'none'}")
         self.actuator = pressures[0]
         self.estimator = Estimator(self.car, self.period)
         self.reset()
 
     @classmethod
-    def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path) -> HaldexStrategy:
-        return cls(actuators, load_calibration(HaldexCalibration, path, RANGES))
+    def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path,
+                  name: str = "haldex") -> HangOnStrategy:
+        return cls(actuators, load_calibration(HangOnCalibration, path, RANGES), name=name)
 
     def reset(self) -> None:
         self.estimator.reset()
@@ -95,11 +105,14 @@ class HaldexStrategy:
             self.reset()
             return {self.actuator.name: self.actuator.clamp(0.0)}
         est = self.estimator.update(frame)
+        front_primary = c.primary_front >= 0.5
         total = est.load_front + est.load_rear
-        share = est.load_rear / total if total > 0.0 else 0.0
+        secondary = est.load_rear if front_primary else est.load_front
+        share = secondary / total if total > 0.0 else 0.0
         throttle = min(max(frame.throttle, 0.0), 1.0)
         torque = c.feedforward_gain * throttle * c.drive_torque * share
-        error = max(est.axle_difference - c.deadband, 0.0)
+        sign = 1.0 if front_primary else -1.0
+        error = max(sign * est.axle_difference - c.deadband, 0.0)
         feedback = c.kp * error + c.ki * self.integral
         if 0.0 <= torque + feedback < c.max_torque:  # anti-windup
             self.integral += error * h
@@ -114,5 +127,6 @@ class HaldexStrategy:
         step = c.rate_limit * h
         self.torque = min(max(torque, self.torque - step), self.torque + step)
         per_pa = c.mu_kinetic * c.surfaces * c.effective_radius * c.piston_area
-        pressure = self.torque / per_pa + c.kiss_pressure if self.torque > 0.0 else 0.0
+        clutch = self.torque / c.torque_ratio
+        pressure = clutch / per_pa + c.kiss_pressure if clutch > 0.0 else 0.0
         return {self.actuator.name: self.actuator.clamp(pressure)}

@@ -1,0 +1,23 @@
+# Calibration of the active_torque_bias strategy (awd_ecu/hang_on.py) for the thesis vehicle on
+# the active_torque_bias layout: rear-driven, the clutch + planetary (u = 4) feeds the front
+# with T_F = 5·T_CL. The pack mirrors config/drivelines/active_torque_bias.yaml's CL
+# (r_o 70 mm, r_i 50 mm: r_eff 60.3 mm; 8 surfaces; 30 cm²; μ_k 0.12; kiss point 0.5 bar).
+primary_front: 0          # rear-driven: the coupling feeds the front axle
+torque_ratio: 5.0         # T_F = T_CL + T_m = 5·T_CL (thesis eq. 2-25)
+drive_torque: 1500        # N·m at the props at full throttle
+feedforward_gain: 1.0
+kp: 60                    # N·m of front torque per rad/s of rear-over-front speed difference
+ki: 300                   # N·m per rad
+deadband: 1.0             # rad/s
+max_torque: 1500          # N·m at the front
+launch_speed: 3.0         # m/s
+launch_torque: 300        # N·m at the front, pre-engaged at a launch
+tight_turn_speed: 4.0     # m/s
+tight_turn_steer: 0.25    # rad
+brake_attenuation: 0.8
+rate_limit: 20000         # N·m/s
+mu_kinetic: 0.12
+surfaces: 8
+effective_radius: 0.06033
+piston_area: 0.003
+kiss_pressure: 50000      # Pa
