@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -23,6 +22,7 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
 from awd_plant.config import load_scenario  # noqa: E402
 from awd_plant.headless import run_direct  # noqa: E402
 from awd_plant.lockstep import run_lockstep  # noqa: E402
+from bench.runs import interleaved, print_table  # noqa: E402
 
 DURATION = 10.0
 ARGS = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 3e5}, "duration": DURATION}
@@ -46,18 +46,11 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
-    samples: dict[str, list[float]] = {"lockstep (recorded)": [], "direct (recorded)": []}
-    for k in range(args.rounds):
-        samples["lockstep (recorded)"].append(lockstep())
-        samples["direct (recorded)"].append(direct())
-        print(f"round {k + 1}/{args.rounds} done", file=sys.stderr)
-    ref = statistics.median(samples["direct (recorded)"])
+    samples = interleaved({"lockstep (recorded)": lockstep, "direct (recorded)": direct},
+                          args.rounds)
     print(f"closed-loop benchmark: mu_transition, haldex, fixed ECU, {DURATION:g} s at 100 Hz "
           f"ECU / 1 kHz physics, {args.rounds} interleaved rounds (median)")
-    print(f"{'transport':<22} {'wall s':>8} {'× real time':>12} {'vs direct':>10}")
-    for name, values in samples.items():
-        wall = statistics.median(values)
-        print(f"{name:<22} {wall:8.3f} {DURATION / wall:12.1f} {ref / wall:10.2f}")
+    print_table(samples, DURATION, "direct (recorded)", "transport")
     return 0
 
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import sys
 import tempfile
 import time
@@ -22,6 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from awd_plant.config import load_scenario  # noqa: E402
 from awd_plant.headless import run_direct  # noqa: E402
+from bench.runs import interleaved, print_table  # noqa: E402
 
 DT = 1e-3
 DURATION = 5.0
@@ -66,18 +66,10 @@ def main() -> int:
              "haldex (recorded)": lambda: ours("haldex", True),
              "open_ideal (no bag)": lambda: ours("open_ideal", False),
              "commonroad MB": commonroad_mb}
-    samples: dict[str, list[float]] = {name: [] for name in cases}
-    for k in range(args.rounds):
-        for name, run in cases.items():
-            samples[name].append(run())
-        print(f"round {k + 1}/{args.rounds} done", file=sys.stderr)
-    ref = statistics.median(samples["commonroad MB"])
+    samples = interleaved(cases, args.rounds)
     print(f"vehicle benchmark: {DURATION:g} s step steer at {DT * 1e3:g} ms physics, "
           f"{args.rounds} interleaved rounds (median)")
-    print(f"{'run':<24} {'wall s':>8} {'× real time':>12} {'vs CommonRoad MB':>17}")
-    for name, values in samples.items():
-        wall = statistics.median(values)
-        print(f"{name:<24} {wall:8.3f} {DURATION / wall:12.1f} {ref / wall:17.2f}")
+    print_table(samples, DURATION, "commonroad MB", "run")
     return 0
 
 

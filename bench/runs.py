@@ -1,0 +1,31 @@
+"""Shared by the run benchmarks: interleaved rounds and the result table."""
+
+from __future__ import annotations
+
+import statistics
+import sys
+from collections.abc import Callable
+
+
+def interleaved(cases: dict[str, Callable[[], float]], rounds: int) -> dict[str, list[float]]:
+    """Wall seconds of every case, ``rounds`` times, one case after the other in each round,
+    so that the machine's slow spells spread over all of them."""
+    samples: dict[str, list[float]] = {name: [] for name in cases}
+    for k in range(rounds):
+        for name, run in cases.items():
+            samples[name].append(run())
+        print(f"round {k + 1}/{rounds} done", file=sys.stderr)
+    return samples
+
+
+def print_table(samples: dict[str, list[float]], sim_seconds: float, reference: str,
+                label: str) -> None:
+    """Median wall time, × real time, and speed relative to the ``reference`` case."""
+    ref = statistics.median(samples[reference])
+    width = max(len(n) for n in samples) + 2
+    head = f"vs {reference}"
+    print(f"{label:<{width}} {'wall s':>8} {'× real time':>12} {head:>{len(head) + 2}}")
+    for name, values in samples.items():
+        wall = statistics.median(values)
+        print(f"{name:<{width}} {wall:8.3f} {sim_seconds / wall:12.1f} "
+              f"{ref / wall:>{len(head) + 2}.2f}")
