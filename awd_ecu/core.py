@@ -24,6 +24,11 @@ class EcuCore:
         self.strategy: Strategy = make_strategy(strategy, self.ranges, commands, calibration)
         self.last: dict[str, float] = {}
 
+    @property
+    def status(self) -> dict[str, float]:
+        """The strategy's key estimates (temperatures, derating ...), for /diagnostics."""
+        return dict(getattr(self.strategy, "status", {}))
+
     def decide(self, frame: SensorFrame) -> dict[str, float]:
         """{actuator: command} for one frame, clamped to each actuator's range."""
         commands = self.strategy.step(frame)

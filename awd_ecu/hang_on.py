@@ -15,7 +15,9 @@ the primary one and −1 when it is the rear:
     T     = T_ff + T_fb, then: launch pre-engagement (v̂ < v_launch and θ > 0.2 ⇒ T ≥ T_launch),
             tight-turn suppression (v̂ < v_tt and |δ| > δ_tt ⇒ T × 0.1), braking attenuation
             (brake > 0.05 ⇒ T × (1 − a_b)), T ∈ [0, T_max], |ΔT| ≤ ρ·h
-    T_CL  = T / i_CL                                              i_CL = 1 (Haldex), 5 (ATB)
+    T_CL  = T / i_CL · f_θ                                        i_CL = 1 (Haldex), 5 (ATB);
+            f_θ the thermal derating (thermal.py): the pack's slip speed is estimated as
+            i_slip × the axle speed difference, its friction power heats the lumped pack
     p     = T_CL/(μ_k·N·r_eff·A) + p_kiss  for T_CL > 0, else 0   inverse clutch model (Pa)
 
 Δω_c is the front-over-rear speed difference compensated for cornering, so a turning car does
@@ -33,6 +35,7 @@ from .calibration import load_calibration
 from .estimation import Estimator, VehicleModel
 from .frame import SensorFrame
 from .strategy import ActuatorRange
+from .thermal import ClutchThermal, ThermalParams
 
 
 @dataclass(frozen=True)
@@ -56,6 +59,13 @@ class HangOnCalibration:
     effective_radius: float  # m
     piston_area: float  # m²
     kiss_pressure: float  # Pa
+    slip_ratio: float  # clutch slip speed per rad/s of axle speed difference (-)
+    thermal_capacity: float  # J/K
+    thermal_resistance: float  # K/W
+    ambient_temperature: float  # °C
+    derate_temperature: float  # °C
+    cutoff_temperature: float  # °C
+    recover_temperature: float  # °C
 
 
 RANGES = {
@@ -65,7 +75,10 @@ RANGES = {
     "launch_speed": (0.0, 30.0), "launch_torque": (0.0, 1e4), "tight_turn_speed": (0.0, 30.0),
     "tight_turn_steer": (0.0, 1.0), "brake_attenuation": (0.0, 1.0), "rate_limit": (1.0, 1e6),
     "mu_kinetic": (0.01, 1.0), "surfaces": (1.0, 100.0), "effective_radius": (0.005, 1.0),
-    "piston_area": (1e-5, 1.0), "kiss_pressure": (0.0, 1e6),
+    "piston_area": (1e-5, 1.0), "kiss_pressure": (0.0, 1e6), "slip_ratio": (0.0, 100.0),
+    "thermal_capacity": (1.0, 1e7), "thermal_resistance": (1e-4, 10.0),
+    "ambient_temperature": (-40.0, 80.0), "derate_temperature": (0.0, 500.0),
+    "cutoff_temperature": (0.0, 600.0), "recover_temperature": (-40.0, 500.0),
 }
 
 
@@ -84,6 +97,14 @@ class HangOnStrategy:
                              f"got {', '.join(self.actuators) or 'none'}")
         self.actuator = pressures[0]
         self.estimator = Estimator(self.car, self.period)
+        c = self.calibration
+        if not c.recover_temperature < c.derate_temperature < c.cutoff_temperature:
+            raise ValueError("calibration: expected recover_temperature < derate_temperature < "
+                             f"cutoff_temperature, got {c.recover_temperature:g}, "
+                             f"{c.derate_temperature:g}, {c.cutoff_temperature:g}")
+        self.thermal = ClutchThermal(ThermalParams(
+            c.thermal_capacity, c.thermal_resistance, c.ambient_temperature,
+            c.derate_temperature, c.cutoff_temperature, c.recover_temperature))
         self.reset()
 
     @classmethod
@@ -92,9 +113,16 @@ class HangOnStrategy:
         return cls(actuators, load_calibration(HangOnCalibration, path, RANGES), name=name)
 
     def reset(self) -> None:
+        """Back to the initial state; the pack's temperature is physics and is kept."""
         self.estimator.reset()
         self.integral = 0.0
         self.torque = 0.0
+
+    @property
+    def status(self) -> dict[str, float]:
+        """Key estimates for /diagnostics."""
+        return {"clutch_temperature_C": self.thermal.temperature,
+                "derating": self.thermal.factor(), "coupling_torque_Nm": self.torque}
 
     def step(self, frame: SensorFrame) -> dict[str, float]:
         c, h = self.calibration, self.period
@@ -127,6 +155,9 @@ class HangOnStrategy:
         step = c.rate_limit * h
         self.torque = min(max(torque, self.torque - step), self.torque + step)
         per_pa = c.mu_kinetic * c.surfaces * c.effective_radius * c.piston_area
+        slip = c.slip_ratio * abs(est.axle_difference)
+        derating = self.thermal.update(self.torque / c.torque_ratio * slip, h)
+        self.torque *= derating
         clutch = self.torque / c.torque_ratio
         pressure = clutch / per_pa + c.kiss_pressure if clutch > 0.0 else 0.0
         return {self.actuator.name: self.actuator.clamp(pressure)}

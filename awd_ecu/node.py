@@ -130,8 +130,8 @@ class EcuNode(Node):
             self._last_diag = t
             status = DiagnosticStatus(level=b"\x00", name="awd_ecu", hardware_id="awd_ecu",
                                       message=f"strategy {self.core.strategy.name}",
-                                      values=[KeyValue(key=k, value=f"{v:g}")
-                                              for k, v in self.core.last.items()])
+                                      values=[KeyValue(key=k, value=f"{v:g}") for k, v in
+                                              {**self.core.last, **self.core.status}.items()])
             self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))
             self.diagnostics_sent += 1
 

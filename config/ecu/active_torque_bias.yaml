@@ -21,3 +21,10 @@ surfaces: 8
 effective_radius: 0.06033
 piston_area: 0.003
 kiss_pressure: 50000      # Pa
+slip_ratio: 6.65      # 5 × 1.33: the pack slips at 5·(ω_R − ω_F) at the props
+thermal_capacity: 4000    # J/K, the pack's lumped heat capacity (chosen)
+thermal_resistance: 0.05  # K/W to the oil and housing (chosen: 1.6 kW at 120 K above ambient)
+ambient_temperature: 40   # °C
+derate_temperature: 150   # °C: the capacity is derated from here ...
+cutoff_temperature: 200   # °C: ... to zero here, and cut off until below
+recover_temperature: 120  # °C

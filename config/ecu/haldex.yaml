@@ -20,3 +20,10 @@ surfaces: 16
 effective_radius: 0.06033
 piston_area: 0.0035
 kiss_pressure: 100000    # Pa
+slip_ratio: 1.33      # the coupling sits in the prop shaft: 1.33 × the axle speed difference
+thermal_capacity: 4000    # J/K, the pack's lumped heat capacity (chosen)
+thermal_resistance: 0.05  # K/W to the oil and housing (chosen: 1.6 kW at 120 K above ambient)
+ambient_temperature: 40   # °C
+derate_temperature: 150   # °C: the capacity is derated from here ...
+cutoff_temperature: 200   # °C: ... to zero here, and cut off until below
+recover_temperature: 120  # °C

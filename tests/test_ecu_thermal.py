@@ -1,0 +1,50 @@
+"""The clutch thermal model: sustained slip derates before the cut-off, and recovers."""
+
+from __future__ import annotations
+
+import pytest
+
+from awd_ecu.frame import SensorFrame
+from awd_ecu.hang_on import HangOnStrategy
+from awd_ecu.strategy import ActuatorRange
+from awd_ecu.thermal import ClutchThermal, ThermalParams
+from conftest import ROOT
+
+ACTS = {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)}
+
+
+def test_first_order_heating_and_cooling():
+    p = ThermalParams(capacity=1000.0, resistance=0.1, ambient=20.0, derate=150.0,
+                      cutoff=200.0, recover=100.0)
+    th = ClutchThermal(p)
+    for _ in range(10_000):  # one time constant R·C = 100 s at 1 kW
+        th.update(1000.0, 1e-2)
+    assert th.temperature == pytest.approx(20.0 + 100.0 * (1 - 2.718281828 ** -1), abs=0.5)
+    for _ in range(90_000):  # ten: the steady state 20 + 1000·0.1 = 120 °C
+        th.update(1000.0, 1e-2)
+    assert th.temperature == pytest.approx(120.0, abs=0.01)
+    assert th.factor() == 1.0
+
+
+def test_sustained_slip_derates_before_the_cutoff_then_recovers():
+    strategy = HangOnStrategy.from_file(ACTS, ROOT / "config" / "ecu" / "haldex.yaml")
+    slipping = SensorFrame(stamp=0.0, throttle=1.0, wheel_speed=(60.0, 60.0, 20.0, 20.0),
+                           vx=6.0)
+    seen_derating = None
+    for k in range(60_000):  # up to 10 min at 100 Hz
+        strategy.step(SensorFrame(**{**slipping.__dict__, "stamp": 0.01 * (k + 1)}))
+        factor, temp = strategy.thermal.factor(), strategy.thermal.temperature
+        if seen_derating is None and 0.0 < factor < 1.0:
+            seen_derating = temp
+        if strategy.thermal.cut_off:
+            break
+    assert seen_derating is not None and seen_derating < 200.0  # derated before the cut-off
+    assert strategy.thermal.cut_off
+    cut = strategy.step(SensorFrame(**{**slipping.__dict__, "stamp": 1e4}))
+    assert cut["haldex"] == 0.0  # cut off: the pack is opened
+    rolling = SensorFrame(stamp=0.0, throttle=0.0, wheel_speed=(20.0, 20.0, 20.0, 20.0))
+    for k in range(200_000):
+        strategy.step(SensorFrame(**{**rolling.__dict__, "stamp": 1e4 + 0.01 * (k + 1)}))
+        if not strategy.thermal.cut_off:
+            break
+    assert not strategy.thermal.cut_off and strategy.thermal.temperature <= 120.0
