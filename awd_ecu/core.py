@@ -9,7 +9,8 @@ from __future__ import annotations
 from typing import Any
 
 from .frame import SensorFrame
-from .messages import command_message, sensor_frame
+from .messages import REQUIRED, command_message, seconds, sensor_frame
+from .safety import SafetyMonitor
 from .strategy import ActuatorRange, Strategy, make_strategy
 
 
@@ -22,12 +23,14 @@ class EcuCore:
         self.ranges = {name: ActuatorRange(name, kind, lo, hi)
                        for name, (kind, lo, hi) in actuators.items()}
         self.strategy: Strategy = make_strategy(strategy, self.ranges, commands, calibration)
+        self.monitor = SafetyMonitor()
         self.last: dict[str, float] = {}
+        self._last_msgs: dict[str, Any] = {}
 
     @property
     def status(self) -> dict[str, float]:
         """The strategy's key estimates (temperatures, derating ...), for /diagnostics."""
-        return dict(getattr(self.strategy, "status", {}))
+        return {**getattr(self.strategy, "status", {}), "safety_factor": self.monitor.factor}
 
     def decide(self, frame: SensorFrame) -> dict[str, float]:
         """{actuator: command} for one frame, clamped to each actuator's range."""
@@ -35,11 +38,20 @@ class EcuCore:
         self.last = {name: self.ranges[name].clamp(v) for name, v in commands.items()}
         return dict(self.last)
 
-    def answer(self, msgs: dict[str, Any]) -> dict[str, Any]:
-        """{actuator: command message stamped with the frame's stamp} for one frame of
-        messages (the ROS path)."""
-        commands = self.decide(sensor_frame(msgs))
-        stamp = msgs["wheel_states"].header.stamp
+    def answer(self, msgs: dict[str, Any], stamp: Any) -> dict[str, Any]:
+        """{actuator: command message stamped ``stamp``} for one frame of messages (the ROS
+        path). A topic missing from ``msgs`` is taken from its last message and ages: the
+        safety monitor ramps the commands to the safe state while any input is stale."""
+        fresh = set(msgs)
+        self._last_msgs.update(msgs)
+        factor = self.monitor.update(seconds(stamp), fresh)
+        if not all(k in self._last_msgs for k in REQUIRED):
+            commands = {n: r.clamp(0.0) for n, r in self.ranges.items()}  # never seen: safe
+        else:
+            commands = self.decide(sensor_frame(self._last_msgs))
+        if factor < 1.0:
+            commands = {n: self.ranges[n].clamp(v * factor) for n, v in commands.items()}
+            self.last = dict(commands)
         return {name: command_message(self.ranges[name].kind, stamp, value)
                 for name, value in commands.items()}
 

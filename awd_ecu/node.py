@@ -17,6 +17,7 @@ import math
 import signal
 import sys
 import threading
+import time
 from typing import Any
 
 import rclpy
@@ -33,7 +34,7 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
 from .core import EcuCore
-from .messages import REQUIRED, seconds
+from .messages import seconds
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
@@ -63,6 +64,8 @@ class EcuNode(Node):
         period = float(p("period", 0.0, "0: answer each frame as it completes (lockstep); "
                                         "> 0: answer the latest frame on a wall-clock timer of "
                                         "this period in s (real time)"))
+        self.stale_wait = float(p("stale_wait", 0.02, "wall s to wait for a missing topic "
+                                                      "before answering a frame without it"))
         names = [n for n in names if n]
         if any(len(x) < len(names) for x in (kinds, lo, hi)):
             raise EcuParameterError("parameters 'actuator_kinds', 'actuator_min' and "
@@ -86,6 +89,8 @@ class EcuNode(Node):
         self.ack = self.create_publisher(Header, "/ecu/ack", QOS)
         self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", QOS)
         self.frames: dict[int, dict[str, Any]] = {}
+        self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
+        self.missing: set[str] = set()  # topics absent from the last answered frame
         for key, (topic, msg_type) in SENSORS.items():
             self.create_subscription(msg_type, topic, lambda m, k=key: self._on_sensor(k, m),
                                      QOS)
@@ -93,7 +98,9 @@ class EcuNode(Node):
         self.diagnostics_sent = 0
         self._last_diag = -math.inf
         self._latest: dict[str, Any] | None = None
+        self._faults: set[str] = set()
         self._timer = self.create_timer(period, self._on_timer) if period > 0.0 else None
+        self._watch = self.create_timer(0.005, self._on_watch)
 
     def _param(self, name: str, default: Any, doc: str) -> Any:
         return self.declare_parameter(name, default,
@@ -101,16 +108,36 @@ class EcuNode(Node):
 
     def _on_sensor(self, key: str, msg: Any) -> None:
         stamp_ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        if stamp_ns not in self.frames:
+            self.first_seen[stamp_ns] = time.monotonic()
         frame = self.frames.setdefault(stamp_ns, {})
         frame[key] = msg
-        if all(k in frame for k in REQUIRED) and "driveline" in frame:
-            del self.frames[stamp_ns]
-            for old in [s for s in self.frames if s < stamp_ns]:  # incomplete, superseded
-                del self.frames[old]
-            if self._timer is None:
-                self._answer(frame)
-            else:
-                self._latest = frame
+        if key in self.missing:
+            self.missing.discard(key)  # it is back
+        expected = set(SENSORS) - self.missing
+        if expected <= set(frame):
+            self._complete(stamp_ns)
+
+    def _on_watch(self) -> None:
+        """A frame whose missing topics have not come within ``stale_wait`` is answered
+        without them (they age in the safety monitor)."""
+        now = time.monotonic()
+        for stamp_ns in sorted(self.frames):
+            if now - self.first_seen.get(stamp_ns, now) >= self.stale_wait:
+                self.missing |= set(SENSORS) - set(self.frames[stamp_ns])
+                self._complete(stamp_ns)
+
+    def _complete(self, stamp_ns: int) -> None:
+        frame = self.frames.pop(stamp_ns)
+        self.first_seen.pop(stamp_ns, None)
+        for old in [s for s in self.frames if s < stamp_ns]:  # incomplete, superseded
+            del self.frames[old]
+            self.first_seen.pop(old, None)
+        frame["_stamp"] = next(iter(frame.values())).header.stamp
+        if self._timer is None:
+            self._answer(frame)
+        else:
+            self._latest = frame
 
     def _on_timer(self) -> None:
         if self._latest is not None:
@@ -118,18 +145,23 @@ class EcuNode(Node):
             self._answer(frame)
 
     def _answer(self, frame: dict[str, Any]) -> None:
-        stamp = frame["wheel_states"].header.stamp
-        answer = self.core.answer(frame)
+        stamp = frame.pop("_stamp")
+        answer = self.core.answer(frame, stamp)
         for name, msg in answer.items():
             self.pub[name].publish(msg)
         # topics are not ordered among themselves: the ack says how many commands to expect
         self.ack.publish(Header(stamp=stamp, frame_id=f"{self.core.strategy.name}:{len(answer)}"))
         self.answered += 1
         t = seconds(stamp)
-        if t - self._last_diag >= 1.0 - 1e-9:
+        faults = self.core.monitor.faults
+        changed = set(faults) != self._faults
+        self._faults = set(faults)
+        if changed or t - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = t
-            status = DiagnosticStatus(level=b"\x00", name="awd_ecu", hardware_id="awd_ecu",
-                                      message=f"strategy {self.core.strategy.name}",
+            level, message = ((b"\x02", "; ".join(f"{c} {d}" for c, d in faults.items()))
+                              if faults else (b"\x00", f"strategy {self.core.strategy.name}"))
+            status = DiagnosticStatus(level=level, name="awd_ecu", hardware_id="awd_ecu",
+                                      message=message,
                                       values=[KeyValue(key=k, value=f"{v:g}") for k, v in
                                               {**self.core.last, **self.core.status}.items()])
             self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))

@@ -72,3 +72,35 @@ def test_nan_and_out_of_range_commands_are_refused():
         assert plant.published["diagnostics"] == 3  # one per refused command
     finally:
         rclpy.shutdown(context=ctx)
+
+
+def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, monkeypatch):
+    """/vehicle/wheel_states stops from t = 0.3 s to 0.6 s: the pressure reaches 0 within
+    200 ms of sim time, /diagnostics has an ERROR with code E101, and the command returns."""
+    from awd_plant.lockstep import run_lockstep  # noqa: PLC0415
+
+    original = PlantNode._publish
+
+    def dropping(self, key, msg):
+        if key == "wheel_states" and 0.3 < self.car.time < 0.6:
+            return
+        original(self, key, msg)
+
+    monkeypatch.setattr(PlantNode, "_publish", dropping)
+    run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.0,
+                 out=tmp_path / "bag")
+    pressure, errors = [], []
+    with AnyReader([tmp_path / "bag"], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        for conn, t, raw in r.messages():
+            msg = r.deserialize(raw, conn.msgtype)
+            if conn.topic == "/ecu/haldex/pressure":
+                pressure.append((t * 1e-9, msg.fluid_pressure))
+            elif conn.topic == "/diagnostics":
+                errors += [(t * 1e-9, s.message) for s in msg.status
+                           if s.level == 2 and s.hardware_id == "awd_ecu"]
+    before = [p for t, p in pressure if 0.2 <= t <= 0.3]
+    assert min(before) > 1e5  # engaged on ice
+    assert all(p == 0.0 for t, p in pressure if 0.5 <= t < 0.6)  # safe within 200 ms
+    assert errors and errors[0][1].startswith("E101 stale wheel_states")
+    assert 0.3 < errors[0][0] < 0.4
+    assert max(p for t, p in pressure if t >= 0.8) > 1e5  # recovered
