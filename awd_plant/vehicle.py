@@ -26,6 +26,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import vehicle_kernel as kernel
+from .actuator import ActuatorModel
 from .driveline.elements import (
     Actuator,
     ActuatorPressure,
@@ -239,6 +240,8 @@ class Vehicle:
                              if self._wheel_shaft[w] in (*r.port_a, *r.port_b)]
                          for w in WHEELS}
         self._arrays(params, road, surfaces)
+        self._actuators = {a.name: ActuatorModel(a, 1e-3) for a in layout.actuators.values()}
+        self._dynamic_actuators = [(n, m) for n, m in self._actuators.items() if not m.ideal]
         self.wheels = {w: WheelState(self, i) for i, w in enumerate(WHEELS)}
         if params.torque_converter is None:
             self.net.set_speeds({"engine": params.initial_engine_speed})
@@ -282,8 +285,13 @@ class Vehicle:
             self.engine_speed = max(self.net.speed("turbine"), self.params.initial_engine_speed)
 
     def command(self, actuator: str, value: float) -> None:
-        """An ECU command to one of the layout's actuators."""
-        self.net.set_command(actuator, value)
+        """An ECU command to one of the layout's actuators; it reaches the driveline through
+        the actuator's dynamics (actuator.py) from the next physics step."""
+        model = self._actuators[actuator]
+        if model.ideal:
+            self.net.set_command(actuator, value)
+        else:
+            model.command(value)
 
     @property
     def wheel_array(self) -> np.ndarray:
@@ -294,6 +302,13 @@ class Vehicle:
     def wheel_index(self) -> np.ndarray:
         """Positions of the wheel shafts (fl, fr, rl, rr) in ``net.omega``."""
         return self._wheel_idx
+
+    def _rebuild_actuator(self, name: str, old: ActuatorModel, dt: float) -> ActuatorModel:
+        model = ActuatorModel(old.spec, dt)
+        model.value, model._target = old.value, old._target
+        self._actuators[name] = model
+        self._dynamic_actuators = [(n, m) for n, m in self._actuators.items() if not m.ideal]
+        return model
 
     def hub_torques(self) -> list[float]:
         """Drive torque (N·m) the driveline delivered into each wheel (fl, fr, rl, rr) in the
@@ -322,6 +337,11 @@ class Vehicle:
             pedal = min(max(driver.brake, 0.0), 1.0)
             for w in WHEELS:
                 self.net.set_command(f"brake_{w}", pedal * self._brake_force[w])
+        for name, model in self._dynamic_actuators:
+            act = model if model.dt == dt else self._rebuild_actuator(name, model, dt)
+            before = act.value  # (the dead time is counted in steps of dt)
+            if act.step() != before:
+                self.net.set_command(name, act.value)
         self._drive(dt, driver.throttle)
         self.net.step(dt)
         kernel.advance_body(self.body.a, self._wheel, self.net.omega[self._wheel_idx],

@@ -370,6 +370,9 @@ class Actuator:
     minimum: float
     maximum: float
     default: float = 0.0
+    dead_time: float = 0.0  # s (actuator.py: the plant's actuator dynamics)
+    time_constant: float = 0.0  # s, first-order lag
+    rate_limit: float = 0.0  # units per s; 0 = none
 
     @property
     def unit(self) -> str:

@@ -10,7 +10,8 @@ is documented in the README ("Layout files"); in short::
     elements: {NAME: {type: gear|chain|joint|differential|planetary|worm_gear|speed_source|
                              clutch|brake|viscous_coupling|torque_source|torque_actuator, ...}}
     ports:    {input: SHAFT, front: SHAFT, rear: SHAFT, ...}
-    actuators: {NAME: {kind: pressure|force|torque, min: ..., max: ..., default: ...}}
+    actuators: {NAME: {kind: pressure|force|torque, min: ..., max: ..., default: ...,
+                       dead_time: s, time_constant: s, rate_limit: units/s}}
     modes:    {MODE: {ACTUATOR: value | on | off}}
     default_mode: MODE
 """
@@ -504,7 +505,11 @@ def _read_actuators(top: Fields) -> dict[str, Actuator]:
         default = f.number("default", dim, max(lo, 0.0) if lo <= 0.0 <= hi else lo, lo=lo, hi=hi)
         if kind != "torque" and lo < 0.0:
             raise f.error("min", f"a {kind} cannot be negative, got {lo:g} {dim.si}")
-        out[str(name)] = Actuator(str(name), kind, lo, hi, default)
+        out[str(name)] = Actuator(
+            str(name), kind, lo, hi, default,
+            dead_time=f.number("dead_time", u.TIME, 0.0, lo=0.0, hi=1.0),
+            time_constant=f.number("time_constant", u.TIME, 0.0, lo=0.0, hi=10.0),
+            rate_limit=f.number("rate_limit", u.DIMENSIONLESS, 0.0, lo=0.0))
         f.finish()
     return out
 

@@ -29,7 +29,9 @@ axles:
   front: {input: front, ratio: 1.33}
   rear: {input: rear, ratio: 1.33}
 actuators:
-  haldex: {kind: pressure, min: 0, max: 30 bar}
+  # electro-hydraulic pump and valve (chosen, of the order of a production coupling):
+  haldex: {kind: pressure, min: 0, max: 30 bar, dead_time: 0.01, time_constant: 0.06,
+           rate_limit: 1.0e+8}   # Pa/s
 modes:
   FWD: {haldex: off}
   AWD: {haldex: on}

@@ -1,0 +1,49 @@
+"""Actuator dynamics in the plant: dead time, first-order lag, rate limit (actuator.py)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from awd_plant.actuator import ActuatorModel
+from awd_plant.driveline.elements import Actuator
+from awd_plant.road import Road
+from awd_plant.tyre import load_surfaces
+from awd_plant.vehicle import DriverInput, Vehicle, VehicleParams
+from conftest import ROOT, layout
+
+DT = 1e-3
+
+
+def test_dead_time_then_first_order_lag():
+    model = ActuatorModel(Actuator("p", "pressure", 0.0, 3e6, 0.0, dead_time=0.01,
+                                   time_constant=0.05), DT)
+    model.command(1e6)
+    out = [model.step() for _ in range(200)]
+    assert all(v == 0.0 for v in out[:10])  # 10 ms of dead time
+    for k in (20, 60, 150):  # then 1 − exp(−(t − T_d)/τ)
+        t = (k + 1) * DT - 0.01
+        assert out[k] == pytest.approx(1e6 * (1 - math.exp(-t / 0.05)), rel=1e-9)
+
+
+def test_rate_limit_and_range():
+    model = ActuatorModel(Actuator("p", "pressure", 0.0, 3e6, 0.0, rate_limit=1e7), DT)
+    model.command(5e6)
+    out = [model.step() for _ in range(400)]
+    assert out[0] == pytest.approx(1e4) and out[99] == pytest.approx(1e6)  # 10 MPa/s
+    assert max(out) == 3e6  # and never beyond the range
+
+
+def test_vehicle_commands_pass_through_the_layouts_actuator_model():
+    surfaces = load_surfaces(ROOT / "config" / "surfaces.yaml")
+    car = Vehicle(VehicleParams(), layout("haldex"), Road("dry"), surfaces)
+    car.command("haldex", 2e6)
+    pressures = []
+    for _ in range(100):
+        car.step(DT, DriverInput())
+        pressures.append(car.net.clutch("coupling").pressure)
+    spec = car.layout.actuators["haldex"]
+    assert spec.dead_time > 0 and spec.time_constant > 0
+    assert pressures[5] == 0.0  # still in the dead time
+    assert 0.0 < pressures[40] < 2e6 and pressures[-1] > 0.7 * 2e6  # lagging towards it
