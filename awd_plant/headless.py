@@ -39,6 +39,7 @@ class RunSeries:
     x: list[float] = field(default_factory=list)
     yaw_rate: list[float] = field(default_factory=list)
     slip: list[list[float]] = field(default_factory=list)
+    coupling_torque: list[float] = field(default_factory=list)  # largest |T| of the couplings
     finite: bool = True
     max_wheel_speed: float = 0.0
 
@@ -179,6 +180,9 @@ def _record_series(s: RunSeries, f: Frame) -> None:
     s.x.append(f.x)
     s.yaw_rate.append(f.yaw_rate)
     s.slip.append(list(f.slip_ratio))
+    # the frame's driveline torques are 0 for the shafts and the transmitted torque of each
+    # coupling, so their largest magnitude is the most loaded coupling's
+    s.coupling_torque.append(max((abs(t) for t in f.driveline_torque), default=0.0))
     # NaN and ±inf survive a sum, so one test covers every value
     s.finite = s.finite and math.isfinite(f.vx + f.vy + f.yaw_rate + sum(f.wheel_speed)
                                           + sum(f.slip_ratio))
@@ -209,5 +213,7 @@ def kpi_summary(s: RunSeries) -> dict[str, object]:
         "peak_rear_slip": round(float(np.max(np.abs(slip[:, 2:]))), 4),
         "peak_slip_difference": round(float(np.max(np.abs(front - rear))), 4),
         "peak_yaw_rate_rps": round(float(np.max(np.abs(s.yaw_rate))), 4),
+        "peak_coupling_torque_Nm": round(float(np.max(s.coupling_torque)), 3),
+        "mean_abs_slip": round(float(np.mean(np.abs(slip))), 5),
         "max_wheel_speed_rps": round(s.max_wheel_speed, 3),
     }

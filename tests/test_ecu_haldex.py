@@ -103,3 +103,16 @@ def test_active_torque_bias_strategy_beats_rear_drive_on_split_mu():
           f"{rear_only['mean_accel_mps2']:.3f}, open centre {open_centre['mean_accel_mps2']:.3f}")
     assert atb["mean_accel_mps2"] > 1.5 * rear_only["mean_accel_mps2"]
     assert atb["mean_accel_mps2"] == pytest.approx(open_centre["mean_accel_mps2"], rel=0.02)
+
+
+def test_tight_turn_haldex_does_not_bind_the_driveline():
+    """Parking-speed full-lock turn: against the coupling held fully engaged (a locked
+    centre), the haldex strategy keeps the coupling torque and the tyre scrub small."""
+    scenario = load_scenario("tight_turn")
+    haldex = run_direct(scenario, layout="haldex", ecu="haldex")
+    locked = run_direct(scenario, layout="haldex", ecu="fixed", commands={"haldex": 3e6})
+    print(f"coupling torque peak {haldex['peak_coupling_torque_Nm']:.0f} vs "
+          f"{locked['peak_coupling_torque_Nm']:.0f} N·m; mean |slip| "
+          f"{haldex['mean_abs_slip']:.4f} vs {locked['mean_abs_slip']:.4f}")
+    assert haldex["peak_coupling_torque_Nm"] < 0.2 * locked["peak_coupling_torque_Nm"]
+    assert haldex["mean_abs_slip"] < 0.5 * locked["mean_abs_slip"]
