@@ -34,7 +34,7 @@ from pathlib import Path
 from .calibration import load_calibration
 from .estimation import Estimator, VehicleModel
 from .frame import SensorFrame
-from .strategy import ActuatorRange
+from .strategy import ActuatorRange, single_actuator
 from .thermal import ClutchThermal, ThermalParams
 
 
@@ -91,11 +91,7 @@ class HangOnStrategy:
     name: str = "haldex"
 
     def __post_init__(self) -> None:
-        pressures = [a for a in self.actuators.values() if a.kind == "pressure"]
-        if len(pressures) != 1:
-            raise ValueError(f"the {self.name} strategy needs exactly one pressure actuator, "
-                             f"got {', '.join(self.actuators) or 'none'}")
-        self.actuator = pressures[0]
+        self.actuator = single_actuator(self.actuators, "pressure", self.name)
         self.estimator = Estimator(self.car, self.period)
         c = self.calibration
         if not c.recover_temperature < c.derate_temperature < c.cutoff_temperature:

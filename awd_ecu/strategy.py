@@ -30,6 +30,17 @@ class ActuatorRange:
         return min(max(value, self.minimum), self.maximum)
 
 
+def single_actuator(actuators: dict[str, ActuatorRange], kind: str, strategy: str
+                    ) -> ActuatorRange:
+    """The one actuator of ``kind`` a strategy drives; a layout with none or several is a
+    configuration error named after the strategy."""
+    found = [a for a in actuators.values() if a.kind == kind]
+    if len(found) != 1:
+        raise ValueError(f"the {strategy} strategy needs exactly one {kind} actuator, "
+                         f"got {', '.join(actuators) or 'none'}")
+    return found[0]
+
+
 class Strategy(Protocol):
     name: str
 
@@ -73,7 +84,7 @@ class FixedStrategy:
         return dict(self.commands)
 
 
-STRATEGIES = ("passive", "fixed", "haldex", "active_torque_bias")
+STRATEGIES = ("passive", "fixed", "haldex", "active_torque_bias", "torque_vectoring")
 
 
 def make_strategy(name: str, actuators: dict[str, ActuatorRange],
@@ -90,4 +101,10 @@ def make_strategy(name: str, actuators: dict[str, ActuatorRange],
         if not calibration:
             raise ValueError(f"the {name} strategy needs a calibration file")
         return HangOnStrategy.from_file(actuators, calibration, name)
+    if name == "torque_vectoring":
+        from .torque_vectoring import TorqueVectoringStrategy  # noqa: PLC0415
+
+        if not calibration:
+            raise ValueError("the torque_vectoring strategy needs a calibration file")
+        return TorqueVectoringStrategy.from_file(actuators, calibration)
     raise ValueError(f"unknown ECU strategy {name!r}: expected one of {', '.join(STRATEGIES)}")

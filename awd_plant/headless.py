@@ -40,6 +40,8 @@ class RunSeries:
     yaw_rate: list[float] = field(default_factory=list)
     slip: list[list[float]] = field(default_factory=list)
     coupling_torque: list[float] = field(default_factory=list)  # largest |T| of the couplings
+    steer: list[float] = field(default_factory=list)  # mean road-wheel angle, rad
+    vy: list[float] = field(default_factory=list)
     finite: bool = True
     max_wheel_speed: float = 0.0
 
@@ -180,6 +182,8 @@ def _record_series(s: RunSeries, f: Frame) -> None:
     s.x.append(f.x)
     s.yaw_rate.append(f.yaw_rate)
     s.slip.append(list(f.slip_ratio))
+    s.steer.append(f.steering)
+    s.vy.append(f.vy)
     # the frame's driveline torques are 0 for the shafts and the transmitted torque of each
     # coupling, so their largest magnitude is the most loaded coupling's
     s.coupling_torque.append(max((abs(t) for t in f.driveline_torque), default=0.0))
