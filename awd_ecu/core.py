@@ -10,7 +10,8 @@ from typing import Any
 
 from .frame import SensorFrame
 from .messages import REQUIRED, command_message, seconds, sensor_frame
-from .safety import SafetyMonitor
+from .plausibility import InputConditioner
+from .safety import CODES, SafetyMonitor
 from .strategy import ActuatorRange, Strategy, make_strategy
 
 
@@ -24,6 +25,7 @@ class EcuCore:
                        for name, (kind, lo, hi) in actuators.items()}
         self.strategy: Strategy = make_strategy(strategy, self.ranges, commands, calibration)
         self.monitor = SafetyMonitor()
+        self.conditioner = InputConditioner()
         self.last: dict[str, float] = {}
         self._last_msgs: dict[str, Any] = {}
 
@@ -32,26 +34,36 @@ class EcuCore:
         """The strategy's key estimates (temperatures, derating ...), for /diagnostics."""
         return {**getattr(self.strategy, "status", {}), "safety_factor": self.monitor.factor}
 
-    def decide(self, frame: SensorFrame) -> dict[str, float]:
-        """{actuator: command} for one frame, clamped to each actuator's range."""
-        commands = self.strategy.step(frame)
-        self.last = {name: self.ranges[name].clamp(v) for name, v in commands.items()}
+    @property
+    def mode(self) -> str:
+        """normal, degraded (a substitute input in use) or safe (ramping to the safe state)."""
+        return self.monitor.mode
+
+    def decide(self, frame: SensorFrame, fresh: set[str] | None = None,
+               stamp: float | None = None) -> dict[str, float]:
+        """{actuator: command} for one frame: the frame is conditioned (plausibility), the
+        safety monitor told which topics in it are fresh (all when ``fresh`` is None), the
+        strategy stepped, and its commands scaled by the monitor's factor and clamped to
+        each actuator's range. ``stamp``: the time of the answer when it differs from the
+        frame's own (that of its wheel-speed message, older while that topic is stale)."""
+        clean, checks = self.conditioner.condition(frame)
+        factor = self.monitor.update(frame.stamp if stamp is None else stamp,
+                                     set(CODES) if fresh is None else fresh, checks)
+        commands = self.strategy.step(clean)
+        self.last = {name: self.ranges[name].clamp(self.ranges[name].clamp(v) * factor)
+                     for name, v in commands.items()}
         return dict(self.last)
 
     def answer(self, msgs: dict[str, Any], stamp: Any) -> dict[str, Any]:
         """{actuator: command message stamped ``stamp``} for one frame of messages (the ROS
         path). A topic missing from ``msgs`` is taken from its last message and ages: the
         safety monitor ramps the commands to the safe state while any input is stale."""
-        fresh = set(msgs)
         self._last_msgs.update(msgs)
-        factor = self.monitor.update(seconds(stamp), fresh)
         if not all(k in self._last_msgs for k in REQUIRED):
+            self.monitor.update(seconds(stamp), set(msgs))
             commands = {n: r.clamp(0.0) for n, r in self.ranges.items()}  # never seen: safe
         else:
-            commands = self.decide(sensor_frame(self._last_msgs))
-        if factor < 1.0:
-            commands = {n: self.ranges[n].clamp(v * factor) for n, v in commands.items()}
-            self.last = dict(commands)
+            commands = self.decide(sensor_frame(self._last_msgs), set(msgs), seconds(stamp))
         return {name: command_message(self.ranges[name].kind, stamp, value)
                 for name, value in commands.items()}
 

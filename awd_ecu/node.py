@@ -158,12 +158,13 @@ class EcuNode(Node):
         self._faults = set(faults)
         if changed or t - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = t
-            level, message = ((b"\x02", "; ".join(f"{c} {d}" for c, d in faults.items()))
-                              if faults else (b"\x00", f"strategy {self.core.strategy.name}"))
-            status = DiagnosticStatus(level=level, name="awd_ecu", hardware_id="awd_ecu",
-                                      message=message,
-                                      values=[KeyValue(key=k, value=f"{v:g}") for k, v in
-                                              {**self.core.last, **self.core.status}.items()])
+            message = ("; ".join(f"{c} {d}" for c, d in faults.items()) if faults
+                       else f"strategy {self.core.strategy.name}")
+            values = [KeyValue(key="mode", value=self.core.mode)] + [
+                KeyValue(key=k, value=f"{v:g}")
+                for k, v in {**self.core.last, **self.core.status}.items()]
+            status = DiagnosticStatus(level=bytes([self.core.monitor.level]), name="awd_ecu",
+                                      hardware_id="awd_ecu", message=message, values=values)
             self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))
             self.diagnostics_sent += 1
 

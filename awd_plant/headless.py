@@ -129,6 +129,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                                   for a in acts.values()}, fixed,
                             calibration or default_calibration(ecu))
     refused = 0
+    fault_codes: set[str] = set()  # every ECU fault code seen (a plugin ECU may have none)
     driver = Driver(scenario, car.params.wheelbase)
     total = scenario.duration if duration is None else duration
     substeps = max(1, round(control_period / dt))
@@ -154,6 +155,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
             _record_series(series, frame)
             # the ECU answers frame k; its commands apply from tick k + 1
             answer = core.answer_direct(frame)
+            fault_codes.update(getattr(getattr(core, "monitor", None), "faults", ()))
             refused += apply_commands(car, answer)
             if recorder is not None:
                 recorder.write_frame(frame)
@@ -168,7 +170,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     wall = time.perf_counter() - wall
     kpis = kpi_summary(series)
     kpis.update(scenario=scenario.name, layout=car.layout.name, ecu=ecu,
-                refused_commands=refused,
+                refused_commands=refused, ecu_fault_codes=sorted(fault_codes),
                 sim_time=round(car.time, 6), wall_time=round(wall, 3),
                 real_time_factor=round(car.time / wall, 2) if wall > 0 else None,
                 bag=str(out) if out is not None else None)

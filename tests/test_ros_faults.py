@@ -74,33 +74,64 @@ def test_nan_and_out_of_range_commands_are_refused():
         rclpy.shutdown(context=ctx)
 
 
-def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, monkeypatch):
-    """/vehicle/wheel_states stops from t = 0.3 s to 0.6 s: the pressure reaches 0 within
-    200 ms of sim time, /diagnostics has an ERROR with code E101, and the command returns."""
+def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
+    """A 1 s lockstep mu_transition haldex run whose /vehicle/wheel_states messages pass
+    through ``tamper(t, msg)`` (it returns the message to publish, or None to drop it);
+    returns the pressure commands [(t, Pa)] and the ECU's statuses [(t, level, message,
+    values)] from the bag."""
     from awd_plant.lockstep import run_lockstep  # noqa: PLC0415
 
     original = PlantNode._publish
 
-    def dropping(self, key, msg):
-        if key == "wheel_states" and 0.3 < self.car.time < 0.6:
-            return
-        original(self, key, msg)
+    def publish(self, key, msg):
+        if key == "wheel_states":
+            msg = tamper(self.car.time, msg)
+        if msg is not None:
+            original(self, key, msg)
 
-    monkeypatch.setattr(PlantNode, "_publish", dropping)
+    monkeypatch.setattr(PlantNode, "_publish", publish)
     run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.0,
                  out=tmp_path / "bag")
-    pressure, errors = [], []
+    pressure, status = [], []
     with AnyReader([tmp_path / "bag"], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         for conn, t, raw in r.messages():
             msg = r.deserialize(raw, conn.msgtype)
             if conn.topic == "/ecu/haldex/pressure":
                 pressure.append((t * 1e-9, msg.fluid_pressure))
             elif conn.topic == "/diagnostics":
-                errors += [(t * 1e-9, s.message) for s in msg.status
-                           if s.level == 2 and s.hardware_id == "awd_ecu"]
+                status += [(t * 1e-9, s.level, s.message, {v.key: v.value for v in s.values})
+                           for s in msg.status if s.hardware_id == "awd_ecu"]
+    return pressure, status
+
+
+def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, monkeypatch):
+    """/vehicle/wheel_states stops from t = 0.3 s to 0.6 s: the pressure reaches 0 within
+    200 ms of sim time, /diagnostics has an ERROR with code E101, and the command returns."""
+    pressure, status = _haldex_run_with_wheel_states(
+        tmp_path, monkeypatch, lambda t, msg: None if 0.3 < t < 0.6 else msg)
+    errors = [(t, message) for t, level, message, _ in status if level == 2]
     before = [p for t, p in pressure if 0.2 <= t <= 0.3]
     assert min(before) > 1e5  # engaged on ice
     assert all(p == 0.0 for t, p in pressure if 0.5 <= t < 0.6)  # safe within 200 ms
     assert errors and errors[0][1].startswith("E101 stale wheel_states")
     assert 0.3 < errors[0][0] < 0.4
     assert max(p for t, p in pressure if t >= 0.8) > 1e5  # recovered
+
+
+def test_a_failed_wheel_speed_sensor_runs_degraded_on_its_axle_partner(tmp_path, monkeypatch):
+    """wheel_fl reads 10 000 rad/s from t = 0.3 s to 0.6 s: /diagnostics reports WARN E107
+    (degraded, never ERROR), the coupling stays engaged on ice, and the status returns to OK."""
+    def failing(t, msg):
+        if 0.3 < t < 0.6:
+            msg.velocity = [1e4, *list(msg.velocity)[1:]]
+        return msg
+
+    pressure, status = _haldex_run_with_wheel_states(tmp_path, monkeypatch, failing)
+    assert all(level != 2 for _, level, _, _ in status)
+    warn = [(t, msg, values) for t, level, msg, values in status if level == 1]
+    assert warn and 0.3 < warn[0][0] < 0.32
+    assert warn[0][1].startswith("E107 implausible wheel_fl speed (10000.0 rad/s)")
+    assert warn[0][2]["mode"] == "degraded"
+    assert min(p for t, p in pressure if 0.35 <= t < 0.6) > 1e5  # still controlling
+    last = status[-1]
+    assert last[1] == 0 and last[3]["mode"] == "normal" and last[0] < 0.65

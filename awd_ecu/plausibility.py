@@ -1,0 +1,145 @@
+"""Input conditioning and plausibility checks in front of every strategy (pure; SI units).
+
+Each sensor frame passes through :meth:`InputConditioner.condition`, which returns the frame
+the strategy may use and the faults found, each ``code → (severity, description)`` with
+severity 1 (WARN: degraded, a substitute value is used) or 2 (ERROR: the safety monitor ramps
+the commands to the safe state).
+
+Scalar inputs (speeds, accelerations, yaw rate, pedals, steering, hub torques, slips): a
+non-finite value or one outside its physical range (``SCALAR_RANGES``) is rejected and the last
+valid value held — E109, WARN; held longer than ``hold_max`` it is stale — E110, ERROR.
+
+Wheel speeds ω_i (rad/s). Wheel i is implausible when
+
+* ω_i is non-finite or |ω_i| > ``wheel_speed_max``;
+* it jumps: |ω_i − ω_i,prev| / h > ``wheel_accel_max``, h the time since the previous frame.
+  The bound is the largest angular acceleration the wheel can have, (drive + brake torque) /
+  wheel inertia, with margin: the plant's scenarios reach 810 rad/s² (tight turn spin-up), the
+  default is 5000 rad/s²;
+* it drops out: not braking, v_x > ``dropout_speed`` and ω_i·r < ``dropout_ratio``·v_x. A
+  wheel on a driven, unbraked car cannot run much slower than the ground (a spinning wheel
+  runs faster, so a spread check against the other wheels would flag real wheel spin on an
+  open differential; the plant reaches 112 m/s of spread on split-μ launch).
+
+One implausible wheel is replaced by its axle partner (E107, WARN: degraded); two or more leave
+no trustworthy slip signal (E108, ERROR). ω_i,prev is the previous finite reading and h is
+measured between the frames' own stamps (those of the wheel-speed message), so a reading that
+returns after the topic was stale is judged against the time it was away, and a discontinuity
+is flagged once rather than latched. Limitation: a sensor that fails to a constant value while
+braking is flagged at the jump only (braking disables the drop-out check).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from .frame import WHEELS, SensorFrame
+
+WARN, ERROR = 1, 2
+
+SCALAR_RANGES: dict[str, tuple[float, float]] = {
+    "vx": (-100.0, 100.0),  # m/s
+    "vy": (-50.0, 50.0),
+    "yaw_rate": (-10.0, 10.0),  # rad/s
+    "ax": (-50.0, 50.0),  # m/s²
+    "ay": (-50.0, 50.0),
+    "throttle": (0.0, 1.0),
+    "brake": (0.0, 1.0),
+    "steering": (-1.0, 1.0),  # rad
+}
+VECTOR_RANGES: dict[str, tuple[float, float]] = {
+    "hub_torque": (-2e4, 2e4),  # N·m
+    "slip_ratio": (-1e3, 1e3),
+    "slip_angle": (-math.pi / 2, math.pi / 2),  # rad
+}
+PARTNER = (1, 0, 3, 2)  # the other wheel on the same axle
+
+
+@dataclass(frozen=True)
+class PlausibilityLimits:
+    wheel_radius: float = 0.3  # m
+    wheel_speed_max: float = 600.0  # rad/s
+    wheel_accel_max: float = 5000.0  # rad/s²
+    dropout_speed: float = 5.0  # m/s
+    dropout_ratio: float = 0.5  # -
+    hold_max: float = 0.05  # s of sim time
+
+
+Faults = dict[str, tuple[int, str]]
+
+
+@dataclass
+class InputConditioner:
+    limits: PlausibilityLimits = field(default_factory=PlausibilityLimits)
+    _held: dict[str, float] = field(default_factory=dict)  # field (or field[i]) → last valid
+    _invalid_since: dict[str, float] = field(default_factory=dict)
+    _wheels: tuple[float, ...] | None = None
+    _stamp: float | None = None
+
+    def reset(self) -> None:
+        self._held.clear()
+        self._invalid_since.clear()
+        self._wheels = None
+        self._stamp = None
+
+    def condition(self, frame: SensorFrame) -> tuple[SensorFrame, Faults]:
+        faults: Faults = {}
+        changes: dict[str, object] = {}
+        for name, (lo, hi) in SCALAR_RANGES.items():
+            changes[name] = self._checked(name, getattr(frame, name), lo, hi, frame.stamp,
+                                          faults)
+        for name, (lo, hi) in VECTOR_RANGES.items():
+            changes[name] = tuple(self._checked(f"{name}[{i}]", v, lo, hi, frame.stamp, faults)
+                                  for i, v in enumerate(getattr(frame, name)))
+        clean = replace(frame, **changes)
+        wheels, bad = self._wheel_speeds(clean)
+        previous = self._wheels or tuple(clean.wheel_speed)
+        self._wheels = tuple(w if math.isfinite(w) else p
+                             for w, p in zip(clean.wheel_speed, previous, strict=True))
+        self._stamp = frame.stamp
+        if len(bad) == 1:
+            (i, why), = bad.items()
+            faults["E107"] = (WARN, f"implausible {WHEELS[i]} speed ({why}): "
+                                    f"using {WHEELS[PARTNER[i]]}")
+        elif bad:
+            faults["E108"] = (ERROR, "implausible wheel speeds: " + ", ".join(
+                f"{WHEELS[i]} ({why})" for i, why in bad.items()))
+        return replace(clean, wheel_speed=wheels), faults
+
+    def _checked(self, key: str, value: float, lo: float, hi: float, stamp: float,
+                 faults: Faults) -> float:
+        if math.isfinite(value) and lo <= value <= hi:
+            self._held[key] = value
+            self._invalid_since.pop(key, None)
+            return value
+        since = self._invalid_since.setdefault(key, stamp)
+        if stamp - since > self.limits.hold_max:
+            faults["E110"] = (ERROR, f"invalid {key} for {stamp - since:.3f} s")
+        else:
+            faults.setdefault("E109", (WARN, f"invalid {key} = {value!r}, expected "
+                                             f"[{lo:g}, {hi:g}]: holding the last valid value"))
+        return self._held.get(key, min(max(0.0, lo), hi))
+
+    def _wheel_speeds(self, f: SensorFrame) -> tuple[tuple[float, ...], dict[int, str]]:
+        lim = self.limits
+        h = None if self._stamp is None else f.stamp - self._stamp
+        bad: dict[int, str] = {}
+        for i, w in enumerate(f.wheel_speed):
+            if not math.isfinite(w) or abs(w) > lim.wheel_speed_max:
+                bad[i] = f"{w!r} rad/s"
+            elif self._wheels is not None and h is not None and h > 0.0 and (
+                    abs(w - self._wheels[i]) > lim.wheel_accel_max * h):
+                bad[i] = f"jump of {w - self._wheels[i]:+.1f} rad/s in {h * 1e3:.0f} ms"
+            elif (f.brake < 0.05 and f.vx > lim.dropout_speed
+                  and w * lim.wheel_radius < lim.dropout_ratio * f.vx):
+                bad[i] = f"{w * lim.wheel_radius:.1f} m/s at {f.vx:.1f} m/s"
+        wheels = list(f.wheel_speed)
+        if len(bad) == 1:
+            (i, _), = bad.items()
+            wheels[i] = f.wheel_speed[PARTNER[i]]
+        elif bad:  # no substitute to trust: the safe-state ramp follows (E108)
+            previous = self._wheels or (0.0,) * 4
+            for i in bad:
+                wheels[i] = previous[i] if math.isfinite(previous[i]) else 0.0
+        return tuple(wheels), bad
