@@ -19,7 +19,7 @@ venv: $(STAMP)
 # The default scenario: the thesis's mu-transition on the Haldex layout with the haldex ECU
 # strategy, plant + ECU + recorder in lockstep over ROS 2, recorded to bags/.
 run: $(STAMP)
-	$(BIN)/awd run mu_transition --layout haldex --ecu haldex
+	$(BIN)/awd run mu_transition --layout haldex --ecu haldex --baseline fwd
 
 # The differential test rig on the thesis's layouts, beside the thesis's figures.
 rig: $(STAMP)

@@ -115,6 +115,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="bag directory (default bags/<scenario>-<layout>-<ecu>-<time>); "
                         "never overwritten")
     p.add_argument("--no-bag", action="store_true", help="run without recording")
+    p.add_argument("--baseline", metavar="LAYOUT[:ECU]", type=_baseline,
+                   help="also run the scenario on this layout and ECU (default passive) over "
+                        "the direct transport, unrecorded, and print the KPIs side by side "
+                        "with the change in %% (e.g. --baseline fwd)")
     p.add_argument("--json", action="store_true", help="print the KPI summary as one object")
     p.set_defaults(func=cmd_run)
     return parser
@@ -197,6 +201,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     layout = args.layout or scenario.layout
     if layout is not None:
         find_layout(layout)  # fail before the run on an unknown layout
+    if args.baseline is not None:
+        try:
+            find_layout(args.baseline[0])
+        except LayoutError as exc:
+            raise UsageError(f"--baseline: {exc}") from None
     out = None
     if not args.no_bag:
         stamp = time.strftime("%Y%m%d-%H%M%S")
@@ -245,13 +254,56 @@ def cmd_run(args: argparse.Namespace) -> int:
         plot = out.with_suffix(".png")
         plot_run(series, plot, f"{scenario.name} — {kpis['layout']} — {args.ecu}")
         kpis["plot"] = str(plot)
+    base = None
+    if args.baseline is not None:
+        base_layout, base_ecu = args.baseline
+        try:
+            base = run_direct(scenario, layout=base_layout, vehicle=args.vehicle,
+                              duration=args.duration, ecu=base_ecu)
+        except (ValueError, KeyError) as exc:
+            raise UsageError(f"--baseline: {str(exc).strip(chr(39) + chr(34))}") from None
     if args.json:
-        print(json.dumps(kpis, indent=2))
+        print(json.dumps(kpis if base is None else {**kpis, "baseline": base}, indent=2))
     else:
-        width = max(len(k) for k in kpis)
-        for key, value in kpis.items():
-            print(f"{key:<{width}}  {value}")
+        print(_kpi_table(kpis, base))
     return 0 if kpis.get("finite", True) else 1
+
+
+def _baseline(text: str) -> tuple[str, str]:
+    layout, _, ecu = text.partition(":")
+    if not layout:
+        raise argparse.ArgumentTypeError(f"expected LAYOUT[:ECU], got {text!r}")
+    return layout, ecu or "passive"
+
+
+_RUN_ONLY = ("wall_time", "real_time_factor", "bag", "plot", "refused_commands", "transport",
+             "processes", "frames", "published", "recorded")
+
+
+def _kpi_table(kpis: dict[str, object], base: dict[str, object] | None) -> str:
+    """One KPI per line; with a baseline, its value and the run's change against it in %."""
+    width = max(len(k) for k in kpis)
+    if base is None:
+        return "\n".join(f"{key:<{width}}  {value}" for key, value in kpis.items())
+    lines = [f"{'':<{width}}  {'run':>14}  {'baseline':>14}  {'change':>8}"]
+    for key, value in kpis.items():
+        other = base.get(key)
+        if key in _RUN_ONLY:
+            lines.append(f"{key:<{width}}  {value}")
+            continue
+        change = ""
+        numbers = all(isinstance(x, int | float) and not isinstance(x, bool)
+                      for x in (value, other))
+        if numbers and other:
+            change = f"{100.0 * (value - other) / abs(other):+.1f} %"  # type: ignore[operator]
+        lines.append(f"{key:<{width}}  {_cell(value):>14}  {_cell(other):>14}  {change:>8}")
+    return "\n".join(lines)
+
+
+def _cell(value: object) -> str:
+    if isinstance(value, list):
+        return ",".join(map(str, value)) or "-"
+    return "-" if value is None else str(value)
 
 
 def _rig_runs(args: argparse.Namespace) -> list[RigResult]:

@@ -78,3 +78,21 @@ def test_thesis_table(capsys):
     assert "thesis F:R" in out
     for name in ("open_real", "lsd_zf_2", "torsen_2", "torsen"):
         assert name in out
+
+
+def test_run_with_a_baseline_prints_both_and_the_change(capsys):
+    assert main(["run", "mu_transition", "--layout", "haldex", "--ecu", "haldex",
+                 "--transport", "direct", "--duration", "3", "--no-bag",
+                 "--baseline", "fwd"]) == 0
+    lines = {line.split()[0]: line.split()[1:] for line in capsys.readouterr().out.splitlines()
+             if line.strip() and not line.startswith(" ")}
+    run, base, change, unit = lines["mean_accel_mps2"]
+    assert unit == "%" and float(change) == pytest.approx(
+        100 * (float(run) - float(base)) / float(base), abs=0.06)
+    assert lines["layout"] == ["haldex", "fwd"] and lines["ecu"] == ["haldex", "passive"]
+
+
+def test_run_baseline_errors_name_the_option(capsys):
+    assert main(["run", "coast_down", "--transport", "direct", "--duration", "0.1", "--no-bag",
+                 "--baseline", "nosuch"]) == 2
+    assert "--baseline" in capsys.readouterr().err
