@@ -44,6 +44,21 @@ class RunSeries:
     vy: list[float] = field(default_factory=list)
     finite: bool = True
     max_wheel_speed: float = 0.0
+    wheelbase: float = 3.0  # m, for the yaw-rate reference
+
+
+def yaw_tracking(s: RunSeries) -> tuple[float, float]:
+    """(RMS of r_ref − r in rad/s, peak |side slip β| in rad) over the run.
+
+    r_ref = v·δ/L, the neutral-steer yaw rate of the steering input, capped at the dry-road
+    limit g/v (μ = 1): a fixed yardstick for every layout and ECU, independent of any ECU's own
+    estimates. β = atan2(v_y, v_x) with v_x ≈ v (REP-103: positive to the left).
+    """
+    v, steer, r = np.array(s.v), np.array(s.steer), np.array(s.yaw_rate)
+    cap = 9.81 / np.maximum(v, 1.0)
+    reference = np.clip(v * steer / s.wheelbase, -cap, cap)
+    beta = np.arctan2(np.array(s.vy), np.maximum(v, 0.1))
+    return float(np.sqrt(np.mean((reference - r) ** 2))), float(np.max(np.abs(beta)))
 
 
 def build_vehicle(scenario: Scenario, layout: str | None = None,
@@ -144,6 +159,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                 "version": VERSION}
         recorder = BagRecorder(out, meta, actuators)
     series = RunSeries() if series is None else series
+    series.wheelbase = car.params.wheelbase
     couplings = [c.name for c in car.layout.elements if isinstance(c, Clutch)]
     wall = time.perf_counter()
     try:
@@ -207,6 +223,7 @@ def kpi_summary(s: RunSeries) -> dict[str, object]:
         return {"finite": s.finite}
     front = slip[:, :2].mean(axis=1)
     rear = slip[:, 2:].mean(axis=1)
+    rms, beta = yaw_tracking(s)
     return {
         "finite": s.finite,
         "distance_m": round(float(s.x[-1]), 3),
@@ -221,5 +238,7 @@ def kpi_summary(s: RunSeries) -> dict[str, object]:
         "peak_yaw_rate_rps": round(float(np.max(np.abs(s.yaw_rate))), 4),
         "peak_coupling_torque_Nm": round(float(np.max(s.coupling_torque)), 3),
         "mean_abs_slip": round(float(np.mean(np.abs(slip))), 5),
+        "yaw_rate_rms_error_rps": round(rms, 5),
+        "peak_sideslip_rad": round(beta, 5),
         "max_wheel_speed_rps": round(s.max_wheel_speed, 3),
     }

@@ -121,7 +121,7 @@ class PlantNode(Node):
         self.ecu_diagnostics = 0  # the ECU's /diagnostics messages seen
         self.published: dict[str, int] = {}
         self.tick_count = 0
-        self.series = RunSeries()
+        self.series = RunSeries(wheelbase=self.car.params.wheelbase)
         self._last_diag = -math.inf
         for act in self.actuators.values():
             msg_type = WrenchStamped if act.kind == "torque" else FluidPressure

@@ -6,25 +6,19 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 from awd_plant.config import load_scenario
-from awd_plant.headless import RunSeries, run_direct
-
-WHEELBASE = 3.0
+from awd_plant.headless import RunSeries, run_direct, yaw_tracking
 
 
 def _yaw_error(scenario: str, layout: str, ecu: str) -> tuple[float, float]:
-    """(RMS of r_ref − r over the run, peak |side slip|) with r_ref = v·δ/L capped at g/v."""
+    """(RMS yaw-rate error against r_ref = v·δ/L capped at g/v, peak |side slip|)."""
     s = RunSeries()
     kpis = run_direct(load_scenario(scenario), layout=layout, ecu=ecu, series=s)
     assert kpis["finite"]
-    v, steer, r = np.array(s.v), np.array(s.steer), np.array(s.yaw_rate)
-    cap = 9.81 / np.maximum(v, 1.0)
-    reference = np.clip(v * steer / WHEELBASE, -cap, cap)
-    beta = np.arctan2(np.array(s.vy), np.maximum(v, 0.1))
-    return float(np.sqrt(np.mean((reference - r) ** 2))), float(np.max(np.abs(beta)))
+    assert kpis["yaw_rate_rms_error_rps"] == pytest.approx(yaw_tracking(s)[0], abs=1e-5)
+    return yaw_tracking(s)
 
 
 @pytest.mark.parametrize("scenario", ["step_steer", "double_lane_change"])
