@@ -86,6 +86,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_scenarios)
 
     p = sub.add_parser(
+        "info", help="what a recorded bag holds",
+        description="Topics, message types and counts, time span and the run's metadata "
+                    "(scenario, layout, ECU, calibration, vehicle, transport, version, config "
+                    "hash) of a rosbag2 directory or an .mcap file. A recording that did not "
+                    "finish is read as far as it goes, with a warning saying where it ends.")
+    p.add_argument("bag", metavar="BAG", help="rosbag2 directory or .mcap file")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser(
         "run", help="run a scenario and record it",
         description="Run a scenario with a driveline layout, record a rosbag2/MCAP bag and "
                     "print a KPI summary. The direct transport couples the plant and a fixed "
@@ -173,6 +183,19 @@ def cmd_layouts(args: argparse.Namespace) -> int:
     width = max(len(r[0]) for r in rows)
     for name, acts, modes, desc in rows:
         print(f"{name:<{width}}  actuators={acts:<9} modes={modes:<16} {desc}")
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from .bag_info import BagError, format_info, read_info  # noqa: PLC0415
+
+    try:
+        info = read_info(args.bag)
+    except BagError as exc:
+        raise UsageError(str(exc)) from None
+    print(json.dumps(info.as_dict(), indent=2) if args.json else format_info(info))
+    if info.warning:
+        print(f"warning: {args.bag}: {info.warning}", file=sys.stderr)
     return 0
 
 

@@ -104,6 +104,18 @@ def config_hash(*files: str) -> str:
     return digest.hexdigest()[:16]
 
 
+def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
+                 calibration: str | None, **extra: str) -> dict[str, str]:
+    """What a bag records of its run (rosbag2 custom_data ``awd.*``): the hash covers the
+    scenario, layout, vehicle and calibration files."""
+    files = [scenario.file, car.layout.file, car_file(car)] + ([calibration] if calibration
+                                                                else [])
+    return {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
+            "calibration": str(calibration or ""), "vehicle": car.params.name,
+            "transport": transport, **extra, "config_hash": config_hash(*files),
+            "version": VERSION}
+
+
 def _frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float]) -> Frame:
     """The sensor frame of the present state: wheels, body, every shaft and coupling."""
     net, b = car.net, car.body
@@ -153,10 +165,8 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                  for a in car.layout.actuators.values()}
     recorder = None
     if out is not None:
-        meta = {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
-                "vehicle": car.params.name, "transport": "direct",
-                "config_hash": config_hash(scenario.file, car.layout.file, car_file(car)),
-                "version": VERSION}
+        meta = run_metadata(scenario, car, ecu, "direct",
+                            calibration or default_calibration(ecu))
         recorder = BagRecorder(out, meta, actuators)
     series = RunSeries() if series is None else series
     series.wheelbase = car.params.wheelbase

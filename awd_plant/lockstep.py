@@ -32,14 +32,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from .headless import (
-    VERSION,
-    RunSeries,
-    car_file,
-    config_hash,
-    default_calibration,
-    kpi_summary,
-)
+from .headless import RunSeries, default_calibration, kpi_summary, run_metadata
 from .node import _TYPES, QOS, PlantNode
 from .plugins import load_ecu_node_class
 
@@ -167,12 +160,9 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                 kind = "torque" if act.kind == "torque" else "pressure"
                 topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
-            meta = {"scenario": plant.scenario.name, "layout": car.layout.name, "ecu": ecu,
-                    "vehicle": car.params.name, "transport": transport,
-                    "processes": str(processes),
-                    "config_hash": config_hash(plant.scenario.file, car.layout.file,
-                                               car_file(car)),
-                    "version": VERSION}
+            meta = run_metadata(plant.scenario, car, ecu, transport,
+                                calibration or default_calibration(ecu),
+                                processes=str(processes))
             recorder = RecorderNode(out, topics, meta, context=ctx)
             nodes.append(recorder)
         executor = events_executor(ctx)
