@@ -54,18 +54,22 @@ class EcuCore:
                      for name, v in commands.items()}
         return dict(self.last)
 
-    def answer(self, msgs: dict[str, Any], stamp: Any) -> dict[str, Any]:
-        """{actuator: command message stamped ``stamp``} for one frame of messages (the ROS
-        path). A topic missing from ``msgs`` is taken from its last message and ages: the
-        safety monitor ramps the commands to the safe state while any input is stale."""
+    def answer_values(self, msgs: dict[str, Any], stamp: float) -> dict[str, float]:
+        """{actuator: command} for one frame of messages at ``stamp`` (s). A topic missing
+        from ``msgs`` is taken from its last message and ages: the safety monitor ramps the
+        commands to the safe state while any input is stale. Any objects with the ROS
+        messages' fields will do (rclpy messages, or rosbags' when replaying a bag)."""
         self._last_msgs.update(msgs)
         if not all(k in self._last_msgs for k in REQUIRED):
-            self.monitor.update(seconds(stamp), set(msgs))
-            commands = {n: r.clamp(0.0) for n, r in self.ranges.items()}  # never seen: safe
-        else:
-            commands = self.decide(sensor_frame(self._last_msgs), set(msgs), seconds(stamp))
+            self.monitor.update(stamp, set(msgs))
+            return {n: r.clamp(0.0) for n, r in self.ranges.items()}  # never seen: safe
+        return self.decide(sensor_frame(self._last_msgs), set(msgs), stamp)
+
+    def answer(self, msgs: dict[str, Any], stamp: Any) -> dict[str, Any]:
+        """{actuator: command message stamped ``stamp``} for one frame of messages (the ROS
+        path), as :meth:`answer_values`."""
         return {name: command_message(self.ranges[name].kind, stamp, value)
-                for name, value in commands.items()}
+                for name, value in self.answer_values(msgs, seconds(stamp)).items()}
 
     def answer_direct(self, frame: Any) -> dict[str, float]:
         """{actuator: command} for the plant's own frame object (the direct transport): the

@@ -8,6 +8,7 @@ import math
 import signal
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from .driveline.layout import LayoutError
 from .driveline.rig import RigResult, run_rig, sweep
@@ -94,6 +95,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("bag", metavar="BAG", help="rosbag2 directory or .mcap file")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser(
+        "regress", help="replay a bag's sensor frames into an ECU and compare its commands",
+        description="Feed the recorded sensor frames, in order, to an ECU strategy (open "
+                    "loop) and compare its commands with the recorded ones: the largest and "
+                    "the RMS difference per actuator. Exit 0 within --tolerance, 1 beyond.")
+    p.add_argument("bag", metavar="BAG", help="rosbag2 directory recorded by awd run")
+    p.add_argument("--ecu", metavar="STRATEGY",
+                   help="the strategy to test (default: the bag's own)")
+    p.add_argument("--calibration", metavar="FILE",
+                   help="its calibration (default: the bag's, or config/ecu/<strategy>.yaml)")
+    p.add_argument("--layout", help="the layout whose actuators to command (default: the bag's)")
+    p.add_argument("--tolerance", type=float, default=1e-6, metavar="X",
+                   help="largest allowed |difference| in actuator units, Pa or N·m "
+                        "(default 1e-6)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_regress)
 
     p = sub.add_parser(
         "run", help="run a scenario and record it",
@@ -197,6 +215,38 @@ def cmd_info(args: argparse.Namespace) -> int:
     if info.warning:
         print(f"warning: {args.bag}: {info.warning}", file=sys.stderr)
     return 0
+
+
+def cmd_regress(args: argparse.Namespace) -> int:
+    from .bag_info import BagError  # noqa: PLC0415
+    from .regress import regress  # noqa: PLC0415
+
+    def progress(done: int, total: int) -> None:
+        if not args.json and sys.stderr.isatty():
+            print(f"\rregress: frame {done} / {total}", end="", file=sys.stderr, flush=True)
+
+    if args.calibration is not None and not Path(args.calibration).is_file():
+        raise UsageError(f"--calibration {args.calibration}: no such file")
+    try:
+        result = regress(args.bag, ecu=args.ecu, calibration=args.calibration,
+                         layout=args.layout, progress=progress)
+    except (BagError, ValueError, KeyError) as exc:
+        raise UsageError(str(exc).strip("'\"")) from None
+    if not args.json and sys.stderr.isatty():
+        print(file=sys.stderr)
+    ok = result.within(args.tolerance)
+    if args.json:
+        print(json.dumps({"bag": str(result.bag), "ecu": result.ecu,
+                          "calibration": result.calibration, "tolerance": args.tolerance,
+                          "within": ok,
+                          "actuators": [d.as_dict() for d in result.differences]}, indent=2))
+    else:
+        print(f"ECU {result.ecu}, calibration {result.calibration or '-'} against {result.bag}")
+        for d in result.differences:
+            print(f"  {d.actuator:<10} frames {d.frames:>6}  max |Δ| {d.max_abs:.6g}  "
+                  f"RMS {d.rms:.6g}")
+        print(f"{'within' if ok else 'BEYOND'} tolerance {args.tolerance:g}")
+    return 0 if ok else 1
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:

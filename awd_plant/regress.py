@@ -1,0 +1,112 @@
+"""ECU regression replay: a recorded run's sensor frames, in order, fed open loop to an ECU,
+its commands compared with the recorded ones.
+
+The ECU is the installed ``awd.ecu`` core (found by entry point, as the plant finds it) and it
+answers each frame through the same message path as the ECU node (``answer_values``), so the
+unchanged strategy and calibration reproduce a recording from any transport exactly: the
+recorded commands are stamped with the frame they answer. For each actuator the result is the
+largest and the RMS difference over the frames with a recorded command (actuator units: Pa or
+N·m) and the number of frames compared.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .bag_info import BagError, read_info
+from .config import load_scenario
+from .headless import default_calibration
+from .paths import find_layout
+from .plugins import load_ecu_class
+from .recorder import load_contract
+
+
+@dataclass(frozen=True)
+class ActuatorDifference:
+    actuator: str
+    frames: int  # frames with a recorded command
+    max_abs: float
+    rms: float
+
+    def as_dict(self) -> dict[str, object]:
+        return {"actuator": self.actuator, "frames": self.frames, "max_abs": self.max_abs,
+                "rms": self.rms}
+
+
+@dataclass(frozen=True)
+class Regression:
+    bag: Path
+    ecu: str
+    calibration: str | None
+    differences: list[ActuatorDifference]
+
+    def within(self, tolerance: float) -> bool:
+        return all(d.max_abs <= tolerance for d in self.differences)
+
+
+def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None = None,
+            layout: str | None = None,
+            progress: Callable[[int, int], None] | None = None) -> Regression:
+    """Replay ``bag``'s sensor frames into ``ecu`` (default: the bag's own ECU, calibration
+    and layout from its metadata) and compare the commands with the recorded ones."""
+    from rosbags.highlevel import AnyReader  # noqa: PLC0415
+
+    info = read_info(bag)
+    if info.warning:
+        raise BagError(f"{bag}: {info.warning}: regress needs a complete recording")
+    meta = info.metadata
+    ecu = ecu or meta.get("ecu")
+    layout_name = layout or meta.get("layout")
+    if not ecu or not layout_name:
+        raise BagError(f"{bag}: the bag does not say which ECU and layout recorded it: "
+                       "give --ecu and --layout")
+    if calibration is None and ecu == meta.get("ecu"):
+        calibration = meta.get("calibration") or None
+    if calibration is None:
+        calibration = default_calibration(ecu)
+    acts = find_layout(layout_name).actuators
+    commands = None
+    if ecu == "fixed" and meta.get("scenario"):
+        commands = {k: v for k, v in load_scenario(meta["scenario"]).commands.items()
+                    if k in acts}
+    core = load_ecu_class()(ecu, {a.name: (a.kind, a.minimum, a.maximum)
+                                  for a in acts.values()}, commands, calibration)
+    contract = load_contract()
+    sensors = {spec["name"]: key for key, spec in contract["topics"].items()
+               if key not in ("clock", "diagnostics")}
+    command_topics = {contract["commands"]["torque" if a.kind == "torque" else "pressure"]
+                      ["name"].format(actuator=a.name): a.name for a in acts.values()}
+    frames: dict[int, dict[str, Any]] = {}
+    recorded: dict[str, dict[int, float]] = {name: {} for name in acts}
+    with AnyReader([Path(bag)]) as reader:
+        wanted = [c for c in reader.connections
+                  if c.topic in sensors or c.topic in command_topics]
+        for conn, _, raw in reader.messages(connections=wanted):
+            msg = reader.deserialize(raw, conn.msgtype)
+            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+            if conn.topic in sensors:
+                frames.setdefault(stamp, {})[sensors[conn.topic]] = msg
+            else:
+                name = command_topics[conn.topic]
+                recorded[name][stamp] = (msg.wrench.torque.z if hasattr(msg, "wrench")
+                                         else msg.fluid_pressure)
+    sums = {name: [0, 0.0, 0.0] for name in acts}  # frames, max |Δ|, Σ Δ²
+    stamps = sorted(frames)
+    for k, stamp in enumerate(stamps):
+        answer = core.answer_values(frames[stamp], stamp * 1e-9)
+        for name, value in answer.items():
+            if stamp in recorded[name]:
+                diff = abs(value - recorded[name][stamp])
+                s = sums[name]
+                s[0] += 1
+                s[1] = max(s[1], diff)
+                s[2] += diff * diff
+        if progress is not None and (k % 500 == 0 or k == len(stamps) - 1):
+            progress(k + 1, len(stamps))
+    differences = [ActuatorDifference(name, int(n), mx, math.sqrt(sq / n) if n else 0.0)
+                   for name, (n, mx, sq) in sums.items()]
+    return Regression(Path(bag), ecu, calibration, differences)

@@ -1,0 +1,76 @@
+"""`awd regress`: a recorded run's frames fed open loop to the ECU reproduce its commands
+exactly with the same strategy and calibration, over both transports and both command types;
+a changed gain shows on the affected actuator and fails."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+import yaml
+
+from awd_plant.cli import main
+from conftest import ROOT
+
+
+def _record(out, scenario, layout, ecu, transport="direct", duration="1"):
+    assert main(["run", scenario, "--layout", layout, "--ecu", ecu, "--transport", transport,
+                 "--duration", duration, "--out", str(out), "--json"]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp("regress")
+    return {
+        "direct": _record(root / "direct", "mu_transition", "haldex", "haldex"),
+        "lockstep": _record(root / "lockstep", "mu_transition", "haldex", "haldex",
+                            transport="lockstep"),
+        "tv": _record(root / "tv", "step_steer", "tv_rear", "torque_vectoring", duration="2"),
+    }
+
+
+def _regress(capsys, *args):
+    capsys.readouterr()
+    code = main(["regress", *map(str, args), "--json"])
+    return code, json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("which", ["direct", "lockstep", "tv"])
+def test_the_unchanged_ecu_reproduces_the_recording_exactly(bags, capsys, which):
+    code, out = _regress(capsys, bags[which])
+    assert code == 0 and out["within"]
+    (act,) = out["actuators"]
+    assert act["frames"] == (200 if which == "tv" else 100)
+    assert act["max_abs"] == 0.0 and act["rms"] == 0.0
+
+
+def test_a_changed_gain_shows_on_the_actuator_and_fails(bags, capsys, tmp_path):
+    cal = yaml.safe_load((ROOT / "config" / "ecu" / "haldex.yaml").read_text())
+    cal["kp"] = 2 * cal["kp"]
+    path = tmp_path / "haldex.yaml"
+    path.write_text(yaml.safe_dump(cal))
+    code, out = _regress(capsys, bags["lockstep"], "--calibration", path)
+    (act,) = out["actuators"]
+    assert code == 1 and not out["within"]
+    assert act["actuator"] == "haldex" and act["max_abs"] > 1e3 and act["rms"] > 0.0
+    # the same difference passes a tolerance above it
+    code, _ = _regress(capsys, bags["lockstep"], "--calibration", path, "--tolerance",
+                       act["max_abs"] * 1.01)
+    assert code == 0
+
+
+def test_a_foreign_or_cut_bag_is_a_clear_error(bags, capsys, tmp_path):
+    foreign = tmp_path / "foreign"
+    shutil.copytree(bags["direct"], foreign)
+    meta = yaml.safe_load((foreign / "metadata.yaml").read_text())
+    meta["rosbag2_bagfile_information"].pop("custom_data")
+    (foreign / "metadata.yaml").write_text(yaml.safe_dump(meta))
+    assert main(["regress", str(foreign)]) == 2
+    assert "give --ecu and --layout" in capsys.readouterr().err
+    code, out = _regress(capsys, foreign, "--ecu", "haldex", "--layout", "haldex")
+    assert code == 0 and out["actuators"][0]["max_abs"] == 0.0
+    (foreign / "metadata.yaml").unlink()  # as a killed recording leaves it
+    assert main(["regress", str(foreign)]) == 2
+    assert "needs a complete recording" in capsys.readouterr().err
