@@ -114,6 +114,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_regress)
 
     p = sub.add_parser(
+        "replay", help="republish a bag's topics with /clock",
+        description="Republish the recorded topics, as recorded, with /clock in sim time, "
+                    "at --rate times real time (as `ros2 bag play --clock` would), so "
+                    "Foxglove, PlotJuggler or another node can consume them.")
+    p.add_argument("bag", metavar="BAG", help="rosbag2 directory")
+    p.add_argument("--rate", type=float, default=1.0, metavar="X",
+                   help="playback speed, × real time (default 1)")
+    p.add_argument("--topics", nargs="+", metavar="TOPIC",
+                   help="only these recorded topics (default: all)")
+    p.set_defaults(func=cmd_replay)
+
+    p = sub.add_parser(
         "run", help="run a scenario and record it",
         description="Run a scenario with a driveline layout, record a rosbag2/MCAP bag and "
                     "print a KPI summary. The direct transport couples the plant and a fixed "
@@ -247,6 +259,35 @@ def cmd_regress(args: argparse.Namespace) -> int:
                   f"RMS {d.rms:.6g}")
         print(f"{'within' if ok else 'BEYOND'} tolerance {args.tolerance:g}")
     return 0 if ok else 1
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    import rclpy  # noqa: PLC0415
+    from rclpy.signals import SignalHandlerOptions  # noqa: PLC0415
+
+    from .bag_info import BagError  # noqa: PLC0415
+    from .lockstep import catch_signals  # noqa: PLC0415
+    from .replay import replay  # noqa: PLC0415
+
+    def progress(t: float, total: float) -> None:
+        if sys.stderr.isatty():
+            print(f"\rreplay: {t:7.2f} / {total:.2f} s", end="", file=sys.stderr, flush=True)
+
+    previous = catch_signals()
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        sent = replay(args.bag, rate=args.rate, topics=args.topics, progress=progress)
+    except (BagError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    finally:
+        rclpy.shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if sys.stderr.isatty():
+        print(file=sys.stderr)
+    for topic, count in sent.items():
+        print(f"{topic:<24} {count:>7}")
+    return 0
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:

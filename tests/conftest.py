@@ -59,3 +59,13 @@ def network(shafts: dict[str, float], elements: dict[str, dict], **extra) -> Net
 @pytest.fixture
 def layouts_dir() -> Path:
     return LAYOUTS
+
+
+def record(out: Path, scenario: str = "mu_transition", layout: str = "haldex",
+           ecu: str = "haldex", transport: str = "direct", duration: float = 1.0) -> Path:
+    """A bag recorded by ``awd run`` at ``out``."""
+    from awd_plant.cli import main  # noqa: PLC0415
+
+    assert main(["run", scenario, "--layout", layout, "--ecu", ecu, "--transport", transport,
+                 "--duration", str(duration), "--out", str(out), "--json"]) == 0
+    return out

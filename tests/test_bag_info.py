@@ -15,17 +15,14 @@ import pytest
 
 from awd_plant.bag_info import read_info
 from awd_plant.cli import main
-from conftest import ROOT
+from conftest import ROOT, record
 
 BIN = Path(sys.executable).parent
 
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
-    out = tmp_path_factory.mktemp("info") / "bag"
-    assert main(["run", "mu_transition", "--layout", "haldex", "--ecu", "haldex",
-                 "--transport", "direct", "--duration", "0.5", "--out", str(out), "--json"]) == 0
-    return out
+    return record(tmp_path_factory.mktemp("info") / "bag", duration=0.5)
 
 
 def test_info_of_a_complete_bag(bag, capsys):

@@ -11,23 +11,16 @@ import pytest
 import yaml
 
 from awd_plant.cli import main
-from conftest import ROOT
-
-
-def _record(out, scenario, layout, ecu, transport="direct", duration="1"):
-    assert main(["run", scenario, "--layout", layout, "--ecu", ecu, "--transport", transport,
-                 "--duration", duration, "--out", str(out), "--json"]) == 0
-    return out
+from conftest import ROOT, record
 
 
 @pytest.fixture(scope="module")
 def bags(tmp_path_factory):
     root = tmp_path_factory.mktemp("regress")
     return {
-        "direct": _record(root / "direct", "mu_transition", "haldex", "haldex"),
-        "lockstep": _record(root / "lockstep", "mu_transition", "haldex", "haldex",
-                            transport="lockstep"),
-        "tv": _record(root / "tv", "step_steer", "tv_rear", "torque_vectoring", duration="2"),
+        "direct": record(root / "direct"),
+        "lockstep": record(root / "lockstep", transport="lockstep"),
+        "tv": record(root / "tv", "step_steer", "tv_rear", "torque_vectoring", duration=2.0),
     }
 
 
