@@ -97,6 +97,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_info)
 
     p = sub.add_parser(
+        "analyze", help="KPIs, CSV and plots of a recorded run",
+        description="The KPIs of a recorded run (the same as its `awd run` printed, from any "
+                    "transport), its time series as CSV and a summary plot. A recording "
+                    "killed mid-run is analysed as far as it goes, with a warning.")
+    p.add_argument("bag", metavar="BAG", help="rosbag2 directory or .mcap file")
+    p.add_argument("--json", action="store_true", help="print the KPIs as one JSON object")
+    p.add_argument("--csv", metavar="DIR", help="write DIR/series.csv (never overwritten)")
+    p.add_argument("--plots", metavar="DIR", help="write DIR/summary.png")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser(
         "regress", help="replay a bag's sensor frames into an ECU and compare its commands",
         description="Feed the recorded sensor frames, in order, to an ECU strategy (open "
                     "loop) and compare its commands with the recorded ones: the largest and "
@@ -226,6 +237,33 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(json.dumps(info.as_dict(), indent=2) if args.json else format_info(info))
     if info.warning:
         print(f"warning: {args.bag}: {info.warning}", file=sys.stderr)
+    return 0
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from .analysis import analyze, write_csv  # noqa: PLC0415
+    from .bag_info import BagError  # noqa: PLC0415
+
+    try:
+        result = analyze(args.bag)
+    except BagError as exc:
+        raise UsageError(str(exc)) from None
+    kpis = dict(result.kpis)
+    if args.csv:
+        kpis["csv"] = str(write_csv(result, args.csv))
+    if args.plots:
+        from .run_plots import plot_run  # noqa: PLC0415 - matplotlib only when plotting
+
+        plot = Path(args.plots) / "summary.png"
+        Path(args.plots).mkdir(parents=True, exist_ok=True)
+        if plot.exists():
+            raise UsageError(f"{plot} exists: refusing to overwrite it")
+        plot_run(result.series, plot, " — ".join(result.metadata.get(k, "?")
+                                                 for k in ("scenario", "layout", "ecu")))
+        kpis["plot"] = str(plot)
+    print(json.dumps(kpis, indent=2) if args.json else _kpi_table(kpis, None))
+    if result.warning:
+        print(f"warning: {args.bag}: {result.warning}", file=sys.stderr)
     return 0
 
 

@@ -112,6 +112,7 @@ def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
                                                                 else [])
     return {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
             "calibration": str(calibration or ""), "vehicle": car.params.name,
+            "wheelbase": f"{car.params.wheelbase:g}",
             "transport": transport, **extra, "config_hash": config_hash(*files),
             "version": VERSION}
 

@@ -1,0 +1,155 @@
+"""Bag analysis: a recorded run back to its time series and KPIs.
+
+The bag's MCAP is read with ``mcap`` + ``mcap-ros2-support`` (the messages decoded from the
+schemas the file carries, so any rosbag2/MCAP with our topics will do), the sensor topics
+aligned on the stamps of ``/vehicle/wheel_states``, and the KPIs computed by the same numpy code
+as a live run (:func:`awd_plant.headless.kpi_summary`), so a bag gives the KPIs its run printed,
+from any transport. A file cut short (a recording killed mid-run) is read up to its last
+complete chunk, with a warning saying where it ends.
+
+CSV columns (SI units, REP-103; one row per frame): ``t`` s; ``vx``, ``vy`` m/s (body);
+``x`` m; ``ax``, ``ay`` m/s²; ``yaw_rate`` rad/s; ``steering`` rad; ``throttle``, ``brake``
+[0, 1]; ``omega_<wheel>`` rad/s; ``torque_<wheel>`` N·m (hub); ``slip_<wheel>`` (slip ratio);
+``coupling_torque`` N·m (the largest |T| of the couplings); one column per command topic,
+``cmd_<actuator>`` Pa or N·m (empty before the first command).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .bag_info import BagError, read_info
+from .headless import RunSeries, kpi_summary
+
+WHEELS = ("fl", "fr", "rl", "rr")
+SENSORS = {"/vehicle/wheel_states": "wheels", "/vehicle/wheel_slip": "slip",
+           "/vehicle/odometry": "odom", "/vehicle/imu": "imu", "/driver/inputs": "driver",
+           "/vehicle/driveline": "driveline"}
+
+
+@dataclass
+class Analysis:
+    series: RunSeries
+    columns: dict[str, np.ndarray]
+    kpis: dict[str, object]
+    metadata: dict[str, str] = field(default_factory=dict)
+    warning: str | None = None
+
+
+def _mcap_file(bag: Path) -> Path:
+    if bag.is_dir():
+        files = sorted(bag.glob("*.mcap"))
+        if not files:
+            raise BagError(f"{bag}: not a bag (no .mcap file)")
+        return files[0]
+    return bag
+
+
+def analyze(bag: str | Path) -> Analysis:
+    """The time series and KPIs of the run recorded in ``bag``."""
+    from mcap.reader import NonSeekingReader  # noqa: PLC0415
+    from mcap_ros2.decoder import DecoderFactory  # noqa: PLC0415
+
+    bag = Path(bag)
+    info = read_info(bag)  # clear errors for what is not a bag
+    rows: dict[str, dict[int, object]] = {key: {} for key in SENSORS.values()}
+    commands: dict[str, dict[int, float]] = {}
+    with _mcap_file(bag).open("rb") as stream:
+        reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
+        try:
+            for _, channel, _, msg in reader.iter_decoded_messages(log_time_order=False):
+                topic = channel.topic
+                if topic in SENSORS:
+                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+                    rows[SENSORS[topic]][stamp] = msg
+                elif topic.startswith("/ecu/") and topic != "/ecu/ack":
+                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+                    value = (msg.wrench.torque.z if hasattr(msg, "wrench")
+                             else msg.fluid_pressure)
+                    commands.setdefault(topic.split("/")[2], {})[stamp] = value
+        except Exception:  # a cut file ends here; read_info has said where
+            pass
+    stamps = sorted(s for s in rows["wheels"] if all(s in rows[k] for k in
+                                                     ("slip", "odom", "imu", "driver")))
+    if not stamps:
+        raise BagError(f"{bag}: no complete frame of the sensor topics "
+                       f"({', '.join(SENSORS)})")
+    columns = _columns(rows, commands, stamps)
+    series = _series(columns, info.metadata)
+    kpis = kpi_summary(series)
+    kpis.update({k: info.metadata[k] for k in ("scenario", "layout", "ecu", "transport")
+                 if k in info.metadata})
+    kpis["frames"] = len(stamps)
+    return Analysis(series, columns, kpis, info.metadata, info.warning)
+
+
+def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, float]],
+             stamps: list[int]) -> dict[str, np.ndarray]:
+    def arr(key: str, get: Callable[[Any], Any]) -> np.ndarray:
+        return np.array([get(rows[key][s]) for s in stamps], dtype=float)
+
+    wheels = arr("wheels", lambda m: list(m.velocity)).reshape(-1, 4)
+    hub = arr("wheels", lambda m: list(m.effort)).reshape(-1, 4)
+    slip = arr("slip", lambda m: list(m.position)).reshape(-1, 4)
+    driver = [dict(zip(rows["driver"][s].name, rows["driver"][s].position, strict=False))
+              for s in stamps]
+    coupling = np.array([max((abs(t) for t in rows["driveline"][s].effort), default=0.0)
+                         if s in rows["driveline"] else 0.0 for s in stamps])
+    cols = {
+        "t": np.array(stamps, dtype=float) * 1e-9,
+        "vx": arr("odom", lambda m: m.twist.twist.linear.x),
+        "vy": arr("odom", lambda m: m.twist.twist.linear.y),
+        "x": arr("odom", lambda m: m.pose.pose.position.x),
+        "ax": arr("imu", lambda m: m.linear_acceleration.x),
+        "ay": arr("imu", lambda m: m.linear_acceleration.y),
+        "yaw_rate": arr("imu", lambda m: m.angular_velocity.z),
+        "steering": np.array([d.get("steering", 0.0) for d in driver]),
+        "throttle": np.array([d.get("throttle", 0.0) for d in driver]),
+        "brake": np.array([d.get("brake", 0.0) for d in driver]),
+        **{f"omega_{w}": wheels[:, i] for i, w in enumerate(WHEELS)},
+        **{f"torque_{w}": hub[:, i] for i, w in enumerate(WHEELS)},
+        **{f"slip_{w}": slip[:, i] for i, w in enumerate(WHEELS)},
+        "coupling_torque": coupling,
+    }
+    for name, values in sorted(commands.items()):
+        cols[f"cmd_{name}"] = np.array([values.get(s, math.nan) for s in stamps])
+    return cols
+
+
+def _series(c: dict[str, np.ndarray], metadata: dict[str, str]) -> RunSeries:
+    wheels = np.stack([c[f"omega_{w}"] for w in WHEELS], axis=1)
+    slip = np.stack([c[f"slip_{w}"] for w in WHEELS], axis=1)
+    s = RunSeries(t=c["t"].tolist(), v=np.hypot(c["vx"], c["vy"]).tolist(), ax=c["ax"].tolist(),
+                  x=c["x"].tolist(), yaw_rate=c["yaw_rate"].tolist(), slip=slip.tolist(),
+                  coupling_torque=c["coupling_torque"].tolist(), steer=c["steering"].tolist(),
+                  vy=c["vy"].tolist())
+    s.finite = bool(np.all(np.isfinite(c["vx"] + c["vy"] + c["yaw_rate"] + wheels.sum(axis=1)
+                                       + slip.sum(axis=1))))
+    s.max_wheel_speed = float(np.max(np.abs(wheels)))
+    if "wheelbase" in metadata:
+        s.wheelbase = float(metadata["wheelbase"])
+    return s
+
+
+def write_csv(analysis: Analysis, directory: str | Path) -> Path:
+    """``<directory>/series.csv``; refuses to overwrite."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / "series.csv"
+    if path.exists():
+        raise FileExistsError(f"{path} exists: refusing to overwrite it")
+    names = list(analysis.columns)
+    data = np.column_stack([analysis.columns[n] for n in names])
+    with path.open("w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(names)
+        for row in data:
+            out.writerow(["" if math.isnan(v) else repr(float(v)) for v in row])
+    return path

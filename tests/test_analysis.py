@@ -1,0 +1,73 @@
+"""`awd analyze`: the KPIs of a bag equal those of its live run and agree between the lockstep
+and direct transports; CSV and plot; a cut bag is analysed as far as it goes."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from awd_plant.cli import main
+from conftest import record
+
+DERIVED = ("finite", "distance_m", "final_speed_mps", "mean_accel_mps2", "peak_accel_mps2",
+           "time_0_50_kmh_s", "peak_front_slip", "peak_rear_slip", "peak_slip_difference",
+           "peak_yaw_rate_rps", "peak_coupling_torque_Nm", "mean_abs_slip",
+           "yaw_rate_rms_error_rps", "peak_sideslip_rad", "max_wheel_speed_rps")
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp("analysis")
+    return {t: record(root / t, "step_steer", "tv_rear", "torque_vectoring", transport=t,
+                      duration=2.0) for t in ("direct", "lockstep")}
+
+
+def _analyze(capsys, *args):
+    capsys.readouterr()
+    assert main(["analyze", *map(str, args), "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_the_same_kpis_over_lockstep_and_direct_and_as_the_live_run(bags, capsys):
+    direct, lockstep = (_analyze(capsys, bags[t]) for t in ("direct", "lockstep"))
+    assert {k: direct[k] for k in DERIVED} == {k: lockstep[k] for k in DERIVED}
+    assert direct["frames"] == lockstep["frames"] == 200
+    assert direct["transport"] == "direct" and lockstep["transport"] == "lockstep"
+    assert main(["run", "step_steer", "--layout", "tv_rear", "--ecu", "torque_vectoring",
+                 "--transport", "direct", "--duration", "2", "--no-bag", "--json"]) == 0
+    live = json.loads(capsys.readouterr().out)
+    assert {k: direct[k] for k in DERIVED} == {k: live[k] for k in DERIVED}
+    assert direct["yaw_rate_rms_error_rps"] > 0.0
+
+
+def test_csv_and_plot(bags, capsys, tmp_path):
+    out = _analyze(capsys, bags["direct"], "--csv", tmp_path, "--plots", tmp_path)
+    with open(out["csv"]) as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 200
+    assert {"t", "vx", "yaw_rate", "omega_rl", "slip_rr", "steering", "cmd_tv"} <= set(rows[0])
+    assert float(rows[-1]["t"]) == pytest.approx(2.0)
+    assert (tmp_path / "summary.png").stat().st_size > 10_000
+    assert main(["analyze", str(bags["direct"]), "--csv", str(tmp_path)]) == 2  # no overwrite
+
+
+def test_a_cut_bag_is_analysed_as_far_as_it_goes(capsys, tmp_path):
+    cut = record(tmp_path / "cut", duration=20.0)  # several MCAP chunks
+    (cut / "metadata.yaml").unlink()
+    (mcap,) = cut.glob("*.mcap")
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: len(data) // 2])
+    capsys.readouterr()
+    assert main(["analyze", str(cut), "--json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert 100 < out["frames"] < 2000
+    assert "did not finish" in captured.err and "readable up to" in captured.err
+
+
+def test_not_a_bag(tmp_path, capsys):
+    (tmp_path / "x.mcap").write_bytes(b"\x89MCAP0\r\n garbage")
+    assert main(["analyze", str(tmp_path / "x.mcap")]) == 2
+    assert capsys.readouterr().err.startswith("error:")
