@@ -37,6 +37,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_driveline.py
 	$(BIN)/python bench/bench_vehicle.py
 	$(BIN)/python bench/bench_closed_loop.py
+	$(BIN)/python bench/bench_analysis.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
