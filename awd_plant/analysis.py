@@ -61,6 +61,7 @@ def analyze(bag: str | Path) -> Analysis:
     info = read_info(bag)  # clear errors for what is not a bag
     rows: dict[str, dict[int, object]] = {key: {} for key in SENSORS.values()}
     commands: dict[str, dict[int, float]] = {}
+    levels = [0, 0, 0, 0]  # /diagnostics statuses per level: OK, WARN, ERROR, STALE
     with _mcap_file(bag).open("rb") as stream:
         reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
         try:
@@ -69,6 +70,10 @@ def analyze(bag: str | Path) -> Analysis:
                 if topic in SENSORS:
                     stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
                     rows[SENSORS[topic]][stamp] = msg
+                elif topic == "/diagnostics":
+                    for status in msg.status:
+                        levels[int.from_bytes(status.level, "little")
+                               if isinstance(status.level, bytes) else int(status.level)] += 1
                 elif topic.startswith("/ecu/") and topic != "/ecu/ack":
                     stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
                     value = (msg.wrench.torque.z if hasattr(msg, "wrench")
@@ -86,6 +91,8 @@ def analyze(bag: str | Path) -> Analysis:
     kpis = kpi_summary(series)
     kpis.update({k: info.metadata[k] for k in ("scenario", "layout", "ecu", "transport")
                  if k in info.metadata})
+    kpis.update(_bag_kpis(columns))
+    kpis["warn_statuses"], kpis["error_statuses"] = levels[1], levels[2]
     kpis["frames"] = len(stamps)
     return Analysis(series, columns, kpis, info.metadata, info.warning)
 
@@ -121,6 +128,24 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
     for name, values in sorted(commands.items()):
         cols[f"cmd_{name}"] = np.array([values.get(s, math.nan) for s in stamps])
     return cols
+
+
+def _bag_kpis(c: dict[str, np.ndarray]) -> dict[str, object]:
+    """What a bag adds to the run KPIs: per-wheel slip peak and RMS, the front share of the
+    hub drive torque (mean over the frames with drive torque, and its range)."""
+    out: dict[str, object] = {}
+    for w in WHEELS:
+        slip = c[f"slip_{w}"]
+        out[f"peak_slip_{w}"] = round(float(np.max(np.abs(slip))), 4)
+        out[f"rms_slip_{w}"] = round(float(np.sqrt(np.mean(slip * slip))), 4)
+    front = c["torque_fl"] + c["torque_fr"]
+    total = front + c["torque_rl"] + c["torque_rr"]
+    driving = total > 1.0  # N·m: the share of nothing is undefined
+    share = front[driving] / total[driving] if np.any(driving) else np.array([math.nan])
+    out["front_torque_share_mean"] = round(float(np.mean(share)), 4)
+    out["front_torque_share_min"] = round(float(np.min(share)), 4)
+    out["front_torque_share_max"] = round(float(np.max(share)), 4)
+    return out
 
 
 def _series(c: dict[str, np.ndarray], metadata: dict[str, str]) -> RunSeries:

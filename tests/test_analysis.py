@@ -40,6 +40,9 @@ def test_the_same_kpis_over_lockstep_and_direct_and_as_the_live_run(bags, capsys
     live = json.loads(capsys.readouterr().out)
     assert {k: direct[k] for k in DERIVED} == {k: live[k] for k in DERIVED}
     assert direct["yaw_rate_rms_error_rps"] > 0.0
+    # tv_rear is rear-driven with free-rolling front wheels: the front share of drive is ~0
+    assert abs(direct["front_torque_share_mean"]) < 0.02
+    assert direct["peak_slip_rl"] >= direct["rms_slip_rl"] > 0.0
 
 
 def test_csv_and_plot(bags, capsys, tmp_path):

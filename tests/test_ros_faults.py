@@ -116,6 +116,10 @@ def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, mon
     assert errors and errors[0][1].startswith("E101 stale wheel_states")
     assert 0.3 < errors[0][0] < 0.4
     assert max(p for t, p in pressure if t >= 0.8) > 1e5  # recovered
+    from awd_plant.analysis import analyze  # noqa: PLC0415
+
+    kpis = analyze(tmp_path / "bag").kpis
+    assert kpis["error_statuses"] == len(errors) >= 1
 
 
 def test_a_failed_wheel_speed_sensor_runs_degraded_on_its_axle_partner(tmp_path, monkeypatch):
@@ -135,3 +139,7 @@ def test_a_failed_wheel_speed_sensor_runs_degraded_on_its_axle_partner(tmp_path,
     assert min(p for t, p in pressure if 0.35 <= t < 0.6) > 1e5  # still controlling
     last = status[-1]
     assert last[1] == 0 and last[3]["mode"] == "normal" and last[0] < 0.65
+    from awd_plant.analysis import analyze  # noqa: PLC0415
+
+    kpis = analyze(tmp_path / "bag").kpis
+    assert kpis["warn_statuses"] == len(warn) and kpis["error_statuses"] == 0
