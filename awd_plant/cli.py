@@ -108,6 +108,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser(
+        "compare", help="KPIs of several bags side by side",
+        description="The KPIs of several recorded runs side by side, each with its change "
+                    "against the first bag, and overlaid plots (for example the transfer "
+                    "cases on mu_transition).")
+    p.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 directories or .mcap files")
+    p.add_argument("--json", action="store_true", help="print a list of KPI objects")
+    p.add_argument("--plots", metavar="DIR", help="write DIR/compare.png")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser(
         "regress", help="replay a bag's sensor frames into an ECU and compare its commands",
         description="Feed the recorded sensor frames, in order, to an ECU strategy (open "
                     "loop) and compare its commands with the recorded ones: the largest and "
@@ -265,6 +275,54 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if result.warning:
         print(f"warning: {args.bag}: {result.warning}", file=sys.stderr)
     return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from .analysis import analyze  # noqa: PLC0415
+    from .bag_info import BagError  # noqa: PLC0415
+
+    try:
+        results = [analyze(bag) for bag in args.bags]
+    except BagError as exc:
+        raise UsageError(str(exc)) from None
+    labels = [" / ".join(r.metadata.get(k, "?") for k in ("layout", "ecu")) for r in results]
+    if args.plots:
+        from .run_plots import plot_compare  # noqa: PLC0415 - matplotlib only when plotting
+
+        plot = Path(args.plots) / "compare.png"
+        Path(args.plots).mkdir(parents=True, exist_ok=True)
+        if plot.exists():
+            raise UsageError(f"{plot} exists: refusing to overwrite it")
+        plot_compare([r.series for r in results], labels, plot)
+    if args.json:
+        print(json.dumps([{"bag": str(b), **r.kpis} for b, r in zip(args.bags, results,
+                                                                     strict=True)], indent=2))
+    else:
+        print(_compare_table(labels, [r.kpis for r in results]))
+    for bag, r in zip(args.bags, results, strict=True):
+        if r.warning:
+            print(f"warning: {bag}: {r.warning}", file=sys.stderr)
+    return 0
+
+
+def _compare_table(labels: list[str], runs: list[dict[str, object]]) -> str:
+    """One KPI per line, one column per run; numbers after the first with their change
+    against it in %."""
+    width = max(len(k) for k in runs[0])
+    col = max(14, *(len(label) for label in labels))
+    lines = [f"{'':<{width}}  " + "  ".join(f"{label:>{col}}" for label in labels)]
+    for key, first in runs[0].items():
+        cells = []
+        for k, run in enumerate(runs):
+            value = run.get(key)
+            cell = _cell(value)
+            numbers = all(isinstance(x, int | float) and not isinstance(x, bool)
+                          for x in (value, first))
+            if k and numbers and first:
+                cell += f" ({100.0 * (value - first) / abs(first):+.0f} %)"  # type: ignore[operator]
+            cells.append(f"{cell:>{col}}")
+        lines.append(f"{key:<{width}}  " + "  ".join(cells))
+    return "\n".join(lines)
 
 
 def cmd_regress(args: argparse.Namespace) -> int:

@@ -33,3 +33,27 @@ def plot_run(series: RunSeries, path: str | Path, title: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def plot_compare(runs: list[RunSeries], labels: list[str], path: str | Path) -> None:
+    """Several runs overlaid: speed, front and rear mean slip, yaw rate, coupling torque."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
+    for series, label in zip(runs, labels, strict=True):
+        t = np.array(series.t)
+        slip = np.array(series.slip).reshape(-1, 4)
+        axes[0, 0].plot(t, np.array(series.v) * 3.6, label=label)
+        axes[0, 1].plot(t, slip[:, :2].mean(axis=1), label=f"{label} front")
+        axes[0, 1].plot(t, slip[:, 2:].mean(axis=1), "--", label=f"{label} rear")
+        axes[1, 0].plot(t, series.yaw_rate, label=label)
+        axes[1, 1].plot(t, series.coupling_torque, label=label)
+    axes[0, 0].set(ylabel="speed [km/h]")
+    axes[0, 1].set(ylabel="mean axle slip ratio [-]")
+    axes[1, 0].set(ylabel="yaw rate [rad/s]", xlabel="time [s]")
+    axes[1, 1].set(ylabel="coupling torque [N·m]", xlabel="time [s]")
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[0, 1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -74,3 +74,16 @@ def test_not_a_bag(tmp_path, capsys):
     (tmp_path / "x.mcap").write_bytes(b"\x89MCAP0\r\n garbage")
     assert main(["analyze", str(tmp_path / "x.mcap")]) == 2
     assert capsys.readouterr().err.startswith("error:")
+
+
+def test_compare_puts_the_runs_side_by_side(bags, capsys, tmp_path):
+    capsys.readouterr()
+    assert main(["compare", str(bags["direct"]), str(bags["lockstep"]), "--plots",
+                 str(tmp_path)]) == 0
+    lines = {line.split()[0]: line for line in capsys.readouterr().out.splitlines()[1:]}
+    assert "(+0 %)" in lines["yaw_rate_rms_error_rps"]  # the same run over two transports
+    assert lines["transport"].split()[1:] == ["direct", "lockstep"]
+    assert (tmp_path / "compare.png").stat().st_size > 10_000
+    assert main(["compare", str(bags["direct"]), str(bags["direct"]), "--json"]) == 0
+    runs = json.loads(capsys.readouterr().out)
+    assert len(runs) == 2 and runs[0]["mean_accel_mps2"] == runs[1]["mean_accel_mps2"]
