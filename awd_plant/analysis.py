@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from .bag_info import BagError, read_info
+from .bag_info import BagError, mcap_file, read_info
 from .headless import RunSeries, kpi_summary
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -43,15 +43,6 @@ class Analysis:
     warning: str | None = None
 
 
-def _mcap_file(bag: Path) -> Path:
-    if bag.is_dir():
-        files = sorted(bag.glob("*.mcap"))
-        if not files:
-            raise BagError(f"{bag}: not a bag (no .mcap file)")
-        return files[0]
-    return bag
-
-
 def analyze(bag: str | Path) -> Analysis:
     """The time series and KPIs of the run recorded in ``bag``."""
     from mcap.reader import NonSeekingReader  # noqa: PLC0415
@@ -62,7 +53,7 @@ def analyze(bag: str | Path) -> Analysis:
     rows: dict[str, dict[int, object]] = {key: {} for key in SENSORS.values()}
     commands: dict[str, dict[int, float]] = {}
     levels = [0, 0, 0, 0]  # /diagnostics statuses per level: OK, WARN, ERROR, STALE
-    with _mcap_file(bag).open("rb") as stream:
+    with mcap_file(bag).open("rb") as stream:
         reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
         try:
             for _, channel, _, msg in reader.iter_decoded_messages(log_time_order=False):

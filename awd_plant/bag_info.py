@@ -62,16 +62,23 @@ def read_info(path: str | Path) -> BagInfo:
     if path.is_dir():
         if (path / "metadata.yaml").is_file():
             return _read_rosbag2(path)
-        files = sorted(path.glob("*.mcap"))
-        if not files:
-            raise BagError(f"{path}: not a bag (no metadata.yaml and no .mcap file)")
-        info = _scan_mcap(files[0])
+        info = _scan_mcap(mcap_file(path))
         info.path = path
         info.warning = ("no metadata.yaml: the recording did not finish"
                         + (f"; {info.warning}" if info.warning else f"; it ends at "
                            f"{info.end:.3f} s"))
         return info
     return _scan_mcap(path)
+
+
+def mcap_file(bag: Path) -> Path:
+    """The MCAP file of a bag: ``bag`` itself, or the one in a rosbag2 directory."""
+    if not bag.is_dir():
+        return bag
+    files = sorted(bag.glob("*.mcap"))
+    if not files:
+        raise BagError(f"{bag}: not a bag (no metadata.yaml and no .mcap file)")
+    return files[0]
 
 
 def _read_rosbag2(path: Path) -> BagInfo:

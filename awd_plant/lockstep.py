@@ -217,7 +217,8 @@ def catch_signals() -> dict[int, Any]:
     return {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
 
 
-def _check_interrupted() -> None:
+def check_interrupted() -> None:
+    """Raise KeyboardInterrupt when SIGINT or SIGTERM arrived since :func:`catch_signals`."""
     if _INTERRUPTED.is_set():
         raise KeyboardInterrupt
 
@@ -261,7 +262,7 @@ def drive_realtime(executor: Executor, plant: PlantNode,
         due = start + k * plant.control_period
         while (left := due - time.monotonic()) > 0.0:
             executor.spin_once(timeout_sec=min(left, 0.005))
-            _check_interrupted()
+            check_interrupted()
         stamp = plant.tick()
         executor.spin_once(timeout_sec=0.0)
         if progress is not None and (k % 100 == 0 or k == plant.ticks):
@@ -272,12 +273,12 @@ def drive_lockstep(executor: Executor, plant: PlantNode, timeout: float,
                    progress: Callable[[float, float], None] | None = None) -> None:
     """Tick the plant to the end of its run, waiting after each frame for the ECU's answer."""
     for k in range(1, plant.ticks + 1):
-        _check_interrupted()
+        check_interrupted()
         stamp = plant.tick()
         deadline = time.monotonic() + timeout
         while not plant.answered(k):
             executor.spin_once(timeout_sec=0.01)
-            _check_interrupted()
+            check_interrupted()
             if time.monotonic() > deadline:
                 plant.report_timeout(stamp)
                 raise LockstepTimeoutError(

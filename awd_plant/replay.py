@@ -22,7 +22,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from .bag_info import BagError, read_info
-from .lockstep import _check_interrupted
+from .lockstep import check_interrupted
 from .node import QOS
 
 CLOCK = "/clock"
@@ -70,7 +70,7 @@ def replay(bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = Non
         with AnyReader([Path(bag)]) as reader:
             wanted = [c for c in reader.connections if c.topic in pubs]
             for conn, log_time, raw in reader.messages(connections=wanted):
-                _check_interrupted()
+                check_interrupted()
                 delay = wall0 + (log_time * 1e-9 - t0) / rate - time.monotonic()
                 if delay > 0.0:
                     time.sleep(delay)

@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from awd_plant.analysis import analyze  # noqa: E402
-from awd_plant.bag_info import read_info  # noqa: E402
+from awd_plant.bag_info import mcap_file, read_info  # noqa: E402
 from awd_plant.config import load_scenario  # noqa: E402
 from awd_plant.headless import run_direct  # noqa: E402
 from bench.runs import interleaved  # noqa: E402
@@ -33,8 +33,7 @@ def decode_only(bag: Path) -> None:
     from mcap.reader import NonSeekingReader  # noqa: PLC0415
     from mcap_ros2.decoder import DecoderFactory  # noqa: PLC0415
 
-    (mcap,) = bag.glob("*.mcap")
-    with mcap.open("rb") as stream:
+    with mcap_file(bag).open("rb") as stream:
         for _ in NonSeekingReader(stream, decoder_factories=[DecoderFactory()]
                                   ).iter_decoded_messages(log_time_order=False):
             pass
