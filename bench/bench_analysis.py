@@ -9,7 +9,6 @@ read per second and the ratio. Run: `make bench` or `python bench/bench_analysis
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 import tempfile
@@ -24,7 +23,7 @@ from awd_plant.analysis import analyze  # noqa: E402
 from awd_plant.bag_info import mcap_file, read_info  # noqa: E402
 from awd_plant.config import load_scenario  # noqa: E402
 from awd_plant.headless import run_direct  # noqa: E402
-from bench.runs import interleaved  # noqa: E402
+from bench.runs import interleaved, parse_rounds  # noqa: E402
 
 DURATION = 60.0
 
@@ -48,9 +47,7 @@ def timed(run: Callable[[Path], object], bag: Path) -> Callable[[], float]:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--rounds", type=int, default=3)
-    args = parser.parse_args()
+    rounds = parse_rounds(__doc__)
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "bag"
         run_direct(load_scenario("mu_transition"), layout="haldex", ecu="haldex",
@@ -58,10 +55,10 @@ def main() -> int:
         messages = read_info(bag).messages
         samples = interleaved({"awd analyze": timed(analyze, bag),
                                "decode only (reference)": timed(decode_only, bag)},
-                              args.rounds)
+                              rounds)
     ref = statistics.median(samples["decode only (reference)"])
     print(f"analysis benchmark: {DURATION:g} s mu_transition bag, {messages} messages, "
-          f"{args.rounds} interleaved rounds (median)")
+          f"{rounds} interleaved rounds (median)")
     print(f"{'case':<26} {'wall s':>8} {'messages/s':>12} {'vs reference':>13}")
     for name, values in samples.items():
         wall = statistics.median(values)

@@ -8,7 +8,6 @@ Run: `make bench` or `python bench/bench_closed_loop.py`.
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import tempfile
@@ -22,7 +21,7 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
 from awd_plant.config import load_scenario  # noqa: E402
 from awd_plant.headless import run_direct  # noqa: E402
 from awd_plant.lockstep import run_lockstep  # noqa: E402
-from bench.runs import interleaved, print_table  # noqa: E402
+from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
 
 DURATION = 10.0
 ARGS = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 3e5}, "duration": DURATION}
@@ -43,13 +42,11 @@ def direct() -> float:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--rounds", type=int, default=3)
-    args = parser.parse_args()
+    rounds = parse_rounds(__doc__)
     samples = interleaved({"lockstep (recorded)": lockstep, "direct (recorded)": direct},
-                          args.rounds)
+                          rounds)
     print(f"closed-loop benchmark: mu_transition, haldex, fixed ECU, {DURATION:g} s at 100 Hz "
-          f"ECU / 1 kHz physics, {args.rounds} interleaved rounds (median)")
+          f"ECU / 1 kHz physics, {rounds} interleaved rounds (median)")
     print_table(samples, DURATION, "direct (recorded)", "transport")
     return 0
 

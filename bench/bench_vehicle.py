@@ -9,7 +9,6 @@ process, and the ratio between the two. Run: `make bench` or `python bench/bench
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 import tempfile
@@ -21,7 +20,7 @@ sys.path.insert(0, str(ROOT))
 
 from awd_plant.config import load_scenario  # noqa: E402
 from awd_plant.headless import run_direct  # noqa: E402
-from bench.runs import interleaved, print_table  # noqa: E402
+from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
 
 DT = 1e-3
 DURATION = 5.0
@@ -59,16 +58,14 @@ def commonroad_mb() -> float:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds")
-    args = parser.parse_args()
+    rounds = parse_rounds(__doc__)
     cases = {"haldex (no bag)": lambda: ours("haldex", False),
              "haldex (recorded)": lambda: ours("haldex", True),
              "open_ideal (no bag)": lambda: ours("open_ideal", False),
              "commonroad MB": commonroad_mb}
-    samples = interleaved(cases, args.rounds)
+    samples = interleaved(cases, rounds)
     print(f"vehicle benchmark: {DURATION:g} s step steer at {DT * 1e3:g} ms physics, "
-          f"{args.rounds} interleaved rounds (median)")
+          f"{rounds} interleaved rounds (median)")
     print_table(samples, DURATION, "commonroad MB", "run")
     return 0
 

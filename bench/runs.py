@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
+import argparse
 import statistics
 import sys
 from collections.abc import Callable
+
+
+def parse_rounds(doc: str | None) -> int:
+    """The ``--rounds`` option every benchmark takes (its help: the module's first paragraph)."""
+    parser = argparse.ArgumentParser(description=(doc or "").split("\n\n")[0])
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds")
+    return parser.parse_args().rounds
 
 
 def interleaved(cases: dict[str, Callable[[], float]], rounds: int) -> dict[str, list[float]]:
