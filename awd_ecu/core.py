@@ -6,6 +6,8 @@ same commands from the same messages. Registered as the ``awd.ecu`` plugin ``def
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from typing import Any
 
 from .frame import SensorFrame
@@ -13,6 +15,15 @@ from .messages import REQUIRED, command_message, seconds, sensor_frame
 from .plausibility import InputConditioner
 from .safety import CODES, SafetyMonitor
 from .strategy import ActuatorRange, Strategy, make_strategy
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """One /diagnostics status of the ECU: level 0 OK, 1 WARN, 2 ERROR; values by key."""
+
+    level: int
+    message: str
+    values: dict[str, str]
 
 
 class EcuCore:
@@ -28,6 +39,8 @@ class EcuCore:
         self.conditioner = InputConditioner()
         self.last: dict[str, float] = {}
         self._last_msgs: dict[str, Any] = {}
+        self._last_diagnostic = -math.inf
+        self._diagnosed_faults: set[str] = set()
 
     @property
     def status(self) -> dict[str, float]:
@@ -38,6 +51,21 @@ class EcuCore:
     def mode(self) -> str:
         """normal, degraded (a substitute input in use) or safe (ramping to the safe state)."""
         return self.monitor.mode
+
+    def diagnostic(self, t: float) -> Diagnostic | None:
+        """The status due at t (s), after an answer: once a second, and at once when the set
+        of faults changes (so a fault is never hidden between two periodic reports)."""
+        faults = self.monitor.faults
+        changed = set(faults) != self._diagnosed_faults
+        self._diagnosed_faults = set(faults)
+        if not changed and t - self._last_diagnostic < 1.0 - 1e-9:
+            return None
+        self._last_diagnostic = t
+        message = ("; ".join(f"{c} {d}" for c, d in faults.items()) if faults
+                   else f"strategy {self.strategy.name}")
+        values = {"mode": self.mode, **{k: f"{v:g}" for k, v in {**self.last,
+                                                                  **self.status}.items()}}
+        return Diagnostic(self.monitor.level, message, values)
 
     def decide(self, frame: SensorFrame, fresh: set[str] | None = None,
                stamp: float | None = None) -> dict[str, float]:

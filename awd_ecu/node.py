@@ -96,9 +96,7 @@ class EcuNode(Node):
                                      QOS)
         self.answered = 0
         self.diagnostics_sent = 0
-        self._last_diag = -math.inf
         self._latest: dict[str, Any] | None = None
-        self._faults: set[str] = set()
         self._timer = self.create_timer(period, self._on_timer) if period > 0.0 else None
         self._watch = self.create_timer(0.005, self._on_watch)
 
@@ -152,19 +150,12 @@ class EcuNode(Node):
         # topics are not ordered among themselves: the ack says how many commands to expect
         self.ack.publish(Header(stamp=stamp, frame_id=f"{self.core.strategy.name}:{len(answer)}"))
         self.answered += 1
-        t = seconds(stamp)
-        faults = self.core.monitor.faults
-        changed = set(faults) != self._faults
-        self._faults = set(faults)
-        if changed or t - self._last_diag >= 1.0 - 1e-9:
-            self._last_diag = t
-            message = ("; ".join(f"{c} {d}" for c, d in faults.items()) if faults
-                       else f"strategy {self.core.strategy.name}")
-            values = [KeyValue(key="mode", value=self.core.mode)] + [
-                KeyValue(key=k, value=f"{v:g}")
-                for k, v in {**self.core.last, **self.core.status}.items()]
-            status = DiagnosticStatus(level=bytes([self.core.monitor.level]), name="awd_ecu",
-                                      hardware_id="awd_ecu", message=message, values=values)
+        diagnostic = self.core.diagnostic(seconds(stamp))
+        if diagnostic is not None:
+            status = DiagnosticStatus(level=bytes([diagnostic.level]), name="awd_ecu",
+                                      hardware_id="awd_ecu", message=diagnostic.message,
+                                      values=[KeyValue(key=k, value=v)
+                                              for k, v in diagnostic.values.items()])
             self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))
             self.diagnostics_sent += 1
 

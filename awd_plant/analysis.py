@@ -10,14 +10,23 @@ complete chunk, with a warning saying where it ends.
 CSV columns (SI units, REP-103; one row per frame): ``t`` s; ``vx``, ``vy`` m/s (body);
 ``x`` m; ``ax``, ``ay`` m/s²; ``yaw_rate`` rad/s; ``steering`` rad; ``throttle``, ``brake``
 [0, 1]; ``omega_<wheel>`` rad/s; ``torque_<wheel>`` N·m (hub); ``slip_<wheel>`` (slip ratio);
-``coupling_torque`` N·m (the largest |T| of the couplings); one column per command topic,
-``cmd_<actuator>`` Pa or N·m (empty before the first command).
+``engine_speed`` rad/s, ``engine_torque`` N·m (brake torque); ``coupling_torque`` N·m (the
+largest |T| of the clutches and brakes); per clutch, ``clutch_<name>_slip`` rad/s
+(Δω = ω_a − ω_b) and ``clutch_<name>_torque`` N·m (transmitted a → b); one column per command
+topic, ``cmd_<actuator>`` Pa or N·m (empty before the first command).
+
+Bag KPIs beyond the run's: per-wheel slip peak and RMS, the front share of the hub drive
+torque, ``clutch_slip_energy_kJ`` (∫ Σ|T·Δω| dt over the frames), the ECU's peak clutch
+temperature estimate (``clutch_temperature_C`` on /diagnostics, reported once a second and at
+each change of faults), the fault codes and their count, and the WARN/ERROR status counts.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,9 +35,11 @@ from typing import Any
 import numpy as np
 
 from .bag_info import BagError, mcap_file, read_info
-from .headless import RunSeries, kpi_summary
+from .headless import ENGINE, RunSeries, kpi_summary
 
 WHEELS = ("fl", "fr", "rl", "rr")
+TEMPERATURE_KEY = "clutch_temperature_C"  # the ECU's /diagnostics key (awd_ecu strategies)
+FAULT_CODE = re.compile(r"\bE\d{3}\b")
 SENSORS = {"/vehicle/wheel_states": "wheels", "/vehicle/wheel_slip": "slip",
            "/vehicle/odometry": "odom", "/vehicle/imu": "imu", "/driver/inputs": "driver",
            "/vehicle/driveline": "driveline"}
@@ -53,6 +64,8 @@ def analyze(bag: str | Path) -> Analysis:
     rows: dict[str, dict[int, object]] = {key: {} for key in SENSORS.values()}
     commands: dict[str, dict[int, float]] = {}
     levels = [0, 0, 0, 0]  # /diagnostics statuses per level: OK, WARN, ERROR, STALE
+    temperatures: list[float] = []  # the ECU's clutch temperature estimates, °C
+    codes: set[str] = set()  # the fault codes the ECU reported
     with mcap_file(bag).open("rb") as stream:
         reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
         try:
@@ -63,8 +76,10 @@ def analyze(bag: str | Path) -> Analysis:
                     rows[SENSORS[topic]][stamp] = msg
                 elif topic == "/diagnostics":
                     for status in msg.status:
-                        levels[int.from_bytes(status.level, "little")
-                               if isinstance(status.level, bytes) else int(status.level)] += 1
+                        level = (int.from_bytes(status.level, "little")
+                                 if isinstance(status.level, bytes) else int(status.level))
+                        levels[level] += 1
+                        _read_status(status, level, temperatures, codes)
                 elif topic.startswith("/ecu/") and topic != "/ecu/ack":
                     stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
                     value = (msg.wrench.torque.z if hasattr(msg, "wrench")
@@ -77,19 +92,80 @@ def analyze(bag: str | Path) -> Analysis:
     if not stamps:
         raise BagError(f"{bag}: no complete frame of the sensor topics "
                        f"({', '.join(SENSORS)})")
-    columns = _columns(rows, commands, stamps)
+    columns = _columns(rows, commands, stamps, info.metadata)
     series = _series(columns, info.metadata)
     kpis = kpi_summary(series)
     kpis.update({k: info.metadata[k] for k in ("scenario", "layout", "ecu", "transport")
                  if k in info.metadata})
     kpis.update(_bag_kpis(columns))
     kpis["warn_statuses"], kpis["error_statuses"] = levels[1], levels[2]
+    kpis["peak_clutch_temperature_C"] = (round(max(temperatures), 2) if temperatures
+                                         else None)
+    kpis["fault_codes"] = sorted(codes)
+    kpis["fault_count"] = len(codes)
     kpis["frames"] = len(stamps)
     return Analysis(series, columns, kpis, info.metadata, info.warning)
 
 
+def _read_status(status: Any, level: int, temperatures: list[float], codes: set[str]) -> None:
+    """What an ECU status carries: its clutch temperature estimate and its fault codes."""
+    for kv in status.values:
+        if kv.key == TEMPERATURE_KEY:
+            with contextlib.suppress(ValueError):  # a foreign ECU's text: no temperature
+                temperatures.append(float(kv.value))
+    if level:
+        codes.update(FAULT_CODE.findall(status.message))
+
+
+def _driveline(rows: dict[str, dict[int, object]], stamps: list[int],
+               metadata: dict[str, str]) -> dict[str, np.ndarray]:
+    """The engine's and each clutch's columns from /vehicle/driveline (NaN where a frame
+    lacks the topic or the entry). The clutches are the recorded run's (metadata
+    ``clutches``); for a foreign bag, every entry but the engine that ever carries torque."""
+    frames = rows["driveline"]
+    names: list[str] = []
+    for s in stamps:
+        if s in frames:
+            names = list(frames[s].name)
+            break
+    speed = np.full((len(stamps), len(names)), math.nan)
+    torque = np.full((len(stamps), len(names)), math.nan)
+    for k, s in enumerate(stamps):
+        msg = frames.get(s)
+        if msg is not None and list(msg.name) == names:
+            speed[k], torque[k] = msg.velocity, msg.effort
+    index = {n: i for i, n in enumerate(names)}
+    if "clutches" in metadata:
+        clutches = [n for n in metadata["clutches"].split(",") if n in index]
+    else:
+        clutches = [n for n in names if n != ENGINE and np.any(np.nan_to_num(torque[:, index[n]]))]
+    cols: dict[str, np.ndarray] = {}
+    if ENGINE in index:
+        cols["engine_speed"] = speed[:, index[ENGINE]]
+        cols["engine_torque"] = torque[:, index[ENGINE]]
+    others = [i for n, i in index.items() if n != ENGINE]
+    cols["coupling_torque"] = (np.max(np.abs(np.nan_to_num(torque[:, others])), axis=1)
+                               if others else np.zeros(len(stamps)))
+    for n in clutches:
+        cols[f"clutch_{n}_slip"] = speed[:, index[n]]
+        cols[f"clutch_{n}_torque"] = torque[:, index[n]]
+    return cols
+
+
+def clutch_slip_energy(columns: dict[str, np.ndarray]) -> float:
+    """Friction energy (J) dissipated in the clutches: ∫ Σ |T·Δω| dt, trapezoidal over the
+    frames (their rate, 100 Hz by default, not the plant's 1 kHz: a sampled figure)."""
+    t = columns["t"]
+    power = np.zeros_like(t)
+    for name, torque in columns.items():
+        if name.startswith("clutch_") and name.endswith("_torque"):
+            slip = columns[name[: -len("_torque")] + "_slip"]
+            power += np.abs(np.nan_to_num(torque * slip))
+    return float(np.trapezoid(power, t)) if t.size > 1 else 0.0
+
+
 def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, float]],
-             stamps: list[int]) -> dict[str, np.ndarray]:
+             stamps: list[int], metadata: dict[str, str]) -> dict[str, np.ndarray]:
     def arr(key: str, get: Callable[[Any], Any]) -> np.ndarray:
         return np.array([get(rows[key][s]) for s in stamps], dtype=float)
 
@@ -98,8 +174,6 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
     slip = arr("slip", lambda m: list(m.position)).reshape(-1, 4)
     driver = [dict(zip(rows["driver"][s].name, rows["driver"][s].position, strict=False))
               for s in stamps]
-    coupling = np.array([max((abs(t) for t in rows["driveline"][s].effort), default=0.0)
-                         if s in rows["driveline"] else 0.0 for s in stamps])
     cols = {
         "t": np.array(stamps, dtype=float) * 1e-9,
         "vx": arr("odom", lambda m: m.twist.twist.linear.x),
@@ -114,7 +188,7 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
         **{f"omega_{w}": wheels[:, i] for i, w in enumerate(WHEELS)},
         **{f"torque_{w}": hub[:, i] for i, w in enumerate(WHEELS)},
         **{f"slip_{w}": slip[:, i] for i, w in enumerate(WHEELS)},
-        "coupling_torque": coupling,
+        **_driveline(rows, stamps, metadata),
     }
     for name, values in sorted(commands.items()):
         cols[f"cmd_{name}"] = np.array([values.get(s, math.nan) for s in stamps])
@@ -136,6 +210,7 @@ def _bag_kpis(c: dict[str, np.ndarray]) -> dict[str, object]:
     out["front_torque_share_mean"] = round(float(np.mean(share)), 4)
     out["front_torque_share_min"] = round(float(np.min(share)), 4)
     out["front_torque_share_max"] = round(float(np.max(share)), 4)
+    out["clutch_slip_energy_kJ"] = round(clutch_slip_energy(c) * 1e-3, 3)
     return out
 
 

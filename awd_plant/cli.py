@@ -104,7 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("bag", metavar="BAG", help="rosbag2 directory or .mcap file")
     p.add_argument("--json", action="store_true", help="print the KPIs as one JSON object")
     p.add_argument("--csv", metavar="DIR", help="write DIR/series.csv (never overwritten)")
-    p.add_argument("--plots", metavar="DIR", help="write DIR/summary.png")
+    p.add_argument("--plots", metavar="DIR",
+                   help="write DIR/summary.png and the figure set (powertrain, axles, slips, "
+                        "vehicle, clutches .png)")
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser(
@@ -262,15 +264,20 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.csv:
         kpis["csv"] = str(write_csv(result, args.csv))
     if args.plots:
-        from .run_plots import plot_run  # noqa: PLC0415 - matplotlib only when plotting
+        # matplotlib only when plotting
+        from .analysis_plots import figure_paths, plot_analysis  # noqa: PLC0415
+        from .run_plots import plot_run  # noqa: PLC0415
 
         plot = Path(args.plots) / "summary.png"
+        paths = [plot, *figure_paths(args.plots, result.columns)]
+        taken = [str(p) for p in paths if p.exists()]
+        if taken:
+            raise UsageError(f"{', '.join(taken)} exist(s): refusing to overwrite")
         Path(args.plots).mkdir(parents=True, exist_ok=True)
-        if plot.exists():
-            raise UsageError(f"{plot} exists: refusing to overwrite it")
-        plot_run(result.series, plot, " — ".join(result.metadata.get(k, "?")
-                                                 for k in ("scenario", "layout", "ecu")))
-        kpis["plot"] = str(plot)
+        title = " — ".join(result.metadata.get(k, "?") for k in ("scenario", "layout", "ecu"))
+        plot_run(result.series, plot, title)
+        plot_analysis(result.columns, args.plots, title)
+        kpis["plots"] = [str(p) for p in paths]
     print(json.dumps(kpis, indent=2) if args.json else _kpi_table(kpis, None))
     if result.warning:
         print(f"warning: {args.bag}: {result.warning}", file=sys.stderr)

@@ -27,6 +27,7 @@ from .tyre import load_surfaces
 from .vehicle import Vehicle
 
 VERSION = "0.1.0"
+ENGINE = "engine"  # the /vehicle/driveline entry of the engine (crankshaft)
 
 
 @dataclass
@@ -113,16 +114,31 @@ def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
     return {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
             "calibration": str(calibration or ""), "vehicle": car.params.name,
             "wheelbase": f"{car.params.wheelbase:g}",
+            "clutches": ",".join(c.name for c in car.layout.elements
+                                 if isinstance(c, Clutch) and c.b is not None),
             "transport": transport, **extra, "config_hash": config_hash(*files),
             "version": VERSION}
+
+
+def coupling_names(car: Vehicle) -> list[str]:
+    """The layout's clutches (wheel brakes included), as /vehicle/driveline names them."""
+    return [c.name for c in car.layout.elements if isinstance(c, Clutch)]
 
 
 def _frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float]) -> Frame:
     """The sensor frame of the present state: wheels, body, every shaft and coupling."""
     net, b = car.net, car.body
-    names = [*net.shaft_names, *couplings]
+    names = [*net.shaft_names]
     speeds = net.omega.tolist()
     torques = [0.0] * len(speeds)
+    # the engine (crankshaft): its speed and brake torque, on its shaft when it is one
+    if ENGINE in names:
+        torques[names.index(ENGINE)] = car.engine_torque
+    else:
+        names.append(ENGINE)
+        speeds.append(car.engine_speed)
+        torques.append(car.engine_torque)
+    names += couplings
     for name in couplings:
         status = net.clutch(name)
         speeds.append(status.slip)
@@ -171,7 +187,8 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
         recorder = BagRecorder(out, meta, actuators)
     series = RunSeries() if series is None else series
     series.wheelbase = car.params.wheelbase
-    couplings = [c.name for c in car.layout.elements if isinstance(c, Clutch)]
+    couplings = coupling_names(car)
+    diagnose = getattr(core, "diagnostic", None)
     wall = time.perf_counter()
     try:
         for k in range(ticks):
@@ -187,6 +204,11 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
             if recorder is not None:
                 recorder.write_frame(frame)
                 recorder.write_commands(frame.stamp, answer)
+                # the ECU's status as its node would publish it (a plugin ECU may have none)
+                status = diagnose(frame.stamp) if diagnose is not None else None
+                if status is not None:
+                    recorder.write_diagnostics(frame.stamp, "awd_ecu", status.level,
+                                               status.message, status.values)
             if not series.finite:
                 break
             if progress is not None and (k % 100 == 0 or k == ticks - 1):
@@ -213,9 +235,12 @@ def _record_series(s: RunSeries, f: Frame) -> None:
     s.slip.append(list(f.slip_ratio))
     s.steer.append(f.steering)
     s.vy.append(f.vy)
-    # the frame's driveline torques are 0 for the shafts and the transmitted torque of each
-    # coupling, so their largest magnitude is the most loaded coupling's
-    s.coupling_torque.append(max((abs(t) for t in f.driveline_torque), default=0.0))
+    # the frame's driveline torques are 0 for the shafts, the engine's brake torque and the
+    # transmitted torque of each coupling: the largest magnitude but the engine's is the most
+    # loaded coupling's
+    s.coupling_torque.append(max((abs(t) for n, t in zip(f.driveline_names, f.driveline_torque,
+                                                         strict=True) if n != ENGINE),
+                                 default=0.0))
     # NaN and ±inf survive a sum, so one test covers every value
     s.finite = s.finite and math.isfinite(f.vx + f.vy + f.yaw_rate + sum(f.wheel_speed)
                                           + sum(f.slip_ratio))

@@ -40,7 +40,7 @@ from std_msgs.msg import Header
 
 from .config import load_scenario, scenario_names
 from .driver import Driver
-from .headless import RunSeries, _frame, _record_series, build_vehicle
+from .headless import RunSeries, _frame, _record_series, build_vehicle, coupling_names
 from .messages import command_value, frame_messages, plant_diagnostics, seconds
 from .paths import layout_names
 from .plugins import strategy_names
@@ -109,7 +109,7 @@ class PlantNode(Node):
         self.driver = Driver(self.scenario, self.car.params.wheelbase)
         self.duration = duration or self.scenario.duration
         self.ticks = round(self.duration / self.control_period)
-        self.couplings = [c.name for c in self.car.layout.elements if hasattr(c, "friction")]
+        self.couplings = coupling_names(self.car)
         self.pub = {key: self.create_publisher(_TYPES[spec["type"]], spec["name"], QOS)
                     for key, spec in self.contract["topics"].items()}
         self.actuators = {a.name: a for a in self.car.layout.actuators.values()}

@@ -125,7 +125,7 @@ class BagRecorder:
         self._write_odometry(f)
         if t - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = t
-            self._write_diagnostics(t, "plant", 0, "running")
+            self.write_diagnostics(t, "awd_plant", 0, "running")
 
     def _write_odometry(self, f: Frame) -> None:
         t = f.stamp
@@ -173,10 +173,13 @@ class BagRecorder:
                                                                variance=0.0)
                 self._write(f"cmd:{act}", msg, "sensor_msgs/msg/FluidPressure", t)
 
-    def _write_diagnostics(self, t: float, name: str, level: int, message: str) -> None:
+    def write_diagnostics(self, t: float, name: str, level: int, message: str,
+                          values: dict[str, str] | None = None) -> None:
+        """One /diagnostics status (the plant's own, or the ECU's on the direct transport)."""
+        kv = self._t("diagnostic_msgs/msg/KeyValue")
         status = self._t("diagnostic_msgs/msg/DiagnosticStatus")(
-            level=level, name=name, message=message,
-            hardware_id="awd_plant", values=[])
+            level=level, name=name, message=message, hardware_id=name,
+            values=[kv(key=k, value=v) for k, v in (values or {}).items()])
         msg = self._t("diagnostic_msgs/msg/DiagnosticArray")(header=self._header(t),
                                                              status=[status])
         self._write("diagnostics", msg, "diagnostic_msgs/msg/DiagnosticArray", t)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from awd_plant.cli import main
@@ -45,6 +46,55 @@ def test_the_same_kpis_over_lockstep_and_direct_and_as_the_live_run(bags, capsys
     assert direct["peak_slip_rl"] >= direct["rms_slip_rl"] > 0.0
 
 
+@pytest.fixture(scope="module")
+def haldex_bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp("haldex")
+    return {t: record(root / t, duration=3.0, transport=t) for t in ("direct", "lockstep")}
+
+
+def test_the_bag_kpis_agree_over_lockstep_and_direct(haldex_bags, capsys):
+    """Engine, clutch, temperature and fault figures too: the direct transport records the
+    ECU's /diagnostics as its node publishes them."""
+    direct, lockstep = (_analyze(capsys, haldex_bags[t]) for t in ("direct", "lockstep"))
+    for k in ("transport", "wall_time", "real_time_factor"):
+        direct.pop(k, None), lockstep.pop(k, None)
+    assert direct == lockstep
+    assert direct["clutch_slip_energy_kJ"] > 0.0
+    # the ECU's estimate starts at the calibration's ambient and rises while the pack slips
+    assert direct["peak_clutch_temperature_C"] > 40.0
+    assert direct["fault_count"] == 0 and direct["fault_codes"] == []
+
+
+def test_slip_energy_matches_the_plants_clutch_loss():
+    """∫|T·Δω|dt over the 100 Hz frames against the network's own ledger of the pack's
+    friction loss at 1 kHz, on a run where the coupling slips hard (a fixed, low pressure)."""
+    from awd_plant.analysis import clutch_slip_energy  # noqa: PLC0415
+    from awd_plant.config import load_scenario  # noqa: PLC0415
+    from awd_plant.driver import Driver  # noqa: PLC0415
+    from awd_plant.headless import _frame, build_vehicle, coupling_names  # noqa: PLC0415
+
+    scenario = load_scenario("mu_transition")
+    car = build_vehicle(scenario, "haldex", None)
+    car.net.set_command("haldex", 2.0e5)  # Pa: a fraction of the pack's capacity
+    driver = Driver(scenario, car.params.wheelbase)
+    names = coupling_names(car)
+    frames, ledger = [_frame(car, names, (0.0, 0.0, 0.0))], 0.0
+    for _ in range(300):
+        inputs = driver(car.time, car.body, 0.01)
+        for _ in range(10):
+            car.step(1e-3, inputs)
+            ledger += 1e-3 * car.net.losses["coupling"]
+        frames.append(_frame(car, names, (inputs.throttle, inputs.brake, inputs.steer)))
+    k = frames[0].driveline_names.index("coupling")
+    columns = {"t": np.array([f.stamp for f in frames]),
+               "clutch_coupling_slip": np.array([f.driveline_speed[k] for f in frames]),
+               "clutch_coupling_torque": np.array([f.driveline_torque[k] for f in frames])}
+    sampled = clutch_slip_energy(columns)
+    print(f"slip energy: frames {sampled:.1f} J, plant ledger {ledger:.1f} J")
+    assert ledger > 1000.0  # J: the pack really slipped
+    assert sampled == pytest.approx(ledger, rel=0.03)
+
+
 def test_csv_and_plot(bags, capsys, tmp_path):
     out = _analyze(capsys, bags["direct"], "--csv", tmp_path, "--plots", tmp_path)
     with open(out["csv"]) as f:
@@ -54,6 +104,29 @@ def test_csv_and_plot(bags, capsys, tmp_path):
     assert float(rows[-1]["t"]) == pytest.approx(2.0)
     assert (tmp_path / "summary.png").stat().st_size > 10_000
     assert main(["analyze", str(bags["direct"]), "--csv", str(tmp_path)]) == 2  # no overwrite
+
+
+def test_the_thesis_figure_set(haldex_bags, capsys, tmp_path):
+    out = _analyze(capsys, haldex_bags["direct"], "--plots", tmp_path)
+    names = {"summary.png", "powertrain.png", "axles.png", "slips.png", "vehicle.png",
+             "clutches.png"}
+    assert {p.rsplit("/", 1)[1] for p in out["plots"]} == names
+    for name in names:
+        assert (tmp_path / name).stat().st_size > 10_000
+    assert main(["analyze", str(haldex_bags["direct"]), "--plots", str(tmp_path)]) == 2
+    assert "refusing to overwrite" in capsys.readouterr().err
+
+
+def test_the_engine_is_on_the_driveline_topic(haldex_bags):
+    """Engine speed (rad/s) and brake torque (N·m) are in the bag: full throttle from rest
+    raises the speed from idle, with torque up to the engine's peak."""
+    from awd_plant.analysis import analyze  # noqa: PLC0415
+
+    c = analyze(haldex_bags["direct"]).columns
+    assert c["engine_speed"][-1] > 2.0 * c["engine_speed"][0] > 0.0
+    assert 100.0 < np.max(c["engine_torque"]) < 450.0
+    # the coupling's torque column excludes the engine's
+    assert np.all(c["coupling_torque"] == np.abs(c["clutch_coupling_torque"]))
 
 
 def test_a_cut_bag_is_analysed_as_far_as_it_goes(capsys, tmp_path):
