@@ -90,7 +90,10 @@ def _slips(axes: list[Axes], t: np.ndarray, c: dict[str, np.ndarray]) -> None:
         for side in ("l", "r"):
             wheel = f"{axle[0]}{side}"
             ax.plot(t, c[f"slip_{wheel}"], label=wheel.upper())
-        ax.set(ylabel=f"{axle} slip ratio [-]", yscale="symlog")
+        ax.set(ylabel=f"{axle} slip ratio [-]")
+        peak = max(np.nanmax(np.abs(c[f"slip_{axle[0]}{side}"]), initial=0.0) for side in "lr")
+        if peak > 2.0:
+            ax.set_yscale("symlog", linthresh=0.1)  # spinning wheels: κ ≫ 1 beside κ ≈ 0.1
         ax.legend(fontsize=8)
 
 

@@ -19,6 +19,7 @@ from .driveline.layout import Fields, LayoutError
 from .engine import GenericEngine, TorqueConverter
 from .paths import config_dir, layout_names
 from .road import Road, Segment
+from .traction_control import TractionControlParams
 from .tyre import TyreParams, load_surfaces
 from .vehicle import VehicleParams
 from .yaml_io import load_yaml
@@ -155,6 +156,7 @@ class Scenario:
     neutral: bool = False
     commands: dict[str, float] = field(default_factory=dict)
     digest: str = ""
+    traction_control: TractionControlParams | None = None  # the engine's TCS: off by default
 
 
 def _table(f: Fields, key: str, dim: u.Dimension, default: Table | None,
@@ -209,6 +211,24 @@ def _road(f: Fields, surfaces: set[str]) -> Road:
     return Road(default, tuple(segments), grade)
 
 
+def _traction_control(d: Fields) -> TractionControlParams | None:
+    """``driver.traction_control``: absent or false (off), true (the defaults) or a map."""
+    raw = d.raw("traction_control", False)
+    if raw is False or raw is None:
+        return None
+    if raw is True:
+        return TractionControlParams()
+    t = _section(d, "traction_control", "the engine's traction control")
+    base = TractionControlParams()
+    params = TractionControlParams(
+        target_slip=t.number("target_slip", u.DIMENSIONLESS, base.target_slip, lo=0.0, hi=1.0),
+        min_slip_speed=t.number("min_slip_speed", u.VELOCITY, base.min_slip_speed, lo=0.0),
+        kp=t.number("kp", u.DIMENSIONLESS, base.kp, lo=0.0),
+        ki=t.number("ki", u.DIMENSIONLESS, base.ki, lo=0.0))
+    t.finish()
+    return params
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     path = _named(name_or_path, "scenario", "scenarios")
     text = path.read_text(encoding="utf-8") if path.is_file() else ""
@@ -244,6 +264,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         speed_target=_table(d, "speed", u.VELOCITY, None, 0.0, 80.0),
         path=path_spec,
         neutral=bool(d.raw("neutral", False)),
+        traction_control=_traction_control(d),
         commands=dict(f.raw("commands", {}) or {}),
         digest=hashlib.sha256(text.encode()).hexdigest()[:16],
     )

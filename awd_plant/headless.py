@@ -23,6 +23,7 @@ from .driver import Driver
 from .paths import config_dir, find_layout
 from .plugins import load_ecu_class
 from .recorder import BagRecorder, Frame
+from .traction_control import TractionControl
 from .tyre import load_surfaces
 from .vehicle import Vehicle
 
@@ -70,6 +71,8 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
     if scenario.initial_speed > 0.0:
         car.set_speed(scenario.initial_speed)
     car.neutral = scenario.neutral
+    if scenario.traction_control is not None:
+        car.traction_control = TractionControl(scenario.traction_control)
     return car
 
 

@@ -41,6 +41,7 @@ from .driveline.network import Network
 from .engine import GenericEngine, TorqueConverter
 from .road import Road
 from .steering import ackermann
+from .traction_control import TractionControl
 from .tyre import Surface, TyreParams
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -229,6 +230,7 @@ class Vehicle:
         self.engine_speed = params.initial_engine_speed
         self.engine_torque = 0.0
         self.neutral = False  # gearbox in neutral: the engine drives nothing
+        self.traction_control: TractionControl | None = None  # the engine's TCS, when on
         self.time = 0.0
         self._wheel_shaft = {w: layout.ports[f"wheel_{w}"] for w in WHEELS}
         self._brake_force = {w: self.net.layout.actuators[f"brake_{w}"].maximum for w in WHEELS}
@@ -342,7 +344,11 @@ class Vehicle:
             before = act.value  # (the dead time is counted in steps of dt)
             if act.step() != before:
                 self.net.set_command(name, act.value)
-        self._drive(dt, driver.throttle)
+        throttle = driver.throttle
+        if self.traction_control is not None:
+            throttle *= self.traction_control.step(float(omega.max()) * self.params.tyre.radius,
+                                                   self.body.vx, dt)
+        self._drive(dt, throttle)
         self.net.step(dt)
         kernel.advance_body(self.body.a, self._wheel, self.net.omega[self._wheel_idx],
                             self._par, fxb, fyb, mz, dt)

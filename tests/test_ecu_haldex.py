@@ -13,7 +13,7 @@ from awd_ecu.calibration import CalibrationError
 from awd_ecu.frame import SensorFrame
 from awd_ecu.hang_on import HangOnStrategy as HaldexStrategy
 from awd_ecu.strategy import ActuatorRange
-from awd_plant.config import load_scenario
+from awd_plant.config import load_scenario, load_vehicle
 from awd_plant.headless import run_direct
 from conftest import ROOT
 
@@ -91,17 +91,40 @@ def test_mu_transition_haldex_beats_fwd():
     assert haldex["refused_commands"] == 0
 
 
-def test_active_torque_bias_strategy_beats_rear_drive_on_split_mu():
-    """The same hang-on law, rear-driven with T_F = 5·T_CL: on the split-μ launch it doubles
-    the rear-driven car's acceleration. (Against an open centre it is equal: with open axle
-    differentials both saturate at 4·T_min, the ice wheels' limit.)"""
+def test_active_torque_bias_beats_an_open_centre_and_rear_drive_on_split_mu():
+    """Split-μ launch with the engine's traction control holding the ice wheels near their
+    adhesion limit. Each open axle transmits 2·T_min ∝ its ice wheel's load (seed 000 §3.1):
+    an open 50:50 centre is held to twice the lighter (rear) axle's limit, the ATB's
+    load-proportional split uses both, so it gains (F_zF + F_zR)/(2·F_zR) − 1 in traction."""
     scenario = load_scenario("split_mu_launch")
     atb = run_direct(scenario, layout="active_torque_bias", ecu="active_torque_bias")
     rear_only = run_direct(scenario, layout="active_torque_bias", ecu="passive")
     open_centre = run_direct(scenario, layout="open_ideal", ecu="passive")
-    print(f"mean acceleration: ATB {atb['mean_accel_mps2']:.3f}, passive (RWD) "
-          f"{rear_only['mean_accel_mps2']:.3f}, open centre {open_centre['mean_accel_mps2']:.3f}")
-    assert atb["mean_accel_mps2"] > 1.5 * rear_only["mean_accel_mps2"]
+    a_atb, a_open = atb["mean_accel_mps2"], open_centre["mean_accel_mps2"]
+    print(f"mean acceleration: ATB {a_atb:.4f}, passive (RWD) "
+          f"{rear_only['mean_accel_mps2']:.4f}, open centre {a_open:.4f} m/s²")
+    assert a_atb > 1.5 * rear_only["mean_accel_mps2"]
+    assert a_atb > 1.02 * a_open
+    # the traction gain against the axle-load theory (thesis vehicle, load transfer at a_atb)
+    car = load_vehicle("thesis").params
+    m, g, length = car.mass, 9.81, car.wheelbase
+    transfer = m * a_atb * car.cg_height / length
+    f_front = m * g * car.cg_to_rear / length - transfer
+    f_rear = m * g * car.cg_to_front / length + transfer
+    theory = (f_front + f_rear) / (2.0 * min(f_front, f_rear)) - 1.0
+    resist = car.rolling_resistance * g  # m/s²: what the tyres' force also overcomes
+    measured = (a_atb + resist) / (a_open + resist) - 1.0
+    print(f"traction gain: measured {measured:.4f}, axle-load theory {theory:.4f}")
+    assert measured == pytest.approx(theory, rel=0.3)
+
+
+def test_without_traction_control_the_centre_cannot_help_on_split_mu():
+    """The same launch with the TCS off: the ice wheels spin up to the engine's limit, each
+    axle passes only what its spinning ice wheel reacts, and the ATB equals an open centre."""
+    scenario = load_scenario("split_mu_spin")
+    atb = run_direct(scenario, layout="active_torque_bias", ecu="active_torque_bias")
+    open_centre = run_direct(scenario, layout="open_ideal", ecu="passive")
+    assert atb["max_wheel_speed_rps"] > 300.0
     assert atb["mean_accel_mps2"] == pytest.approx(open_centre["mean_accel_mps2"], rel=0.02)
 
 

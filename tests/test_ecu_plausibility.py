@@ -92,7 +92,8 @@ def test_invalid_scalars_are_held_then_become_an_error():
 
 
 @pytest.mark.parametrize(("scenario", "layout", "ecu"), [
-    ("split_mu_launch", "rwd", "passive"),  # an open-differential wheel at 373 rad/s
+    ("split_mu_spin", "rwd", "passive"),  # an open-differential wheel at 373 rad/s
+    ("split_mu_launch", "active_torque_bias", "active_torque_bias"),
     ("tight_turn", "haldex", "haldex"),
     ("mu_transition", "haldex", "haldex"),
 ])

@@ -107,6 +107,9 @@ def test_missing_vehicle_field(tmp_path):
     ({"layout": "nope"}, "layout", "unknown layout"),
     ({"colour": "red"}, "colour", "unknown key"),
     ({"driver": {"throttle": 2.0}}, "throttle", "expected values in [0, 1]"),
+    ({"driver": {"traction_control": {"kd": 1.0}}}, "kd", "unknown key"),
+    ({"driver": {"traction_control": {"target_slip": 1.5}}}, "target_slip",
+     "expected a value in [0"),
 ])
 def test_bad_scenario_files_fail_before_the_run(tmp_path, change, field, words):
     data = yaml.safe_load((ROOT / "config" / "scenarios" / "mu_transition.yaml").read_text())

@@ -1,0 +1,45 @@
+"""The engine's traction control (awd_plant/traction_control.py): the controller law, and a
+split-μ launch held at its target slip."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from awd_plant.config import load_scenario
+from awd_plant.headless import RunSeries, run_direct
+from awd_plant.traction_control import TractionControl, TractionControlParams
+
+
+def test_no_cut_below_the_target_and_a_full_cut_far_above_it():
+    tcs = TractionControl(TractionControlParams(target_slip=0.1, min_slip_speed=0.5,
+                                                kp=2.0, ki=1.0))
+    # 10 m/s with the fastest wheel at 10.9 m/s: below Δv* = 1 m/s, nothing is cut
+    for _ in range(1000):
+        assert tcs.step(10.9, 10.0, 1e-3) == 1.0
+    assert tcs.integral == 0.0
+    # a wheel 2 m/s above its allowance: P cuts 2·1 = 100 %, at once
+    assert tcs.step(13.0, 10.0, 1e-3) == 0.0
+    # held there, the integral saturates at 1 (anti-windup) and winds back once the wheel
+    # is below its allowance, at k_i·e per second
+    for _ in range(5000):
+        tcs.step(13.0, 10.0, 1e-3)
+    assert tcs.integral == 1.0
+    for _ in range(500):
+        factor = tcs.step(10.5, 10.0, 1e-3)  # e = −0.5 m/s: −0.5·1 per s for 0.5 s
+    assert abs(tcs.integral - 0.75) < 1e-9
+    assert factor == 1.0 - max(0.0, 2.0 * -0.5 + tcs.integral)
+
+
+def test_a_split_mu_launch_is_held_at_the_target_slip():
+    """After the launch transient the fastest (ice) wheel's slip ratio stays at the target
+    κ* = max(0.1, Δv_min / v), and the ice wheels never run away (TCS off: > 300 rad/s)."""
+    series = RunSeries()
+    kpis = run_direct(load_scenario("split_mu_launch"), layout="open_ideal", series=series)
+    t, v = np.array(series.t), np.array(series.v)
+    slip = np.array(series.slip).max(axis=1)
+    settled = t > 5.0
+    target = np.maximum(0.1, 0.5 / v[settled])
+    assert np.max(np.abs(slip[settled] - target)) < 0.02
+    assert kpis["max_wheel_speed_rps"] < 40.0
+    spin = run_direct(load_scenario("split_mu_spin"), layout="open_ideal", duration=10.0)
+    assert spin["max_wheel_speed_rps"] > 300.0
