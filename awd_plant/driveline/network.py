@@ -70,10 +70,8 @@ from .elements import (
     ViscousCoupling,
 )
 from .layout import LayoutError, layout_from_dict, load_layout
+from .network_kernel import DIMS, MISS, MODE_A, MODE_B, MODE_N, MODE_S, step_network
 from .redundancy import find_redundant_rows
-
-MODE_N, MODE_A, MODE_B, MODE_S = 0, 1, 2, 3
-
 
 
 @dataclass(frozen=True)
@@ -193,7 +191,8 @@ class Network:
         self._build_rows()
         self._build_couplings()
 
-        self._configs: dict[tuple, _Config] = {}
+        self._config_of: dict[tuple, int] = {}  # (dt, modes, locks) → index
+        self._config_list: list[_Config] = []
         self._last = _Step()
         self.commands: dict[str, float] = {a.name: a.default for a in layout.actuators.values()}
         if layout.default_mode is not None:
@@ -246,7 +245,7 @@ class Network:
         self._lossy = [i for i, r in enumerate(rows) if r.lossy]  # = range(n_lossy)
         self._n_lossy = n_l = len(self._lossy)
         self._lossy_cab = np.vstack([self._ca[:n_l], self._cb[:n_l]])
-        self._modes = [MODE_N] * len(self._lossy)  # per lossy row, in self._lossy order
+        self._modes = np.full(len(self._lossy), MODE_N, dtype=np.int64)  # per lossy row
         self._lossy_pos = {row: k for k, row in enumerate(self._lossy)}
         self._target_row = {r.target: i for i, r in enumerate(rows) if r.target is not None}
         self._target_rows = list(self._target_row.values())
@@ -263,14 +262,8 @@ class Network:
         self._clutch_index = {c.name: i for i, c in enumerate(self._clutches)}
         self._cl = self._matrix([self._pair(c.a, c.b) for c in self._clutches])
         n_cl = len(self._clutches)
-        self._stuck = [False] * n_cl
-        self._direction = [0.0] * n_cl
-        self._changes = [0] * n_cl
-        per_pa = [c.friction.capacity_per_pascal() for c in self._clutches]
-        # per-pack scalars as Python floats: the step reads them one at a time
-        self._kin_per_pa = [k for k, _ in per_pa]
-        self._sta_per_pa = [s for _, s in per_pa]
-        self._threshold = [c.friction.threshold_pressure for c in self._clutches]
+        self._stuck = np.zeros(n_cl, dtype=bool)
+        self._direction = np.zeros(n_cl)
         # a force-commanded pack's pressure is F/A; a pressure-commanded one's is its command
         self._per_command = [
             1.0 / c.friction.piston_area
@@ -278,12 +271,9 @@ class Network:
             and layout.actuators[c.pressure.actuator].kind == "force" else 1.0
             for c in self._clutches]
         self._cl_drag = np.array([c.friction.viscous_drag for c in self._clutches])
-        self._pressure = [0.0] * n_cl
-        self._cap_kin = [0.0] * n_cl
-        self._cap_sta = [0.0] * n_cl
-        self._sensed = [0.0] * n_cl
-        self._sensing = [i for i, c in enumerate(self._clutches)
-                         if isinstance(c.pressure, TorqueSensingPressure)]
+        self._caps = np.zeros((3, n_cl))  # pressure (Pa), kinetic, static capacity (N·m)
+        self._pressure, self._cap_kin, self._cap_sta = self._caps  # views
+        self._sensed = np.zeros(n_cl)
         for i in range(n_cl):
             self._damping += self._cl_drag[i] * np.outer(self._cl[i], self._cl[i])
         self._viscous = [e for e in layout.elements if isinstance(e, ViscousCoupling)]
@@ -291,7 +281,6 @@ class Network:
         self._vc_b1 = np.array([v.coefficients[0] for v in self._viscous])
         for i in range(len(self._viscous)):
             self._damping += self._vc_b1[i] * np.outer(self._vc[i], self._vc[i])
-        self._vc_nonlinear = [i for i, v in enumerate(self._viscous) if any(v.coefficients[1:])]
         self._sources = [e for e in layout.elements if isinstance(e, TorqueSource)]
         self._source_input = {s.input: i for i, s in enumerate(self._sources)}
         self._source_dir = self._matrix([self._pair(s.shaft, None) for s in self._sources])
@@ -326,17 +315,55 @@ class Network:
         o = self._obs
         self._end_rel, self._end_slip, self._end_vc = (
             slice(p.start - self._n_mean, p.stop - self._n_mean) for p in (o.rel, o.slip, o.vc))
-        self._start_slips: list[float] = [0.0] * len(self._clutches)
-        self._live: list[int] = []
+        self._live_mask = np.zeros(len(self._clutches), dtype=bool)
         self._commands_dirty = True
-        # how each pack's pressure is found: 0 commanded, 1 constant, 2 torque-sensing
-        self._law = [0 if isinstance(c.pressure, ActuatorPressure) else
-                     1 if isinstance(c.pressure, ConstantPressure) else 2
-                     for c in self._clutches]
         self._end_last: np.ndarray | None = None  # the last step's end observations
-        # what each torque-sensing law reads: (clutch, row, shaft index)
-        self._sensors = [(i, self._row_of_element[self._clutches[i].pressure.element],
-                          self._index[self._clutches[i].pressure.shaft]) for i in self._sensing]
+        self._build_kernel_data()
+
+    def _build_kernel_data(self) -> None:
+        """The flat arrays network_kernel.step_network works on (layouts in its docstring)."""
+        o, n_cl, n_l = self._obs, len(self._clutches), self._n_lossy
+        self._m_max = self._n_perm + n_cl + n_l  # every row, lock and mesh lock active
+        dims = {"n": self._n, "n_lossy": n_l, "n_clutch": n_cl, "n_viscous": len(self._viscous),
+                "n_drive": len(self._drive_value), "n_perm": self._n_perm, "m_max": self._m_max,
+                "n_mean": self._n_mean, "mean_ports": o.mean_ports.start,
+                "mean_mesh_loss": o.mean_mesh_loss.start, "mean_drive": o.mean_drive.start,
+                "mean_slip": o.mean_slip.start, "mean_damping": o.mean_damping.start,
+                "n_damping": o.mean_damping.stop - o.mean_damping.start,
+                "mean_vc": o.mean_vc.start, "rel": o.rel.start, "slip": o.slip.start,
+                "vc": o.vc.start, "end_rel": self._end_rel.start,
+                "end_slip": self._end_slip.start, "end_vc": self._end_vc.start,
+                "n_target": len(self._target_rows)}
+        self._dims = np.array([dims[name] for name in DIMS], dtype=np.int64)
+        self._cl_par = np.zeros((n_cl, 7))
+        self._cl_sense = np.full((n_cl, 2), -1, dtype=np.int64)
+        for i, c in enumerate(self._clutches):
+            f, law = c.friction, c.pressure
+            kin, sta = f.capacity_per_pascal()
+            self._cl_par[i, 3:6] = f.threshold_pressure, kin, sta
+            if isinstance(law, ConstantPressure):
+                self._cl_par[i, :2] = 1.0, law.value
+            elif isinstance(law, TorqueSensingPressure):
+                self._cl_par[i, :3] = 2.0, law.preload, law.gain
+                self._cl_par[i, 6] = law.lag
+                self._cl_sense[i] = self._row_of_element[law.element], self._index[law.shaft]
+        self._vc_par = np.array([[*v.coefficients, 1.0 if any(v.coefficients[1:]) else 0.0]
+                                 for v in self._viscous]).reshape(-1, 6)
+        self._target_array = np.array(self._target_rows, dtype=np.int64)
+        n_obs = self._mean_rows.shape[0] + self._end_rows.shape[0]
+        rows, cols = self._n + self._m_max + n_obs, self._n + len(self._drive_value) + n_cl + \
+            len(self._viscous)
+        self._kc = {"dt": np.zeros(0), "key": np.zeros((0, n_l + n_cl), dtype=np.int64),
+                    "m": np.zeros(0, dtype=np.int64), "k": np.zeros((0, rows, cols)),
+                    "kt": np.zeros((0, rows, self._n_perm)),
+                    "jt": np.zeros((0, self._m_max, self._n)),
+                    "lock": np.zeros((0, n_cl), dtype=np.int64),
+                    "mesh_lock": np.zeros((0, n_l), dtype=np.int64)}
+        self._sol = np.zeros(rows)
+        self._end_offset = self._n + self._m_max + self._n_mean
+        self._cl_buffer = np.zeros(n_cl)
+        self._vc_buffer = np.zeros(len(self._viscous))
+        self._kernel_out = np.zeros(1 + n_l + n_cl, dtype=np.int64)
 
     def _check_rank(self, rows: list[ConstraintRow]) -> None:
         """Refuse over-constrained layouts, naming the redundant elements (document order)."""
@@ -403,6 +430,9 @@ class Network:
     def _refresh_commands(self) -> None:
         for i, e in enumerate(self._tactuators):
             self._tact_value[i] = self.commands[e.actuator]
+        for i, c in enumerate(self._clutches):
+            if isinstance(c.pressure, ActuatorPressure):
+                self._cl_par[i, 1] = self.commands[c.pressure.actuator] * self._per_command[i]
         self._commands_dirty = True
 
     def set_speeds(self, speeds: dict[str, float]) -> None:
@@ -443,8 +473,7 @@ class Network:
     def reset_ledger(self) -> None:
         """Start the energy ledger afresh from the present state."""
         self._work = np.zeros(len(self._sources) + len(self._tactuators) + len(self._target_rows))
-        self._loss_total = 0.0
-        self._numerical = 0.0
+        self._acc = np.zeros(2)  # loss, numerical (J)
         self._kinetic_initial = self.kinetic_energy()
 
     @property
@@ -452,7 +481,7 @@ class Network:
         work = self._work
         return EnergyLedger(input=float(work[work > 0.0].sum()),
                             output=-float(work[work < 0.0].sum()) + 0.0,
-                            loss=self._loss_total, numerical=self._numerical,
+                            loss=float(self._acc[0]), numerical=float(self._acc[1]),
                             kinetic=self.kinetic_energy(),
                             kinetic_initial=self._kinetic_initial)
 
@@ -572,20 +601,29 @@ class Network:
 
     # --- the step ---------------------------------------------------------------------
 
-    def _config(self, dt: float, stuck: tuple[bool, ...]) -> _Config:
-        key = (dt, tuple(self._modes), stuck)
-        cfg = self._configs.get(key)
-        if cfg is None:
-            cfg = self._configs[key] = self._build_config(dt, stuck)
-        return cfg
+    def _config_index(self, dt: float, modes: tuple[int, ...], stuck: tuple[bool, ...]) -> int:
+        """The packed configuration for (dt, modes, locks), built and appended if new."""
+        key = (dt, modes, stuck)
+        index = self._config_of.get(key)
+        if index is None:
+            cfg = self._build_config(dt, modes, stuck)
+            index = self._config_of[key] = len(self._config_list)
+            self._config_list.append(cfg)
+            self._pack_config(dt, modes, stuck, cfg)
+        return index
 
-    def _build_config(self, dt: float, stuck: tuple[bool, ...]) -> _Config:
+    @property
+    def _configs(self) -> dict[tuple, _Config]:
+        """The configurations built so far, by (dt, modes, locks)."""
+        return {key: self._config_list[i] for key, i in self._config_of.items()}
+
+    def _build_config(self, dt: float, modes: tuple[int, ...], stuck: tuple[bool, ...]) -> _Config:
         n, n_perm = self._n, self._n_perm
         jt = self._jc_perm.copy()
         for k, row in enumerate(self._lossy):
-            if self._modes[k] == MODE_A:
+            if modes[k] == MODE_A:
                 jt[row] = self._ca[row] + self._eta_ab[row] * self._cb[row]
-            elif self._modes[k] == MODE_B:
+            elif modes[k] == MODE_B:
                 jt[row] = self._eta_ba[row] * self._ca[row] + self._cb[row]
         # stuck clutches and stuck meshes add a row each, unless the active rows imply it
         jc = self._jc_perm
@@ -594,7 +632,7 @@ class Network:
         locks: list[np.ndarray] = []
         wanted = [(lock_pos, c, self._cl[c]) for c, is_stuck in enumerate(stuck) if is_stuck]
         wanted += [(mesh_lock_pos, k, self._ca[row]) for k, row in enumerate(self._lossy)
-                   if self._modes[k] == MODE_S]
+                   if modes[k] == MODE_S]
         for where, key, vector in wanted:
             candidate = np.vstack([jc, vector])
             if np.linalg.matrix_rank(candidate, tol=1e-9) > jc.shape[0]:
@@ -605,9 +643,9 @@ class Network:
         # consistent mode gives a loss ≥ 0 exactly, not merely to rounding.
         mesh_loss = np.zeros((len(self._lossy), n))
         for k, row in enumerate(self._lossy):
-            if self._modes[k] == MODE_A:
+            if modes[k] == MODE_A:
                 mesh_loss[k] = (self._eta_ab[row] - 1.0) * self._cb[row]
-            elif self._modes[k] == MODE_B:
+            elif modes[k] == MODE_B:
                 mesh_loss[k] = (self._eta_ba[row] - 1.0) * self._ca[row]
         jt = np.vstack([jt, *locks]) if locks else jt
         m = jc.shape[0]
@@ -632,261 +670,79 @@ class Network:
                        jt=jt, lock_pos=lock_pos, mesh_lock_pos=mesh_lock_pos,
                        mesh_loss=mesh_loss, m=m)
 
-    def _update_clutch_capacities(self, packs: list[int] | range) -> None:
-        """Apply pressure of the given packs from their laws, then their kinetic and static
-        capacities; then the packs that can transmit torque this step (``_live``): engaged
-        or stuck. An open pack (below its threshold) transmits only its viscous drag, so the
-        state machine skips it."""
-        for i in packs:
-            c = self._clutches[i]
-            law, kind = c.pressure, self._law[i]
-            if kind == 0:
-                p = self.commands[law.actuator] * self._per_command[i]
-            elif kind == 1:
-                p = law.value
-            else:
-                p = law.preload + law.gain * abs(self._sensed[i])
-            engaged = p >= self._threshold[i] and p > 0.0
-            self._pressure[i] = p
-            self._cap_kin[i] = self._kin_per_pa[i] * p if engaged else 0.0
-            self._cap_sta[i] = self._sta_per_pa[i] * p if engaged else 0.0
-        if packs:
-            self._live = [i for i in range(len(self._clutches))
-                          if self._cap_sta[i] > 0.0 or self._stuck[i]]
+    def _pack_config(self, dt: float, modes: tuple[int, ...], stuck: tuple[bool, ...],
+                     cfg: _Config) -> None:
+        """Append a configuration to the kernel's arrays (rows ω⁺, λ padded to m_max, obs)."""
+        n, m, m_max = self._n, cfg.m, self._m_max
+        rows = n + m_max + (cfg.k_all.shape[0] - n - m)
+
+        def padded(block: np.ndarray) -> np.ndarray:
+            out = np.zeros((rows, block.shape[1]))
+            out[: n + m] = block[: n + m]
+            out[n + m_max:] = block[n + m:]
+            return out
+
+        jt = np.zeros((m_max, n))
+        jt[:m] = cfg.jt
+        lock = np.full(len(self._clutches), -1, dtype=np.int64)
+        for c, pos in cfg.lock_pos.items():
+            lock[c] = pos
+        mesh_lock = np.full(self._n_lossy, -1, dtype=np.int64)
+        for k, pos in cfg.mesh_lock_pos.items():
+            mesh_lock[k] = pos
+        key = np.array([*modes, *(1 if x else 0 for x in stuck)], dtype=np.int64)
+        k = self._kc
+        k["dt"] = np.append(k["dt"], dt)
+        k["key"] = np.vstack([k["key"], key[None, :]])
+        k["m"] = np.append(k["m"], m)
+        k["k"] = np.concatenate([k["k"], padded(cfg.k_all)[None]])
+        k["kt"] = np.concatenate([k["kt"], padded(cfg.k_target)[None]])
+        k["jt"] = np.concatenate([k["jt"], jt[None]])
+        k["lock"] = np.vstack([k["lock"], lock[None, :]])
+        k["mesh_lock"] = np.vstack([k["mesh_lock"], mesh_lock[None, :]])
+
+    @property
+    def _live(self) -> list[int]:
+        """The packs that could transmit torque in the last step: engaged or stuck."""
+        return np.flatnonzero(self._live_mask).tolist()
 
     def step(self, dt: float) -> None:
-        """Advance the network by dt seconds."""
+        """Advance the network by dt seconds (network_kernel.step_network)."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
-        omega = self.omega
-        n_cl = len(self._clutches)
         start = self._end_last  # the present ω's observations, from the last step
         if start is None:
-            start = self._end_rows @ omega
-        if n_cl:
-            # commanded and constant packs change only with a command; sensing ones each step
-            self._update_clutch_capacities(range(n_cl) if self._commands_dirty
-                                           else self._sensing)
-            self._commands_dirty = False
-            slips = self._start_slips = start[self._end_slip].tolist()
-            for i in self._live:
-                self._changes[i] = 0
-                if not self._stuck[i] and slips[i] != 0.0:
-                    self._direction[i] = 1.0 if slips[i] > 0.0 else -1.0
-        vc_torque = self._viscous_torques(start)
-        flips = [0] * self._n_lossy
-        rel0 = start[self._end_rel].tolist()
-        eps = self.power_threshold * dt
-        # Every iteration that changes something uses up one unit of a finite budget (two
-        # changes per clutch, four flips per mesh, one drop per viscous term), so this
-        # many iterations always reach a consistent set.
-        limit = 2 * n_cl + 4 * self._n_lossy + len(self._vc_nonlinear) + 2
-        for _ in range(limit):
-            cl_torque = self._kinetic_torques()
-            cfg = self._config(dt, tuple(self._stuck))
-            sol = cfg.k_all @ np.concatenate((omega, self._drive_value, cl_torque, vc_torque))
-            if self._target_rows:
-                sol += cfg.k_target @ self._targets
-            n_m = self._n + cfg.m
-            omega_new, lam, obs = sol[: self._n], sol[self._n : n_m], sol[n_m:]
-            changed = n_cl and self._update_clutches(cfg, lam, obs, dt)
-            if self._n_lossy:
-                changed |= self._update_meshes(cfg, lam, obs, eps, flips, rel0)
-            if self._vc_nonlinear:
-                changed |= self._drop_reversing_viscous(start, obs, vc_torque)
-            if not changed:
-                break
-        self._commit(cfg, lam, omega, omega_new, start, obs, dt, cl_torque, vc_torque)
-
-    def _kinetic_torques(self) -> np.ndarray:
-        """Kinetic torque of each slipping live pack (a → b), 0 for the others."""
-        torque = [0.0] * len(self._clutches)
-        for i in self._live:
-            if not self._stuck[i]:
-                torque[i] = self._cap_kin[i] * self._direction[i]
-        return np.array(torque)
-
-    def _viscous_torques(self, start: np.ndarray) -> np.ndarray:
-        """Non-linear viscous torques at the slips of the step's start (explicit)."""
-        if not self._vc_nonlinear:
-            return np.zeros(len(self._viscous))
-        dw = start[self._end_vc].tolist()
-        return np.array([v.nonlinear_torque(d) for v, d in zip(self._viscous, dw, strict=True)])
-
-    def _drop_reversing_viscous(self, start: np.ndarray, obs: np.ndarray,
-                                vc_torque: np.ndarray) -> bool:
-        """An explicit non-linear viscous torque whose slip reverses within the step would do
-        negative work; near Δω = 0 it is O(Δω²), so it is dropped for that step."""
-        changed = False
-        before, after = start[self._end_vc], obs[self._obs.vc]
-        for k in self._vc_nonlinear:
-            if vc_torque[k] != 0.0 and before[k] * after[k] < 0.0:
-                vc_torque[k] = 0.0
-                changed = True
-        return changed
-
-    def _update_clutches(self, cfg: _Config, lam: np.ndarray, obs: np.ndarray,
-                         dt: float) -> bool:
-        slips = obs[self._obs.slip].tolist()
-        if True in self._stuck and self._release_infeasible_lock(slips):
-            return True
-        changed = False
-        for i in self._live:
-            slip = slips[i]
-            if self._changes[i] >= 2:
-                continue
-            sta = self._cap_sta[i]
-            if self._stuck[i]:
-                pos = cfg.lock_pos.get(i)
-                torque = 0.0 if pos is None else lam[pos] / dt
-                if abs(torque) > sta:
-                    self._stuck[i] = False
-                    self._direction[i] = 1.0 if torque > 0.0 else -1.0
-                    self._changes[i] += 1
-                    changed = True
-            elif sta > 0.0 and slip * self._direction[i] <= 0.0:
-                self._stuck[i] = True  # stays in _live: it is engaged
-                self._changes[i] += 1
-                changed = True
-        return changed
-
-    def _release_infeasible_lock(self, slips: list[float]) -> bool:
-        """A stuck clutch that still slips contradicts the other rows (e.g. a lock while a rig
-        forces a speed difference). Release the one that slips most, in the direction it
-        slips, and solve again."""
-        worst, worst_slip = -1, 1e-12
-        for i, slip in enumerate(slips):
-            if self._stuck[i] and self._changes[i] < 2 and abs(slip) > abs(worst_slip):
-                worst, worst_slip = i, slip
-        if worst < 0 or abs(worst_slip) <= 10.0 * self._speed_tolerance():
-            return False
-        self._stuck[worst] = False
-        self._direction[worst] = 1.0 if worst_slip > 0.0 else -1.0
-        self._changes[worst] += 1
-        return True
-
-    def _update_meshes(self, cfg: _Config, lam: np.ndarray, obs: np.ndarray, eps: float,
-                       flips: list[int], rel0: list[float]) -> bool:
-        """Keep each lossy mesh's mode while the power it assumes flows that way (module
-        docstring); ``rel0`` are the port-a relative speeds at the start of the step."""
+            start = self._end_rows @ self.omega
+        k, out = self._kc, self._kernel_out
         n_l = self._n_lossy
-        rel = obs[self._obs.rel].tolist()  # port a relative speed at the end of the step
-        # energy given by port a, by port b, at ω̄ as the ledger counts it
-        q = (obs[self._obs.mean_ports].reshape(2, n_l) * lam[:n_l]).ravel().tolist()
-        q_a, q_b = q[:n_l], q[n_l:]  # energy given by port a, by port b
-        changed = False
-        for k, mode in enumerate(self._modes):
-            if flips[k] > 3:
-                continue
-            if mode == MODE_S:
-                new = self._stuck_mesh_mode(k, cfg, lam, rel[k], q_a[k])
-            elif mode == MODE_A:
-                new = mode if q_b[k] <= 0.0 else (MODE_B if q_b[k] > eps else MODE_N)
-            elif mode == MODE_B:
-                new = mode if q_a[k] <= 0.0 else (MODE_A if q_a[k] > eps else MODE_N)
-            else:
-                new = MODE_A if q_a[k] > eps else (MODE_B if q_b[k] > eps else MODE_N)
-            if new == mode:
-                continue
-            if mode in (MODE_A, MODE_B) and new in (MODE_A, MODE_B) and flips[k] >= 1:
-                # neither direction holds: locked if the relative motion stops in this step
-                crossing = rel0[k] * rel[k] <= 0.0 or abs(rel0[k]) <= self._speed_tolerance()
-                new = MODE_S if crossing else MODE_N
-            flips[k] += 1
-            self._modes[k] = new
-            changed = True
-        return changed
-
-    def _speed_tolerance(self) -> float:
-        """What counts as zero relative speed: rounding on the largest shaft speed."""
-        return 1e-9 * (1.0 + float(np.abs(self.omega).max(initial=0.0)))
-
-    def _stuck_mesh_mode(self, k: int, cfg: _Config, lam: np.ndarray, rel: float,
-                         q_a: float) -> int:
-        """A stuck mesh stays stuck while its lock holds and its port efforts e_a = F + G,
-        e_b = F (F the mesh force, G the lock's) keep e_b/e_a within [η_ab, 1/η_ba]."""
-        if abs(rel) > 1e-12 and abs(rel) > self._speed_tolerance():
-            # the lock contradicts the other rows (a rig forcing motion)
-            return MODE_A if q_a > 0.0 else MODE_B
-        row = self._lossy[k]
-        pos = cfg.mesh_lock_pos.get(k)
-        e_b = float(lam[row])
-        e_a = e_b + (float(lam[pos]) if pos is not None else 0.0)
-        sign = 1.0 if e_a + e_b >= 0.0 else -1.0
-        if sign * e_b < self._eta_ab[row] * sign * e_a:
-            return MODE_A  # port a overpowers what friction can hold: it drives
-        if sign * e_a < self._eta_ba[row] * sign * e_b:
-            return MODE_B
-        return MODE_S
-
-    def _commit(self, cfg: _Config, lam: np.ndarray, omega: np.ndarray, omega_new: np.ndarray,
-                start: np.ndarray, obs: np.ndarray, dt: float, cl_torque: np.ndarray,
-                vc_torque: np.ndarray) -> None:
-        """Store the step and book its work and losses at ω̄ (module docstring).
-
-        The per-element figures (``powers``, ``losses``) are derived from what is stored here
-        only when asked for; the ledger books their totals with the same formulas.
-        """
-        o = self._obs
-        self._end_last = obs[self._n_mean:]
+        while True:
+            index = step_network(
+                dt, self.power_threshold * dt, self.omega, self._drive_value, self._targets,
+                start, self._dims, self._eta_ab, self._eta_ba, self._cl_par, self._cl_sense,
+                self._vc_par, self._target_array, self._jc_perm, k["dt"], k["key"], k["m"],
+                k["k"], k["kt"], k["jt"], k["lock"], k["mesh_lock"], self._stuck,
+                self._direction, self._modes, self._caps, self._sensed, self._live_mask,
+                self._commands_dirty, self._sol, self._cl_buffer, self._vc_buffer, self._work,
+                self._acc, out)
+            if index != MISS:
+                break
+            wanted = out[1:].tolist()
+            self._config_index(dt, tuple(wanted[:n_l]), tuple(bool(x) for x in wanted[n_l:]))
+        self._commands_dirty = False
+        cfg = self._config_list[index]
+        n, sol = self._n, self._sol
         last = self._last
-        last.dt, last.lam, last.config, last.omega = dt, lam, cfg, omega_new
-        last.omega_start, last.cl_torque, last.vc_torque = omega, cl_torque, vc_torque
-        self.omega = omega_new
+        last.dt, last.config, last.omega_start = dt, cfg, self.omega
+        last.lam = sol[n: n + cfg.m]
+        last.cl_torque, last.vc_torque = self._cl_buffer, self._vc_buffer
+        self.omega = last.omega = sol[:n].copy()
+        self._end_last = sol[self._end_offset:].copy()
         self.time += dt
-        if self._sensing:
-            self._update_sensed(dt)
-        n_d = len(self._drive_value)
-        self._work[:n_d] += (dt * obs[o.mean_drive]) * self._drive_value
-        if self._target_rows:
-            rows = self._target_rows
-            w_mean = 0.5 * (omega + omega_new)
-            self._work[n_d:] -= lam[rows] * (self._jc_perm[rows] @ w_mean)
-        drag = obs[o.mean_damping]
-        loss = dt * float(drag @ drag)  # shaft, pack and viscous drag
-        numerical = 0.0
-        if self._n_lossy:
-            loss += float(lam[: self._n_lossy] @ obs[o.mean_mesh_loss])
-            if cfg.mesh_lock_pos:
-                port_a = obs[o.mean_ports]
-                for k, pos in cfg.mesh_lock_pos.items():
-                    numerical += float(lam[pos] * port_a[k])
-        if len(self._clutches):
-            # Slipping packs: kinetic torque × mean slip (cl_torque is 0 for stuck ones). A
-            # pack whose slip reversed within the step (it failed to lock at the crossing)
-            # applied the new direction's torque to the whole step: that work is the
-            # discrete event's, booked with the numerical terms as lock-ups are.
-            if self._live:
-                slip_mean = obs[o.mean_slip].tolist()
-                reversed_ = self._reversed(self._start_slips)
-                for c in self._live:
-                    friction = dt * float(cl_torque[c]) * slip_mean[c]
-                    if c in reversed_:
-                        numerical += friction
-                    else:
-                        loss += friction
-            if cfg.lock_pos:
-                slip_mean = obs[o.mean_slip].tolist()
-                for c, pos in cfg.lock_pos.items():
-                    numerical += float(lam[pos]) * slip_mean[c]
-        if self._vc_nonlinear:
-            loss += dt * float(vc_torque @ obs[o.mean_vc])
-        self._loss_total += loss
-        self._numerical += numerical
 
     def _reversed(self, start_slips: list[float]) -> set[int]:
         """Live slipping packs whose slip at the start of the step opposes their direction."""
         return {i for i in self._live
                 if not self._stuck[i] and self._direction[i] * start_slips[i] < 0.0}
-
-    def _update_sensed(self, dt: float) -> None:
-        last = self._last
-        for i, row, shaft in self._sensors:
-            lag = self._clutches[i].pressure.lag
-            measured = float(-last.config.jt[row, shaft] * last.lam[row]) / dt
-            alpha = 1.0 if lag <= 0.0 else dt / (lag + dt)
-            self._sensed[i] += alpha * (measured - self._sensed[i])
-
 
 def _inverse(kkt: np.ndarray) -> np.ndarray:
     """Inverse of the KKT matrix (the active rows are independent by construction); the

@@ -1,0 +1,341 @@
+"""One step of the driveline network, compiled with numba.
+
+The method and its equations are :mod:`awd_plant.driveline.network`'s (its module docstring
+states them, with units and signs): the active-set iteration over the cached KKT operators,
+the clutch state machine, the lossy-mesh modes, the explicit non-linear viscous terms and the
+energy ledger. :class:`~awd_plant.driveline.network.Network` builds the configurations (KKT
+inverses) in Python and packs them into the ``cfg_*`` arrays; this module only evaluates them,
+so that a 1 ms step costs a few microseconds instead of tens. When the iteration needs a
+configuration not yet built, :func:`step_network` returns ``MISS`` without changing any state,
+having written the wanted modes and locks into ``out[1:]``; the caller builds it and calls
+again (the step is deterministic, so the retry takes the same path up to that point).
+
+Array layouts:
+    dims        ints: see ``DIMS`` (sizes and the offsets of the observation blocks)
+    cl_par      n_clutch × [law (0 commanded, 1 constant, 2 torque-sensing), value (Pa; the
+                preload for law 2), gain (Pa per N·m), threshold (Pa), kinetic N·m per Pa,
+                static N·m per Pa, sensing lag (s)]
+    cl_sense    n_clutch × [row, shaft] that a torque-sensing law reads (−1 otherwise)
+    vc_par      n_viscous × [b1 … b5, non-linear (1/0)]
+    caps        3 × n_clutch: pressure (Pa), kinetic and static capacity (N·m)
+    cfg_key     n_cfg × [mode of each lossy row …, stuck (1/0) of each clutch …]
+    cfg_k       n_cfg × (n + m_max + n_obs) × (n + n_drive + n_clutch + n_viscous): rows ω⁺,
+                then λ (padded to m_max with zeros), then the observations
+    acc         [loss (J), numerical (J)] accumulated since the ledger's reset
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+MODE_N, MODE_A, MODE_B, MODE_S = 0, 1, 2, 3
+MISS = -1
+DIMS = ("n", "n_lossy", "n_clutch", "n_viscous", "n_drive", "n_perm", "m_max", "n_mean",
+        "mean_ports", "mean_mesh_loss", "mean_drive", "mean_slip", "mean_damping",
+        "n_damping", "mean_vc", "rel", "slip", "vc", "end_rel", "end_slip", "end_vc",
+        "n_target")
+(N, N_LOSSY, N_CLUTCH, N_VISCOUS, N_DRIVE, N_PERM, M_MAX, N_MEAN, MEAN_PORTS, MEAN_MESH_LOSS,
+ MEAN_DRIVE, MEAN_SLIP, MEAN_DAMPING, N_DAMPING, MEAN_VC, REL, SLIP, VC, END_REL, END_SLIP,
+ END_VC, N_TARGET) = range(len(DIMS))
+
+
+@njit(cache=True)
+def _sign(x: float) -> float:
+    return 1.0 if x > 0.0 else -1.0
+
+
+@njit(cache=True)
+def _capacities(dims: np.ndarray, cl_par: np.ndarray, sensed: np.ndarray, caps: np.ndarray,
+                stuck: np.ndarray, live: np.ndarray, dirty: bool) -> None:
+    """Pressure of each pack from its law, its capacities, and which packs are live (can
+    transmit torque this step: engaged or stuck). Commanded and constant packs change only
+    with a command (``dirty``); torque-sensing ones every step."""
+    any_updated = False
+    for i in range(dims[N_CLUTCH]):
+        law = int(cl_par[i, 0])
+        if not dirty and law != 2:
+            continue
+        p = cl_par[i, 1] if law != 2 else cl_par[i, 1] + cl_par[i, 2] * abs(sensed[i])
+        engaged = p >= cl_par[i, 3] and p > 0.0
+        caps[0, i] = p
+        caps[1, i] = cl_par[i, 4] * p if engaged else 0.0
+        caps[2, i] = cl_par[i, 5] * p if engaged else 0.0
+        any_updated = True
+    if any_updated:
+        for i in range(dims[N_CLUTCH]):
+            live[i] = caps[2, i] > 0.0 or stuck[i]
+
+
+@njit(cache=True)
+def _find_config(dt: float, modes: np.ndarray, stuck: np.ndarray, cfg_dt: np.ndarray,
+                 cfg_key: np.ndarray) -> int:
+    n_l = modes.shape[0]
+    for c in range(cfg_dt.shape[0]):
+        if cfg_dt[c] != dt:
+            continue
+        same = True
+        for k in range(n_l):
+            if cfg_key[c, k] != modes[k]:
+                same = False
+                break
+        if same:
+            for i in range(stuck.shape[0]):
+                if cfg_key[c, n_l + i] != (1 if stuck[i] else 0):
+                    same = False
+                    break
+        if same:
+            return c
+    return MISS
+
+
+@njit(cache=True)
+def _update_clutches(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, tol: float,
+                     caps: np.ndarray, live: np.ndarray, stuck: np.ndarray,
+                     direction: np.ndarray, changes: np.ndarray, cfg_lock: np.ndarray) -> bool:
+    """A slipping pack whose slip reaches or crosses zero is re-solved stuck; a stuck one whose
+    torque exceeds the static capacity slips in that torque's direction (≤ 2 changes each)."""
+    n, m_max, n_cl = dims[N], dims[M_MAX], dims[N_CLUTCH]
+    obs = n + m_max
+    slip0 = obs + dims[SLIP]
+    # a stuck pack that still slips contradicts the other rows (a rig forcing a speed
+    # difference): release the one that slips most, in its direction of slip
+    worst, worst_slip = -1, 1e-12
+    for i in range(n_cl):
+        s = sol[slip0 + i]
+        if stuck[i] and changes[i] < 2 and abs(s) > abs(worst_slip):
+            worst, worst_slip = i, s
+    if worst >= 0 and abs(worst_slip) > 10.0 * tol:
+        stuck[worst] = False
+        direction[worst] = _sign(worst_slip)
+        changes[worst] += 1
+        return True
+    changed = False
+    for i in range(n_cl):
+        if not live[i] or changes[i] >= 2:
+            continue
+        sta = caps[2, i]
+        if stuck[i]:
+            pos = cfg_lock[c, i]
+            torque = 0.0 if pos < 0 else sol[n + pos] / dt
+            if abs(torque) > sta:
+                stuck[i] = False
+                direction[i] = _sign(torque)
+                changes[i] += 1
+                changed = True
+        elif sta > 0.0 and sol[slip0 + i] * direction[i] <= 0.0:
+            stuck[i] = True  # stays live: it is engaged
+            changes[i] += 1
+            changed = True
+    return changed
+
+
+@njit(cache=True)
+def _stuck_mesh_mode(k: int, c: int, sol: np.ndarray, n: int, rel: float, q_a: float,
+                     tol: float, eta_ab: np.ndarray, eta_ba: np.ndarray,
+                     cfg_mlock: np.ndarray) -> int:
+    """A stuck mesh stays stuck while its lock holds and its port efforts e_a = F + G,
+    e_b = F (F the mesh force, G the lock's) keep e_b/e_a within [η_ab, 1/η_ba]."""
+    if abs(rel) > 1e-12 and abs(rel) > tol:
+        return MODE_A if q_a > 0.0 else MODE_B  # the lock contradicts the other rows
+    pos = cfg_mlock[c, k]
+    e_b = sol[n + k]
+    e_a = e_b + (sol[n + pos] if pos >= 0 else 0.0)
+    sign = 1.0 if e_a + e_b >= 0.0 else -1.0
+    if sign * e_b < eta_ab[k] * sign * e_a:
+        return MODE_A  # port a overpowers what friction can hold: it drives
+    if sign * e_a < eta_ba[k] * sign * e_b:
+        return MODE_B
+    return MODE_S
+
+
+@njit(cache=True)
+def _update_meshes(dims: np.ndarray, c: int, sol: np.ndarray, eps: float, tol: float,
+                   modes: np.ndarray, flips: np.ndarray, start: np.ndarray,
+                   eta_ab: np.ndarray, eta_ba: np.ndarray, cfg_mlock: np.ndarray) -> bool:
+    """Keep each lossy mesh's mode while the power it assumes flows that way; when neither
+    direction holds, lock it if its relative motion stops within the step (else no power)."""
+    n, n_l = dims[N], dims[N_LOSSY]
+    obs = n + dims[M_MAX]
+    changed = False
+    for k in range(n_l):
+        if flips[k] > 3:
+            continue
+        mode = modes[k]
+        rel = sol[obs + dims[REL] + k]  # port a relative speed at the end of the step
+        lam = sol[n + k]
+        q_a = sol[obs + dims[MEAN_PORTS] + k] * lam  # energy given by port a, at ω̄
+        q_b = sol[obs + dims[MEAN_PORTS] + n_l + k] * lam
+        if mode == MODE_S:
+            new = _stuck_mesh_mode(k, c, sol, n, rel, q_a, tol, eta_ab, eta_ba, cfg_mlock)
+        elif mode == MODE_A:
+            new = mode if q_b <= 0.0 else (MODE_B if q_b > eps else MODE_N)
+        elif mode == MODE_B:
+            new = mode if q_a <= 0.0 else (MODE_A if q_a > eps else MODE_N)
+        else:
+            new = MODE_A if q_a > eps else (MODE_B if q_b > eps else MODE_N)
+        if new == mode:
+            continue
+        if MODE_A <= mode <= MODE_B and MODE_A <= new <= MODE_B and flips[k] >= 1:
+            rel0 = start[dims[END_REL] + k]
+            crossing = rel0 * rel <= 0.0 or abs(rel0) <= tol
+            new = MODE_S if crossing else MODE_N
+        flips[k] += 1
+        modes[k] = new
+        changed = True
+    return changed
+
+
+@njit(cache=True)
+def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndarray,
+            drive: np.ndarray, start: np.ndarray, stuck: np.ndarray, direction: np.ndarray,
+            live: np.ndarray, cl_torque: np.ndarray, vc_torque: np.ndarray,
+            vc_par: np.ndarray, target_rows: np.ndarray, jc_perm: np.ndarray,
+            cl_par: np.ndarray, cl_sense: np.ndarray, sensed: np.ndarray,
+            cfg_jt: np.ndarray, cfg_lock: np.ndarray, cfg_mlock: np.ndarray,
+            work: np.ndarray, acc: np.ndarray) -> None:
+    """Book the step's work and losses at ω̄ (network.py's module docstring) and advance the
+    torque-sensing packs' sensed torque."""
+    n, n_l, n_cl, n_d = dims[N], dims[N_LOSSY], dims[N_CLUTCH], dims[N_DRIVE]
+    obs = n + dims[M_MAX]
+    for i in range(n_cl):
+        if int(cl_par[i, 0]) == 2:
+            row, shaft = cl_sense[i, 0], cl_sense[i, 1]
+            measured = -cfg_jt[c, row, shaft] * sol[n + row] / dt
+            lag = cl_par[i, 6]
+            alpha = 1.0 if lag <= 0.0 else dt / (lag + dt)
+            sensed[i] += alpha * (measured - sensed[i])
+    for j in range(n_d):
+        work[j] += dt * sol[obs + dims[MEAN_DRIVE] + j] * drive[j]
+    for t in range(target_rows.shape[0]):
+        row = target_rows[t]
+        power = 0.0
+        for s in range(n):
+            power += jc_perm[row, s] * 0.5 * (omega[s] + sol[s])
+        work[n_d + t] -= sol[n + row] * power
+    loss = 0.0
+    for d in range(dims[N_DAMPING]):  # shaft, pack and viscous drag
+        v = sol[obs + dims[MEAN_DAMPING] + d]
+        loss += dt * v * v
+    numerical = 0.0
+    for k in range(n_l):
+        loss += sol[n + k] * sol[obs + dims[MEAN_MESH_LOSS] + k]
+        pos = cfg_mlock[c, k]
+        if pos >= 0:
+            numerical += sol[n + pos] * sol[obs + dims[MEAN_PORTS] + k]
+    for i in range(n_cl):
+        slip_mean = sol[obs + dims[MEAN_SLIP] + i]
+        if live[i]:
+            # Slipping packs: kinetic torque × mean slip (0 for stuck ones). A pack whose
+            # slip reversed within the step (it failed to lock at the crossing) applied the
+            # new direction's torque to the whole step: that work is the discrete event's,
+            # booked with the numerical terms as lock-ups are.
+            friction = dt * cl_torque[i] * slip_mean
+            if not stuck[i] and direction[i] * start[dims[END_SLIP] + i] < 0.0:
+                numerical += friction
+            else:
+                loss += friction
+        pos = cfg_lock[c, i]
+        if pos >= 0:
+            numerical += sol[n + pos] * slip_mean
+    for k in range(dims[N_VISCOUS]):
+        if vc_par[k, 5] != 0.0:
+            loss += dt * vc_torque[k] * sol[obs + dims[MEAN_VC] + k]
+    acc[0] += loss
+    acc[1] += numerical
+
+
+@njit(cache=True)
+def step_network(dt: float, eps: float, omega: np.ndarray, drive: np.ndarray,
+                 targets: np.ndarray, start: np.ndarray, dims: np.ndarray,
+                 eta_ab: np.ndarray, eta_ba: np.ndarray, cl_par: np.ndarray,
+                 cl_sense: np.ndarray, vc_par: np.ndarray, target_rows: np.ndarray,
+                 jc_perm: np.ndarray, cfg_dt: np.ndarray, cfg_key: np.ndarray,
+                 cfg_m: np.ndarray, cfg_k: np.ndarray, cfg_kt: np.ndarray,
+                 cfg_jt: np.ndarray, cfg_lock: np.ndarray, cfg_mlock: np.ndarray,
+                 stuck: np.ndarray, direction: np.ndarray, modes: np.ndarray,
+                 caps: np.ndarray, sensed: np.ndarray, live: np.ndarray, dirty: bool,
+                 sol: np.ndarray, cl_torque: np.ndarray, vc_torque: np.ndarray,
+                 work: np.ndarray, acc: np.ndarray, out: np.ndarray) -> int:
+    """Advance by dt: ``sol`` gets [ω⁺; λ (padded); observations], the state arrays their new
+    values, ``work``/``acc`` the ledger's increments. Returns the configuration used (≥ 0), or
+    ``MISS`` with nothing changed and the wanted key in ``out[1:]``."""
+    n, n_l, n_cl, n_vc, n_d = dims[N], dims[N_LOSSY], dims[N_CLUTCH], dims[N_VISCOUS], \
+        dims[N_DRIVE]
+    _capacities(dims, cl_par, sensed, caps, stuck, live, dirty)
+    # the iteration works on copies, so that a MISS leaves the state as it was
+    stuck_l, dir_l, modes_l = stuck.copy(), direction.copy(), modes.copy()
+    changes = np.zeros(n_cl, dtype=np.int64)
+    for i in range(n_cl):
+        s = start[dims[END_SLIP] + i]
+        if live[i] and not stuck_l[i] and s != 0.0:
+            dir_l[i] = _sign(s)
+    # explicit non-linear viscous torques at the slips of the step's start
+    n_nonlinear = 0
+    for k in range(n_vc):
+        vc_torque[k] = 0.0
+        if vc_par[k, 5] != 0.0:
+            n_nonlinear += 1
+            dw = start[dims[END_VC] + k]
+            s = 1.0 if dw >= 0.0 else -1.0
+            vc_torque[k] = (s * vc_par[k, 1] * dw * dw + vc_par[k, 2] * dw ** 3
+                            + s * vc_par[k, 3] * dw ** 4 + vc_par[k, 4] * dw ** 5)
+    flips = np.zeros(n_l, dtype=np.int64)
+    tol = 0.0  # what counts as zero relative speed: rounding on the largest shaft speed
+    for s in range(n):
+        tol = max(tol, abs(omega[s]))
+    tol = 1e-9 * (1.0 + tol)
+    x = np.empty(n + n_d + n_cl + n_vc)
+    x[:n] = omega
+    x[n:n + n_d] = drive
+    x[n + n_d + n_cl:] = vc_torque
+    n_rows = sol.shape[0]
+    obs = n + dims[M_MAX]
+    # Every iteration that changes something uses up one unit of a finite budget (two
+    # changes per clutch, four flips per mesh, one drop per viscous term), so this many
+    # iterations always reach a consistent set.
+    c = MISS
+    for _ in range(2 * n_cl + 4 * n_l + n_nonlinear + 2):
+        for i in range(n_cl):
+            cl_torque[i] = caps[1, i] * dir_l[i] if live[i] and not stuck_l[i] else 0.0
+        x[n + n_d:n + n_d + n_cl] = cl_torque
+        x[n + n_d + n_cl:] = vc_torque
+        c = _find_config(dt, modes_l, stuck_l, cfg_dt, cfg_key)
+        if c == MISS:
+            out[0] = MISS
+            out[1:1 + n_l] = modes_l
+            for i in range(n_cl):
+                out[1 + n_l + i] = 1 if stuck_l[i] else 0
+            return MISS
+        k_all, k_t = cfg_k[c], cfg_kt[c]
+        for r in range(n_rows):
+            v = 0.0
+            for j in range(x.shape[0]):
+                v += k_all[r, j] * x[j]
+            for t in range(dims[N_TARGET]):
+                row = target_rows[t]
+                v += k_t[r, row] * targets[row]
+            sol[r] = v
+        changed = False
+        if n_cl:
+            changed = _update_clutches(dims, c, sol, dt, tol, caps, live, stuck_l, dir_l,
+                                       changes, cfg_lock)
+        if n_l:
+            changed |= _update_meshes(dims, c, sol, eps, tol, modes_l, flips, start, eta_ab,
+                                      eta_ba, cfg_mlock)
+        for k in range(n_vc):
+            # a non-linear term whose slip reverses within the step would do negative work;
+            # near Δω = 0 it is O(Δω²), so it is dropped for that step
+            if vc_torque[k] != 0.0 and start[dims[END_VC] + k] * sol[obs + dims[VC] + k] < 0.0:
+                vc_torque[k] = 0.0
+                changed = True
+        if not changed:
+            break
+    stuck[:] = stuck_l
+    direction[:] = dir_l
+    modes[:] = modes_l
+    _commit(dims, c, sol, dt, omega, drive, start, stuck, direction, live, cl_torque,
+            vc_torque, vc_par, target_rows, jc_perm, cl_par, cl_sense, sensed, cfg_jt,
+            cfg_lock, cfg_mlock, work, acc)
+    out[0] = c
+    return c
