@@ -15,9 +15,53 @@ K in rad/s/√(N·m). TR·SR ≤ 1 in the tables, so the converter only ever dis
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def engine_torque(speed: float, throttle: float, max_power: float, speed_at_max_power: float,
+                  max_speed: float, stall_speed: float, p1: float, p2: float,
+                  p3: float) -> float:
+    """τ(Ω, θ) in N·m (module docstring); θ is clipped to [0, 1]."""
+    if speed < stall_speed or speed > max_speed or speed < 0.0:
+        return 0.0
+    th = min(max(throttle, 0.0), 1.0)
+    w = speed / speed_at_max_power
+    return th * max_power * (p1 + p2 * w - p3 * w * w) / speed_at_max_power
+
+
+@njit(cache=True)
+def interp(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
+    """Linear interpolation in an ascending table, held constant beyond its ends."""
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[-1]:
+        return ys[-1]
+    k = np.searchsorted(xs, x, side="right") - 1
+    t = (x - xs[k]) / (xs[k + 1] - xs[k])
+    return ys[k] + t * (ys[k + 1] - ys[k])
+
+
+@njit(cache=True)
+def converter_torques(pump: float, turbine: float, tables: np.ndarray) -> tuple[float, float]:
+    """(τ_pump absorbed, τ_turbine delivered) in N·m (module docstring); ``tables`` rows:
+    speed ratio, capacity factor K, torque ratio TR."""
+    if pump <= 0.0 and turbine <= 0.0:
+        return 0.0, 0.0
+    if turbine <= pump:
+        sr = max(turbine, 0.0) / pump
+        k = interp(tables[0], tables[1], sr)
+        t_pump = (pump / k) ** 2
+        return t_pump, interp(tables[0], tables[2], sr) * t_pump
+    sr_inv = max(pump, 0.0) / turbine
+    k = interp(tables[0], tables[1], sr_inv)
+    t = -((turbine / k) ** 2)
+    return t, t
 
 
 @dataclass(frozen=True)
@@ -36,24 +80,15 @@ class GenericEngine:
         w = speed / self.speed_at_max_power
         return self.max_power * (self.p1 * w + self.p2 * w * w - self.p3 * w**3)
 
+    @property
+    def curve(self) -> tuple[float, ...]:
+        """The torque curve's parameters, in :func:`engine_torque`'s order after (Ω, θ)."""
+        return (self.max_power, self.speed_at_max_power, self.max_speed, self.stall_speed,
+                self.p1, self.p2, self.p3)
+
     def torque(self, speed: float, throttle: float) -> float:
         """τ(Ω, θ) in N·m; θ is clipped to [0, 1]."""
-        if speed < self.stall_speed or speed > self.max_speed or speed < 0.0:
-            return 0.0
-        th = min(max(throttle, 0.0), 1.0)
-        w = speed / self.speed_at_max_power
-        return th * self.max_power * (self.p1 + self.p2 * w - self.p3 * w * w) / (
-            self.speed_at_max_power)
-
-
-def _interp(xs: tuple[float, ...], ys: tuple[float, ...], x: float) -> float:
-    if x <= xs[0]:
-        return ys[0]
-    if x >= xs[-1]:
-        return ys[-1]
-    k = bisect.bisect_right(xs, x) - 1
-    t = (x - xs[k]) / (xs[k + 1] - xs[k])
-    return ys[k] + t * (ys[k + 1] - ys[k])
+        return engine_torque(speed, throttle, *self.curve)
 
 
 @dataclass(frozen=True)
@@ -64,16 +99,11 @@ class TorqueConverter:
     capacity_factor: tuple[float, ...] = (13.0, 13.5, 14.5, 15.5, 17.0, 20.0, 28.0, 60.0)
     torque_ratio: tuple[float, ...] = (2.2, 1.6, 1.3, 1.15, 1.0, 1.0, 1.0, 1.0)
 
+    @cached_property
+    def tables(self) -> np.ndarray:
+        """3 × n: speed ratio, K, TR (what :func:`converter_torques` reads)."""
+        return np.array([self.speed_ratio, self.capacity_factor, self.torque_ratio], dtype=float)
+
     def torques(self, pump: float, turbine: float) -> tuple[float, float]:
         """(τ_pump absorbed, τ_turbine delivered) in N·m for pump and turbine speeds (rad/s)."""
-        if pump <= 0.0 and turbine <= 0.0:
-            return 0.0, 0.0
-        if turbine <= pump:
-            sr = max(turbine, 0.0) / pump
-            k = _interp(self.speed_ratio, self.capacity_factor, sr)
-            t_pump = (pump / k) ** 2
-            return t_pump, _interp(self.speed_ratio, self.torque_ratio, sr) * t_pump
-        sr_inv = max(pump, 0.0) / turbine
-        k = _interp(self.speed_ratio, self.capacity_factor, sr_inv)
-        t = -((turbine / k) ** 2)
-        return t, t
+        return converter_torques(pump, turbine, self.tables)

@@ -124,7 +124,8 @@ def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
 
 
 def coupling_names(car: Vehicle) -> list[str]:
-    """The layout's clutches (wheel brakes included), as /vehicle/driveline names them."""
+    """The layout's clutches (not the wheel brakes the vehicle adds), as /vehicle/driveline
+    names them."""
     return [c.name for c in car.layout.elements if isinstance(c, Clutch)]
 
 
@@ -142,10 +143,9 @@ def _frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float]
         speeds.append(car.engine_speed)
         torques.append(car.engine_torque)
     names += couplings
-    for name in couplings:
-        status = net.clutch(name)
-        speeds.append(status.slip)
-        torques.append(status.torque)
+    slips, transmitted = net.clutch_slips_torques(couplings)
+    speeds += slips.tolist()
+    torques += transmitted.tolist()
     wheel = car.wheel_array
     return Frame(
         stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),

@@ -38,6 +38,7 @@ from .driveline.elements import (
     TorqueSource,
 )
 from .driveline.network import Network
+from .driveline.network_kernel import MISS
 from .engine import GenericEngine, TorqueConverter
 from .road import Road
 from .steering import ackermann
@@ -227,9 +228,17 @@ class Vehicle:
         self.surfaces = surfaces
         self.net = Network(vehicle_layout(layout, params))
         self.body = BodyState()
-        self.engine_speed = params.initial_engine_speed
-        self.engine_torque = 0.0
-        self.neutral = False  # gearbox in neutral: the engine drives nothing
+        # the powertrain for the kernel: [mode (0 neutral, 1 engine on the gearbox, 2 through
+        # the torque converter), engine shaft, turbine shaft, source, engine inertia, curve…]
+        tc = params.torque_converter
+        shafts = self.net.shaft_names
+        self._pt = np.array([
+            1.0 if tc is None else 2.0, shafts.index("engine") if tc is None else -1,
+            shafts.index("turbine") if tc is not None else -1,
+            self.net.source_index(f"{self.net.layout.ports['powertrain']}_torque"),
+            params.engine.inertia, *params.engine.curve])
+        self._tc_tables = tc.tables if tc is not None else np.zeros((3, 1))
+        self._pt_state = np.array([params.initial_engine_speed, 0.0])  # Ω_engine, τ_engine
         self.traction_control: TractionControl | None = None  # the engine's TCS, when on
         self.time = 0.0
         self._wheel_shaft = {w: layout.ports[f"wheel_{w}"] for w in WHEELS}
@@ -242,6 +251,10 @@ class Vehicle:
                              if self._wheel_shaft[w] in (*r.port_a, *r.port_b)]
                          for w in WHEELS}
         self._arrays(params, road, surfaces)
+        pairs = [(e, self._wheel_shaft[w], k) for k, w in enumerate(WHEELS)
+                 for e in self._drivers[w]]
+        self._driver_rows = self.net.row_index([e for e, _, _ in pairs], [s for _, s, _ in pairs])
+        self._driver_wheel = np.array([k for _, _, k in pairs], dtype=np.int64)
         self._actuators = {a.name: ActuatorModel(a, 1e-3) for a in layout.actuators.values()}
         self._dynamic_actuators = [(n, m) for n, m in self._actuators.items() if not m.ideal]
         self.wheels = {w: WheelState(self, i) for i, w in enumerate(WHEELS)}
@@ -273,6 +286,10 @@ class Vehicle:
         self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
                                     for w in WHEELS])
         self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
+        self._kernel_args = (self._pt, self._tc_tables, self._pt_state, self.body.a,
+                             self._wheel, self._steer4, self._par, self._geo, self._mf,
+                             self._seg, self._default_surface, self._arctan, self._load,
+                             self._wheel_idx, self._load_idx)
 
     # --- helpers ------------------------------------------------------------------------
 
@@ -315,8 +332,8 @@ class Vehicle:
     def hub_torques(self) -> list[float]:
         """Drive torque (N·m) the driveline delivered into each wheel (fl, fr, rl, rr) in the
         last step."""
-        return [sum(self.net.element_torque(e, self._wheel_shaft[w]) for e in self._drivers[w])
-                for w in WHEELS]
+        return np.bincount(self._driver_wheel, self.net.row_torques(self._driver_rows),
+                           minlength=4).tolist()
 
     @property
     def speed(self) -> float:
@@ -329,11 +346,7 @@ class Vehicle:
         if driver.steer != self._steer_in:
             self._steer_in = driver.steer
             self._steer4[:2] = ackermann(driver.steer, p.track, p.wheelbase)
-        omega = self.net.omega[self._wheel_idx]
-        fxb, fyb, mz = kernel.tyre_forces(
-            self.body.a, self._wheel, omega, self._steer4, self._par, self._geo, self._mf,
-            self._seg, self._default_surface, self._arctan, self._load)
-        self.net.set_source_values(self._load_idx, self._load)
+        net = self.net
         if driver.brake != self._brake:
             self._brake = driver.brake
             pedal = min(max(driver.brake, 0.0), 1.0)
@@ -346,27 +359,37 @@ class Vehicle:
                 self.net.set_command(name, act.value)
         throttle = driver.throttle
         if self.traction_control is not None:
-            throttle *= self.traction_control.step(float(omega.max()) * self.params.tyre.radius,
-                                                   self.body.vx, dt)
-        self._drive(dt, throttle)
-        self.net.step(dt)
-        kernel.advance_body(self.body.a, self._wheel, self.net.omega[self._wheel_idx],
-                            self._par, fxb, fyb, mz, dt)
+            fastest = float(net.omega[self._wheel_idx].max()) * self.params.tyre.radius
+            throttle *= self.traction_control.step(fastest, self.body.vx, dt)
+        # powertrain, tyres, driveline and body in one compiled call (vehicle_kernel.py)
+        net._prepare_step()
+        eps = net.power_threshold * dt
+        while (index := kernel.physics_step(dt, eps, throttle, *self._kernel_args,
+                                            *net._args)) == MISS:
+            net._add_wanted_config(dt)
+        net._finish_step(dt, index)
         self.time += dt
 
-    def _drive(self, dt: float, throttle: float) -> None:
-        p = self.params
-        if self.neutral:
-            self.engine_torque = 0.0
-            self.net.set_input(f"{self.net.layout.ports['powertrain']}_torque", 0.0)
-            return
-        if p.torque_converter is None:
-            self.engine_speed = self.net.speed("engine")
-            self.engine_torque = p.engine.torque(self.engine_speed, throttle)
-            self.net.set_input("engine_torque", self.engine_torque)
-            return
-        self.engine_torque = p.engine.torque(self.engine_speed, throttle)
-        pump, turbine = p.torque_converter.torques(self.engine_speed, self.net.speed("turbine"))
-        self.net.set_input("turbine_torque", turbine)
-        self.engine_speed = max(0.0, self.engine_speed
-                                + dt * (self.engine_torque - pump) / p.engine.inertia)
+    @property
+    def engine_speed(self) -> float:
+        """rad/s; on the gearbox's input shaft when there is no torque converter."""
+        return float(self._pt_state[0])
+
+    @engine_speed.setter
+    def engine_speed(self, value: float) -> None:
+        self._pt_state[0] = value
+
+    @property
+    def engine_torque(self) -> float:
+        """The engine's brake torque in the last step, N·m."""
+        return float(self._pt_state[1])
+
+    @property
+    def neutral(self) -> bool:
+        """Gearbox in neutral: the engine drives nothing."""
+        return self._pt[0] == 0.0
+
+    @neutral.setter
+    def neutral(self, value: bool) -> None:
+        self._pt[0] = 0.0 if value else (1.0 if self.params.torque_converter is None else 2.0)
+

@@ -21,6 +21,9 @@ import math
 import numpy as np
 from numba import njit
 
+from .driveline.network_kernel import MISS, step_network
+from .engine import converter_torques, engine_torque
+
 KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE, ANGLE = range(9)
 
 
@@ -117,3 +120,60 @@ def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np
         wheel[i, KAPPA] += dt * (omega[i] * radius - vcx - damp * wheel[i, KAPPA]) / lx
         wheel[i, TAN_ALPHA] += dt * (-vcy - damp * wheel[i, TAN_ALPHA]) / ly
         wheel[i, ANGLE] += dt * omega[i]
+
+
+@njit(cache=True)
+def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.ndarray,
+                 pt_state: np.ndarray, body: np.ndarray, wheel: np.ndarray,
+                 steer: np.ndarray, par: np.ndarray, geo: np.ndarray, mf: np.ndarray,
+                 seg: np.ndarray, default_surface: int, arctan_law: bool, load: np.ndarray,
+                 wheel_idx: np.ndarray, load_idx: np.ndarray, omega: np.ndarray,
+                 omega_start: np.ndarray, drive: np.ndarray, targets: np.ndarray,
+                 end: np.ndarray, dims: np.ndarray, eta: np.ndarray, cl_par: np.ndarray,
+                 vc_par: np.ndarray, jc_perm: np.ndarray, cfg_dt: np.ndarray,
+                 cfg_i: np.ndarray, cfg_f: np.ndarray, flags: np.ndarray,
+                 cl_state: np.ndarray, modes: np.ndarray, istate: np.ndarray,
+                 scratch: np.ndarray, ledger: np.ndarray, out: np.ndarray) -> int:
+    """One physics step in one call: the powertrain's torque into the driveline, tyre forces at
+    the present state and their torques into the wheel-load sources, the driveline step
+    (network_kernel.step_network, whose arrays follow ``load_idx``), then the body, the tyre
+    slips with the new wheel speeds and the engine speed. Returns step_network's answer; on
+    ``MISS`` only pure functions of the state were evaluated (nothing changed), so the caller
+    builds the configuration and calls again.
+
+    Powertrain (engine.py's equations), ``pt`` = [mode, engine shaft, turbine shaft, source,
+    J_engine, curve (GenericEngine.curve)…], ``pt_state`` = [Ω_engine, τ_engine]: mode 0
+    neutral (no torque, Ω held); 1 the engine on the gearbox's input shaft (Ω = its speed);
+    2 through the torque converter (``tc``: its tables), J·dΩ/dt = τ_engine − τ_pump, explicit,
+    Ω ≥ 0, and the turbine torque drives the gearbox."""
+    mode, source = int(pt[0]), int(pt[3])
+    speed, torque = pt_state[0], 0.0
+    if mode == 1:
+        speed = omega[int(pt[1])]
+    if mode != 0:
+        torque = engine_torque(speed, throttle, pt[5], pt[6], pt[7], pt[8], pt[9], pt[10],
+                               pt[11])
+    drive[source] = torque
+    if mode == 2:
+        pump, turbine = converter_torques(speed, omega[int(pt[2])], tc)
+        drive[source] = turbine
+        new_speed = max(0.0, speed + dt * (torque - pump) / pt[4])
+    else:
+        new_speed = speed
+    omega_w = np.empty(4)
+    for i in range(4):
+        omega_w[i] = omega[wheel_idx[i]]
+    fxb, fyb, mz = tyre_forces(body, wheel, omega_w, steer, par, geo, mf, seg,
+                               default_surface, arctan_law, load)
+    for i in range(4):
+        drive[load_idx[i]] = load[i]
+    c = step_network(dt, eps, omega, omega_start, drive, targets, end, dims, eta, cl_par,
+                     vc_par, jc_perm, cfg_dt, cfg_i, cfg_f, flags, cl_state, modes, istate,
+                     scratch, ledger, out)
+    if c == MISS:
+        return MISS
+    for i in range(4):
+        omega_w[i] = omega[wheel_idx[i]]
+    advance_body(body, wheel, omega_w, par, fxb, fyb, mz, dt)
+    pt_state[0], pt_state[1] = new_speed, torque
+    return c

@@ -240,8 +240,8 @@ class Network:
         self._ca = self._matrix([self._vector(r.port_a) for r in rows])
         self._cb = self._matrix([self._vector(r.port_b) for r in rows])
         self._jc_perm = self._ca + self._cb
-        self._eta_ab = np.array([r.eta_ab for r in rows])
-        self._eta_ba = np.array([r.eta_ba for r in rows])
+        self._eta = np.array([[r.eta_ab for r in rows], [r.eta_ba for r in rows]]).reshape(2, -1)
+        self._eta_ab, self._eta_ba = self._eta  # views
         self._lossy = [i for i, r in enumerate(rows) if r.lossy]  # = range(n_lossy)
         self._n_lossy = n_l = len(self._lossy)
         self._lossy_cab = np.vstack([self._ca[:n_l], self._cb[:n_l]])
@@ -262,8 +262,11 @@ class Network:
         self._clutch_index = {c.name: i for i, c in enumerate(self._clutches)}
         self._cl = self._matrix([self._pair(c.a, c.b) for c in self._clutches])
         n_cl = len(self._clutches)
-        self._stuck = np.zeros(n_cl, dtype=bool)
-        self._direction = np.zeros(n_cl)
+        self._flags = np.zeros((2, n_cl), dtype=bool)
+        self._stuck, self._live_mask = self._flags  # views: stuck; engaged or stuck
+        self._cl_state = np.zeros((5, n_cl))  # views below and in the kernel's docstring
+        self._pressure, self._cap_kin, self._cap_sta, self._direction, self._sensed = \
+            self._cl_state
         # a force-commanded pack's pressure is F/A; a pressure-commanded one's is its command
         self._per_command = [
             1.0 / c.friction.piston_area
@@ -271,9 +274,6 @@ class Network:
             and layout.actuators[c.pressure.actuator].kind == "force" else 1.0
             for c in self._clutches]
         self._cl_drag = np.array([c.friction.viscous_drag for c in self._clutches])
-        self._caps = np.zeros((3, n_cl))  # pressure (Pa), kinetic, static capacity (N·m)
-        self._pressure, self._cap_kin, self._cap_sta = self._caps  # views
-        self._sensed = np.zeros(n_cl)
         for i in range(n_cl):
             self._damping += self._cl_drag[i] * np.outer(self._cl[i], self._cl[i])
         self._viscous = [e for e in layout.elements if isinstance(e, ViscousCoupling)]
@@ -315,16 +315,13 @@ class Network:
         o = self._obs
         self._end_rel, self._end_slip, self._end_vc = (
             slice(p.start - self._n_mean, p.stop - self._n_mean) for p in (o.rel, o.slip, o.vc))
-        self._live_mask = np.zeros(len(self._clutches), dtype=bool)
-        self._commands_dirty = True
-        self._end_last: np.ndarray | None = None  # the last step's end observations
         self._build_kernel_data()
 
     def _build_kernel_data(self) -> None:
         """The flat arrays network_kernel.step_network works on (layouts in its docstring)."""
-        o, n_cl, n_l = self._obs, len(self._clutches), self._n_lossy
+        o, n_cl, n_l, n = self._obs, len(self._clutches), self._n_lossy, self._n
         self._m_max = self._n_perm + n_cl + n_l  # every row, lock and mesh lock active
-        dims = {"n": self._n, "n_lossy": n_l, "n_clutch": n_cl, "n_viscous": len(self._viscous),
+        dims = {"n": n, "n_lossy": n_l, "n_clutch": n_cl, "n_viscous": len(self._viscous),
                 "n_drive": len(self._drive_value), "n_perm": self._n_perm, "m_max": self._m_max,
                 "n_mean": self._n_mean, "mean_ports": o.mean_ports.start,
                 "mean_mesh_loss": o.mean_mesh_loss.start, "mean_drive": o.mean_drive.start,
@@ -334,9 +331,8 @@ class Network:
                 "vc": o.vc.start, "end_rel": self._end_rel.start,
                 "end_slip": self._end_slip.start, "end_vc": self._end_vc.start,
                 "n_target": len(self._target_rows)}
-        self._dims = np.array([dims[name] for name in DIMS], dtype=np.int64)
+        sense = np.full((n_cl, 2), -1, dtype=np.int64)
         self._cl_par = np.zeros((n_cl, 7))
-        self._cl_sense = np.full((n_cl, 2), -1, dtype=np.int64)
         for i, c in enumerate(self._clutches):
             f, law = c.friction, c.pressure
             kin, sta = f.capacity_per_pascal()
@@ -346,24 +342,37 @@ class Network:
             elif isinstance(law, TorqueSensingPressure):
                 self._cl_par[i, :3] = 2.0, law.preload, law.gain
                 self._cl_par[i, 6] = law.lag
-                self._cl_sense[i] = self._row_of_element[law.element], self._index[law.shaft]
+                sense[i] = self._row_of_element[law.element], self._index[law.shaft]
+        self._dims = np.array([*(dims[name] for name in DIMS), *sense.ravel(),
+                               *self._target_rows], dtype=np.int64)
         self._vc_par = np.array([[*v.coefficients, 1.0 if any(v.coefficients[1:]) else 0.0]
                                  for v in self._viscous]).reshape(-1, 6)
-        self._target_array = np.array(self._target_rows, dtype=np.int64)
         n_obs = self._mean_rows.shape[0] + self._end_rows.shape[0]
-        rows, cols = self._n + self._m_max + n_obs, self._n + len(self._drive_value) + n_cl + \
-            len(self._viscous)
-        self._kc = {"dt": np.zeros(0), "key": np.zeros((0, n_l + n_cl), dtype=np.int64),
-                    "m": np.zeros(0, dtype=np.int64), "k": np.zeros((0, rows, cols)),
-                    "kt": np.zeros((0, rows, self._n_perm)),
-                    "jt": np.zeros((0, self._m_max, self._n)),
-                    "lock": np.zeros((0, n_cl), dtype=np.int64),
-                    "mesh_lock": np.zeros((0, n_l), dtype=np.int64)}
-        self._sol = np.zeros(rows)
-        self._end_offset = self._n + self._m_max + self._n_mean
-        self._cl_buffer = np.zeros(n_cl)
-        self._vc_buffer = np.zeros(len(self._viscous))
+        rows = n + self._m_max + n_obs
+        cols = n + len(self._drive_value) + n_cl + len(self._viscous) + self._n_perm
+        self._cfg_dt = np.zeros(0)
+        self._cfg_i = np.zeros((0, 1 + 2 * (n_l + n_cl)), dtype=np.int64)
+        self._cfg_f = np.zeros((0, rows + self._m_max, cols))
+        self._scratch = np.zeros(rows + n_cl + len(self._viscous))
+        self._sol = self._scratch[:rows]
+        self._cl_buffer = self._scratch[rows: rows + n_cl]
+        self._vc_buffer = self._scratch[rows + n_cl:]
+        self._omega_start = np.zeros(n)
+        self._end = np.zeros(self._end_rows.shape[0])  # the last step's end observations
+        self._istate = np.array([1, 0], dtype=np.int64)
+        self._ledger = np.zeros(len(self._drive_value) + len(self._target_rows) + 2)
+        self._work, self._acc = self._ledger[:-2], self._ledger[-2:]  # views
         self._kernel_out = np.zeros(1 + n_l + n_cl, dtype=np.int64)
+        self._kernel_args()
+
+    def _kernel_args(self) -> None:
+        """The arrays step_network takes after (dt, eps), as one tuple: the same objects every
+        step (the kernel updates them in place) until a configuration is added."""
+        self._args = (self.omega, self._omega_start, self._drive_value, self._targets,
+                      self._end, self._dims, self._eta, self._cl_par, self._vc_par,
+                      self._jc_perm, self._cfg_dt, self._cfg_i, self._cfg_f, self._flags,
+                      self._cl_state, self._modes, self._istate, self._scratch, self._ledger,
+                      self._kernel_out)
 
     def _check_rank(self, rows: list[ConstraintRow]) -> None:
         """Refuse over-constrained layouts, naming the redundant elements (document order)."""
@@ -433,7 +442,7 @@ class Network:
         for i, c in enumerate(self._clutches):
             if isinstance(c.pressure, ActuatorPressure):
                 self._cl_par[i, 1] = self.commands[c.pressure.actuator] * self._per_command[i]
-        self._commands_dirty = True
+        self._istate[0] = 1  # the commands changed: recompute the packs' capacities
 
     def set_speeds(self, speeds: dict[str, float]) -> None:
         """Prescribe some shaft speeds; the others follow the permanent constraints.
@@ -462,9 +471,8 @@ class Network:
         if residual.size and np.abs(residual).max() > 1e-8 * (1.0 + np.abs(omega).max()):
             worst = self._rows[int(np.abs(residual).argmax())].element
             raise ValueError(f"the speeds {speeds} contradict element {worst!r}")
-        self.omega = omega
-        self._end_last = None
-        self._commands_dirty = True  # recompute the live packs
+        self.omega[:] = omega
+        self._istate[:] = 1, 0  # recompute the live packs; no last step to start from
         for i in range(len(self._clutches)):
             self._stuck[i] = False
             self._direction[i] = float(np.sign(self._cl[i] @ omega))
@@ -472,8 +480,7 @@ class Network:
 
     def reset_ledger(self) -> None:
         """Start the energy ledger afresh from the present state."""
-        self._work = np.zeros(len(self._sources) + len(self._tactuators) + len(self._target_rows))
-        self._acc = np.zeros(2)  # loss, numerical (J)
+        self._ledger[:] = 0.0
         self._kinetic_initial = self.kinetic_energy()
 
     @property
@@ -527,6 +534,29 @@ class Network:
             return float(self._tact_dir[k, i] * self._tact_value[k])
         row = self._row_of_element[element]
         return float(-last.config.jt[row, i] * last.lam[row] / last.dt)
+
+    def row_index(self, elements: list[str], shafts: list[str]) -> tuple[np.ndarray, np.ndarray]:
+        """For :meth:`row_torques`: the rows of constraint elements and the shafts paired."""
+        return (np.array([self._row_of_element[e] for e in elements], dtype=np.int64),
+                np.array([self._index[s] for s in shafts], dtype=np.int64))
+
+    def row_torques(self, index: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        """:meth:`element_torque` of many constraint elements at once (``index`` from
+        :meth:`row_index`): the torque (N·m) each applied to its shaft in the last step."""
+        rows, shafts = index
+        last = self._last
+        if last.lam is None or last.config is None:
+            return np.zeros(len(rows))
+        return -last.config.jt[rows, shafts] * last.lam[rows] / last.dt
+
+    def clutch_slips_torques(self, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
+        """The named clutches' slips ω_a − ω_b (rad/s, now) and the torques they transmitted
+        a → b in the last step (N·m): :meth:`clutch`'s figures for many at once."""
+        index = [self._clutch_index[name] for name in names]
+        slips = self._cl[index] @ self.omega
+        if self._last.lam is None:
+            return slips, np.zeros(len(index))
+        return slips, self._transmitted()[index]
 
     def clutch(self, name: str) -> ClutchStatus:
         i = self._clutch_index[name]
@@ -672,34 +702,28 @@ class Network:
 
     def _pack_config(self, dt: float, modes: tuple[int, ...], stuck: tuple[bool, ...],
                      cfg: _Config) -> None:
-        """Append a configuration to the kernel's arrays (rows ω⁺, λ padded to m_max, obs)."""
+        """Append a configuration to the kernel's arrays (layouts in its docstring)."""
         n, m, m_max = self._n, cfg.m, self._m_max
-        rows = n + m_max + (cfg.k_all.shape[0] - n - m)
-
-        def padded(block: np.ndarray) -> np.ndarray:
-            out = np.zeros((rows, block.shape[1]))
-            out[: n + m] = block[: n + m]
-            out[n + m_max:] = block[n + m:]
-            return out
-
-        jt = np.zeros((m_max, n))
-        jt[:m] = cfg.jt
-        lock = np.full(len(self._clutches), -1, dtype=np.int64)
+        rows = self._cfg_f.shape[1] - m_max
+        f = np.zeros(self._cfg_f.shape[1:])
+        n_x = cfg.k_all.shape[1]
+        for block, col in ((cfg.k_all, 0), (cfg.k_target, n_x)):
+            width = block.shape[1]
+            f[: n + m, col: col + width] = block[: n + m]
+            f[n + m_max: rows, col: col + width] = block[n + m:]
+        f[rows: rows + m, :n] = cfg.jt
+        lock = [-1] * len(self._clutches)
         for c, pos in cfg.lock_pos.items():
             lock[c] = pos
-        mesh_lock = np.full(self._n_lossy, -1, dtype=np.int64)
+        mesh_lock = [-1] * self._n_lossy
         for k, pos in cfg.mesh_lock_pos.items():
             mesh_lock[k] = pos
-        key = np.array([*modes, *(1 if x else 0 for x in stuck)], dtype=np.int64)
-        k = self._kc
-        k["dt"] = np.append(k["dt"], dt)
-        k["key"] = np.vstack([k["key"], key[None, :]])
-        k["m"] = np.append(k["m"], m)
-        k["k"] = np.concatenate([k["k"], padded(cfg.k_all)[None]])
-        k["kt"] = np.concatenate([k["kt"], padded(cfg.k_target)[None]])
-        k["jt"] = np.concatenate([k["jt"], jt[None]])
-        k["lock"] = np.vstack([k["lock"], lock[None, :]])
-        k["mesh_lock"] = np.vstack([k["mesh_lock"], mesh_lock[None, :]])
+        ints = np.array([m, *modes, *(1 if x else 0 for x in stuck), *lock, *mesh_lock],
+                        dtype=np.int64)
+        self._cfg_dt = np.append(self._cfg_dt, dt)
+        self._cfg_i = np.vstack([self._cfg_i, ints[None, :]])
+        self._cfg_f = np.concatenate([self._cfg_f, f[None]])
+        self._kernel_args()
 
     @property
     def _live(self) -> list[int]:
@@ -710,33 +734,29 @@ class Network:
         """Advance the network by dt seconds (network_kernel.step_network)."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
-        start = self._end_last  # the present ω's observations, from the last step
-        if start is None:
-            start = self._end_rows @ self.omega
-        k, out = self._kc, self._kernel_out
+        self._prepare_step()
+        while (index := step_network(dt, self.power_threshold * dt, *self._args)) == MISS:
+            self._add_wanted_config(dt)
+        self._finish_step(dt, index)
+
+    def _prepare_step(self) -> None:
+        if not self._istate[1]:  # no last step: the present ω's observations
+            self._end[:] = self._end_rows @ self.omega
+
+    def _add_wanted_config(self, dt: float) -> None:
+        """Build the configuration the kernel asked for (it returned MISS)."""
+        wanted = self._kernel_out[1:].tolist()
         n_l = self._n_lossy
-        while True:
-            index = step_network(
-                dt, self.power_threshold * dt, self.omega, self._drive_value, self._targets,
-                start, self._dims, self._eta_ab, self._eta_ba, self._cl_par, self._cl_sense,
-                self._vc_par, self._target_array, self._jc_perm, k["dt"], k["key"], k["m"],
-                k["k"], k["kt"], k["jt"], k["lock"], k["mesh_lock"], self._stuck,
-                self._direction, self._modes, self._caps, self._sensed, self._live_mask,
-                self._commands_dirty, self._sol, self._cl_buffer, self._vc_buffer, self._work,
-                self._acc, out)
-            if index != MISS:
-                break
-            wanted = out[1:].tolist()
-            self._config_index(dt, tuple(wanted[:n_l]), tuple(bool(x) for x in wanted[n_l:]))
-        self._commands_dirty = False
+        self._config_index(dt, tuple(wanted[:n_l]), tuple(bool(x) for x in wanted[n_l:]))
+
+    def _finish_step(self, dt: float, index: int) -> None:
+        """What the queries read of the step the kernel took with configuration ``index``."""
         cfg = self._config_list[index]
-        n, sol = self._n, self._sol
         last = self._last
-        last.dt, last.config, last.omega_start = dt, cfg, self.omega
-        last.lam = sol[n: n + cfg.m]
+        last.dt, last.config, last.omega, last.omega_start = dt, cfg, self.omega, \
+            self._omega_start
+        last.lam = self._sol[self._n: self._n + cfg.m]
         last.cl_torque, last.vc_torque = self._cl_buffer, self._vc_buffer
-        self.omega = last.omega = sol[:n].copy()
-        self._end_last = sol[self._end_offset:].copy()
         self.time += dt
 
     def _reversed(self, start_slips: list[float]) -> set[int]:

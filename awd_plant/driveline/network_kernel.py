@@ -10,18 +10,27 @@ configuration not yet built, :func:`step_network` returns ``MISS`` without chang
 having written the wanted modes and locks into ``out[1:]``; the caller builds it and calls
 again (the step is deterministic, so the retry takes the same path up to that point).
 
-Array layouts:
-    dims        ints: see ``DIMS`` (sizes and the offsets of the observation blocks)
+Array layouts (the state arrays are shared with the Network, which keeps views of them):
+    dims        ints: the ``DIMS`` sizes and offsets, then each clutch's sensed [row, shaft]
+                (−1 unless its law is torque-sensing), then the speed-source rows
+    eta         2 × n_perm: η_ab, η_ba of every row
     cl_par      n_clutch × [law (0 commanded, 1 constant, 2 torque-sensing), value (Pa; the
                 preload for law 2), gain (Pa per N·m), threshold (Pa), kinetic N·m per Pa,
                 static N·m per Pa, sensing lag (s)]
-    cl_sense    n_clutch × [row, shaft] that a torque-sensing law reads (−1 otherwise)
     vc_par      n_viscous × [b1 … b5, non-linear (1/0)]
-    caps        3 × n_clutch: pressure (Pa), kinetic and static capacity (N·m)
-    cfg_key     n_cfg × [mode of each lossy row …, stuck (1/0) of each clutch …]
-    cfg_k       n_cfg × (n + m_max + n_obs) × (n + n_drive + n_clutch + n_viscous): rows ω⁺,
-                then λ (padded to m_max with zeros), then the observations
-    acc         [loss (J), numerical (J)] accumulated since the ledger's reset
+    cfg_dt      n_cfg: the step each configuration was built for (s)
+    cfg_i       n_cfg × [m, key (mode of each lossy row, then 1/0 stuck of each clutch), lock
+                row of each clutch (−1: none), lock row of each lossy mesh (−1: none)]
+    cfg_f       n_cfg × (R + m_max) × (C + n_perm): rows 0…R−1 are [k_all | k_target] with
+                rows ω⁺, λ (padded to m_max with zeros), the observations; then J_T (padded)
+    flags       2 × n_clutch: stuck, live (engaged or stuck)
+    cl_state    5 × n_clutch: pressure (Pa), kinetic and static capacity (N·m), direction of
+                slip (±1), sensed torque (N·m)
+    istate      [commands changed since the last step (1/0), ``end`` valid (1/0)]
+    end         the observations at the end of the last step = this step's start
+    scratch     [solution (R); kinetic clutch torques (n_clutch); viscous torques (n_viscous)]
+    ledger      [work of each source, actuator and speed source …, loss, numerical] (J)
+    out         [configuration used or MISS, the wanted key when MISS …]
 """
 
 from __future__ import annotations
@@ -246,23 +255,34 @@ def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndar
 
 
 @njit(cache=True)
-def step_network(dt: float, eps: float, omega: np.ndarray, drive: np.ndarray,
-                 targets: np.ndarray, start: np.ndarray, dims: np.ndarray,
-                 eta_ab: np.ndarray, eta_ba: np.ndarray, cl_par: np.ndarray,
-                 cl_sense: np.ndarray, vc_par: np.ndarray, target_rows: np.ndarray,
-                 jc_perm: np.ndarray, cfg_dt: np.ndarray, cfg_key: np.ndarray,
-                 cfg_m: np.ndarray, cfg_k: np.ndarray, cfg_kt: np.ndarray,
-                 cfg_jt: np.ndarray, cfg_lock: np.ndarray, cfg_mlock: np.ndarray,
-                 stuck: np.ndarray, direction: np.ndarray, modes: np.ndarray,
-                 caps: np.ndarray, sensed: np.ndarray, live: np.ndarray, dirty: bool,
-                 sol: np.ndarray, cl_torque: np.ndarray, vc_torque: np.ndarray,
-                 work: np.ndarray, acc: np.ndarray, out: np.ndarray) -> int:
-    """Advance by dt: ``sol`` gets [ω⁺; λ (padded); observations], the state arrays their new
-    values, ``work``/``acc`` the ledger's increments. Returns the configuration used (≥ 0), or
-    ``MISS`` with nothing changed and the wanted key in ``out[1:]``."""
+def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarray,
+                 drive: np.ndarray, targets: np.ndarray, end: np.ndarray, dims: np.ndarray,
+                 eta: np.ndarray, cl_par: np.ndarray, vc_par: np.ndarray,
+                 jc_perm: np.ndarray, cfg_dt: np.ndarray, cfg_i: np.ndarray,
+                 cfg_f: np.ndarray, flags: np.ndarray, cl_state: np.ndarray,
+                 modes: np.ndarray, istate: np.ndarray, scratch: np.ndarray,
+                 ledger: np.ndarray, out: np.ndarray) -> int:
+    """Advance by dt: ω and the state arrays get their new values, ``scratch`` the solution,
+    ``ledger`` the step's work and losses. Returns the configuration used (≥ 0), or ``MISS``
+    with nothing changed and the wanted key in ``out[1:]``."""
     n, n_l, n_cl, n_vc, n_d = dims[N], dims[N_LOSSY], dims[N_CLUTCH], dims[N_VISCOUS], \
         dims[N_DRIVE]
-    _capacities(dims, cl_par, sensed, caps, stuck, live, dirty)
+    n_key = n_l + n_cl
+    sense = dims[len(DIMS):len(DIMS) + 2 * n_cl].reshape(n_cl, 2)
+    target_rows = dims[len(DIMS) + 2 * n_cl:]
+    rows = cfg_f.shape[1] - dims[M_MAX]
+    n_x = n + n_d + n_cl + n_vc
+    sol = scratch[:rows]
+    cl_torque = scratch[rows:rows + n_cl]
+    vc_torque = scratch[rows + n_cl:]
+    stuck, live = flags[0], flags[1]
+    caps, direction, sensed = cl_state[:3], cl_state[3], cl_state[4]
+    cfg_key = cfg_i[:, 1:1 + n_key]
+    cfg_lock = cfg_i[:, 1 + n_key:1 + n_key + n_cl]
+    cfg_mlock = cfg_i[:, 1 + n_key + n_cl:]
+    work, acc = ledger[:ledger.shape[0] - 2], ledger[ledger.shape[0] - 2:]
+    start = end
+    _capacities(dims, cl_par, sensed, caps, stuck, live, istate[0] != 0)
     # the iteration works on copies, so that a MISS leaves the state as it was
     stuck_l, dir_l, modes_l = stuck.copy(), direction.copy(), modes.copy()
     changes = np.zeros(n_cl, dtype=np.int64)
@@ -285,11 +305,9 @@ def step_network(dt: float, eps: float, omega: np.ndarray, drive: np.ndarray,
     for s in range(n):
         tol = max(tol, abs(omega[s]))
     tol = 1e-9 * (1.0 + tol)
-    x = np.empty(n + n_d + n_cl + n_vc)
+    x = np.empty(n_x)
     x[:n] = omega
     x[n:n + n_d] = drive
-    x[n + n_d + n_cl:] = vc_torque
-    n_rows = sol.shape[0]
     obs = n + dims[M_MAX]
     # Every iteration that changes something uses up one unit of a finite budget (two
     # changes per clutch, four flips per mesh, one drop per viscous term), so this many
@@ -307,22 +325,21 @@ def step_network(dt: float, eps: float, omega: np.ndarray, drive: np.ndarray,
             for i in range(n_cl):
                 out[1 + n_l + i] = 1 if stuck_l[i] else 0
             return MISS
-        k_all, k_t = cfg_k[c], cfg_kt[c]
-        for r in range(n_rows):
+        f = cfg_f[c]
+        for r in range(rows):
             v = 0.0
-            for j in range(x.shape[0]):
-                v += k_all[r, j] * x[j]
-            for t in range(dims[N_TARGET]):
-                row = target_rows[t]
-                v += k_t[r, row] * targets[row]
+            for j in range(n_x):
+                v += f[r, j] * x[j]
+            for row in target_rows:
+                v += f[r, n_x + row] * targets[row]
             sol[r] = v
         changed = False
         if n_cl:
             changed = _update_clutches(dims, c, sol, dt, tol, caps, live, stuck_l, dir_l,
                                        changes, cfg_lock)
         if n_l:
-            changed |= _update_meshes(dims, c, sol, eps, tol, modes_l, flips, start, eta_ab,
-                                      eta_ba, cfg_mlock)
+            changed |= _update_meshes(dims, c, sol, eps, tol, modes_l, flips, start, eta[0],
+                                      eta[1], cfg_mlock)
         for k in range(n_vc):
             # a non-linear term whose slip reverses within the step would do negative work;
             # near Δω = 0 it is O(Δω²), so it is dropped for that step
@@ -335,7 +352,11 @@ def step_network(dt: float, eps: float, omega: np.ndarray, drive: np.ndarray,
     direction[:] = dir_l
     modes[:] = modes_l
     _commit(dims, c, sol, dt, omega, drive, start, stuck, direction, live, cl_torque,
-            vc_torque, vc_par, target_rows, jc_perm, cl_par, cl_sense, sensed, cfg_jt,
-            cfg_lock, cfg_mlock, work, acc)
+            vc_torque, vc_par, target_rows, jc_perm, cl_par, sense, sensed,
+            cfg_f[:, rows:, :n], cfg_lock, cfg_mlock, work, acc)
+    omega_start[:] = omega
+    omega[:] = sol[:n]
+    end[:] = sol[obs + dims[N_MEAN]:]
+    istate[0], istate[1] = 0, 1
     out[0] = c
     return c
