@@ -46,7 +46,9 @@ Discrete state, resolved per step by an active-set iteration on cached KKT inver
 
 The discrete configurations are few, so the KKT inverse of each is computed once and cached,
 folded with every projection of the speeds that the checks and the ledger need: a step is one
-matrix-vector product and some scalar logic.
+matrix-vector product and some scalar logic. That step (the iteration, the state machines and
+the ledger) is compiled (network_kernel.py); this class builds the configurations, packs them
+for the kernel on first use, and answers the queries from what the kernel left.
 """
 
 from __future__ import annotations
@@ -641,11 +643,6 @@ class Network:
             self._config_list.append(cfg)
             self._pack_config(dt, modes, stuck, cfg)
         return index
-
-    @property
-    def _configs(self) -> dict[tuple, _Config]:
-        """The configurations built so far, by (dt, modes, locks)."""
-        return {key: self._config_list[i] for key, i in self._config_of.items()}
 
     def _build_config(self, dt: float, modes: tuple[int, ...], stuck: tuple[bool, ...]) -> _Config:
         n, n_perm = self._n, self._n_perm
