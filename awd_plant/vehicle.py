@@ -38,7 +38,6 @@ from .driveline.elements import (
     TorqueSource,
 )
 from .driveline.network import Network
-from .driveline.network_kernel import MISS
 from .engine import GenericEngine, TorqueConverter
 from .road import Road
 from .steering import ackermann
@@ -362,12 +361,7 @@ class Vehicle:
             fastest = float(net.omega[self._wheel_idx].max()) * self.params.tyre.radius
             throttle *= self.traction_control.step(fastest, self.body.vx, dt)
         # powertrain, tyres, driveline and body in one compiled call (vehicle_kernel.py)
-        net._prepare_step()
-        eps = net.power_threshold * dt
-        while (index := kernel.physics_step(dt, eps, throttle, *self._kernel_args,
-                                            *net._args)) == MISS:
-            net._add_wanted_config(dt)
-        net._finish_step(dt, index)
+        net.step_through(kernel.physics_step, dt, throttle, *self._kernel_args)
         self.time += dt
 
     @property

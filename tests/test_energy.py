@@ -167,3 +167,27 @@ def test_gear_efficiency_scales_the_driven_torque(eta):
     net.step(DT)
     assert net.multiplier("hold") == pytest.approx(eta * 2.0 * 40.0, rel=1e-9)
     assert net.losses["g"] == pytest.approx((1 - eta) * 40.0 * 20.0, rel=1e-9)
+
+
+def test_a_configuration_built_on_first_use_steps_as_one_built_before():
+    """The compiled step returns MISS, changing nothing, when it needs a configuration not yet
+    built; the retry must take exactly the step a network that had it all along takes."""
+    def run(prebuilt):
+        net = _lossy()
+        for key in prebuilt:
+            net._config_index(*key)
+        rng = np.random.default_rng(5)
+        speeds = []
+        for k in _random_drive(net, net.inputs, rng, 60.0):
+            if k % 50 == 0:
+                net.set_command("brake", rng.choice([0.0, rng.uniform(0.0, 5e6)]))
+                net.set_command("lsd", rng.choice([0.0, rng.uniform(0.0, 2e6)]))
+            speeds.append(net.omega.copy())
+        return net, np.array(speeds)
+
+    first, fresh = run([])
+    keys = list(first._config_of)
+    assert len(keys) > 5  # the random run needed several configurations
+    second, warm = run(keys)
+    assert np.array_equal(fresh, warm)
+    assert first.ledger == second.ledger

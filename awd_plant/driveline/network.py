@@ -54,6 +54,7 @@ for the kernel on first use, and answers the queries from what the kernel left.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -729,25 +730,22 @@ class Network:
 
     def step(self, dt: float) -> None:
         """Advance the network by dt seconds (network_kernel.step_network)."""
+        self.step_through(step_network, dt)
+
+    def step_through(self, kernel: Callable[..., int], dt: float, *args: object) -> None:
+        """Advance by dt with ``kernel(dt, ε, *args, *the network's arrays)``: step_network
+        itself, or a compiled step that wraps it (vehicle_kernel.physics_step) and returns its
+        answer. A configuration the kernel does not have yet is built and the call repeated."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
-        self._prepare_step()
-        while (index := step_network(dt, self.power_threshold * dt, *self._args)) == MISS:
-            self._add_wanted_config(dt)
-        self._finish_step(dt, index)
-
-    def _prepare_step(self) -> None:
         if not self._istate[1]:  # no last step: the present ω's observations
             self._end[:] = self._end_rows @ self.omega
-
-    def _add_wanted_config(self, dt: float) -> None:
-        """Build the configuration the kernel asked for (it returned MISS)."""
-        wanted = self._kernel_out[1:].tolist()
-        n_l = self._n_lossy
-        self._config_index(dt, tuple(wanted[:n_l]), tuple(bool(x) for x in wanted[n_l:]))
-
-    def _finish_step(self, dt: float, index: int) -> None:
-        """What the queries read of the step the kernel took with configuration ``index``."""
+        eps = self.power_threshold * dt
+        while (index := kernel(dt, eps, *args, *self._args)) == MISS:
+            wanted = self._kernel_out[1:].tolist()
+            n_l = self._n_lossy
+            self._config_index(dt, tuple(wanted[:n_l]), tuple(bool(x) for x in wanted[n_l:]))
+        # what the queries read of the step taken with configuration ``index``
         cfg = self._config_list[index]
         last = self._last
         last.dt, last.config, last.omega, last.omega_start = dt, cfg, self.omega, \
