@@ -16,13 +16,41 @@ Array layouts (all float64 unless noted):
 
 from __future__ import annotations
 
+import hashlib
 import math
+from pathlib import Path
 
 import numpy as np
 from numba import njit
 
-from .driveline.network_kernel import MISS, step_network
-from .engine import converter_torques, engine_torque
+
+def _drop_stale_cache() -> None:
+    """numba's on-disk cache checks only the stamp of the file a kernel is defined in, not of
+    the kernels it calls from other files: physics_step calls network_kernel.py and engine.py.
+    So this file's cached kernels are dropped whenever those sources change."""
+    here = Path(__file__)
+    sources = (here.parent / "driveline" / "network_kernel.py", here.parent / "engine.py")
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
+    cache = here.parent / "__pycache__"
+    marker = cache / f"{here.stem}.sources"
+    try:
+        if marker.read_text() == digest:
+            return
+    except OSError:
+        pass
+    try:
+        for cached in cache.glob(f"{here.stem}.*.nb[ic]"):
+            cached.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        marker.write_text(digest)
+    except OSError:
+        pass  # a read-only install: numba caches elsewhere, or compiles each time
+
+
+_drop_stale_cache()
+
+from .driveline.network_kernel import MISS, step_network  # noqa: E402
+from .engine import converter_torques, engine_torque  # noqa: E402
 
 KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE, ANGLE = range(9)
 
