@@ -437,7 +437,11 @@ def cmd_run(args: argparse.Namespace) -> int:
                   flush=True)
 
     from .headless import RunSeries  # noqa: PLC0415
+    from .vehicle_kernel import kernels_cached  # noqa: PLC0415
 
+    if not kernels_cached():
+        print("note: first run here: compiling the physics kernels (about 10 s, cached "
+              "afterwards)", file=sys.stderr)
     series = RunSeries()
     try:
         if args.transport == "direct":

@@ -49,6 +49,13 @@ def _drop_stale_cache() -> None:
 
 _drop_stale_cache()
 
+
+def kernels_cached() -> bool:
+    """Whether the compiled physics step is in numba's on-disk cache (else the first step of a
+    run compiles it, about 10 s)."""
+    cache = Path(__file__).parent / "__pycache__"
+    return any(cache.glob(f"{Path(__file__).stem}.physics_step-*.nbi"))
+
 from .driveline.network_kernel import MISS, step_network  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
 

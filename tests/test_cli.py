@@ -96,3 +96,17 @@ def test_run_baseline_errors_name_the_option(capsys):
     assert main(["run", "coast_down", "--transport", "direct", "--duration", "0.1", "--no-bag",
                  "--baseline", "nosuch"]) == 2
     assert "--baseline" in capsys.readouterr().err
+
+
+def test_run_says_when_it_compiles_the_kernels(capsys, monkeypatch):
+    """A fresh checkout's first run compiles the physics kernels: the pause is announced."""
+    import awd_plant.vehicle_kernel as kernel  # noqa: PLC0415
+
+    args = ["run", "coast_down", "--transport", "direct", "--duration", "0.1", "--no-bag",
+            "--json"]
+    monkeypatch.setattr(kernel, "kernels_cached", lambda: False)
+    assert main(args) == 0
+    assert "compiling the physics kernels" in capsys.readouterr().err
+    monkeypatch.setattr(kernel, "kernels_cached", lambda: True)
+    assert main(args) == 0
+    assert "compiling" not in capsys.readouterr().err
