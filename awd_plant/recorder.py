@@ -15,10 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from . import cdr
 from .paths import config_dir
 from .yaml_io import load_yaml
 
@@ -94,65 +94,35 @@ class BagRecorder:
     def _header(self, t: float, frame: str = "") -> Any:
         return self._t("std_msgs/msg/Header")(stamp=self._stamp(t), frame_id=frame)
 
-    def _joint_state(self, t: float, names: list[str], position: list[float],
-                     velocity: list[float], effort: list[float]) -> Any:
-        return self._t("sensor_msgs/msg/JointState")(
-            header=self._header(t), name=names, position=np.array(position, dtype=np.float64),
-            velocity=np.array(velocity, dtype=np.float64),
-            effort=np.array(effort, dtype=np.float64))
-
     def _write(self, key: str, msg: Any, msgtype: str, t: float) -> None:
-        data = self.ts.serialize_cdr(msg, msgtype)
+        self._write_raw(key, self.ts.serialize_cdr(msg, msgtype), t)
+
+    def _write_raw(self, key: str, data: bytes, t: float) -> None:
         self.writer.write(self.conn[key], round(t * 1e9), data)
         self.counts[key] = self.counts.get(key, 0) + 1
 
     def write_frame(self, f: Frame) -> None:
-        wheels = self.contract["wheels"]
+        """The frame's sensor messages (cdr.py encodes them: they are written every tick)."""
+        wheels, frames = self.contract["wheels"], self.contract["frames"]
         t = f.stamp
-        self._write("clock", self._t("rosgraph_msgs/msg/Clock")(clock=self._stamp(t)),
-                    "rosgraph_msgs/msg/Clock", t)
-        js = "sensor_msgs/msg/JointState"
-        self._write("wheel_states", self._joint_state(t, wheels, f.wheel_angle, f.wheel_speed,
-                                                      f.hub_torque), js, t)
-        self._write("wheel_slip", self._joint_state(t, wheels, f.slip_ratio, f.slip_angle,
-                                                    [0.0] * 4), js, t)
-        self._write("driveline", self._joint_state(
+        self._write_raw("clock", cdr.clock(t), t)
+        self._write_raw("wheel_states", cdr.joint_state(t, wheels, f.wheel_angle, f.wheel_speed,
+                                                        f.hub_torque), t)
+        self._write_raw("wheel_slip", cdr.joint_state(t, wheels, f.slip_ratio, f.slip_angle,
+                                                      [0.0] * 4), t)
+        self._write_raw("driveline", cdr.joint_state(
             t, f.driveline_names, [0.0] * len(f.driveline_names), f.driveline_speed,
-            f.driveline_torque), js, t)
-        self._write("driver", self._joint_state(
+            f.driveline_torque), t)
+        self._write_raw("driver", cdr.joint_state(
             t, self.contract["driver_inputs"], [f.throttle, f.brake, f.steering], [0.0] * 3,
-            [0.0] * 3), js, t)
-        self._write_odometry(f)
+            [0.0] * 3), t)
+        self._write_raw("odometry", cdr.odometry(t, frames["odom"], frames["base_link"], f.x,
+                                                 f.y, f.yaw, f.vx, f.vy, f.yaw_rate), t)
+        self._write_raw("imu", cdr.imu(t, frames["base_link"], f.yaw, f.yaw_rate, f.ax, f.ay,
+                                       9.81), t)
         if t - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = t
             self.write_diagnostics(t, "awd_plant", 0, "running")
-
-    def _write_odometry(self, f: Frame) -> None:
-        t = f.stamp
-        frames = self.contract["frames"]
-        q = self._t("geometry_msgs/msg/Quaternion")(x=0.0, y=0.0, z=math.sin(f.yaw / 2),
-                                                    w=math.cos(f.yaw / 2))
-        vec = self._t("geometry_msgs/msg/Vector3")
-        point = self._t("geometry_msgs/msg/Point")(x=f.x, y=f.y, z=0.0)
-        pose = self._t("geometry_msgs/msg/PoseWithCovariance")(
-            pose=self._t("geometry_msgs/msg/Pose")(position=point, orientation=q),
-            covariance=_zeros(36))
-        twist = self._t("geometry_msgs/msg/TwistWithCovariance")(
-            twist=self._t("geometry_msgs/msg/Twist")(linear=vec(x=f.vx, y=f.vy, z=0.0),
-                                                     angular=vec(x=0.0, y=0.0, z=f.yaw_rate)),
-            covariance=_zeros(36))
-        odom = self._t("nav_msgs/msg/Odometry")(
-            header=self._header(t, frames["odom"]), child_frame_id=frames["base_link"],
-            pose=pose, twist=twist)
-        self._write("odometry", odom, "nav_msgs/msg/Odometry", t)
-        imu = self._t("sensor_msgs/msg/Imu")(
-            header=self._header(t, frames["base_link"]), orientation=q,
-            orientation_covariance=_zeros(9),
-            angular_velocity=vec(x=0.0, y=0.0, z=f.yaw_rate),
-            angular_velocity_covariance=_zeros(9),
-            linear_acceleration=vec(x=f.ax, y=f.ay, z=9.81),
-            linear_acceleration_covariance=_zeros(9))
-        self._write("imu", imu, "sensor_msgs/msg/Imu", t)
 
     def write_commands(self, t: float, commands: dict[str, float]) -> None:
         """The ECU commands in effect for the frame stamped t."""
@@ -160,18 +130,9 @@ class BagRecorder:
             kind = self.actuators.get(act)
             if kind is None:
                 continue
-            if kind == "torque":
-                vec = self._t("geometry_msgs/msg/Vector3")
-                wrench = self._t("geometry_msgs/msg/Wrench")(force=vec(x=0.0, y=0.0, z=0.0),
-                                                             torque=vec(x=0.0, y=0.0, z=value))
-                msg = self._t("geometry_msgs/msg/WrenchStamped")(header=self._header(t),
-                                                                wrench=wrench)
-                self._write(f"cmd:{act}", msg, "geometry_msgs/msg/WrenchStamped", t)
-            else:
-                msg = self._t("sensor_msgs/msg/FluidPressure")(header=self._header(t),
-                                                               fluid_pressure=value,
-                                                               variance=0.0)
-                self._write(f"cmd:{act}", msg, "sensor_msgs/msg/FluidPressure", t)
+            data = (cdr.wrench_torque_z(t, value) if kind == "torque"
+                    else cdr.fluid_pressure(t, value))
+            self._write_raw(f"cmd:{act}", data, t)
 
     def write_diagnostics(self, t: float, name: str, level: int, message: str,
                           values: dict[str, str] | None = None) -> None:
@@ -194,7 +155,3 @@ class BagRecorder:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def _zeros(n: int) -> np.ndarray:
-    return np.zeros(n, dtype=np.float64)

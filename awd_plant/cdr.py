@@ -1,0 +1,124 @@
+"""CDR encoding of the plant's own messages, for the direct transport's recorder.
+
+The bytes are those a ROS 2 publisher puts on the wire (and rosbags' typestore writes):
+XCDR1 little-endian — a 4-byte encapsulation header 00 01 00 00, then the fields in order,
+each primitive aligned to its own size counted from the end of that header; a string is its
+uint32 length including the terminating NUL, the bytes and the NUL; a sequence its uint32
+length and its elements; a fixed array its elements only. ``tests/test_cdr.py`` checks every
+message here byte for byte against rosbags' serializer. Only the messages the recorder writes
+every tick are here (their field order from common_interfaces); the rest go through rosbags.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+
+_U32 = struct.Struct("<I")
+_STAMP = struct.Struct("<iI")
+_ZEROS_9 = (0.0,) * 9
+_ZEROS_36 = (0.0,) * 36
+
+
+class _Writer:
+    __slots__ = ("buf",)
+
+    def __init__(self) -> None:
+        self.buf = bytearray(b"\x00\x01\x00\x00")
+
+    def align(self, size: int) -> None:
+        pad = -(len(self.buf) - 4) % size
+        if pad:
+            self.buf += bytes(pad)
+
+    def u32(self, value: int) -> None:
+        self.align(4)
+        self.buf += _U32.pack(value)
+
+    def string(self, text: str) -> None:
+        data = text.encode()
+        self.u32(len(data) + 1)
+        self.buf += data
+        self.buf += b"\x00"
+
+    def doubles(self, values: tuple[float, ...] | list[float]) -> None:
+        """A fixed array of float64 (no length)."""
+        if values:
+            self.align(8)
+            self.buf += struct.pack(f"<{len(values)}d", *values)
+
+    def double_sequence(self, values: list[float]) -> None:
+        self.u32(len(values))
+        self.doubles(values)
+
+    def header(self, t: float, frame_id: str = "") -> None:
+        sec, nanosec = divmod(round(t * 1e9), 10**9)
+        self.align(4)
+        self.buf += _STAMP.pack(sec, nanosec)
+        self.string(frame_id)
+
+
+def clock(t: float) -> bytes:
+    """rosgraph_msgs/msg/Clock at sim time t (s)."""
+    w = _Writer()
+    sec, nanosec = divmod(round(t * 1e9), 10**9)
+    w.buf += _STAMP.pack(sec, nanosec)
+    return bytes(w.buf)
+
+
+def joint_state(t: float, names: list[str], position: list[float], velocity: list[float],
+                effort: list[float]) -> bytes:
+    """sensor_msgs/msg/JointState."""
+    w = _Writer()
+    w.header(t)
+    w.u32(len(names))
+    for name in names:
+        w.string(name)
+    w.double_sequence(position)
+    w.double_sequence(velocity)
+    w.double_sequence(effort)
+    return bytes(w.buf)
+
+
+def odometry(t: float, frame_id: str, child_frame_id: str, x: float, y: float, yaw: float,
+             vx: float, vy: float, yaw_rate: float) -> bytes:
+    """nav_msgs/msg/Odometry of planar motion: pose (x, y, yaw) in ``frame_id``, twist in
+    ``child_frame_id``; covariances zero (unknown)."""
+    w = _Writer()
+    w.header(t, frame_id)
+    w.string(child_frame_id)
+    w.doubles((x, y, 0.0, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))
+    w.doubles(_ZEROS_36)
+    w.doubles((vx, vy, 0.0, 0.0, 0.0, yaw_rate))
+    w.doubles(_ZEROS_36)
+    return bytes(w.buf)
+
+
+def imu(t: float, frame_id: str, yaw: float, yaw_rate: float, ax: float, ay: float,
+        az: float) -> bytes:
+    """sensor_msgs/msg/Imu of planar motion; covariances zero."""
+    w = _Writer()
+    w.header(t, frame_id)
+    w.doubles((0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))
+    w.doubles(_ZEROS_9)
+    w.doubles((0.0, 0.0, yaw_rate))
+    w.doubles(_ZEROS_9)
+    w.doubles((ax, ay, az))
+    w.doubles(_ZEROS_9)
+    return bytes(w.buf)
+
+
+def fluid_pressure(t: float, pressure: float) -> bytes:
+    """sensor_msgs/msg/FluidPressure (Pa), variance 0."""
+    w = _Writer()
+    w.header(t)
+    w.doubles((pressure, 0.0))
+    return bytes(w.buf)
+
+
+def wrench_torque_z(t: float, torque: float) -> bytes:
+    """geometry_msgs/msg/WrenchStamped with only a torque about z (N·m)."""
+    w = _Writer()
+    w.header(t)
+    w.doubles((0.0, 0.0, 0.0, 0.0, 0.0, torque))
+    return bytes(w.buf)

@@ -1,0 +1,114 @@
+"""awd_plant/cdr.py against rosbags' serializer: the same bytes for every message it encodes,
+over random content (lengths, names of any UTF-8, stamps, values)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rosbags.typesys import Stores, get_typestore
+
+from awd_plant import cdr
+
+TS = get_typestore(Stores.ROS2_JAZZY)
+T = TS.types
+stamps = st.floats(0.0, 1e6, allow_nan=False)
+values = st.floats(-1e9, 1e9, allow_nan=False)
+names = st.text(max_size=12)
+
+
+def _header(t, frame=""):
+    sec, nanosec = divmod(round(t * 1e9), 10**9)
+    return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=sec,
+                                                                          nanosec=nanosec),
+                                    frame_id=frame)
+
+
+def _ref(msg, name):
+    return bytes(TS.serialize_cdr(msg, name))
+
+
+@settings(max_examples=200, deadline=None)
+@given(stamps, st.lists(names, max_size=6), st.data())
+def test_joint_state(t, joint_names, data):
+    n = len(joint_names)
+    pos, vel, eff = (data.draw(st.lists(values, min_size=k, max_size=k))
+                     for k in (n, n, data.draw(st.sampled_from([0, n]))))
+    ref = T["sensor_msgs/msg/JointState"](
+        header=_header(t), name=joint_names, position=np.array(pos, dtype=float),
+        velocity=np.array(vel, dtype=float), effort=np.array(eff, dtype=float))
+    assert cdr.joint_state(t, joint_names, pos, vel, eff) == _ref(ref, "sensor_msgs/msg/JointState")
+
+
+@settings(max_examples=100, deadline=None)
+@given(stamps, names, names, values, values, st.floats(-10, 10), values, values, values)
+def test_odometry_and_imu(t, frame, child, x, y, yaw, vx, vy, r):
+    v3, q = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Quaternion"](
+        x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+    zeros = np.zeros
+    odom = T["nav_msgs/msg/Odometry"](
+        header=_header(t, frame), child_frame_id=child,
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](
+            pose=T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](
+                x=x, y=y, z=0.0), orientation=q), covariance=zeros(36)),
+        twist=T["geometry_msgs/msg/TwistWithCovariance"](
+            twist=T["geometry_msgs/msg/Twist"](linear=v3(x=vx, y=vy, z=0.0),
+                                               angular=v3(x=0.0, y=0.0, z=r)),
+            covariance=zeros(36)))
+    assert cdr.odometry(t, frame, child, x, y, yaw, vx, vy, r) == _ref(odom,
+                                                                       "nav_msgs/msg/Odometry")
+    imu = T["sensor_msgs/msg/Imu"](
+        header=_header(t, frame), orientation=q, orientation_covariance=zeros(9),
+        angular_velocity=v3(x=0.0, y=0.0, z=r), angular_velocity_covariance=zeros(9),
+        linear_acceleration=v3(x=vx, y=vy, z=9.81), linear_acceleration_covariance=zeros(9))
+    assert cdr.imu(t, frame, yaw, r, vx, vy, 9.81) == _ref(imu, "sensor_msgs/msg/Imu")
+
+
+@settings(max_examples=100, deadline=None)
+@given(stamps, values)
+def test_clock_and_commands(t, value):
+    sec, nanosec = divmod(round(t * 1e9), 10**9)
+    clock = T["rosgraph_msgs/msg/Clock"](clock=T["builtin_interfaces/msg/Time"](
+        sec=sec, nanosec=nanosec))
+    assert cdr.clock(t) == _ref(clock, "rosgraph_msgs/msg/Clock")
+    pressure = T["sensor_msgs/msg/FluidPressure"](header=_header(t), fluid_pressure=value,
+                                                  variance=0.0)
+    assert cdr.fluid_pressure(t, value) == _ref(pressure, "sensor_msgs/msg/FluidPressure")
+    v3 = T["geometry_msgs/msg/Vector3"]
+    wrench = T["geometry_msgs/msg/WrenchStamped"](
+        header=_header(t), wrench=T["geometry_msgs/msg/Wrench"](
+            force=v3(x=0.0, y=0.0, z=0.0), torque=v3(x=0.0, y=0.0, z=value)))
+    assert cdr.wrench_torque_z(t, value) == _ref(wrench, "geometry_msgs/msg/WrenchStamped")
+
+
+def test_rclpy_decodes_them_as_the_plant_nodes_own_messages():
+    """And what rclpy decodes is the plant node's own message for the same frame (the bytes
+    differ only in alignment padding, which Fast-CDR leaves uninitialised)."""
+    from rclpy.serialization import deserialize_message  # noqa: PLC0415
+
+    from awd_plant.messages import frame_messages  # noqa: PLC0415
+    from awd_plant.recorder import Frame, load_contract  # noqa: PLC0415
+
+    c = load_contract()
+    f = Frame(stamp=12.34, wheel_angle=[0.1, 0.2, 0.3, 0.4], wheel_speed=[10.0, 11.0, 9.0, 8.5],
+              hub_torque=[100.0, -5.0, 0.0, 3.0], slip_ratio=[0.01, 0.2, -0.1, 0.0],
+              slip_angle=[0.0, 0.01, -0.02, 0.03], x=5.0, y=-1.0, yaw=0.3, vx=12.0, vy=-0.2,
+              yaw_rate=0.05, ax=1.5, ay=-0.4, driveline_names=["engine", "coupling"],
+              driveline_speed=[300.0, 2.5], driveline_torque=[250.0, 120.0], throttle=0.7,
+              brake=0.0, steering=0.02)
+    msgs = frame_messages(f, c)
+    wheels, frames, t = c["wheels"], c["frames"], f.stamp
+    ours = {
+        "clock": cdr.clock(t),
+        "wheel_states": cdr.joint_state(t, wheels, f.wheel_angle, f.wheel_speed, f.hub_torque),
+        "wheel_slip": cdr.joint_state(t, wheels, f.slip_ratio, f.slip_angle, [0.0] * 4),
+        "driveline": cdr.joint_state(t, f.driveline_names, [0.0] * 2, f.driveline_speed,
+                                     f.driveline_torque),
+        "odometry": cdr.odometry(t, frames["odom"], frames["base_link"], f.x, f.y, f.yaw, f.vx,
+                                 f.vy, f.yaw_rate),
+        "imu": cdr.imu(t, frames["base_link"], f.yaw, f.yaw_rate, f.ax, f.ay, 9.81),
+    }
+    for key, data in ours.items():
+        assert deserialize_message(data, type(msgs[key])) == msgs[key], key
