@@ -1,4 +1,6 @@
-"""CDR encoding of the plant's own messages, for the direct transport's recorder.
+"""CDR encoding of the plant's sensor frames: what the plant node publishes (rclpy publishes
+serialized bytes as they are) and what the direct transport's recorder writes, so both
+transports put the same numbers on the wire from one encoder (DESIGN.md §2).
 
 The bytes are those a ROS 2 publisher puts on the wire (and rosbags' typestore writes):
 XCDR1 little-endian — a 4-byte encapsulation header 00 01 00 00, then the fields in order,
@@ -6,13 +8,18 @@ each primitive aligned to its own size counted from the end of that header; a st
 uint32 length including the terminating NUL, the bytes and the NUL; a sequence its uint32
 length and its elements; a fixed array its elements only. ``tests/test_cdr.py`` checks every
 message here byte for byte against rosbags' serializer. Only the messages the recorder writes
-every tick are here (their field order from common_interfaces); the rest go through rosbags.
+every tick are here (their field order from common_interfaces); the rest go through rosbags
+(the recorder) or rclpy's message classes (the node).
 """
 
 from __future__ import annotations
 
 import math
 import struct
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .recorder import Frame
 
 _U32 = struct.Struct("<I")
 _STAMP = struct.Struct("<iI")
@@ -122,3 +129,26 @@ def wrench_torque_z(t: float, torque: float) -> bytes:
     w.header(t)
     w.doubles((0.0, 0.0, 0.0, 0.0, 0.0, torque))
     return bytes(w.buf)
+
+
+def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
+    """{contract topic key: serialized message} for one sensor frame, the clock included:
+    wheel states (angle rad, speed rad/s, hub torque N·m), wheel slips (slip ratio, slip angle
+    rad), the driveline (speed rad/s, torque N·m by name), the driver's inputs, odometry and
+    IMU (REP-103 body axes; planar: z = 0, gravity on the IMU's z)."""
+    t, wheels, frames = frame.stamp, contract["wheels"], contract["frames"]
+    n_dl = len(frame.driveline_names)
+    return {
+        "clock": clock(t),
+        "wheel_states": joint_state(t, wheels, frame.wheel_angle, frame.wheel_speed,
+                                    frame.hub_torque),
+        "wheel_slip": joint_state(t, wheels, frame.slip_ratio, frame.slip_angle, [0.0] * 4),
+        "odometry": odometry(t, frames["odom"], frames["base_link"], frame.x, frame.y,
+                             frame.yaw, frame.vx, frame.vy, frame.yaw_rate),
+        "imu": imu(t, frames["base_link"], frame.yaw, frame.yaw_rate, frame.ax, frame.ay, 9.81),
+        "driveline": joint_state(t, frame.driveline_names, [0.0] * n_dl, frame.driveline_speed,
+                                 frame.driveline_torque),
+        "driver": joint_state(t, contract["driver_inputs"],
+                              [frame.throttle, frame.brake, frame.steering], [0.0] * 3,
+                              [0.0] * 3),
+    }

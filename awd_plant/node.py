@@ -38,10 +38,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
+from .cdr import frame_messages
 from .config import load_scenario, scenario_names
 from .driver import Driver
 from .headless import RunSeries, _frame, _record_series, build_vehicle, coupling_names
-from .messages import command_value, frame_messages, plant_diagnostics, seconds
+from .messages import command_value, plant_diagnostics, seconds
 from .paths import layout_names
 from .plugins import strategy_names
 from .recorder import load_contract
@@ -190,8 +191,8 @@ class PlantNode(Node):
         self.tick_count += 1
         frame = _frame(self.car, self.couplings, (inputs.throttle, inputs.brake, inputs.steer))
         _record_series(self.series, frame)
-        for key, msg in frame_messages(frame, self.contract).items():
-            self._publish(key, msg)
+        for key, data in frame_messages(frame, self.contract).items():
+            self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
         if frame.stamp - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = frame.stamp
             self._publish("diagnostics", plant_diagnostics(

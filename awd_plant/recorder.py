@@ -102,24 +102,10 @@ class BagRecorder:
         self.counts[key] = self.counts.get(key, 0) + 1
 
     def write_frame(self, f: Frame) -> None:
-        """The frame's sensor messages (cdr.py encodes them: they are written every tick)."""
-        wheels, frames = self.contract["wheels"], self.contract["frames"]
+        """The frame's sensor messages, encoded as the plant node publishes them (cdr.py)."""
         t = f.stamp
-        self._write_raw("clock", cdr.clock(t), t)
-        self._write_raw("wheel_states", cdr.joint_state(t, wheels, f.wheel_angle, f.wheel_speed,
-                                                        f.hub_torque), t)
-        self._write_raw("wheel_slip", cdr.joint_state(t, wheels, f.slip_ratio, f.slip_angle,
-                                                      [0.0] * 4), t)
-        self._write_raw("driveline", cdr.joint_state(
-            t, f.driveline_names, [0.0] * len(f.driveline_names), f.driveline_speed,
-            f.driveline_torque), t)
-        self._write_raw("driver", cdr.joint_state(
-            t, self.contract["driver_inputs"], [f.throttle, f.brake, f.steering], [0.0] * 3,
-            [0.0] * 3), t)
-        self._write_raw("odometry", cdr.odometry(t, frames["odom"], frames["base_link"], f.x,
-                                                 f.y, f.yaw, f.vx, f.vy, f.yaw_rate), t)
-        self._write_raw("imu", cdr.imu(t, frames["base_link"], f.yaw, f.yaw_rate, f.ax, f.ay,
-                                       9.81), t)
+        for key, data in cdr.frame_messages(f, self.contract).items():
+            self._write_raw(key, data, t)
         if t - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = t
             self.write_diagnostics(t, "awd_plant", 0, "running")

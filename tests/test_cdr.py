@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rosbags.typesys import Stores, get_typestore
@@ -83,12 +84,14 @@ def test_clock_and_commands(t, value):
     assert cdr.wrench_torque_z(t, value) == _ref(wrench, "geometry_msgs/msg/WrenchStamped")
 
 
-def test_rclpy_decodes_them_as_the_plant_nodes_own_messages():
-    """And what rclpy decodes is the plant node's own message for the same frame (the bytes
-    differ only in alignment padding, which Fast-CDR leaves uninitialised)."""
+def test_rclpy_decodes_a_frame_to_its_values():
+    """What the plant node publishes (rclpy sends the bytes as they are) decodes, with rclpy's
+    own deserializer, to the frame's values in the contract's fields."""
+    from nav_msgs.msg import Odometry  # noqa: PLC0415
     from rclpy.serialization import deserialize_message  # noqa: PLC0415
+    from rosgraph_msgs.msg import Clock  # noqa: PLC0415
+    from sensor_msgs.msg import Imu, JointState  # noqa: PLC0415
 
-    from awd_plant.messages import frame_messages  # noqa: PLC0415
     from awd_plant.recorder import Frame, load_contract  # noqa: PLC0415
 
     c = load_contract()
@@ -98,17 +101,33 @@ def test_rclpy_decodes_them_as_the_plant_nodes_own_messages():
               yaw_rate=0.05, ax=1.5, ay=-0.4, driveline_names=["engine", "coupling"],
               driveline_speed=[300.0, 2.5], driveline_torque=[250.0, 120.0], throttle=0.7,
               brake=0.0, steering=0.02)
-    msgs = frame_messages(f, c)
-    wheels, frames, t = c["wheels"], c["frames"], f.stamp
-    ours = {
-        "clock": cdr.clock(t),
-        "wheel_states": cdr.joint_state(t, wheels, f.wheel_angle, f.wheel_speed, f.hub_torque),
-        "wheel_slip": cdr.joint_state(t, wheels, f.slip_ratio, f.slip_angle, [0.0] * 4),
-        "driveline": cdr.joint_state(t, f.driveline_names, [0.0] * 2, f.driveline_speed,
-                                     f.driveline_torque),
-        "odometry": cdr.odometry(t, frames["odom"], frames["base_link"], f.x, f.y, f.yaw, f.vx,
-                                 f.vy, f.yaw_rate),
-        "imu": cdr.imu(t, frames["base_link"], f.yaw, f.yaw_rate, f.ax, f.ay, 9.81),
-    }
-    for key, data in ours.items():
-        assert deserialize_message(data, type(msgs[key])) == msgs[key], key
+    data = cdr.frame_messages(f, c)
+    assert set(data) == set(c["topics"]) - {"diagnostics"}
+    clock = deserialize_message(data["clock"], Clock).clock
+    assert (clock.sec, clock.nanosec) == (12, 340_000_000)
+    wheels = deserialize_message(data["wheel_states"], JointState)
+    assert list(wheels.name) == c["wheels"] and wheels.header.stamp == clock
+    assert (list(wheels.position), list(wheels.velocity), list(wheels.effort)) == (
+        f.wheel_angle, f.wheel_speed, f.hub_torque)
+    slip = deserialize_message(data["wheel_slip"], JointState)
+    assert (list(slip.position), list(slip.velocity)) == (f.slip_ratio, f.slip_angle)
+    driveline = deserialize_message(data["driveline"], JointState)
+    assert list(driveline.name) == f.driveline_names
+    assert (list(driveline.velocity), list(driveline.effort)) == (f.driveline_speed,
+                                                                   f.driveline_torque)
+    driver = deserialize_message(data["driver"], JointState)
+    assert list(driver.name) == c["driver_inputs"]
+    assert list(driver.position) == [f.throttle, f.brake, f.steering]
+    odom = deserialize_message(data["odometry"], Odometry)
+    assert odom.header.frame_id == c["frames"]["odom"]
+    assert odom.child_frame_id == c["frames"]["base_link"]
+    p, q = odom.pose.pose.position, odom.pose.pose.orientation
+    assert (p.x, p.y, p.z) == (f.x, f.y, 0.0)
+    assert 2.0 * math.atan2(q.z, q.w) == pytest.approx(f.yaw, abs=1e-15)
+    tw = odom.twist.twist
+    assert (tw.linear.x, tw.linear.y, tw.angular.z) == (f.vx, f.vy, f.yaw_rate)
+    imu = deserialize_message(data["imu"], Imu)
+    assert imu.header.frame_id == c["frames"]["base_link"]
+    assert (imu.linear_acceleration.x, imu.linear_acceleration.y,
+            imu.linear_acceleration.z) == (f.ax, f.ay, 9.81)
+    assert imu.angular_velocity.z == f.yaw_rate and imu.orientation == q

@@ -15,9 +15,10 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
-from sensor_msgs.msg import FluidPressure
+from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Header
 
 from awd_plant.node import QOS, PlantNode
@@ -84,8 +85,8 @@ def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
     original = PlantNode._publish
 
     def publish(self, key, msg):
-        if key == "wheel_states":
-            msg = tamper(self.car.time, msg)
+        if key == "wheel_states":  # the node publishes serialized frames: decode to tamper
+            msg = tamper(self.car.time, deserialize_message(msg, JointState))
         if msg is not None:
             original(self, key, msg)
 

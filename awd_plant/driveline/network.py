@@ -325,15 +325,14 @@ class Network:
         o, n_cl, n_l, n = self._obs, len(self._clutches), self._n_lossy, self._n
         self._m_max = self._n_perm + n_cl + n_l  # every row, lock and mesh lock active
         dims = {"n": n, "n_lossy": n_l, "n_clutch": n_cl, "n_viscous": len(self._viscous),
-                "n_drive": len(self._drive_value), "n_perm": self._n_perm, "m_max": self._m_max,
+                "n_drive": len(self._drive_value), "m_max": self._m_max,
                 "n_mean": self._n_mean, "mean_ports": o.mean_ports.start,
                 "mean_mesh_loss": o.mean_mesh_loss.start, "mean_drive": o.mean_drive.start,
                 "mean_slip": o.mean_slip.start, "mean_damping": o.mean_damping.start,
                 "n_damping": o.mean_damping.stop - o.mean_damping.start,
                 "mean_vc": o.mean_vc.start, "rel": o.rel.start, "slip": o.slip.start,
                 "vc": o.vc.start, "end_rel": self._end_rel.start,
-                "end_slip": self._end_slip.start, "end_vc": self._end_vc.start,
-                "n_target": len(self._target_rows)}
+                "end_slip": self._end_slip.start, "end_vc": self._end_vc.start}
         sense = np.full((n_cl, 2), -1, dtype=np.int64)
         self._cl_par = np.zeros((n_cl, 7))
         for i, c in enumerate(self._clutches):

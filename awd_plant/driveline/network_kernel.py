@@ -40,13 +40,12 @@ from numba import njit
 
 MODE_N, MODE_A, MODE_B, MODE_S = 0, 1, 2, 3
 MISS = -1
-DIMS = ("n", "n_lossy", "n_clutch", "n_viscous", "n_drive", "n_perm", "m_max", "n_mean",
-        "mean_ports", "mean_mesh_loss", "mean_drive", "mean_slip", "mean_damping",
-        "n_damping", "mean_vc", "rel", "slip", "vc", "end_rel", "end_slip", "end_vc",
-        "n_target")
-(N, N_LOSSY, N_CLUTCH, N_VISCOUS, N_DRIVE, N_PERM, M_MAX, N_MEAN, MEAN_PORTS, MEAN_MESH_LOSS,
- MEAN_DRIVE, MEAN_SLIP, MEAN_DAMPING, N_DAMPING, MEAN_VC, REL, SLIP, VC, END_REL, END_SLIP,
- END_VC, N_TARGET) = range(len(DIMS))
+DIMS = ("n", "n_lossy", "n_clutch", "n_viscous", "n_drive", "m_max", "n_mean", "mean_ports",
+        "mean_mesh_loss", "mean_drive", "mean_slip", "mean_damping", "n_damping", "mean_vc",
+        "rel", "slip", "vc", "end_rel", "end_slip", "end_vc")
+(N, N_LOSSY, N_CLUTCH, N_VISCOUS, N_DRIVE, M_MAX, N_MEAN, MEAN_PORTS, MEAN_MESH_LOSS, MEAN_DRIVE,
+ MEAN_SLIP, MEAN_DAMPING, N_DAMPING, MEAN_VC, REL, SLIP, VC, END_REL, END_SLIP,
+ END_VC) = range(len(DIMS))
 
 
 @njit(cache=True)
