@@ -1,14 +1,15 @@
 """The ECU as a ROS 2 node: a thin adapter around :class:`awd_ecu.core.EcuCore`.
 
 Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descriptors:
-    strategy (passive | fixed), actuator_names / actuator_kinds (pressure | torque) /
+    strategy (one of awd_ecu.strategy.STRATEGIES), calibration (its YAML; '' = the
+    strategy needs none), actuator_names / actuator_kinds (pressure | torque) /
     actuator_min / actuator_max (parallel arrays: what this ECU commands and the ranges),
     fixed_values (the fixed strategy's commands, parallel to actuator_names).
 It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
 same stamp and ``frame_id`` = "<strategy>:<number of commands>": the lockstep plant waits for
 the ack and that many commands. ``/diagnostics`` reports the strategy at 1 Hz of
-sim time.
+sim time, and at once when the set of faults changes (EcuCore.diagnostic).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from std_msgs.msg import Header
 
 from .core import EcuCore
 from .messages import seconds
+from .strategy import STRATEGIES
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
@@ -54,7 +56,7 @@ class EcuNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("ecu", **kwargs)
         p = self._param
-        strategy = p("strategy", "passive", "passive | fixed | haldex")
+        strategy = p("strategy", "passive", " | ".join(STRATEGIES))
         calibration = p("calibration", "", "the strategy's calibration YAML ('' = none)")
         names = list(p("actuator_names", [""], "the actuators this ECU commands"))
         kinds = list(p("actuator_kinds", [""], "pressure | torque, per actuator"))
