@@ -117,8 +117,7 @@ def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
     return {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
             "calibration": str(calibration or ""), "vehicle": car.params.name,
             "wheelbase": f"{car.params.wheelbase:g}",
-            "clutches": ",".join(c.name for c in car.layout.elements
-                                 if isinstance(c, Clutch) and c.b is not None),
+            "clutches": ",".join(coupling_names(car)),
             "transport": transport, **extra, "config_hash": config_hash(*files),
             "version": VERSION}
 
