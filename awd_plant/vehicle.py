@@ -341,24 +341,25 @@ class Vehicle:
     # --- the step -----------------------------------------------------------------------
 
     def step(self, dt: float, driver: DriverInput) -> None:
-        p = self.params
+        """Advance dt (s): the driver's inputs and the actuators' outputs (Python, they change
+        at their own rates), then the compiled physics step."""
+        p, net = self.params, self.net
         if driver.steer != self._steer_in:
             self._steer_in = driver.steer
             self._steer4[:2] = ackermann(driver.steer, p.track, p.wheelbase)
-        net = self.net
         if driver.brake != self._brake:
             self._brake = driver.brake
             pedal = min(max(driver.brake, 0.0), 1.0)
             for w in WHEELS:
-                self.net.set_command(f"brake_{w}", pedal * self._brake_force[w])
+                net.set_command(f"brake_{w}", pedal * self._brake_force[w])
         for name, model in self._dynamic_actuators:
             act = model if model.dt == dt else self._rebuild_actuator(name, model, dt)
             before = act.value  # (the dead time is counted in steps of dt)
             if act.step() != before:
-                self.net.set_command(name, act.value)
+                net.set_command(name, act.value)
         throttle = driver.throttle
         if self.traction_control is not None:
-            fastest = float(net.omega[self._wheel_idx].max()) * self.params.tyre.radius
+            fastest = float(net.omega[self._wheel_idx].max()) * p.tyre.radius
             throttle *= self.traction_control.step(fastest, self.body.vx, dt)
         # powertrain, tyres, driveline and body in one compiled call (vehicle_kernel.py)
         net.step_through(kernel.physics_step, dt, throttle, *self._kernel_args)
