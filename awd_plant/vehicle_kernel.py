@@ -26,37 +26,40 @@ import numpy as np
 from numba import njit
 
 
-def _drop_stale_cache() -> None:
+def drop_stale_cache(module: Path, sources: tuple[Path, ...]) -> bool:
     """numba's on-disk cache checks only the stamp of the file a kernel is defined in, not of
-    the kernels it calls from other files: physics_step calls network_kernel.py and engine.py.
-    So this file's cached kernels are dropped whenever those sources change."""
-    here = Path(__file__)
-    sources = (here.parent / "driveline" / "network_kernel.py", here.parent / "engine.py")
+    the kernels it calls from other files (physics_step calls network_kernel.py and
+    engine.py). So ``module``'s cached kernels are dropped whenever ``sources`` change, by a
+    digest of them kept beside the cache. Returns whether anything was dropped."""
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
-    cache = here.parent / "__pycache__"
-    marker = cache / f"{here.stem}.sources"
+    cache = module.parent / "__pycache__"
+    marker = cache / f"{module.stem}.sources"
     try:
         if marker.read_text() == digest:
-            return
+            return False
     except OSError:
         pass
+    dropped = False
     try:
-        for cached in cache.glob(f"{here.stem}.*.nb[ic]"):
+        for cached in cache.glob(f"{module.stem}.*.nb[ic]"):
             cached.unlink(missing_ok=True)
+            dropped = True
         cache.mkdir(exist_ok=True)
         marker.write_text(digest)
     except OSError:
         pass  # a read-only install: numba caches elsewhere, or compiles each time
+    return dropped
 
 
-_drop_stale_cache()
+_HERE = Path(__file__)
+drop_stale_cache(_HERE, (_HERE.parent / "driveline" / "network_kernel.py",
+                         _HERE.parent / "engine.py"))
 
 
 def kernels_cached() -> bool:
     """Whether the compiled physics step is in numba's on-disk cache (else the first step of a
     run compiles it, about 10 s)."""
-    cache = Path(__file__).parent / "__pycache__"
-    return any(cache.glob(f"{Path(__file__).stem}.physics_step-*.nbi"))
+    return any((_HERE.parent / "__pycache__").glob(f"{_HERE.stem}.physics_step-*.nbi"))
 
 from .driveline.network_kernel import MISS, step_network  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402

@@ -57,3 +57,26 @@ def test_kernel_tyre_forces_match_the_reference_functions():
                 omega[i] / 0.5)
             assert load[i] == pytest.approx(-fx * p.tyre.radius - rolling, abs=1e-9)
         assert (fxb, fyb, mz) == pytest.approx((sum_x, sum_y, moment), abs=1e-8)
+
+
+def test_cached_kernels_are_dropped_when_the_kernels_they_call_change(tmp_path):
+    from awd_plant.vehicle_kernel import drop_stale_cache  # noqa: PLC0415
+
+    module, dep = tmp_path / "kernel.py", tmp_path / "dep.py"
+    module.write_text("")
+    dep.write_text("a = 1\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    cached = [cache / "kernel.step-10.py311.nbi", cache / "kernel.step-10.py311.1.nbc"]
+    other = cache / "dep.f-3.py311.nbi"
+    for path in (*cached, other):
+        path.write_text("x")
+    assert drop_stale_cache(module, (dep,))  # no digest yet: dropped
+    assert not any(p.exists() for p in cached) and other.exists()
+    for path in cached:
+        path.write_text("x")
+    assert not drop_stale_cache(module, (dep,))  # unchanged sources: kept
+    assert all(p.exists() for p in cached)
+    dep.write_text("a = 2\n")
+    assert drop_stale_cache(module, (dep,))  # a dependency changed: dropped
+    assert not any(p.exists() for p in cached)
