@@ -10,6 +10,9 @@ One PNG per quantity group, all against sim time t (s):
 * ``clutches.png`` (when the layout has clutches): each clutch's transmitted torque (N·m),
   slip speed Δω = ω_a − ω_b (rad/s) and friction power |T·Δω| (kW).
 
+``plot_compare_driveline`` overlays several bags' driveline figures in one file: engine
+speed, front and rear axle torques, and the front share of the drive torque.
+
 Every file is new: the caller checks that none exists before any is written.
 """
 
@@ -114,6 +117,34 @@ def _clutch_axes(axes: list[Axes], t: np.ndarray, c: dict[str, np.ndarray]) -> N
     axes[1].set(ylabel="slip Δω [rad/s]")
     axes[2].set(ylabel="friction power [kW]")
     axes[0].legend(fontsize=8)
+
+
+def plot_compare_driveline(runs: list[dict[str, np.ndarray]], labels: list[str],
+                           path: str | Path) -> None:
+    """Several runs' columns overlaid: engine speed, axle torques, front share of the drive."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
+    for c, label in zip(runs, labels, strict=True):
+        t = c["t"]
+        front = c["torque_fl"] + c["torque_fr"]
+        rear = c["torque_rl"] + c["torque_rr"]
+        axes[0, 0].plot(t, c.get("engine_speed", np.full_like(t, np.nan)) * RPM_PER_RAD_S,
+                        label=label)
+        axes[0, 1].plot(t, front, label=label)
+        axes[1, 0].plot(t, rear, label=label)
+        total = front + rear
+        with np.errstate(invalid="ignore", divide="ignore"):
+            share = np.where(np.abs(total) > 1.0, front / total, np.nan)
+        axes[1, 1].plot(t, share * 100.0, label=label)
+    axes[0, 0].set(ylabel="engine speed [rpm]")
+    axes[0, 1].set(ylabel="front axle torque [N·m]")
+    axes[1, 0].set(ylabel="rear axle torque [N·m]", xlabel="t [s]")
+    axes[1, 1].set(ylabel="front share [%]", xlabel="t [s]", ylim=(-5, 105))
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 _DRAW = {"powertrain.png": _powertrain, "axles.png": _axles, "slips.png": _slips,

@@ -116,7 +116,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "cases on mu_transition).")
     p.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 directories or .mcap files")
     p.add_argument("--json", action="store_true", help="print a list of KPI objects")
-    p.add_argument("--plots", metavar="DIR", help="write DIR/compare.png")
+    p.add_argument("--plots", metavar="DIR",
+                   help="write DIR/compare.png (speed, slips, yaw rate, coupling torque) and "
+                        "DIR/compare_driveline.png (engine speed, axle torques, front share)")
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser(
@@ -294,13 +296,17 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     labels = [" / ".join(r.metadata.get(k, "?") for k in ("layout", "ecu")) for r in results]
     if args.plots:
-        from .run_plots import plot_compare  # noqa: PLC0415 - matplotlib only when plotting
+        # matplotlib only when plotting
+        from .analysis_plots import plot_compare_driveline  # noqa: PLC0415
+        from .run_plots import plot_compare  # noqa: PLC0415
 
-        plot = Path(args.plots) / "compare.png"
+        plots = [Path(args.plots) / name for name in ("compare.png", "compare_driveline.png")]
+        taken = [str(p) for p in plots if p.exists()]
+        if taken:
+            raise UsageError(f"{', '.join(taken)} exist(s): refusing to overwrite")
         Path(args.plots).mkdir(parents=True, exist_ok=True)
-        if plot.exists():
-            raise UsageError(f"{plot} exists: refusing to overwrite it")
-        plot_compare([r.series for r in results], labels, plot)
+        plot_compare([r.series for r in results], labels, plots[0])
+        plot_compare_driveline([r.columns for r in results], labels, plots[1])
     if args.json:
         print(json.dumps([{"bag": str(b), **r.kpis} for b, r in zip(args.bags, results,
                                                                      strict=True)], indent=2))

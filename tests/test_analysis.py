@@ -157,6 +157,10 @@ def test_compare_puts_the_runs_side_by_side(bags, capsys, tmp_path):
     assert "(+0 %)" in lines["yaw_rate_rms_error_rps"]  # the same run over two transports
     assert lines["transport"].split()[1:] == ["direct", "lockstep"]
     assert (tmp_path / "compare.png").stat().st_size > 10_000
+    assert (tmp_path / "compare_driveline.png").stat().st_size > 10_000
+    assert main(["compare", str(bags["direct"]), str(bags["lockstep"]), "--plots",
+                 str(tmp_path)]) == 2  # never overwritten
+    assert "refusing to overwrite" in capsys.readouterr().err
     assert main(["compare", str(bags["direct"]), str(bags["direct"]), "--json"]) == 0
     runs = json.loads(capsys.readouterr().out)
     assert len(runs) == 2 and runs[0]["mean_accel_mps2"] == runs[1]["mean_accel_mps2"]
