@@ -87,7 +87,8 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
                                     lo_open=True),
         max_speed=e.number("max_speed", u.SPEED, "6500 rpm", lo=0.0, lo_open=True),
         stall_speed=e.number("stall_speed", u.SPEED, 0.0, lo=0.0),
-        inertia=e.number("inertia", u.INERTIA, 0.2, lo=0.0, lo_open=True))
+        inertia=e.number("inertia", u.INERTIA, 0.2, lo=0.0, lo_open=True),
+        redline_band=e.number("redline_band", u.SPEED, "100 rpm", lo=0.0))
     initial_speed = e.number("initial_speed", u.SPEED, "500 rpm", lo=0.0)
     e.finish()
     if engine.max_speed <= engine.speed_at_max_power:

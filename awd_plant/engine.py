@@ -5,12 +5,18 @@ Generic engine (Simscape "normalised 3rd-order polynomial matched to peak power"
     P(Ω, θ) = θ·g(Ω) for throttle θ ∈ [0, 1];  τ = P/Ω;  no torque below the stall speed or
     above the maximum speed (W, rad/s, N·m).
 At low speed τ = θ·P_max·(p1 + p2·w − p3·w²)/Ω_P stays finite, so launches are well posed.
+Redline control (Simscape's optional redline controller): the throttle is faded linearly to 0
+over the last Δ_r below the maximum speed, θ_eff = θ·min(1, (Ω_max − Ω)/Δ_r), so an unloaded
+engine settles just below the redline instead of its torque switching on and off each step.
 
 Torque converter (capacity factor K and torque ratio TR as functions of the speed ratio
 SR = Ω_turbine/Ω_pump, tabulated, linear interpolation):
-    τ_pump = sign(Ω_p)·(Ω_p/K(SR))²,  τ_turbine = TR(SR)·τ_pump        (SR ≤ 1, pump drives)
-    τ_turbine = τ_pump = −(Ω_t/K(1/SR))²                                  (SR > 1, overrun)
-K in rad/s/√(N·m). TR·SR ≤ 1 in the tables, so the converter only ever dissipates.
+    τ_pump = sign(Ω_p)·(Ω_p/K(SR))²·c(SR),  τ_turbine = TR(SR)·τ_pump   (SR ≤ 1, pump drives)
+    τ_turbine = τ_pump = −(Ω_t/K(1/SR))²·c(1/SR)                        (SR > 1, overrun)
+K in rad/s/√(N·m). TR·SR ≤ 1 in the tables, so the converter only ever dissipates. At the
+coupling point SR = 1 a converter transmits nothing (K → ∞); the tables end below it (SR_n =
+0.99), so c(s) = 1 up to SR_n and falls linearly to 0 at s = 1: the torque passes through 0
+continuously between drive and overrun instead of jumping from +τ to −τ.
 """
 
 from __future__ import annotations
@@ -25,12 +31,14 @@ from numba import njit
 
 @njit(cache=True)
 def engine_torque(speed: float, throttle: float, max_power: float, speed_at_max_power: float,
-                  max_speed: float, stall_speed: float, p1: float, p2: float,
-                  p3: float) -> float:
+                  max_speed: float, stall_speed: float, p1: float, p2: float, p3: float,
+                  redline_band: float) -> float:
     """τ(Ω, θ) in N·m (module docstring); θ is clipped to [0, 1]."""
     if speed < stall_speed or speed > max_speed or speed < 0.0:
         return 0.0
     th = min(max(throttle, 0.0), 1.0)
+    if redline_band > 0.0:
+        th *= min(1.0, (max_speed - speed) / redline_band)
     w = speed / speed_at_max_power
     return th * max_power * (p1 + p2 * w - p3 * w * w) / speed_at_max_power
 
@@ -56,12 +64,20 @@ def converter_torques(pump: float, turbine: float, tables: np.ndarray) -> tuple[
     if turbine <= pump:
         sr = max(turbine, 0.0) / pump
         k = interp(tables[0], tables[1], sr)
-        t_pump = (pump / k) ** 2
+        t_pump = (pump / k) ** 2 * _coupling_fade(sr, tables[0, -1])
         return t_pump, interp(tables[0], tables[2], sr) * t_pump
     sr_inv = max(pump, 0.0) / turbine
     k = interp(tables[0], tables[1], sr_inv)
-    t = -((turbine / k) ** 2)
+    t = -((turbine / k) ** 2) * _coupling_fade(sr_inv, tables[0, -1])
     return t, t
+
+
+@njit(cache=True)
+def _coupling_fade(sr: float, last: float) -> float:
+    """c(SR) of the module docstring: 1 up to the table's last speed ratio, 0 at SR = 1."""
+    if sr <= last or last >= 1.0:
+        return 1.0
+    return max(0.0, (1.0 - sr) / (1.0 - last))
 
 
 @dataclass(frozen=True)
@@ -74,6 +90,7 @@ class GenericEngine:
     p1: float = 1.0
     p2: float = 1.0
     p3: float = 1.0
+    redline_band: float = 100.0 * math.pi / 30.0  # rad/s, Δ_r (0: a hard cut at Ω_max)
 
     def power_demand(self, speed: float) -> float:
         """g(Ω) in W: the maximum power at speed Ω."""
@@ -84,7 +101,7 @@ class GenericEngine:
     def curve(self) -> tuple[float, ...]:
         """The torque curve's parameters, in :func:`engine_torque`'s order after (Ω, θ)."""
         return (self.max_power, self.speed_at_max_power, self.max_speed, self.stall_speed,
-                self.p1, self.p2, self.p3)
+                self.p1, self.p2, self.p3, self.redline_band)
 
     def torque(self, speed: float, throttle: float) -> float:
         """τ(Ω, θ) in N·m; θ is clipped to [0, 1]."""

@@ -192,7 +192,7 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
         speed = omega[int(pt[1])]
     if mode != 0:
         torque = engine_torque(speed, throttle, pt[5], pt[6], pt[7], pt[8], pt[9], pt[10],
-                               pt[11])
+                               pt[11], pt[12])
     drive[source] = torque
     if mode == 2:
         pump, turbine = converter_torques(speed, omega[int(pt[2])], tc)
