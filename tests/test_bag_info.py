@@ -47,8 +47,10 @@ def test_info_of_a_complete_bag(bag, capsys):
 def test_info_of_a_recording_killed_mid_run(tmp_path, capsys):
     out = tmp_path / "killed"
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
+    # 120 s of sim time (> 10 s of wall time): the kill lands mid-run
     proc = subprocess.Popen([str(BIN / "awd"), "run", "mu_transition", "--layout", "haldex",
-                             "--ecu", "haldex", "--out", str(out)], env=env, cwd=ROOT,
+                             "--ecu", "haldex", "--duration", "120", "--out", str(out)],
+                            env=env, cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 60
     while sum(p.stat().st_size for p in out.glob("*.mcap")) < 150_000:
@@ -59,7 +61,7 @@ def test_info_of_a_recording_killed_mid_run(tmp_path, capsys):
     proc.wait(timeout=30)
     assert not (out / "metadata.yaml").exists()
     info = read_info(out)
-    assert 0.0 < info.end < 20.0 and info.messages > 100
+    assert 0.0 < info.end < 120.0 and info.messages > 100
     assert "did not finish" in info.warning
     assert main(["info", str(out)]) == 0
     assert "warning" in capsys.readouterr().err

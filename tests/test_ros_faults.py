@@ -30,8 +30,9 @@ BIN = Path(sys.executable).parent
 def test_sigterm_mid_run_leaves_a_complete_readable_bag(tmp_path):
     out = tmp_path / "bag"
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
+    # long enough (120 s of sim time, > 10 s of wall time) that SIGTERM lands mid-run
     proc = subprocess.Popen([str(BIN / "awd"), "run", "mu_transition", "--layout", "haldex",
-                             "--out", str(out)], env=env, cwd=ROOT,
+                             "--duration", "120", "--out", str(out)], env=env, cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not (out / "metadata.yaml").exists() and not list(out.glob("*.mcap")):
