@@ -407,14 +407,11 @@ class Network:
             raise KeyError(f"unknown input {name!r}: expected one of {', '.join(self.inputs)}")
 
     def source_index(self, name: str) -> int:
-        """Index of a torque source's input, for :meth:`set_source_values`."""
+        """Index of a torque source's input among the driving values (what a compiled step
+        that wraps the network's writes to: vehicle_kernel.physics_step's wheel loads)."""
         if name not in self._source_input:
             raise KeyError(f"unknown torque source {name!r}")
         return self._source_input[name]
-
-    def set_source_values(self, indices: np.ndarray, values: np.ndarray) -> None:
-        """Set several torque sources at once (N·m); the caller guarantees finite values."""
-        self._source_value[indices] = values
 
     def set_command(self, actuator: str, value: float) -> None:
         """Command an actuator: clutch apply pressure (Pa) or normal force (N), or an actuator
