@@ -19,10 +19,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from awd_plant.analysis import analyze  # noqa: E402
-from awd_plant.bag_info import mcap_file, read_info  # noqa: E402
-from awd_plant.config import load_scenario  # noqa: E402
-from awd_plant.headless import run_direct  # noqa: E402
+from awd_plant.runner.config import load_scenario  # noqa: E402
+from awd_plant.runner.direct import run_direct  # noqa: E402
+from awd_tools.bags.analysis import analyze  # noqa: E402
+from awd_tools.bags.info import mcap_file, read_info  # noqa: E402
 from bench.runs import interleaved, parse_rounds  # noqa: E402
 
 DURATION = 60.0

@@ -18,9 +18,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
 
-from awd_plant.config import load_scenario  # noqa: E402
-from awd_plant.headless import run_direct  # noqa: E402
-from awd_plant.lockstep import run_lockstep  # noqa: E402
+from awd_plant.ros.lockstep import run_lockstep  # noqa: E402
+from awd_plant.runner.config import load_scenario  # noqa: E402
+from awd_plant.runner.direct import run_direct  # noqa: E402
 from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
 
 DURATION = 10.0

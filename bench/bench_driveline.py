@@ -20,8 +20,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from awd_plant.driveline import Network, load_layout  # noqa: E402
-from awd_plant.driveline.compose import with_powertrain, with_wheel_loads  # noqa: E402
+from awd_plant.physics.driveline import Network, load_layout  # noqa: E402
+from awd_plant.physics.driveline.compose import with_powertrain, with_wheel_loads  # noqa: E402
 
 LAYOUTS = ("open_real", "haldex", "lsd_zf_2", "torsen", "viscous")
 DT = 1e-3

@@ -18,8 +18,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from awd_plant.config import load_scenario  # noqa: E402
-from awd_plant.headless import run_direct  # noqa: E402
+from awd_plant.runner.config import load_scenario  # noqa: E402
+from awd_plant.runner.direct import run_direct  # noqa: E402
 from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
 
 DT = 1e-3

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from awd_plant.driveline import Network, load_layout, run_rig
-from awd_plant.driveline.elements import TorqueSource
-from awd_plant.driveline.rig import RigResult, prepare_rig
+from awd_plant.physics.driveline import Network, load_layout, run_rig
+from awd_plant.physics.driveline.elements import TorqueSource
+from awd_plant.physics.driveline.rig import RigResult, prepare_rig
 
 # In-process ROS 2 tests talk to themselves only (multi-process tests set LOCALHOST and a
 # unique ROS_DOMAIN_ID for their subprocesses).
@@ -64,7 +64,7 @@ def layouts_dir() -> Path:
 def record(out: Path, scenario: str = "mu_transition", layout: str = "haldex",
            ecu: str = "haldex", transport: str = "direct", duration: float = 1.0) -> Path:
     """A bag recorded by ``awd run`` at ``out``."""
-    from awd_plant.cli import main  # noqa: PLC0415
+    from awd_tools.cli import main  # noqa: PLC0415
 
     assert main(["run", scenario, "--layout", layout, "--ecu", ecu, "--transport", transport,
                  "--duration", str(duration), "--out", str(out), "--json"]) == 0

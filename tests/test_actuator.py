@@ -6,11 +6,11 @@ import math
 
 import pytest
 
-from awd_plant.actuator import ActuatorModel
-from awd_plant.driveline.elements import Actuator
-from awd_plant.road import Road
-from awd_plant.tyre import load_surfaces
-from awd_plant.vehicle import DriverInput, Vehicle, VehicleParams
+from awd_plant.physics.actuator import ActuatorModel
+from awd_plant.physics.driveline.elements import Actuator
+from awd_plant.physics.road import Road
+from awd_plant.physics.tyre import load_surfaces
+from awd_plant.physics.vehicle import DriverInput, Vehicle, VehicleParams
 from conftest import ROOT, layout
 
 DT = 1e-3

@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from awd_plant.cli import main
+from awd_tools.cli import main
 from conftest import record
 
 DERIVED = ("finite", "distance_m", "final_speed_mps", "mean_accel_mps2", "peak_accel_mps2",
@@ -68,10 +68,10 @@ def test_the_bag_kpis_agree_over_lockstep_and_direct(haldex_bags, capsys):
 def test_slip_energy_matches_the_plants_clutch_loss():
     """∫|T·Δω|dt over the 100 Hz frames against the network's own ledger of the pack's
     friction loss at 1 kHz, on a run where the coupling slips hard (a fixed, low pressure)."""
-    from awd_plant.analysis import clutch_slip_energy  # noqa: PLC0415
-    from awd_plant.config import load_scenario  # noqa: PLC0415
-    from awd_plant.driver import Driver  # noqa: PLC0415
-    from awd_plant.headless import _frame, build_vehicle, coupling_names  # noqa: PLC0415
+    from awd_plant.runner.config import load_scenario  # noqa: PLC0415
+    from awd_plant.runner.direct import _frame, build_vehicle, coupling_names  # noqa: PLC0415
+    from awd_plant.runner.driver import Driver  # noqa: PLC0415
+    from awd_tools.bags.analysis import clutch_slip_energy  # noqa: PLC0415
 
     scenario = load_scenario("mu_transition")
     car = build_vehicle(scenario, "haldex", None)
@@ -120,7 +120,7 @@ def test_the_thesis_figure_set(haldex_bags, capsys, tmp_path):
 def test_the_engine_is_on_the_driveline_topic(haldex_bags):
     """Engine speed (rad/s) and brake torque (N·m) are in the bag: full throttle from rest
     raises the speed from idle, with torque up to the engine's peak."""
-    from awd_plant.analysis import analyze  # noqa: PLC0415
+    from awd_tools.bags.analysis import analyze  # noqa: PLC0415
 
     c = analyze(haldex_bags["direct"]).columns
     assert c["engine_speed"][-1] > 2.0 * c["engine_speed"][0] > 0.0

@@ -9,7 +9,7 @@ import sys
 import pytest
 import yaml
 
-from awd_plant.driveline import LayoutError, Network, layout_from_dict, load_layout
+from awd_plant.physics.driveline import LayoutError, Network, layout_from_dict, load_layout
 from conftest import LAYOUTS, ROOT
 
 
@@ -111,12 +111,12 @@ def test_cli_reports_without_traceback(tmp_path):
     data = _base()
     data["shafts"]["carrier"].pop("inertia")
     path = _write(tmp_path, data)
-    proc = subprocess.run([sys.executable, "-m", "awd_plant.cli", "rig", str(path)],
+    proc = subprocess.run([sys.executable, "-m", "awd_tools.cli", "rig", str(path)],
                           capture_output=True, text=True, cwd=ROOT, check=False)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert "element 'carrier': field 'inertia': missing" in proc.stderr
-    proc = subprocess.run([sys.executable, "-m", "awd_plant.cli", "rig", "no_such_layout"],
+    proc = subprocess.run([sys.executable, "-m", "awd_tools.cli", "rig", "no_such_layout"],
                           capture_output=True, text=True, cwd=ROOT, check=False)
     assert proc.returncode == 2
     assert "unknown layout 'no_such_layout'" in proc.stderr and "open_real" in proc.stderr

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from awd_plant.bag_info import read_info
-from awd_plant.cli import main
+from awd_tools.bags.info import read_info
+from awd_tools.cli import main
 from conftest import ROOT, record
 
 BIN = Path(sys.executable).parent

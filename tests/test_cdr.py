@@ -1,4 +1,4 @@
-"""awd_plant/cdr.py against rosbags' serializer: the same bytes for every message it encodes,
+"""awd_plant/ros/cdr.py against rosbags' serializer: the same bytes for every message it encodes,
 over random content (lengths, names of any UTF-8, stamps, values)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from rosbags.typesys import Stores, get_typestore
 
-from awd_plant import cdr
+from awd_plant.ros import cdr
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 T = TS.types
@@ -92,7 +92,7 @@ def test_rclpy_decodes_a_frame_to_its_values():
     from rosgraph_msgs.msg import Clock  # noqa: PLC0415
     from sensor_msgs.msg import Imu, JointState  # noqa: PLC0415
 
-    from awd_plant.recorder import Frame, load_contract  # noqa: PLC0415
+    from awd_plant.ros.recorder import Frame, load_contract  # noqa: PLC0415
 
     c = load_contract()
     f = Frame(stamp=12.34, wheel_angle=[0.1, 0.2, 0.3, 0.4], wheel_speed=[10.0, 11.0, 9.0, 8.5],

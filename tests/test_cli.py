@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from awd_plant.cli import main
+from awd_tools.cli import main
 from conftest import LAYOUTS
 
 REQUIRED = {"layout", "input_torque", "dw", "torque_front", "torque_rear", "split_front_pct",
@@ -100,7 +100,7 @@ def test_run_baseline_errors_name_the_option(capsys):
 
 def test_run_says_when_it_compiles_the_kernels(capsys, monkeypatch):
     """A fresh checkout's first run compiles the physics kernels: the pause is announced."""
-    import awd_plant.vehicle_kernel as kernel  # noqa: PLC0415
+    import awd_plant.physics.vehicle_kernel as kernel  # noqa: PLC0415
 
     args = ["run", "coast_down", "--transport", "direct", "--duration", "0.1", "--no-bag",
             "--json"]

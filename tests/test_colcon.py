@@ -43,7 +43,7 @@ def test_colcon_build_and_ros2_run_layout(tmp_path):
     assert run.returncode == 0, run.stderr
     assert "plant: 30 frames" in run.stderr
     # the installed copy, not the source tree, ran
-    check = subprocess.run([sys.executable, "-c", "import awd_plant.paths as p; "
+    check = subprocess.run([sys.executable, "-c", "import awd_plant.runner.paths as p; "
                             "print(p.__file__); print(p.config_dir())"], env=env,
                            capture_output=True, text=True, check=True, cwd=tmp_path)
     assert str(tmp_path / "install") in check.stdout.splitlines()[0]

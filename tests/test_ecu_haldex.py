@@ -9,12 +9,12 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from awd_ecu.calibration import CalibrationError
-from awd_ecu.frame import SensorFrame
-from awd_ecu.hang_on import HangOnStrategy as HaldexStrategy
-from awd_ecu.strategy import ActuatorRange
-from awd_plant.config import load_scenario, load_vehicle
-from awd_plant.headless import run_direct
+from awd_ecu.control.calibration import CalibrationError
+from awd_ecu.control.frame import SensorFrame
+from awd_ecu.control.hang_on import HangOnStrategy as HaldexStrategy
+from awd_ecu.control.strategy import ActuatorRange
+from awd_plant.runner.config import load_scenario, load_vehicle
+from awd_plant.runner.direct import run_direct
 from conftest import ROOT
 
 CAL = ROOT / "config" / "ecu" / "haldex.yaml"

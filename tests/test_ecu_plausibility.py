@@ -10,12 +10,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from awd_ecu.core import EcuCore
-from awd_ecu.frame import SensorFrame
-from awd_ecu.plausibility import ERROR, WARN, InputConditioner
-from awd_ecu.strategy import ActuatorRange, make_strategy
-from awd_plant.config import load_scenario
-from awd_plant.headless import run_direct
+from awd_ecu.control.core import EcuCore
+from awd_ecu.control.frame import SensorFrame
+from awd_ecu.control.plausibility import ERROR, WARN, InputConditioner
+from awd_ecu.control.strategy import ActuatorRange, make_strategy
+from awd_plant.runner.config import load_scenario
+from awd_plant.runner.direct import run_direct
 from conftest import ROOT
 
 V = 20.0  # m/s

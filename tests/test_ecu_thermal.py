@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from awd_ecu.frame import SensorFrame
-from awd_ecu.hang_on import HangOnStrategy
-from awd_ecu.strategy import ActuatorRange
-from awd_ecu.thermal import ClutchThermal, ThermalParams
+from awd_ecu.control.frame import SensorFrame
+from awd_ecu.control.hang_on import HangOnStrategy
+from awd_ecu.control.strategy import ActuatorRange
+from awd_ecu.control.thermal import ClutchThermal, ThermalParams
 from conftest import ROOT
 
 ACTS = {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)}

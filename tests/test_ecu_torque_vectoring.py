@@ -8,8 +8,8 @@ import math
 
 import pytest
 
-from awd_plant.config import load_scenario
-from awd_plant.headless import RunSeries, run_direct, yaw_tracking
+from awd_plant.runner.config import load_scenario
+from awd_plant.runner.direct import RunSeries, run_direct, yaw_tracking
 
 
 def _yaw_error(scenario: str, layout: str, ecu: str) -> tuple[float, float]:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from awd_plant.driveline import units as u
-from awd_plant.driveline.elements import ClutchFriction, ViscousCoupling
+from awd_plant.physics.driveline import units as u
+from awd_plant.physics.driveline.elements import ClutchFriction, ViscousCoupling
 from conftest import held, network, rig
 
 DT = 1e-3

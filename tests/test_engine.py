@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from awd_plant.config import load_scenario
-from awd_plant.engine import GenericEngine, TorqueConverter
-from awd_plant.headless import RunSeries, run_direct
+from awd_plant.physics.engine import GenericEngine, TorqueConverter
+from awd_plant.runner.config import load_scenario
+from awd_plant.runner.direct import RunSeries, run_direct
 
 RPM = math.pi / 30.0
 

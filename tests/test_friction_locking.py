@@ -8,7 +8,7 @@ import itertools
 import pytest
 import yaml
 
-from awd_plant.driveline import Network, layout_from_dict
+from awd_plant.physics.driveline import Network, layout_from_dict
 from conftest import LAYOUTS
 
 DT = 1e-3

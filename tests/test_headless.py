@@ -14,11 +14,11 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from awd_plant.cli import main
-from awd_plant.config import ConfigError, load_scenario, load_vehicle, scenario_names
-from awd_plant.headless import run_direct
-from awd_plant.paths import layout_names
-from awd_plant.road import Road
+from awd_plant.physics.road import Road
+from awd_plant.runner.config import ConfigError, load_scenario, load_vehicle, scenario_names
+from awd_plant.runner.direct import run_direct
+from awd_plant.runner.paths import layout_names
+from awd_tools.cli import main
 from conftest import ROOT
 
 TOPICS = {"/clock", "/vehicle/wheel_states", "/vehicle/wheel_slip", "/vehicle/odometry",

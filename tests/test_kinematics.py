@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from awd_plant.driveline import Network
+from awd_plant.physics.driveline import Network
 from conftest import WHEEL_LOADS, held, layout, network, rig, with_sources
 
 

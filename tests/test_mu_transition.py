@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from awd_plant.config import load_scenario
-from awd_plant.headless import RunSeries, run_direct
+from awd_plant.runner.config import load_scenario
+from awd_plant.runner.direct import RunSeries, run_direct
 
 CASES = ("open_ideal", "open_real", "torsen", "viscous", "fwd")
 CHANGES = (20.0, 50.0, 100.0)

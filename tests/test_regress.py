@@ -10,7 +10,7 @@ import shutil
 import pytest
 import yaml
 
-from awd_plant.cli import main
+from awd_tools.cli import main
 from conftest import ROOT, record
 
 

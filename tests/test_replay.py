@@ -12,10 +12,10 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from awd_plant.bag_info import read_info
-from awd_plant.cli import main
-from awd_plant.node import QOS
-from awd_plant.replay import message_class, replay
+from awd_plant.ros.node import QOS
+from awd_tools.bags.info import read_info
+from awd_tools.bags.replay import message_class, replay
+from awd_tools.cli import main
 from conftest import record
 
 

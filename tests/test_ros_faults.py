@@ -21,7 +21,7 @@ from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Header
 
-from awd_plant.node import QOS, PlantNode
+from awd_plant.ros.node import QOS, PlantNode
 from conftest import ROOT
 
 BIN = Path(sys.executable).parent
@@ -81,7 +81,7 @@ def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
     through ``tamper(t, msg)`` (it returns the message to publish, or None to drop it);
     returns the pressure commands [(t, Pa)] and the ECU's statuses [(t, level, message,
     values)] from the bag."""
-    from awd_plant.lockstep import run_lockstep  # noqa: PLC0415
+    from awd_plant.ros.lockstep import run_lockstep  # noqa: PLC0415
 
     original = PlantNode._publish
 
@@ -118,7 +118,7 @@ def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, mon
     assert errors and errors[0][1].startswith("E101 stale wheel_states")
     assert 0.3 < errors[0][0] < 0.4
     assert max(p for t, p in pressure if t >= 0.8) > 1e5  # recovered
-    from awd_plant.analysis import analyze  # noqa: PLC0415
+    from awd_tools.bags.analysis import analyze  # noqa: PLC0415
 
     kpis = analyze(tmp_path / "bag").kpis
     assert kpis["error_statuses"] == len(errors) >= 1
@@ -141,7 +141,7 @@ def test_a_failed_wheel_speed_sensor_runs_degraded_on_its_axle_partner(tmp_path,
     assert min(p for t, p in pressure if 0.35 <= t < 0.6) > 1e5  # still controlling
     last = status[-1]
     assert last[1] == 0 and last[3]["mode"] == "normal" and last[0] < 0.65
-    from awd_plant.analysis import analyze  # noqa: PLC0415
+    from awd_tools.bags.analysis import analyze  # noqa: PLC0415
 
     kpis = analyze(tmp_path / "bag").kpis
     assert kpis["warn_statuses"] == len(warn) and kpis["error_statuses"] == 0

@@ -10,9 +10,9 @@ import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from awd_plant.config import load_scenario
-from awd_plant.headless import run_direct
-from awd_plant.lockstep import run_lockstep
+from awd_plant.ros.lockstep import run_lockstep
+from awd_plant.runner.config import load_scenario
+from awd_plant.runner.direct import run_direct
 from conftest import ROOT
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "OFF"  # in-process: no network discovery
@@ -73,10 +73,10 @@ def test_lockstep_is_deterministic_and_equals_direct(runs):
 
 
 def test_ecu_that_stops_answering_times_out_with_a_clear_error(monkeypatch, tmp_path):
-    from awd_ecu.node import EcuNode  # noqa: PLC0415 - the test silences the real ECU
+    from awd_ecu.ros.node import EcuNode  # noqa: PLC0415 - the test silences the real ECU
 
     monkeypatch.setattr(EcuNode, "_answer", lambda self, frame: None)
-    from awd_plant.lockstep import LockstepTimeoutError  # noqa: PLC0415
+    from awd_plant.ros.lockstep import LockstepTimeoutError  # noqa: PLC0415
 
     with pytest.raises(LockstepTimeoutError, match=r"did not answer the frame at t = 0\.010 s"):
         run_lockstep("coast_down", duration=0.1, timeout=0.3, out=tmp_path / "bag")

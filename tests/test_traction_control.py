@@ -1,13 +1,13 @@
-"""The engine's traction control (awd_plant/traction_control.py): the controller law, and a
+"""The engine's traction control (awd_plant/physics/traction_control.py): the controller law, and a
 split-μ launch held at its target slip."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from awd_plant.config import load_scenario
-from awd_plant.headless import RunSeries, run_direct
-from awd_plant.traction_control import TractionControl, TractionControlParams
+from awd_plant.physics.traction_control import TractionControl, TractionControlParams
+from awd_plant.runner.config import load_scenario
+from awd_plant.runner.direct import RunSeries, run_direct
 
 
 def test_no_cut_below_the_target_and_a_full_cut_far_above_it():

@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from awd_plant.steering import ackermann, turn_radius
-from awd_plant.tyre import TyreParams, combined_forces, load_surfaces
+from awd_plant.physics.steering import ackermann, turn_radius
+from awd_plant.physics.tyre import TyreParams, combined_forces, load_surfaces
 from conftest import ROOT
 
 SURFACES = load_surfaces(ROOT / "config" / "surfaces.yaml")

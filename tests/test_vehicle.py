@@ -8,14 +8,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from awd_plant.config import load_scenario, load_vehicle
-from awd_plant.driveline import layout_from_dict
-from awd_plant.driver import Driver
-from awd_plant.headless import build_vehicle
-from awd_plant.road import Road, Segment
-from awd_plant.steering import turn_radius
-from awd_plant.tyre import load_surfaces
-from awd_plant.vehicle import DriverInput, Vehicle
+from awd_plant.physics.driveline import layout_from_dict
+from awd_plant.physics.road import Road, Segment
+from awd_plant.physics.steering import turn_radius
+from awd_plant.physics.tyre import load_surfaces
+from awd_plant.physics.vehicle import DriverInput, Vehicle
+from awd_plant.runner.config import load_scenario, load_vehicle
+from awd_plant.runner.direct import build_vehicle
+from awd_plant.runner.driver import Driver
 from conftest import ROOT, layout
 
 DT = 1e-3

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from awd_plant import vehicle_kernel as kernel
-from awd_plant.road import Road, Segment
-from awd_plant.tyre import combined_forces, load_surfaces
-from awd_plant.vehicle import WHEELS, Vehicle, VehicleParams
+from awd_plant.physics import vehicle_kernel as kernel
+from awd_plant.physics.road import Road, Segment
+from awd_plant.physics.tyre import combined_forces, load_surfaces
+from awd_plant.physics.vehicle import WHEELS, Vehicle, VehicleParams
 from conftest import ROOT, layout
 
 SURFACES = load_surfaces(ROOT / "config" / "surfaces.yaml")
@@ -60,7 +60,7 @@ def test_kernel_tyre_forces_match_the_reference_functions():
 
 
 def test_cached_kernels_are_dropped_when_the_kernels_they_call_change(tmp_path):
-    from awd_plant.vehicle_kernel import drop_stale_cache  # noqa: PLC0415
+    from awd_plant.physics.vehicle_kernel import drop_stale_cache  # noqa: PLC0415
 
     module, dep = tmp_path / "kernel.py", tmp_path / "dep.py"
     module.write_text("")

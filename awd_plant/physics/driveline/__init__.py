@@ -2,7 +2,7 @@
 
 Typical use::
 
-    from awd_plant.driveline import Network, load_layout
+    from awd_plant.physics.driveline import Network, load_layout
     net = Network(load_layout("config/drivelines/haldex.yaml"))
     net.set_command("haldex", 5e5)
     net.step(1e-3)

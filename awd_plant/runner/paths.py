@@ -5,22 +5,22 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .driveline.elements import Layout
-from .driveline.layout import LayoutError, load_layout
+from awd_plant.physics.driveline.elements import Layout
+from awd_plant.physics.driveline.layout import LayoutError, load_layout
 
 
 def config_dir() -> Path:
     """``$AWD_CONFIG_DIR`` if set; else the repository's ``config/`` (a source checkout or an
     editable install); else ``<prefix>/share/awd_plant/config`` (a colcon install, where this
-    file is ``<prefix>/lib/pythonX.Y/site-packages/awd_plant/paths.py``)."""
+    file is ``<prefix>/lib/pythonX.Y/site-packages/awd_plant/runner/paths.py``)."""
     env = os.environ.get("AWD_CONFIG_DIR")
     if env:
         return Path(env)
-    here = Path(__file__).resolve().parent
-    repo = here.parent / "config"
+    package = Path(__file__).resolve().parents[1]  # awd_plant/
+    repo = package.parent / "config"
     if repo.is_dir():
         return repo
-    return here.parents[3] / "share" / "awd_plant" / "config"
+    return package.parents[3] / "share" / "awd_plant" / "config"
 
 
 def layouts_dir() -> Path:

@@ -21,9 +21,10 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from .bag_info import BagError, read_info
-from .lockstep import check_interrupted
-from .node import QOS
+from awd_plant.ros.lockstep import check_interrupted
+from awd_plant.ros.node import QOS
+
+from .info import BagError, read_info
 
 CLOCK = "/clock"
 

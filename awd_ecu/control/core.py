@@ -10,8 +10,9 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from awd_ecu.ros.messages import REQUIRED, command_message, seconds, sensor_frame
+
 from .frame import SensorFrame
-from .messages import REQUIRED, command_message, seconds, sensor_frame
 from .plausibility import InputConditioner
 from .safety import CODES, SafetyMonitor
 from .strategy import ActuatorRange, Strategy, make_strategy

@@ -17,8 +17,9 @@ import bisect
 import math
 from dataclasses import dataclass
 
+from awd_plant.physics.vehicle import BodyState, DriverInput
+
 from .config import PathSpec, Scenario, Table
-from .vehicle import BodyState, DriverInput
 
 MAX_STEER = 0.6
 

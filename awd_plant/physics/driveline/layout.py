@@ -24,7 +24,8 @@ from typing import Any
 
 import yaml
 
-from ..yaml_io import load_yaml
+from awd_plant.physics.yaml_io import load_yaml
+
 from . import units as u
 from .elements import (
     Actuator,

@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from .driveline.rig import RigResult
+from awd_plant.physics.driveline.rig import RigResult
 
 
 def plot_rig(results: list[RigResult], path: str | Path, by: str) -> None:

@@ -13,7 +13,7 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Header
 
-from .frame import SensorFrame
+from awd_ecu.control.frame import SensorFrame
 
 REQUIRED = ("wheel_states", "wheel_slip", "odometry", "imu", "driver")
 

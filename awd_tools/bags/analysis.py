@@ -34,8 +34,9 @@ from typing import Any
 
 import numpy as np
 
-from .bag_info import BagError, mcap_file, read_info
-from .headless import ENGINE, RunSeries, kpi_summary
+from awd_plant.runner.direct import ENGINE, RunSeries, kpi_summary
+
+from .info import BagError, mcap_file, read_info
 
 WHEELS = ("fl", "fr", "rl", "rr")
 TEMPERATURE_KEY = "clutch_temperature_C"  # the ECU's /diagnostics key (awd_ecu strategies)

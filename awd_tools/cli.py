@@ -10,10 +10,10 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .driveline.layout import LayoutError
-from .driveline.rig import RigResult, run_rig, sweep
-from .paths import config_dir, find_layout, layout_names
-from .yaml_io import load_yaml
+from awd_plant.physics.driveline.layout import LayoutError
+from awd_plant.physics.driveline.rig import RigResult, run_rig, sweep
+from awd_plant.physics.yaml_io import load_yaml
+from awd_plant.runner.paths import config_dir, find_layout, layout_names
 
 THESIS_LAYOUTS = ("open_ideal", "open_real", "open_real2", "lsd_zf_1", "lsd_zf_2", "lsd_zf_3",
                   "torsen_1", "torsen_2", "torsen_3", "torsen")
@@ -242,7 +242,7 @@ def cmd_layouts(args: argparse.Namespace) -> int:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    from .bag_info import BagError, format_info, read_info  # noqa: PLC0415
+    from .bags.info import BagError, format_info, read_info  # noqa: PLC0415
 
     try:
         info = read_info(args.bag)
@@ -255,8 +255,8 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from .analysis import analyze, write_csv  # noqa: PLC0415
-    from .bag_info import BagError  # noqa: PLC0415
+    from .bags.analysis import analyze, write_csv  # noqa: PLC0415
+    from .bags.info import BagError  # noqa: PLC0415
 
     try:
         result = analyze(args.bag)
@@ -267,8 +267,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         kpis["csv"] = str(write_csv(result, args.csv))
     if args.plots:
         # matplotlib only when plotting
-        from .analysis_plots import figure_paths, plot_analysis  # noqa: PLC0415
-        from .run_plots import plot_run  # noqa: PLC0415
+        from .plots.analysis import figure_paths, plot_analysis  # noqa: PLC0415
+        from .plots.run import plot_run  # noqa: PLC0415
 
         plot = Path(args.plots) / "summary.png"
         paths = [plot, *figure_paths(args.plots, result.columns)]
@@ -287,8 +287,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from .analysis import analyze  # noqa: PLC0415
-    from .bag_info import BagError  # noqa: PLC0415
+    from .bags.analysis import analyze  # noqa: PLC0415
+    from .bags.info import BagError  # noqa: PLC0415
 
     try:
         results = [analyze(bag) for bag in args.bags]
@@ -297,8 +297,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     labels = [" / ".join(r.metadata.get(k, "?") for k in ("layout", "ecu")) for r in results]
     if args.plots:
         # matplotlib only when plotting
-        from .analysis_plots import plot_compare_driveline  # noqa: PLC0415
-        from .run_plots import plot_compare  # noqa: PLC0415
+        from .plots.analysis import plot_compare_driveline  # noqa: PLC0415
+        from .plots.run import plot_compare  # noqa: PLC0415
 
         plots = [Path(args.plots) / name for name in ("compare.png", "compare_driveline.png")]
         taken = [str(p) for p in plots if p.exists()]
@@ -339,8 +339,8 @@ def _compare_table(labels: list[str], runs: list[dict[str, object]]) -> str:
 
 
 def cmd_regress(args: argparse.Namespace) -> int:
-    from .bag_info import BagError  # noqa: PLC0415
-    from .regress import regress  # noqa: PLC0415
+    from .bags.info import BagError  # noqa: PLC0415
+    from .bags.regress import regress  # noqa: PLC0415
 
     def progress(done: int, total: int) -> None:
         if not args.json and sys.stderr.isatty():
@@ -374,9 +374,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
     import rclpy  # noqa: PLC0415
     from rclpy.signals import SignalHandlerOptions  # noqa: PLC0415
 
-    from .bag_info import BagError  # noqa: PLC0415
-    from .lockstep import catch_signals  # noqa: PLC0415
-    from .replay import replay  # noqa: PLC0415
+    from awd_plant.ros.lockstep import catch_signals  # noqa: PLC0415
+
+    from .bags.info import BagError  # noqa: PLC0415
+    from .bags.replay import replay  # noqa: PLC0415
 
     def progress(t: float, total: float) -> None:
         if sys.stderr.isatty():
@@ -400,7 +401,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
-    from .config import load_scenario, scenario_names  # noqa: PLC0415
+    from awd_plant.runner.config import load_scenario, scenario_names  # noqa: PLC0415
 
     for name in scenario_names():
         sc = load_scenario(name)
@@ -412,8 +413,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     import time  # noqa: PLC0415
     from pathlib import Path  # noqa: PLC0415
 
-    from .config import load_scenario  # noqa: PLC0415
-    from .headless import run_direct  # noqa: PLC0415
+    from awd_plant.runner.config import load_scenario  # noqa: PLC0415
+    from awd_plant.runner.direct import run_direct  # noqa: PLC0415
 
     def on_sigterm(signum: int, frame: object) -> None:
         raise KeyboardInterrupt  # unwinds through the recorder's close() (direct transport;
@@ -442,8 +443,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(f"\r{scenario.name}: {t:6.2f} / {total:.2f} s", end="", file=sys.stderr,
                   flush=True)
 
-    from .headless import RunSeries  # noqa: PLC0415
-    from .vehicle_kernel import kernels_cached  # noqa: PLC0415
+    from awd_plant.physics.vehicle_kernel import kernels_cached  # noqa: PLC0415
+    from awd_plant.runner.direct import RunSeries  # noqa: PLC0415
 
     if not kernels_cached():
         print("note: first run here: compiling the physics kernels (about 10 s, cached "
@@ -458,7 +459,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                               commands=dict(args.command), progress=progress, series=series,
                               calibration=args.calibration)
         else:
-            from .lockstep import LockstepTimeoutError, run_lockstep  # noqa: PLC0415 - rclpy
+            from awd_plant.ros.lockstep import LockstepTimeoutError, run_lockstep  # noqa: PLC0415 - rclpy
 
             try:
                 kpis = run_lockstep(args.scenario, transport=args.transport,
@@ -476,7 +477,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if not args.json and sys.stderr.isatty():
         print(file=sys.stderr)
     if out is not None:
-        from .run_plots import plot_run  # noqa: PLC0415 - matplotlib only when recording
+        from .plots.run import plot_run  # noqa: PLC0415 - matplotlib only when recording
 
         plot = out.with_suffix(".png")
         plot_run(series, plot, f"{scenario.name} — {kpis['layout']} — {args.ecu}")
@@ -573,7 +574,7 @@ def cmd_rig(args: argparse.Namespace) -> int:
         reference = _reference() if args.thesis else {}
         print(_table(results, reference))
     if args.plot:
-        from .rig_plots import plot_rig  # noqa: PLC0415 - matplotlib only when plotting
+        from .plots.rig import plot_rig  # noqa: PLC0415 - matplotlib only when plotting
 
         plot_rig(results, args.plot, by="dw" if args.sweep_dw else
                  ("torque" if args.sweep_torque else "split"))

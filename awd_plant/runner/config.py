@@ -14,15 +14,16 @@ from typing import Any
 
 import yaml
 
-from .driveline import units as u
-from .driveline.layout import Fields, LayoutError
-from .engine import GenericEngine, TorqueConverter
+from awd_plant.physics.driveline import units as u
+from awd_plant.physics.driveline.layout import Fields, LayoutError
+from awd_plant.physics.engine import GenericEngine, TorqueConverter
+from awd_plant.physics.road import Road, Segment
+from awd_plant.physics.traction_control import TractionControlParams
+from awd_plant.physics.tyre import TyreParams, load_surfaces
+from awd_plant.physics.vehicle import VehicleParams
+from awd_plant.physics.yaml_io import load_yaml
+
 from .paths import config_dir, layout_names
-from .road import Road, Segment
-from .traction_control import TractionControlParams
-from .tyre import TyreParams, load_surfaces
-from .vehicle import VehicleParams
-from .yaml_io import load_yaml
 
 ConfigError = LayoutError  # same message shape: file: section: field: what was expected
 

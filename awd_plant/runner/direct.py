@@ -16,16 +16,17 @@ from pathlib import Path
 
 import numpy as np
 
-from . import vehicle_kernel as kernel
+from awd_plant.physics import vehicle_kernel as kernel
+from awd_plant.physics.driveline.elements import Clutch
+from awd_plant.physics.traction_control import TractionControl
+from awd_plant.physics.tyre import load_surfaces
+from awd_plant.physics.vehicle import Vehicle
+from awd_plant.ros.recorder import BagRecorder, Frame
+
 from .config import Scenario, load_vehicle
-from .driveline.elements import Clutch
 from .driver import Driver
 from .paths import config_dir, find_layout
 from .plugins import load_ecu_class
-from .recorder import BagRecorder, Frame
-from .traction_control import TractionControl
-from .tyre import load_surfaces
-from .vehicle import Vehicle
 
 VERSION = "0.1.0"
 ENGINE = "engine"  # the /vehicle/driveline entry of the engine (crankshaft)

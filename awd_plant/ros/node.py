@@ -38,13 +38,14 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
+from awd_plant.runner.config import load_scenario, scenario_names
+from awd_plant.runner.direct import RunSeries, _frame, _record_series, build_vehicle, coupling_names
+from awd_plant.runner.driver import Driver
+from awd_plant.runner.paths import layout_names
+from awd_plant.runner.plugins import strategy_names
+
 from .cdr import frame_messages
-from .config import load_scenario, scenario_names
-from .driver import Driver
-from .headless import RunSeries, _frame, _record_series, build_vehicle, coupling_names
 from .messages import command_value, plant_diagnostics, seconds
-from .paths import layout_names
-from .plugins import strategy_names
 from .recorder import load_contract
 
 # Reliable and deep: in lockstep nothing may be dropped, and a recorder subscribing with the

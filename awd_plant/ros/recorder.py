@@ -18,9 +18,10 @@ from typing import Any
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from awd_plant.physics.yaml_io import load_yaml
+from awd_plant.runner.paths import config_dir
+
 from . import cdr
-from .paths import config_dir
-from .yaml_io import load_yaml
 
 
 def load_contract() -> dict[str, Any]:

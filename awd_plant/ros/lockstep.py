@@ -32,9 +32,10 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from .headless import RunSeries, default_calibration, kpi_summary, run_metadata
+from awd_plant.runner.direct import RunSeries, default_calibration, kpi_summary, run_metadata
+from awd_plant.runner.plugins import load_ecu_node_class
+
 from .node import _TYPES, QOS, PlantNode
-from .plugins import load_ecu_node_class
 
 
 def events_executor(context: Context | None = None) -> EventsExecutor:

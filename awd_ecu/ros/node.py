@@ -34,9 +34,10 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
-from .core import EcuCore
+from awd_ecu.control.core import EcuCore
+from awd_ecu.control.strategy import STRATEGIES
+
 from .messages import seconds
-from .strategy import STRATEGIES
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)

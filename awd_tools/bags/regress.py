@@ -17,12 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .bag_info import BagError, read_info
-from .config import load_scenario
-from .headless import default_calibration
-from .paths import find_layout
-from .plugins import load_ecu_class
-from .recorder import load_contract
+from awd_plant.ros.recorder import load_contract
+from awd_plant.runner.config import load_scenario
+from awd_plant.runner.direct import default_calibration
+from awd_plant.runner.paths import find_layout
+from awd_plant.runner.plugins import load_ecu_class
+
+from .info import BagError, read_info
 
 
 @dataclass(frozen=True)
