@@ -374,7 +374,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     import rclpy  # noqa: PLC0415
     from rclpy.signals import SignalHandlerOptions  # noqa: PLC0415
 
-    from awd_plant.ros.lockstep import catch_signals  # noqa: PLC0415
+    from awd_plant.ros.executor import catch_signals  # noqa: PLC0415
 
     from .bags.info import BagError  # noqa: PLC0415
     from .bags.replay import replay  # noqa: PLC0415
@@ -444,7 +444,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                   flush=True)
 
     from awd_plant.physics.vehicle_kernel import kernels_cached  # noqa: PLC0415
-    from awd_plant.runner.direct import RunSeries  # noqa: PLC0415
+    from awd_plant.runner.series import RunSeries  # noqa: PLC0415
 
     if not kernels_cached():
         print("note: first run here: compiling the physics kernels (about 10 s, cached "
@@ -454,12 +454,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         if args.transport == "direct":
             if args.processes:
                 raise UsageError("--processes needs a ROS transport (lockstep or realtime)")
+            from awd_plant.ros.recorder import BagRecorder  # noqa: PLC0415 - rosbags
+
             kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
-                              duration=args.duration, out=out, ecu=args.ecu,
-                              commands=dict(args.command), progress=progress, series=series,
-                              calibration=args.calibration)
+                              duration=args.duration,
+                              recorder=BagRecorder(out) if out is not None else None,
+                              ecu=args.ecu, commands=dict(args.command), progress=progress,
+                              series=series, calibration=args.calibration)
         else:
-            from awd_plant.ros.lockstep import LockstepTimeoutError, run_lockstep  # noqa: PLC0415 - rclpy
+            from awd_plant.ros.executor import LockstepTimeoutError  # noqa: PLC0415 - rclpy
+            from awd_plant.ros.lockstep import run_lockstep  # noqa: PLC0415
 
             try:
                 kpis = run_lockstep(args.scenario, transport=args.transport,

@@ -19,6 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from awd_plant.ros.recorder import BagRecorder  # noqa: E402
 from awd_plant.runner.config import load_scenario  # noqa: E402
 from awd_plant.runner.direct import run_direct  # noqa: E402
 from awd_tools.bags.analysis import analyze  # noqa: E402
@@ -51,7 +52,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "bag"
         run_direct(load_scenario("mu_transition"), layout="haldex", ecu="haldex",
-                   duration=DURATION, out=bag)
+                   duration=DURATION, recorder=BagRecorder(bag))
         messages = read_info(bag).messages
         samples = interleaved({"awd analyze": timed(analyze, bag),
                                "decode only (reference)": timed(decode_only, bag)},

@@ -19,6 +19,7 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
 
 from awd_plant.ros.lockstep import run_lockstep  # noqa: E402
+from awd_plant.ros.recorder import BagRecorder  # noqa: E402
 from awd_plant.runner.config import load_scenario  # noqa: E402
 from awd_plant.runner.direct import run_direct  # noqa: E402
 from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
@@ -37,7 +38,8 @@ def lockstep() -> float:
 def direct() -> float:
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        run_direct(load_scenario("mu_transition"), out=Path(tmp) / "bag", **ARGS)
+        run_direct(load_scenario("mu_transition"), recorder=BagRecorder(Path(tmp) / "bag"),
+                   **ARGS)
         return time.perf_counter() - t0
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from awd_plant.ros.recorder import BagRecorder  # noqa: E402
 from awd_plant.runner.config import load_scenario  # noqa: E402
 from awd_plant.runner.direct import run_direct  # noqa: E402
 from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
@@ -32,7 +33,8 @@ def ours(layout: str, record: bool) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "bag" if record else None
         t0 = time.perf_counter()
-        run_direct(scenario, layout=layout, duration=DURATION, out=out)
+        run_direct(scenario, layout=layout, duration=DURATION,
+                   recorder=BagRecorder(out) if out is not None else None)
         return time.perf_counter() - t0
 
 

@@ -68,9 +68,10 @@ def test_the_bag_kpis_agree_over_lockstep_and_direct(haldex_bags, capsys):
 def test_slip_energy_matches_the_plants_clutch_loss():
     """∫|T·Δω|dt over the 100 Hz frames against the network's own ledger of the pack's
     friction loss at 1 kHz, on a run where the coupling slips hard (a fixed, low pressure)."""
+    from awd_plant.runner.build import build_vehicle, coupling_names  # noqa: PLC0415
     from awd_plant.runner.config import load_scenario  # noqa: PLC0415
-    from awd_plant.runner.direct import _frame, build_vehicle, coupling_names  # noqa: PLC0415
     from awd_plant.runner.driver import Driver  # noqa: PLC0415
+    from awd_plant.runner.frame import sensor_frame  # noqa: PLC0415
     from awd_tools.bags.analysis import clutch_slip_energy  # noqa: PLC0415
 
     scenario = load_scenario("mu_transition")
@@ -78,13 +79,13 @@ def test_slip_energy_matches_the_plants_clutch_loss():
     car.net.set_command("haldex", 2.0e5)  # Pa: a fraction of the pack's capacity
     driver = Driver(scenario, car.params.wheelbase)
     names = coupling_names(car)
-    frames, ledger = [_frame(car, names, (0.0, 0.0, 0.0))], 0.0
+    frames, ledger = [sensor_frame(car, names, (0.0, 0.0, 0.0))], 0.0
     for _ in range(300):
         inputs = driver(car.time, car.body, 0.01)
         for _ in range(10):
             car.step(1e-3, inputs)
             ledger += 1e-3 * car.net.losses["coupling"]
-        frames.append(_frame(car, names, (inputs.throttle, inputs.brake, inputs.steer)))
+        frames.append(sensor_frame(car, names, (inputs.throttle, inputs.brake, inputs.steer)))
     k = frames[0].driveline_names.index("coupling")
     columns = {"t": np.array([f.stamp for f in frames]),
                "clutch_coupling_slip": np.array([f.driveline_speed[k] for f in frames]),

@@ -92,7 +92,8 @@ def test_rclpy_decodes_a_frame_to_its_values():
     from rosgraph_msgs.msg import Clock  # noqa: PLC0415
     from sensor_msgs.msg import Imu, JointState  # noqa: PLC0415
 
-    from awd_plant.ros.recorder import Frame, load_contract  # noqa: PLC0415
+    from awd_plant.ros.contract import load_contract  # noqa: PLC0415
+    from awd_plant.runner.frame import Frame  # noqa: PLC0415
 
     c = load_contract()
     f = Frame(stamp=12.34, wheel_angle=[0.1, 0.2, 0.3, 0.4], wheel_speed=[10.0, 11.0, 9.0, 8.5],

@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 from awd_ecu.control.core import EcuCore
 from awd_ecu.control.frame import SensorFrame
 from awd_ecu.control.plausibility import ERROR, WARN, InputConditioner
-from awd_ecu.control.strategy import ActuatorRange, make_strategy
+from awd_ecu.control.registry import make_strategy
+from awd_ecu.control.strategy import ActuatorRange
 from awd_plant.runner.config import load_scenario
 from awd_plant.runner.direct import run_direct
 from conftest import ROOT

@@ -7,7 +7,8 @@ import math
 import pytest
 
 from awd_ecu.control.frame import SensorFrame
-from awd_ecu.control.strategy import ActuatorRange, make_strategy
+from awd_ecu.control.registry import make_strategy
+from awd_ecu.control.strategy import ActuatorRange
 
 HALDEX = {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)}
 

@@ -9,7 +9,8 @@ import math
 import pytest
 
 from awd_plant.runner.config import load_scenario
-from awd_plant.runner.direct import RunSeries, run_direct, yaw_tracking
+from awd_plant.runner.direct import run_direct
+from awd_plant.runner.series import RunSeries, yaw_tracking
 
 
 def _yaw_error(scenario: str, layout: str, ecu: str) -> tuple[float, float]:

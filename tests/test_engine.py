@@ -11,7 +11,8 @@ import pytest
 
 from awd_plant.physics.engine import GenericEngine, TorqueConverter
 from awd_plant.runner.config import load_scenario
-from awd_plant.runner.direct import RunSeries, run_direct
+from awd_plant.runner.direct import run_direct
+from awd_plant.runner.series import RunSeries
 
 RPM = math.pi / 30.0
 

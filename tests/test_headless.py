@@ -15,6 +15,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from awd_plant.physics.road import Road
+from awd_plant.ros.recorder import BagRecorder
 from awd_plant.runner.config import ConfigError, load_scenario, load_vehicle, scenario_names
 from awd_plant.runner.direct import run_direct
 from awd_plant.runner.paths import layout_names
@@ -27,8 +28,8 @@ TOPICS = {"/clock", "/vehicle/wheel_states", "/vehicle/wheel_slip", "/vehicle/od
 
 def test_run_records_a_bag_every_reader_opens(tmp_path):
     out = tmp_path / "run"
-    kpis = run_direct(load_scenario("mu_transition"), layout="haldex", duration=2.0, out=out,
-                      ecu="fixed", commands={"haldex": 2e5})
+    kpis = run_direct(load_scenario("mu_transition"), layout="haldex", duration=2.0,
+                      recorder=BagRecorder(out), ecu="fixed", commands={"haldex": 2e5})
     assert kpis["finite"] and kpis["sim_time"] == pytest.approx(2.0)
     ts = get_typestore(Stores.ROS2_JAZZY)
     counts: dict[str, int] = {}

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from awd_plant.runner.config import load_scenario
-from awd_plant.runner.direct import RunSeries, run_direct
+from awd_plant.runner.direct import run_direct
+from awd_plant.runner.series import RunSeries
 
 CASES = ("open_ideal", "open_real", "torsen", "viscous", "fwd")
 CHANGES = (20.0, 50.0, 100.0)

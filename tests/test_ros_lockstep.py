@@ -11,6 +11,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from awd_plant.ros.lockstep import run_lockstep
+from awd_plant.ros.recorder import BagRecorder
 from awd_plant.runner.config import load_scenario
 from awd_plant.runner.direct import run_direct
 from conftest import ROOT
@@ -46,7 +47,8 @@ def runs(tmp_path_factory):
     args = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 2e5}, "duration": 0.6}
     lock1 = run_lockstep("split_mu_launch", out=base / "lock1", **args)
     lock2 = run_lockstep("split_mu_launch", out=base / "lock2", **args)
-    direct = run_direct(load_scenario("split_mu_launch"), out=base / "direct", **args)
+    direct = run_direct(load_scenario("split_mu_launch"), recorder=BagRecorder(base / "direct"),
+                        **args)
     return base, lock1, lock2, direct
 
 
@@ -76,7 +78,7 @@ def test_ecu_that_stops_answering_times_out_with_a_clear_error(monkeypatch, tmp_
     from awd_ecu.ros.node import EcuNode  # noqa: PLC0415 - the test silences the real ECU
 
     monkeypatch.setattr(EcuNode, "_answer", lambda self, frame: None)
-    from awd_plant.ros.lockstep import LockstepTimeoutError  # noqa: PLC0415
+    from awd_plant.ros.executor import LockstepTimeoutError  # noqa: PLC0415
 
     with pytest.raises(LockstepTimeoutError, match=r"did not answer the frame at t = 0\.010 s"):
         run_lockstep("coast_down", duration=0.1, timeout=0.3, out=tmp_path / "bag")

@@ -45,7 +45,8 @@ def test_invalid_parameters_stop_the_nodes_with_a_message():
     ecu = subprocess.run([str(BIN / "ecu"), "--ros-args", "-p", "strategy:=magic"], env=env,
                          capture_output=True, text=True, timeout=60, check=False)
     assert ecu.returncode == 2
-    assert "parameter 'strategy'" in ecu.stderr and "passive, fixed" in ecu.stderr
+    assert ("parameter 'strategy': unknown ECU strategy 'magic': expected one of "
+            "active_torque_bias, fixed, haldex, passive, torque_vectoring") in ecu.stderr
 
 
 def test_plant_times_out_when_the_ecu_dies_mid_run():

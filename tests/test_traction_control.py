@@ -7,7 +7,8 @@ import numpy as np
 
 from awd_plant.physics.traction_control import TractionControl, TractionControlParams
 from awd_plant.runner.config import load_scenario
-from awd_plant.runner.direct import RunSeries, run_direct
+from awd_plant.runner.direct import run_direct
+from awd_plant.runner.series import RunSeries
 
 
 def test_no_cut_below_the_target_and_a_full_cut_far_above_it():

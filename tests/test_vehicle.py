@@ -13,8 +13,8 @@ from awd_plant.physics.road import Road, Segment
 from awd_plant.physics.steering import turn_radius
 from awd_plant.physics.tyre import load_surfaces
 from awd_plant.physics.vehicle import DriverInput, Vehicle
+from awd_plant.runner.build import build_vehicle
 from awd_plant.runner.config import load_scenario, load_vehicle
-from awd_plant.runner.direct import build_vehicle
 from awd_plant.runner.driver import Driver
 from conftest import ROOT, layout
 

@@ -1,7 +1,10 @@
-"""The ECU without transport: answers each sensor frame with command messages.
+"""The ECU without transport: input conditioning, the safety monitor and the strategy, from
+one sensor frame to the actuator commands (no ROS here).
 
-The ROS node and the direct transport both call :meth:`EcuCore.answer`, so both compute the
-same commands from the same messages. Registered as the ``awd.ecu`` plugin ``default``.
+The ROS node (awd_ecu.ros.node) and the bag regression both call :meth:`EcuCore.answer_values`
+with the messages of one tick, the direct transport :meth:`EcuCore.answer_direct` with the
+plant's frame; both reach :meth:`EcuCore.decide`, so every transport computes the same
+commands. Registered as the ``awd.ecu`` plugin ``default``.
 """
 
 from __future__ import annotations
@@ -10,12 +13,11 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from awd_ecu.ros.messages import REQUIRED, command_message, seconds, sensor_frame
-
-from .frame import SensorFrame
+from .frame import REQUIRED, SensorFrame, frame_from_messages
 from .plausibility import InputConditioner
+from .registry import make_strategy
 from .safety import CODES, SafetyMonitor
-from .strategy import ActuatorRange, Strategy, make_strategy
+from .strategy import ActuatorRange, Strategy
 
 
 @dataclass(frozen=True)
@@ -92,13 +94,7 @@ class EcuCore:
         if not all(k in self._last_msgs for k in REQUIRED):
             self.monitor.update(stamp, set(msgs))
             return {n: r.clamp(0.0) for n, r in self.ranges.items()}  # never seen: safe
-        return self.decide(sensor_frame(self._last_msgs), set(msgs), stamp)
-
-    def answer(self, msgs: dict[str, Any], stamp: Any) -> dict[str, Any]:
-        """{actuator: command message stamped ``stamp``} for one frame of messages (the ROS
-        path), as :meth:`answer_values`."""
-        return {name: command_message(self.ranges[name].kind, stamp, value)
-                for name, value in self.answer_values(msgs, seconds(stamp)).items()}
+        return self.decide(frame_from_messages(self._last_msgs), set(msgs), stamp)
 
     def answer_direct(self, frame: Any) -> dict[str, float]:
         """{actuator: command} for the plant's own frame object (the direct transport): the

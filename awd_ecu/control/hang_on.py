@@ -34,7 +34,7 @@ from pathlib import Path
 from .calibration import load_calibration
 from .estimation import Estimator, VehicleModel
 from .frame import SensorFrame
-from .strategy import ActuatorRange, single_actuator
+from .strategy import ActuatorRange, require_calibration, single_actuator
 from .thermal import ClutchThermal, ThermalParams
 
 
@@ -107,6 +107,11 @@ class HangOnStrategy:
     def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path,
                   name: str = "haldex") -> HangOnStrategy:
         return cls(actuators, load_calibration(HangOnCalibration, path, RANGES), name=name)
+
+    @classmethod
+    def create(cls, name: str, actuators: dict[str, ActuatorRange],
+               commands: dict[str, float], calibration: str | None) -> HangOnStrategy:
+        return cls.from_file(actuators, require_calibration(name, calibration), name)
 
     def reset(self) -> None:
         """Back to the initial state; the pack's temperature is physics and is kept."""

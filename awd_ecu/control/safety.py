@@ -2,7 +2,7 @@
 
 Each sensor topic's age is the frame's stamp minus the stamp at which the topic last arrived
 fresh. A topic older than ``timeout`` is a fault (its code below, severity ERROR). The input
-conditioner (:mod:`awd_ecu.plausibility`) adds its own faults: WARN (degraded, a substitute
+conditioner (:mod:`awd_ecu.control.plausibility`) adds its own faults: WARN (degraded, a substitute
 value is in use) or ERROR. While any ERROR is active the command factor ramps linearly to 0 —
 the safe state: coupling open, zero actuator torque — over ``ramp`` seconds of sim time, and
 back to 1 over the same time once no ERROR remains.

@@ -1,9 +1,10 @@
-"""The ECU strategy interface and the two baselines (no rclpy here).
+"""The ECU strategy interface and the two baselines (no ROS here).
 
 A strategy is a pure object: ``step(frame)`` maps the sensor frame of tick k to the actuator
 commands (Pa or N·m, by actuator name) that apply from tick k + 1. ``reset()`` returns it to
 its initial state. Every command is finite and within the actuator's range [min, max], which
-the strategy is given at construction.
+the strategy is given at construction. Each strategy class is built by the registry
+(registry.py) through its ``create(name, actuators, commands, calibration)``.
 """
 
 from __future__ import annotations
@@ -41,6 +42,13 @@ def single_actuator(actuators: dict[str, ActuatorRange], kind: str, strategy: st
     return found[0]
 
 
+def require_calibration(strategy: str, calibration: str | None) -> str:
+    """The calibration file a strategy cannot run without."""
+    if not calibration:
+        raise ValueError(f"the {strategy} strategy needs a calibration file")
+    return calibration
+
+
 class Strategy(Protocol):
     name: str
 
@@ -56,6 +64,11 @@ class PassiveStrategy:
 
     def __init__(self, actuators: dict[str, ActuatorRange]) -> None:
         self.actuators = actuators
+
+    @classmethod
+    def create(cls, name: str, actuators: dict[str, ActuatorRange],
+               commands: dict[str, float], calibration: str | None) -> PassiveStrategy:
+        return cls(actuators)
 
     def reset(self) -> None:
         pass
@@ -77,34 +90,13 @@ class FixedStrategy:
         self.actuators = actuators
         self.commands = {name: actuators[name].clamp(float(v)) for name, v in commands.items()}
 
+    @classmethod
+    def create(cls, name: str, actuators: dict[str, ActuatorRange],
+               commands: dict[str, float], calibration: str | None) -> FixedStrategy:
+        return cls(actuators, commands)
+
     def reset(self) -> None:
         pass
 
     def step(self, frame: SensorFrame) -> dict[str, float]:
         return dict(self.commands)
-
-
-STRATEGIES = ("passive", "fixed", "haldex", "active_torque_bias", "torque_vectoring")
-
-
-def make_strategy(name: str, actuators: dict[str, ActuatorRange],
-                  commands: dict[str, float] | None = None,
-                  calibration: str | None = None) -> Strategy:
-    """The strategy called ``name`` for these actuators (``calibration``: its YAML file)."""
-    if name == "passive":
-        return PassiveStrategy(actuators)
-    if name == "fixed":
-        return FixedStrategy(actuators, commands or {})
-    if name in ("haldex", "active_torque_bias"):
-        from .hang_on import HangOnStrategy  # noqa: PLC0415 - it imports this module
-
-        if not calibration:
-            raise ValueError(f"the {name} strategy needs a calibration file")
-        return HangOnStrategy.from_file(actuators, calibration, name)
-    if name == "torque_vectoring":
-        from .torque_vectoring import TorqueVectoringStrategy  # noqa: PLC0415
-
-        if not calibration:
-            raise ValueError("the torque_vectoring strategy needs a calibration file")
-        return TorqueVectoringStrategy.from_file(actuators, calibration)
-    raise ValueError(f"unknown ECU strategy {name!r}: expected one of {', '.join(STRATEGIES)}")

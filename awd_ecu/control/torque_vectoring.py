@@ -23,7 +23,7 @@ from pathlib import Path
 from .calibration import load_calibration
 from .estimation import Estimator, G, VehicleModel
 from .frame import SensorFrame
-from .strategy import ActuatorRange, single_actuator
+from .strategy import ActuatorRange, require_calibration, single_actuator
 
 
 @dataclass(frozen=True)
@@ -67,6 +67,12 @@ class TorqueVectoringStrategy:
     def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path
                   ) -> TorqueVectoringStrategy:
         return cls(actuators, load_calibration(TorqueVectoringCalibration, path, RANGES))
+
+    @classmethod
+    def create(cls, name: str, actuators: dict[str, ActuatorRange],
+               commands: dict[str, float], calibration: str | None
+               ) -> TorqueVectoringStrategy:
+        return cls.from_file(actuators, require_calibration(name, calibration))
 
     def reset(self) -> None:
         self.estimator.reset()

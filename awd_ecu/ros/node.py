@@ -1,8 +1,8 @@
-"""The ECU as a ROS 2 node: a thin adapter around :class:`awd_ecu.core.EcuCore`.
+"""The ECU as a ROS 2 node: a thin adapter around :class:`awd_ecu.control.core.EcuCore`.
 
 Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descriptors:
-    strategy (one of awd_ecu.strategy.STRATEGIES), calibration (its YAML; '' = the
-    strategy needs none), actuator_names / actuator_kinds (pressure | torque) /
+    strategy (one of the installed ``awd.strategies``, awd_ecu.control.registry), calibration
+    (its YAML; '' = the strategy needs none), actuator_names / actuator_kinds (pressure | torque) /
     actuator_min / actuator_max (parallel arrays: what this ECU commands and the ranges),
     fixed_values (the fixed strategy's commands, parallel to actuator_names).
 It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
@@ -35,9 +35,10 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
 from awd_ecu.control.core import EcuCore
-from awd_ecu.control.strategy import STRATEGIES
+from awd_ecu.control.frame import seconds
+from awd_ecu.control.registry import strategy_names
 
-from .messages import seconds
+from .messages import command_message
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
@@ -57,7 +58,7 @@ class EcuNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("ecu", **kwargs)
         p = self._param
-        strategy = p("strategy", "passive", " | ".join(STRATEGIES))
+        strategy = p("strategy", "passive", " | ".join(strategy_names()))
         calibration = p("calibration", "", "the strategy's calibration YAML ('' = none)")
         names = list(p("actuator_names", [""], "the actuators this ECU commands"))
         kinds = list(p("actuator_kinds", [""], "pressure | torque, per actuator"))
@@ -147,7 +148,8 @@ class EcuNode(Node):
 
     def _answer(self, frame: dict[str, Any]) -> None:
         stamp = frame.pop("_stamp")
-        answer = self.core.answer(frame, stamp)
+        answer = {name: command_message(self.core.ranges[name].kind, stamp, value)
+                  for name, value in self.core.answer_values(frame, seconds(stamp)).items()}
         for name, msg in answer.items():
             self.pub[name].publish(msg)
         # topics are not ordered among themselves: the ack says how many commands to expect

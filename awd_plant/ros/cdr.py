@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import math
 import struct
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from .recorder import Frame
+from awd_plant.runner.frame import Frame
 
 _U32 = struct.Struct("<I")
 _STAMP = struct.Struct("<iI")

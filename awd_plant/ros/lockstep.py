@@ -5,8 +5,7 @@ The plant ticks and publishes frame k; the runner spins the executor until the E
 topics, are then in), or fails after ``timeout`` wall seconds with a clear error; the commands
 apply from tick k + 1, as on the direct transport, so both give the same numbers. The ECU node
 is found through the ``awd.ecu_node`` plugin group (the plant never imports the ECU).
-rclpy traps (DESIGN.md §5): ``spin_once`` loops on an EventsExecutor (its ``spin_once`` is fast,
-where the single-threaded executor rebuilds its wait set every call), one Context per run.
+One Context per run; the tick loops are executor.py's.
 """
 
 from __future__ import annotations
@@ -16,7 +15,6 @@ import signal
 import struct
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -25,35 +23,24 @@ from typing import Any
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
-from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from awd_plant.runner.direct import RunSeries, default_calibration, kpi_summary, run_metadata
+from awd_plant.runner.build import default_calibration, run_metadata
 from awd_plant.runner.plugins import load_ecu_node_class
+from awd_plant.runner.series import RunSeries, kpi_summary
 
-from .node import _TYPES, QOS, PlantNode
-
-
-def events_executor(context: Context | None = None) -> EventsExecutor:
-    """An EventsExecutor. It enables faulthandler on sys.stderr, which needs a real file
-    descriptor: under a captured stderr (pytest, a GUI) lend it the process's own."""
-    saved = sys.stderr
-    try:
-        try:
-            sys.stderr.fileno()
-        except (AttributeError, OSError, ValueError):
-            sys.stderr = sys.__stderr__
-        return EventsExecutor(context=context)
-    finally:
-        sys.stderr = saved
-
-
-class LockstepTimeoutError(RuntimeError):
-    """The ECU did not answer a frame in time."""
+from .executor import (
+    LockstepTimeoutError,
+    catch_signals,
+    drive_lockstep,
+    drive_realtime,
+    events_executor,
+)
+from .node import MESSAGE_TYPES, QOS, PlantNode
+from .recorder import open_bag
 
 
 class RecorderNode(Node):
@@ -64,19 +51,13 @@ class RecorderNode(Node):
     def __init__(self, path: Path, topics: dict[str, str], metadata: dict[str, str],
                  **kwargs: Any) -> None:
         super().__init__("recorder", **kwargs)
-        if path.exists():
-            raise FileExistsError(f"{path} exists: refusing to overwrite a recording")
         ts = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        self.writer.open()
-        for key, value in metadata.items():
-            self.writer.set_custom_data(f"awd.{key}", str(value))
+        self.writer = open_bag(path, metadata)
         self.counts: dict[str, int] = dict.fromkeys(topics, 0)
         self._conn = {}
         for topic, type_name in topics.items():
             self._conn[topic] = self.writer.add_connection(topic, type_name, typestore=ts)
-            self.create_subscription(_TYPES[type_name], topic,
+            self.create_subscription(MESSAGE_TYPES[type_name], topic,
                                      lambda raw, t=topic: self._on(t, raw), QOS, raw=True)
         self._closed = False
 
@@ -204,26 +185,6 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             ecu_process.wait(timeout=30)
 
 
-_INTERRUPTED = threading.Event()
-
-
-def _on_signal(signum: int, frame: object) -> None:
-    _INTERRUPTED.set()
-
-
-def catch_signals() -> dict[int, Any]:
-    """SIGINT and SIGTERM set a flag that the tick loops turn into KeyboardInterrupt, so
-    nothing is raised inside rclpy's C++ calls; returns the previous handlers."""
-    _INTERRUPTED.clear()
-    return {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
-
-
-def check_interrupted() -> None:
-    """Raise KeyboardInterrupt when SIGINT or SIGTERM arrived since :func:`catch_signals`."""
-    if _INTERRUPTED.is_set():
-        raise KeyboardInterrupt
-
-
 def _flush(executor: Executor, seconds: float) -> None:
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
@@ -252,41 +213,6 @@ def _ros_value(value: object) -> str:
     if isinstance(value, str):
         return f"'{value}'" if value else "''"
     return repr(float(value)) if isinstance(value, float) else str(value)
-
-
-def drive_realtime(executor: Executor, plant: PlantNode,
-                   progress: Callable[[float, float], None] | None = None) -> None:
-    """Tick the plant on the wall clock, one control period per period; the ECU answers on its
-    own timer and its commands apply from the first tick after they arrive."""
-    start = time.monotonic()
-    for k in range(1, plant.ticks + 1):
-        due = start + k * plant.control_period
-        while (left := due - time.monotonic()) > 0.0:
-            executor.spin_once(timeout_sec=min(left, 0.005))
-            check_interrupted()
-        stamp = plant.tick()
-        executor.spin_once(timeout_sec=0.0)
-        if progress is not None and (k % 100 == 0 or k == plant.ticks):
-            progress(stamp, plant.duration)
-
-
-def drive_lockstep(executor: Executor, plant: PlantNode, timeout: float,
-                   progress: Callable[[float, float], None] | None = None) -> None:
-    """Tick the plant to the end of its run, waiting after each frame for the ECU's answer."""
-    for k in range(1, plant.ticks + 1):
-        check_interrupted()
-        stamp = plant.tick()
-        deadline = time.monotonic() + timeout
-        while not plant.answered(k):
-            executor.spin_once(timeout_sec=0.01)
-            check_interrupted()
-            if time.monotonic() > deadline:
-                plant.report_timeout(stamp)
-                raise LockstepTimeoutError(
-                    f"lockstep: the ECU did not answer the frame at t = {stamp:.3f} s "
-                    f"within {timeout:g} s (is an ECU node running with this plant?)")
-        if progress is not None and (k % 100 == 0 or k == plant.ticks):
-            progress(stamp, plant.duration)
 
 
 SENSOR_KEYS = ("wheel_states", "wheel_slip", "odometry", "imu", "driveline", "driver")

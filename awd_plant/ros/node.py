@@ -38,20 +38,29 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
+from awd_plant.runner.build import build_vehicle, coupling_names
 from awd_plant.runner.config import load_scenario, scenario_names
-from awd_plant.runner.direct import RunSeries, _frame, _record_series, build_vehicle, coupling_names
 from awd_plant.runner.driver import Driver
+from awd_plant.runner.frame import sensor_frame
 from awd_plant.runner.paths import layout_names
 from awd_plant.runner.plugins import strategy_names
+from awd_plant.runner.series import RunSeries, record_frame
 
 from .cdr import frame_messages
+from .contract import load_contract
+from .executor import LockstepTimeoutError, catch_signals, drive_lockstep, events_executor
 from .messages import command_value, plant_diagnostics, seconds
-from .recorder import load_contract
 
 # Reliable and deep: in lockstep nothing may be dropped, and a recorder subscribing with the
 # same profile is compatible with every publisher here.
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
+# the rclpy message class of each contract type name
+MESSAGE_TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState": JointState,
+                 "nav_msgs/msg/Odometry": Odometry, "sensor_msgs/msg/Imu": Imu,
+                 "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray,
+                 "sensor_msgs/msg/FluidPressure": FluidPressure,
+                 "geometry_msgs/msg/WrenchStamped": WrenchStamped}
 
 
 class ParameterError(ValueError):
@@ -112,7 +121,7 @@ class PlantNode(Node):
         self.duration = duration or self.scenario.duration
         self.ticks = round(self.duration / self.control_period)
         self.couplings = coupling_names(self.car)
-        self.pub = {key: self.create_publisher(_TYPES[spec["type"]], spec["name"], QOS)
+        self.pub = {key: self.create_publisher(MESSAGE_TYPES[spec["type"]], spec["name"], QOS)
                     for key, spec in self.contract["topics"].items()}
         self.actuators = {a.name: a for a in self.car.layout.actuators.values()}
         self.pending: dict[str, float] = {}
@@ -190,8 +199,9 @@ class PlantNode(Node):
         for _ in range(self.substeps):
             self.car.step(self.physics_dt, inputs)
         self.tick_count += 1
-        frame = _frame(self.car, self.couplings, (inputs.throttle, inputs.brake, inputs.steer))
-        _record_series(self.series, frame)
+        frame = sensor_frame(self.car, self.couplings,
+                             (inputs.throttle, inputs.brake, inputs.steer))
+        record_frame(self.series, frame)
         for key, data in frame_messages(frame, self.contract).items():
             self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
         if frame.stamp - self._last_diag >= 1.0 - 1e-9:
@@ -202,23 +212,9 @@ class PlantNode(Node):
         return frame.stamp
 
 
-_TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState": JointState,
-          "nav_msgs/msg/Odometry": Odometry, "sensor_msgs/msg/Imu": Imu,
-          "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray,
-          "sensor_msgs/msg/FluidPressure": FluidPressure,
-          "geometry_msgs/msg/WrenchStamped": WrenchStamped}
-
-
 def main(argv: list[str] | None = None) -> int:
     """``ros2 run awd_plant plant [--ros-args ...]``: the plant in lockstep with an ECU that
     runs in another process (it waits for the ECU to appear, then for each answer)."""
-    from .lockstep import (  # noqa: PLC0415 - it imports this module
-        LockstepTimeoutError,
-        catch_signals,
-        drive_lockstep,
-        events_executor,
-    )
-
     rclpy.init(args=sys.argv if argv is None else argv,
                signal_handler_options=SignalHandlerOptions.NO)
     catch_signals()

@@ -6,70 +6,64 @@ readers open. Every message is stamped with the sim time of the tick it describe
 log time is that stamp. The run's scenario, layout, ECU and config hash go in the bag's
 custom metadata. An existing output directory is never overwritten; ``close()`` (also on an
 exception or Ctrl-C, through the context manager) finishes the bag with its metadata.yaml.
+
+:class:`BagRecorder` records the direct transport (awd_plant.runner.direct.FrameRecorder);
+the lockstep transport's recorder node (lockstep.py) opens its bag with :func:`open_bag` too.
+No rclpy here.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from awd_plant.physics.yaml_io import load_yaml
-from awd_plant.runner.paths import config_dir
+from awd_plant.runner.frame import Frame
 
 from . import cdr
+from .contract import load_contract
 
 
-def load_contract() -> dict[str, Any]:
-    return load_yaml((config_dir() / "contract.yaml").read_text(encoding="utf-8"))
-
-
-@dataclass
-class Frame:
-    """One sensor frame of the plant, in SI units (what the ROS node will publish)."""
-
-    stamp: float
-    wheel_angle: list[float]
-    wheel_speed: list[float]
-    hub_torque: list[float]
-    slip_ratio: list[float]
-    slip_angle: list[float]
-    x: float
-    y: float
-    yaw: float
-    vx: float
-    vy: float
-    yaw_rate: float
-    ax: float
-    ay: float
-    driveline_names: list[str]
-    driveline_speed: list[float]
-    driveline_torque: list[float]
-    throttle: float
-    brake: float
-    steering: float
+def open_bag(path: Path, metadata: dict[str, str]) -> Writer:
+    """A new rosbag2 MCAP directory at ``path`` (refused if it exists) with the run's
+    metadata as ``awd.*`` custom data."""
+    if path.exists():
+        raise FileExistsError(f"{path} exists: refusing to overwrite a recording "
+                              "(choose another --out)")
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    writer.open()
+    for key, value in metadata.items():
+        writer.set_custom_data(f"awd.{key}", str(value))
+    return writer
 
 
 class BagRecorder:
-    """Writes frames and commands to ``path`` (a new rosbag2 directory)."""
+    """Writes frames and commands to ``path`` (a new rosbag2 directory, refused at once if it
+    exists; created by :meth:`open`, or at construction when the metadata is given)."""
 
-    def __init__(self, path: str | Path, metadata: dict[str, str],
-                 actuators: dict[str, str]) -> None:
+    def __init__(self, path: str | Path, metadata: dict[str, str] | None = None,
+                 actuators: dict[str, str] | None = None) -> None:
         self.path = Path(path)
         if self.path.exists():
             raise FileExistsError(f"{self.path} exists: refusing to overwrite a recording "
                                   "(choose another --out)")
         self.contract = load_contract()
         self.ts = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        self.writer.open()
-        for key, value in metadata.items():
-            self.writer.set_custom_data(f"awd.{key}", str(value))
+        self.counts: dict[str, int] = {}
+        self._last_diag = -math.inf
+        self._closed = False
+        self.writer: Writer | None = None
+        if metadata is not None:
+            self.open(metadata, actuators or {})
+
+    def open(self, metadata: dict[str, str], actuators: dict[str, str]) -> None:
+        """Create the bag with the run's metadata and one command topic per actuator
+        ({name: "pressure" | "torque"})."""
+        self.writer = open_bag(self.path, metadata)
         self.conn = {}
         for key, spec in self.contract["topics"].items():
             self.conn[key] = self.writer.add_connection(spec["name"], spec["type"],
@@ -79,9 +73,6 @@ class BagRecorder:
             spec = self.contract["commands"][kind]
             self.conn[f"cmd:{act}"] = self.writer.add_connection(
                 spec["name"].format(actuator=act), spec["type"], typestore=self.ts)
-        self.counts: dict[str, int] = {}
-        self._last_diag = -math.inf
-        self._closed = False
 
     # --- messages -----------------------------------------------------------------------
 
@@ -133,7 +124,7 @@ class BagRecorder:
         self._write("diagnostics", msg, "diagnostic_msgs/msg/DiagnosticArray", t)
 
     def close(self) -> None:
-        if not self._closed:
+        if not self._closed and self.writer is not None:
             self._closed = True
             self.writer.close()
 

@@ -3,8 +3,8 @@
 The bag's MCAP is read with ``mcap`` + ``mcap-ros2-support`` (the messages decoded from the
 schemas the file carries, so any rosbag2/MCAP with our topics will do), the sensor topics
 aligned on the stamps of ``/vehicle/wheel_states``, and the KPIs computed by the same numpy code
-as a live run (:func:`awd_plant.headless.kpi_summary`), so a bag gives the KPIs its run printed,
-from any transport. A file cut short (a recording killed mid-run) is read up to its last
+as a live run (:func:`awd_plant.runner.series.kpi_summary`), so a bag gives the KPIs its run
+printed, from any transport. A file cut short (a recording killed mid-run) is read up to its last
 complete chunk, with a warning saying where it ends.
 
 CSV columns (SI units, REP-103; one row per frame): ``t`` s; ``vx``, ``vy`` m/s (body);
@@ -34,7 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from awd_plant.runner.direct import ENGINE, RunSeries, kpi_summary
+from awd_plant.runner.frame import ENGINE
+from awd_plant.runner.series import RunSeries, kpi_summary
 
 from .info import BagError, mcap_file, read_info
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from awd_plant.ros.recorder import load_contract
+from awd_plant.ros.contract import load_contract
+from awd_plant.runner.build import default_calibration
 from awd_plant.runner.config import load_scenario
-from awd_plant.runner.direct import default_calibration
 from awd_plant.runner.paths import find_layout
 from awd_plant.runner.plugins import load_ecu_class
 

@@ -21,7 +21,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from awd_plant.ros.lockstep import check_interrupted
+from awd_plant.ros.executor import check_interrupted
 from awd_plant.ros.node import QOS
 
 from .info import BagError, read_info

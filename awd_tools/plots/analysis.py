@@ -39,7 +39,7 @@ def figure_paths(directory: str | Path, columns: dict[str, np.ndarray]) -> list[
 
 def plot_analysis(columns: dict[str, np.ndarray], directory: str | Path,
                   title: str) -> list[Path]:
-    """Write the figure set for the columns of :func:`awd_plant.analysis.analyze`."""
+    """Write the figure set for the columns of :func:`awd_tools.bags.analysis.analyze`."""
     paths = figure_paths(directory, columns)
     t = columns["t"]
     for path in paths:

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from awd_plant.runner.direct import RunSeries
+from awd_plant.runner.series import RunSeries
 
 
 def plot_run(series: RunSeries, path: str | Path, title: str) -> None:

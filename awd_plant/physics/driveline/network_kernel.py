@@ -1,9 +1,9 @@
 """One step of the driveline network, compiled with numba.
 
-The method and its equations are :mod:`awd_plant.driveline.network`'s (its module docstring
+The method and its equations are :mod:`awd_plant.physics.driveline.network`'s (its module docstring
 states them, with units and signs): the active-set iteration over the cached KKT operators,
 the clutch state machine, the lossy-mesh modes, the explicit non-linear viscous terms and the
-energy ledger. :class:`~awd_plant.driveline.network.Network` builds the configurations (KKT
+energy ledger. :class:`~awd_plant.physics.driveline.network.Network` builds the configurations (KKT
 inverses) in Python and packs them into the ``cfg_*`` arrays; this module only evaluates them,
 so that a 1 ms step costs a few microseconds instead of tens. When the iteration needs a
 configuration not yet built, :func:`step_network` returns ``MISS`` without changing any state,

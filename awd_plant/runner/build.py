@@ -1,0 +1,71 @@
+"""Building a run from its configuration files: the vehicle of a scenario (layout, road,
+surfaces, traction control), the ECU's default calibration, and what a bag records of the run
+(its metadata and the hash of the files it was built from).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from awd_plant.physics.driveline.elements import Clutch
+from awd_plant.physics.traction_control import TractionControl
+from awd_plant.physics.tyre import load_surfaces
+from awd_plant.physics.vehicle import Vehicle
+
+from .config import Scenario, load_vehicle
+from .paths import config_dir, find_layout
+
+VERSION = "0.1.0"
+
+
+def build_vehicle(scenario: Scenario, layout: str | None = None,
+                  vehicle: str | None = None) -> Vehicle:
+    cfg = load_vehicle(vehicle or scenario.vehicle)
+    lay = find_layout(layout or scenario.layout or cfg.layout)
+    car = Vehicle(cfg.params, lay, scenario.road, load_surfaces(config_dir() / "surfaces.yaml"))
+    if scenario.initial_speed > 0.0:
+        car.set_speed(scenario.initial_speed)
+    car.neutral = scenario.neutral
+    if scenario.traction_control is not None:
+        car.traction_control = TractionControl(scenario.traction_control)
+    return car
+
+
+def default_calibration(strategy: str) -> str | None:
+    """``config/ecu/<strategy>.yaml`` when the strategy has one."""
+    path = config_dir() / "ecu" / f"{strategy}.yaml"
+    return str(path) if path.is_file() else None
+
+
+def car_file(car: Vehicle) -> str:
+    return str(config_dir() / "vehicles" / f"{car.params.name}.yaml")
+
+
+def config_hash(*files: str) -> str:
+    """SHA-256 (first 16 hex digits) over the configuration files a run was built from."""
+    digest = hashlib.sha256()
+    for name in files:
+        path = Path(name)
+        digest.update(path.read_bytes() if path.is_file() else name.encode())
+    return digest.hexdigest()[:16]
+
+
+def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
+                 calibration: str | None, **extra: str) -> dict[str, str]:
+    """What a bag records of its run (rosbag2 custom_data ``awd.*``): the hash covers the
+    scenario, layout, vehicle and calibration files."""
+    files = [scenario.file, car.layout.file, car_file(car)] + ([calibration] if calibration
+                                                                else [])
+    return {"scenario": scenario.name, "layout": car.layout.name, "ecu": ecu,
+            "calibration": str(calibration or ""), "vehicle": car.params.name,
+            "wheelbase": f"{car.params.wheelbase:g}",
+            "clutches": ",".join(coupling_names(car)),
+            "transport": transport, **extra, "config_hash": config_hash(*files),
+            "version": VERSION}
+
+
+def coupling_names(car: Vehicle) -> list[str]:
+    """The layout's clutches (not the wheel brakes the vehicle adds), as /vehicle/driveline
+    names them."""
+    return [c.name for c in car.layout.elements if isinstance(c, Clutch)]

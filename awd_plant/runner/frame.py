@@ -1,0 +1,76 @@
+"""The plant's sensor frame: what one control tick publishes, in SI units (REP-103 axes).
+
+:func:`sensor_frame` reads it off the vehicle after the tick's physics steps: wheel angles,
+speeds (rad/s) and hub drive torques (N·m); longitudinal slip ratios and slip angles (rad);
+the body's planar pose, velocities (m/s, body frame) and accelerations (m/s²); every shaft of
+the layout by name with its speed (rad/s), the engine (speed, brake torque N·m) and each
+coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs. The plant node
+publishes it (awd_plant.ros.cdr encodes it) and the direct transport hands it to the ECU and
+the recorder, so every transport carries the same numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from awd_plant.physics import vehicle_kernel as kernel
+from awd_plant.physics.vehicle import Vehicle
+
+ENGINE = "engine"  # the /vehicle/driveline entry of the engine (crankshaft)
+
+
+@dataclass
+class Frame:
+    """One sensor frame of the plant, in SI units (what the ROS node will publish)."""
+
+    stamp: float
+    wheel_angle: list[float]
+    wheel_speed: list[float]
+    hub_torque: list[float]
+    slip_ratio: list[float]
+    slip_angle: list[float]
+    x: float
+    y: float
+    yaw: float
+    vx: float
+    vy: float
+    yaw_rate: float
+    ax: float
+    ay: float
+    driveline_names: list[str]
+    driveline_speed: list[float]
+    driveline_torque: list[float]
+    throttle: float
+    brake: float
+    steering: float
+
+
+def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float]) -> Frame:
+    """The sensor frame of the present state: wheels, body, every shaft and coupling."""
+    net, b = car.net, car.body
+    names = [*net.shaft_names]
+    speeds = net.omega.tolist()
+    torques = [0.0] * len(speeds)
+    # the engine (crankshaft): its speed and brake torque, on its shaft when it is one
+    if ENGINE in names:
+        torques[names.index(ENGINE)] = car.engine_torque
+    else:
+        names.append(ENGINE)
+        speeds.append(car.engine_speed)
+        torques.append(car.engine_torque)
+    names += couplings
+    slips, transmitted = net.clutch_slips_torques(couplings)
+    speeds += slips.tolist()
+    torques += transmitted.tolist()
+    wheel = car.wheel_array
+    return Frame(
+        stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),
+        wheel_speed=net.omega[car.wheel_index].tolist(),
+        hub_torque=car.hub_torques(),
+        slip_ratio=wheel[:, kernel.KAPPA].tolist(),
+        slip_angle=np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist(),
+        x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
+        driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
+        throttle=drive[0], brake=drive[1], steering=drive[2])
