@@ -5,7 +5,8 @@ The equations are those of :mod:`awd_plant.physics.vehicle` and :mod:`awd_plant.
 wheels on flat arrays, so that a 1 ms step costs microseconds. ``tests/test_vehicle_kernel.py``
 checks it against the reference functions of :mod:`awd_plant.physics.tyre`.
 :func:`physics_step` is the whole 1 ms step of :meth:`awd_plant.physics.vehicle.Vehicle.step`
-in one call: powertrain (engine.py), tyres, the driveline (driveline/network_kernel.py) and the body.
+in one call: powertrain (engine.py), tyres, the driveline (driveline/network_kernel.py) and
+the body.
 
 Array layouts (all float64 unless noted):
     body  [x, y, yaw, vx, vy, r, ax, ay]                           (odom / body frame, SI)
