@@ -25,12 +25,15 @@ run: $(STAMP)
 rig: $(STAMP)
 	$(BIN)/awd rig --thesis
 
+# ruff, the layer contract (pyproject.toml [tool.importlinter]), then the tests
 test: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports --no-cache
 	$(BIN)/python -m pytest -q
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports --no-cache
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
