@@ -2,7 +2,7 @@
 # config/ecu.yaml`). The actuator arrays are parallel: one entry per commanded actuator.
 ecu:
   ros__parameters:
-    strategy: fixed              # passive | fixed
+    strategy: fixed              # passive | fixed | haldex | active_torque_bias | torque_vectoring
     actuator_names: [haldex]
     actuator_kinds: [pressure]   # pressure (Pa) | torque (N·m)
     actuator_min: [0.0]

@@ -1,54 +1,122 @@
-"""`colcon build` of ros_ws (colcon from PyPI) and the built executables exchanging messages."""
+"""`colcon build` of ros_ws (colcon from PyPI): the built executables exchange messages, and the
+colcon build installs exactly the console scripts, ``awd.*`` entry points, strategies and
+``awd`` commands of the pip install (both read pyproject.toml: ros_ws/src/awd_setup.py)."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
+from importlib.metadata import distribution
 from pathlib import Path
 
+import pytest
 from conftest import ROOT
 
 BIN = Path(sys.executable).parent
+PACKAGES = ("awd_plant", "awd_ecu", "awd_tools")
+EXECUTABLES = {"awd_plant": "plant", "awd_ecu": "ecu", "awd_tools": "awd"}
 
 
-def test_colcon_build_and_ros2_run_layout(tmp_path):
+@pytest.fixture(scope="module")
+def colcon(tmp_path_factory) -> Path:
+    """The install base of a colcon build of ros_ws."""
+    base = tmp_path_factory.mktemp("colcon")
     build = subprocess.run(
-        [str(BIN / "colcon"), "--log-base", str(tmp_path / "log"), "build",
-         "--base-paths", str(ROOT / "ros_ws" / "src"), "--build-base", str(tmp_path / "build"),
-         "--install-base", str(tmp_path / "install")],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600, check=False)
+        [str(BIN / "colcon"), "--log-base", str(base / "log"), "build",
+         "--base-paths", str(ROOT / "ros_ws" / "src"), "--build-base", str(base / "build"),
+         "--install-base", str(base / "install")],
+        cwd=base, capture_output=True, text=True, timeout=600, check=False)
     assert build.returncode == 0, build.stdout + build.stderr
-    plant = tmp_path / "install" / "awd_plant" / "lib" / "awd_plant" / "plant"
-    ecu = tmp_path / "install" / "awd_ecu" / "lib" / "awd_ecu" / "ecu"
-    assert plant.is_file() and ecu.is_file()  # where `ros2 run PKG EXE` looks
-    share = tmp_path / "install" / "awd_plant" / "share" / "awd_plant"
-    assert (share / "package.xml").is_file() and (share / "config" / "plant.yaml").is_file()
-    site = [str(tmp_path / "install" / p / "lib" / f"python{sys.version_info.major}."
-                f"{sys.version_info.minor}" / "site-packages") for p in ("awd_plant", "awd_ecu")]
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(site),
-           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-           "ROS_DOMAIN_ID": str(100 + os.getpid() % 50)}
-    ecu_proc = subprocess.Popen([str(ecu), "--ros-args", "--params-file",
-                                 str(ROOT / "config" / "ecu.yaml")], env=env, cwd=tmp_path,
-                                stderr=subprocess.PIPE, text=True)
+    return base / "install"
+
+
+def site_packages(install: Path) -> list[str]:
+    version = f"python{sys.version_info.major}.{sys.version_info.minor}"
+    return [str(install / p / "lib" / version / "site-packages") for p in PACKAGES]
+
+
+def colcon_env(install: Path, domain: int) -> dict[str, str]:
+    # the installed packages ahead of this venv's editable install (whose finder comes last)
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(site_packages(install)),
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+            "ROS_DOMAIN_ID": str(domain + os.getpid() % 50)}
+
+
+def test_colcon_build_and_ros2_run_layout(colcon, tmp_path):
+    for pkg, exe in EXECUTABLES.items():
+        assert (colcon / pkg / "lib" / pkg / exe).is_file()  # where `ros2 run PKG EXE` looks
+        assert (colcon / pkg / "share" / pkg / "package.xml").is_file()
+    share = colcon / "awd_plant" / "share" / "awd_plant"
+    assert (share / "config" / "plant.yaml").is_file()
+    env = colcon_env(colcon, 100)
+    # the haldex strategy, which a colcon build registering only passive and fixed refused
+    ecu_proc = subprocess.Popen(
+        [str(colcon / "awd_ecu" / "lib" / "awd_ecu" / "ecu"), "--ros-args", "--params-file",
+         str(share / "config" / "ecu.yaml"), "-p", "strategy:=haldex",
+         "-p", f"calibration:={share / 'config' / 'ecu' / 'haldex.yaml'}"],
+        env=env, cwd=tmp_path, stderr=subprocess.PIPE, text=True)
     try:
-        run = subprocess.run([str(plant), "--ros-args", "--params-file",
-                              str(share / "config" / "plant.yaml"), "-p", "duration:=0.3"],
+        run = subprocess.run([str(colcon / "awd_plant" / "lib" / "awd_plant" / "plant"),
+                              "--ros-args", "--params-file", str(share / "config" / "plant.yaml"),
+                              "-p", "duration:=0.3", "-p", "ecu:=haldex"],
                              env=env, cwd=tmp_path, capture_output=True, text=True,
                              timeout=120, check=False)
     finally:
         ecu_proc.terminate()
-        ecu_proc.communicate(timeout=30)
-    assert run.returncode == 0, run.stderr
+        _, ecu_err = ecu_proc.communicate(timeout=30)
+    assert run.returncode == 0, run.stderr + ecu_err
     assert "plant: 30 frames" in run.stderr
     # the installed copy, not the source tree, ran
     check = subprocess.run([sys.executable, "-c", "import awd_plant.runner.paths as p; "
                             "print(p.__file__); print(p.config_dir())"], env=env,
                            capture_output=True, text=True, check=True, cwd=tmp_path)
-    assert str(tmp_path / "install") in check.stdout.splitlines()[0]
+    assert str(colcon) in check.stdout.splitlines()[0]
     assert check.stdout.splitlines()[1].endswith("share/awd_plant/config")
 
+
+LIST_ENTRY_POINTS = """
+import json, sys
+from importlib.metadata import entry_points
+groups = ("console_scripts", "awd.strategies", "awd.ecu", "awd.ecu_node")
+print(json.dumps([[ep.group, ep.name, ep.value, str(ep.dist.locate_file(""))]
+                  for group in groups for ep in entry_points(group=group)
+                  if group != "console_scripts" or ep.value.split(".")[0] in sys.argv[1:]]))
+"""
+
+
+def test_colcon_build_offers_what_the_pip_install_offers(colcon, tmp_path):
+    env = colcon_env(colcon, 150)
+    pip_eps = {(ep.group, ep.name, ep.value) for ep in distribution("awd-ecu").entry_points}
+    seen = json.loads(subprocess.run(
+        [sys.executable, "-c", LIST_ENTRY_POINTS, *PACKAGES], env=env, capture_output=True,
+        text=True, check=True, cwd=tmp_path).stdout)
+    # every awd.* entry point and console script of ours comes from the colcon install ...
+    assert all(path.startswith(str(colcon)) for *_, path in seen), seen
+    # ... and they are exactly the pip install's
+    assert {(g, n, v) for g, n, v, _ in seen} == pip_eps
+    assert {n for g, n, _ in pip_eps if g == "awd.strategies"} == {
+        "passive", "fixed", "haldex", "active_torque_bias", "torque_vectoring"}
+    # the ECU node offers the same strategies, the awd command the same commands
+    args = {"ecu": ["--ros-args", "-p", "strategy:=magic"], "awd": ["--help"]}
+    out = {}
+    for pkg, exe in (("awd_ecu", "ecu"), ("awd_tools", "awd")):
+        built = subprocess.run([str(colcon / pkg / "lib" / pkg / exe), *args[exe]], env=env,
+                               capture_output=True, text=True, timeout=60, check=False,
+                               cwd=tmp_path)
+        pip = subprocess.run([str(BIN / exe), *args[exe]], capture_output=True, text=True,
+                             timeout=60, check=False, cwd=tmp_path,
+                             env={**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"})
+        assert (built.returncode, built.stdout, built.stderr) == (
+            pip.returncode, pip.stdout, pip.stderr), exe
+        out[exe] = pip
+    assert out["ecu"].returncode == 2 and ("expected one of active_torque_bias, fixed, haldex, "
+                                           "passive, torque_vectoring") in out["ecu"].stderr
+    assert out["awd"].returncode == 0
+    for command in ("run", "rig", "layouts", "scenarios", "info", "analyze", "compare",
+                    "regress", "replay"):
+        assert f"    {command}" in out["awd"].stdout, command
 
 def test_pip_install_ships_the_ros2_run_layout(tmp_path):
     """A (non-editable) pip install into a prefix puts lib/<pkg>/<exe> wrappers and the ament
@@ -63,7 +131,7 @@ def test_pip_install_ships_the_ros2_run_layout(tmp_path):
                            "--prefix", str(prefix), *map(str, (tmp_path / "dist").glob("*.whl"))],
                           capture_output=True, text=True, timeout=600, check=False)
     assert inst.returncode == 0, inst.stderr
-    for pkg, exe in (("awd_plant", "plant"), ("awd_ecu", "ecu")):
+    for pkg, exe in EXECUTABLES.items():
         wrapper = prefix / "lib" / pkg / exe
         assert wrapper.is_file() and os.access(wrapper, os.X_OK)
         assert (prefix / "bin" / exe).is_file()

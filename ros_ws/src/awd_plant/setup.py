@@ -1,11 +1,13 @@
 """ament_python package awd_plant: the code is the repository's awd_plant/ (a symlink here),
-the data its config/ (installed to share/awd_plant/config)."""
+the data its config/ (installed to share/awd_plant/config), the entry points pyproject.toml's
+(../awd_setup.py)."""
 
+import sys
 from pathlib import Path
 
-from setuptools import setup
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from awd_setup import ament_package
 
-PACKAGE = "awd_plant"
 HERE = Path(__file__).resolve().parent
 
 
@@ -13,23 +15,8 @@ def config_files() -> list[tuple[str, list[str]]]:
     out: dict[str, list[str]] = {}
     for path in sorted((HERE / "config").rglob("*.yaml")):
         rel = path.relative_to(HERE)
-        out.setdefault(f"share/{PACKAGE}/{rel.parent}", []).append(str(rel))
+        out.setdefault(f"share/awd_plant/{rel.parent}", []).append(str(rel))
     return sorted(out.items())
 
 
-setup(
-    name=PACKAGE,
-    version="0.1.0",
-    packages=[PACKAGE, f"{PACKAGE}.driveline"],
-    data_files=[
-        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
-        (f"share/{PACKAGE}", ["package.xml"]),
-        *config_files(),
-    ],
-    install_requires=["setuptools"],
-    zip_safe=False,
-    description="Virtual AWD vehicle and driveline plant",
-    license="Apache-2.0",
-    entry_points={"console_scripts": ["plant = awd_plant.node:main",
-                                      "awd = awd_plant.cli:main"]},
-)
+ament_package("awd_plant", "Virtual AWD vehicle and driveline plant", config_files())
