@@ -1,4 +1,5 @@
-"""The ``awd`` command line: list layouts, run the differential test rig."""
+"""The ``awd`` command line: layouts and scenarios, the differential rig, scenario runs on
+every transport, and the bag tools (info, analyze, compare, regress, replay)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
-"""Finding ECU strategies without importing the ECU package (DESIGN.md §2: the plant and the
-ECU never import each other). Strategies register under the entry-point group
-``awd.strategies``; a strategy class is built as ``cls(actuators)`` or, for ``fixed``,
-``cls(actuators, commands)``, and offers ``reset()`` and ``step(frame) -> {actuator: value}``.
+"""Finding the ECU without importing its package (DESIGN.md §2: the plant and the ECU never
+import each other): the names of the installed strategies (``awd.strategies``, to check a
+run's ``ecu`` early), the ECU core class (``awd.ecu``) and its ROS 2 node class
+(``awd.ecu_node``), all registered by pyproject.toml's entry points.
 """
 
 from __future__ import annotations
@@ -10,21 +10,11 @@ from functools import cache
 from importlib.metadata import entry_points
 from typing import Any
 
-GROUP = "awd.strategies"
-ECU_GROUP = "awd.ecu"
+STRATEGY_GROUP = "awd.strategies"
 
 
 def strategy_names() -> list[str]:
-    return sorted(ep.name for ep in entry_points(group=GROUP))
-
-
-@cache
-def load_strategy_class(name: str) -> Any:
-    for ep in entry_points(group=GROUP):
-        if ep.name == name:
-            return ep.load()
-    raise ValueError(f"unknown ECU strategy {name!r}: expected one of "
-                     f"{', '.join(strategy_names()) or '(none installed)'}")
+    return sorted({ep.name for ep in entry_points(group=STRATEGY_GROUP)})
 
 
 @cache  # scanning the installed distributions takes tens of milliseconds
@@ -36,9 +26,10 @@ def _load(group: str, name: str) -> Any:
 
 
 def load_ecu_class(name: str = "default") -> Any:
-    """The ECU core class (``awd.ecu`` group): ``cls(strategy, actuators, commands)`` with
-    ``answer(messages) -> {actuator: command message}`` and ``answer_direct(frame)``."""
-    return _load(ECU_GROUP, name)
+    """The ECU core class (``awd.ecu`` group): ``cls(strategy, actuators, commands,
+    calibration)`` with ``answer_values(messages, stamp) -> {actuator: value}`` and
+    ``answer_direct(frame) -> {actuator: value}``."""
+    return _load("awd.ecu", name)
 
 
 def load_ecu_node_class(name: str = "default") -> Any:
