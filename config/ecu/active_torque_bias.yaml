@@ -1,4 +1,4 @@
-# Calibration of the active_torque_bias strategy (awd_ecu/hang_on.py) for the thesis vehicle on
+# Calibration of the active_torque_bias strategy (awd_ecu/control/hang_on.py) for the thesis vehicle on
 # the active_torque_bias layout: rear-driven, the clutch + planetary (u = 4) feeds the front
 # with T_F = 5·T_CL. The pack mirrors config/drivelines/active_torque_bias.yaml's CL
 # (r_o 70 mm, r_i 50 mm: r_eff 60.3 mm; 8 surfaces; 30 cm²; μ_k 0.12; kiss point 0.5 bar).

@@ -1,4 +1,4 @@
-# Calibration of the haldex strategy (awd_ecu/haldex.py) for the thesis vehicle on the haldex
+# Calibration of the haldex strategy (awd_ecu/control/hang_on.py) for the thesis vehicle on the haldex
 # layout. The clutch numbers mirror config/drivelines/haldex.yaml's pack (r_o 70 mm, r_i 50 mm:
 # r_eff = 60.3 mm; 16 surfaces; 35 cm²; μ_k 0.12; kiss point 1 bar): the ECU's model of it.
 primary_front: 1          # front-driven: the coupling feeds the rear axle

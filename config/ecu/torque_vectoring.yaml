@@ -1,4 +1,4 @@
-# Calibration of the torque_vectoring strategy (awd_ecu/torque_vectoring.py) for the thesis
+# Calibration of the torque_vectoring strategy (awd_ecu/control/torque_vectoring.py) for the thesis
 # vehicle on the tv_rear layout (left/right rear axle, gain 1, track 1.5 m, r 0.3 m:
 # one N·m of actuator torque gives 1 · 1.5 / 0.3 = 5 N·m of yaw moment).
 feedforward_inertia: 2240   # kg·m², the car's yaw inertia

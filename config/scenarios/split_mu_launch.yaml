@@ -8,6 +8,6 @@ road:
 driver:
   throttle: 1.0
   path: {type: straight}
-  # the engine management's TCS (awd_plant/traction_control.py): it holds the spinning wheels
+  # the engine management's TCS (awd_plant/physics/traction_control.py): it holds the spinning wheels
   # near the target slip, so the launch is limited by adhesion, as in a production car's test
   traction_control: {target_slip: 0.1, min_slip_speed: 0.5, kp: 2.0, ki: 1.0}
