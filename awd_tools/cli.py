@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -45,7 +46,9 @@ def _assignment(text: str) -> tuple[str, float]:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="awd", description="Virtual AWD driveline and ECU: layouts, differential test rig.")
+        prog="awd", description="Virtual AWD driveline and ECU: layouts and scenarios, the "
+                                "differential test rig, scenario runs over ROS 2 or direct, and "
+                                "the bag tools (info, analyze, compare, regress, replay).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("layouts", help="list the driveline layouts, one line each",
@@ -220,16 +223,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted: the bag so far is closed and readable", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`awd scenarios | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as exc:
         if type(exc).__name__ == "ExternalShutdownException":  # rclpy on SIGINT/SIGTERM
             print("interrupted: the bag so far is closed and readable", file=sys.stderr)
             return 130
         raise
-    except BrokenPipeError:
-        return 0
 
 
 def cmd_layouts(args: argparse.Namespace) -> int:
+    if not layout_names():
+        raise UsageError(f"no layouts in {config_dir() / 'drivelines'} (set AWD_CONFIG_DIR to "
+                         "a config directory with drivelines/*.yaml)")
     rows = []
     for name in layout_names():
         layout = find_layout(name)

@@ -120,8 +120,9 @@ def test_colcon_build_offers_what_the_pip_install_offers(colcon, tmp_path):
         assert f"    {command}" in out["awd"].stdout, command
 
 def test_pip_install_ships_the_ros2_run_layout(tmp_path):
-    """A (non-editable) pip install into a prefix puts lib/<pkg>/<exe> wrappers and the ament
-    package markers there, beside bin/<exe>."""
+    """A (non-editable) pip install into a prefix puts lib/<pkg>/<exe> wrappers, the ament
+    package markers and every config file there, beside bin/<exe>; the installed ``awd`` finds
+    its data."""
     wheel = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
                             str(tmp_path / "dist"), str(ROOT)], capture_output=True, text=True,
                            timeout=600, check=False)
@@ -138,3 +139,20 @@ def test_pip_install_ships_the_ros2_run_layout(tmp_path):
         assert (prefix / "bin" / exe).is_file()
         assert (prefix / "share" / "ament_index" / "resource_index" / "packages" / pkg).is_file()
         assert (prefix / "share" / pkg / "package.xml").is_file()
+    config = ROOT / "config"
+    share = prefix / "share" / "awd_plant" / "config"
+    assert sorted(p.relative_to(config) for p in config.rglob("*.yaml")) == sorted(
+        p.relative_to(share) for p in share.rglob("*.yaml"))
+    site = prefix / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / \
+        "site-packages"
+    env = {**os.environ, "PYTHONPATH": str(site), "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
+    for command, first in (("layouts", "active_torque_bias"), ("scenarios", "coast_down")):
+        run = subprocess.run([sys.executable, "-m", "awd_tools.cli", command], env=env,
+                             capture_output=True, text=True, timeout=120, check=False,
+                             cwd=tmp_path)
+        assert run.returncode == 0, run.stderr
+        assert run.stdout.startswith(first), run.stdout
+    where = subprocess.run([sys.executable, "-c", "import awd_plant.runner.paths as p; "
+                            "print(p.__file__); print(p.config_dir())"], env=env,
+                           capture_output=True, text=True, check=True, cwd=tmp_path)
+    assert where.stdout.split() == [str(site / "awd_plant" / "runner" / "paths.py"), str(share)]

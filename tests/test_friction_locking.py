@@ -58,14 +58,11 @@ def test_slips_at_tbr_beyond_it(name, tbr):
     lo = 1.0 / (1.0 + tbr)
     rel = _run(net, 200.0, lo - 0.01)  # front lightly loaded: it runs ahead
     assert rel[-1] > 0.1 and all(b >= a - 1e-12 for a, b in itertools.pairwise(rel))
-    t_front = sum(net.element_torque(e, "front") for e in _elements_on(net, "front"))
-    t_rear = sum(net.element_torque(e, "rear") for e in _elements_on(net, "rear"))
+    t_front = sum(net.element_torque(e, "front") for e in net.elements_on("front"))
+    t_rear = sum(net.element_torque(e, "rear") for e in net.elements_on("rear"))
     assert t_rear / t_front == pytest.approx(tbr, rel=1e-4)
 
 
 def _bias_element(name):
     return {"torsen_2": "worm_mesh_rear", "open_real": "centre_diff"}[name]
 
-
-def _elements_on(net, shaft):
-    return [r.element for r in net._rows if shaft in (*r.port_a, *r.port_b)]

@@ -12,7 +12,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from awd_plant.ros.node import QOS
+from awd_plant.ros.topics import QOS
 from awd_tools.bags.info import read_info
 from awd_tools.bags.replay import message_class, replay
 from awd_tools.cli import main

@@ -21,7 +21,8 @@ from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Header
 
-from awd_plant.ros.node import QOS, PlantNode
+from awd_plant.ros.node import PlantNode
+from awd_plant.ros.topics import QOS
 from conftest import ROOT
 
 BIN = Path(sys.executable).parent

@@ -36,6 +36,13 @@ class ActuatorModel:
     def command(self, value: float) -> None:
         self._target = value
 
+    def with_step(self, dt: float) -> ActuatorModel:
+        """The same actuator stepped at ``dt``: its output and its command carried over, the
+        dead-time queue restarted at the new step."""
+        model = ActuatorModel(self.spec, dt)
+        model.value, model._target = self.value, self._target
+        return model
+
     @property
     def ideal(self) -> bool:
         s = self.spec

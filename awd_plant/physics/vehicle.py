@@ -246,9 +246,7 @@ class Vehicle:
         self._steer_in = 0.0
         self._steer4 = np.zeros(4)
         # the driveline elements (not brakes or tyre loads) acting on each wheel shaft
-        self._drivers = {w: [r.element for r in self.net._rows
-                             if self._wheel_shaft[w] in (*r.port_a, *r.port_b)]
-                         for w in WHEELS}
+        self._drivers = {w: self.net.elements_on(self._wheel_shaft[w]) for w in WHEELS}
         self._arrays(params, road, surfaces)
         pairs = [(e, self._wheel_shaft[w], k) for k, w in enumerate(WHEELS)
                  for e in self._drivers[w]]
@@ -322,8 +320,7 @@ class Vehicle:
         return self._wheel_idx
 
     def _rebuild_actuator(self, name: str, old: ActuatorModel, dt: float) -> ActuatorModel:
-        model = ActuatorModel(old.spec, dt)
-        model.value, model._target = old.value, old._target
+        model = old.with_step(dt)
         self._actuators[name] = model
         self._dynamic_actuators = [(n, m) for n, m in self._actuators.items() if not m.ideal]
         return model

@@ -1,24 +1,25 @@
-"""The lockstep transport: plant, ECU and recorder nodes in one process over real DDS.
+"""The ROS 2 transports of a run started by ``awd run``: plant, ECU and recorder nodes over real
+DDS, in one process, or with the ECU as its own process (``processes=True``).
 
-The plant ticks and publishes frame k; the runner spins the executor until the ECU's
-``/ecu/ack`` for frame k has arrived (its commands, published before the ack on reliable
-topics, are then in), or fails after ``timeout`` wall seconds with a clear error; the commands
-apply from tick k + 1, as on the direct transport, so both give the same numbers. The ECU node
-is found through the ``awd.ecu_node`` plugin group (the plant never imports the ECU).
-One Context per run; the tick loops are executor.py's.
+``lockstep`` (default, deterministic): the plant ticks and publishes frame k; the runner spins
+the executor until the ECU's ``/ecu/ack`` for frame k has arrived (its commands, published
+before the ack on reliable topics, are then in), or fails after ``timeout`` wall seconds with a
+clear error; the commands apply from tick k + 1, as on the direct transport, so both give the
+same numbers. ``realtime``: the plant ticks on the wall clock and the ECU answers on its own
+timer. The ECU node is found through the ``awd.ecu_node`` plugin group (the plant never
+imports the ECU). One Context per run; the tick loops are executor.py's, the recorder node
+recorder_node.py's.
 """
 
 from __future__ import annotations
 
 import os
 import signal
-import struct
 import subprocess
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import rclpy
 from rclpy.context import Context
@@ -26,7 +27,6 @@ from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
-from rosbags.typesys import Stores, get_typestore
 
 from awd_plant.runner.build import default_calibration, run_metadata
 from awd_plant.runner.plugins import load_ecu_node_class
@@ -39,37 +39,8 @@ from .executor import (
     drive_realtime,
     events_executor,
 )
-from .node import MESSAGE_TYPES, QOS, PlantNode
-from .recorder import open_bag
-
-
-class RecorderNode(Node):
-    """Raw (serialized) subscriptions on every topic given, written to a new rosbag2 MCAP
-    directory with the log time taken from each message's stamp (the first field of every
-    contract message: header.stamp, or the Clock's clock)."""
-
-    def __init__(self, path: Path, topics: dict[str, str], metadata: dict[str, str],
-                 **kwargs: Any) -> None:
-        super().__init__("recorder", **kwargs)
-        ts = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = open_bag(path, metadata)
-        self.counts: dict[str, int] = dict.fromkeys(topics, 0)
-        self._conn = {}
-        for topic, type_name in topics.items():
-            self._conn[topic] = self.writer.add_connection(topic, type_name, typestore=ts)
-            self.create_subscription(MESSAGE_TYPES[type_name], topic,
-                                     lambda raw, t=topic: self._on(t, raw), QOS, raw=True)
-        self._closed = False
-
-    def _on(self, topic: str, raw: bytes) -> None:
-        sec, nanosec = struct.unpack_from("<iI", raw, 4)  # after the 4-byte CDR header
-        self.writer.write(self._conn[topic], sec * 10**9 + nanosec, raw)
-        self.counts[topic] += 1
-
-    def close(self) -> None:
-        if not self._closed:
-            self._closed = True
-            self.writer.close()
+from .node import PlantNode
+from .recorder_node import RecorderNode
 
 
 def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float],

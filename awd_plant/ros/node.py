@@ -5,8 +5,8 @@ with a descriptor and range; an invalid value stops the node at start-up naming 
 and what is allowed:
 
     scenario (string), layout (string, '' = the scenario's), vehicle (string, ''),
-    ecu (string: passive | fixed, the command source named in the bag), duration (s, 0 = the
-    scenario's), control_period (s), physics_dt (s), lockstep_timeout (s)
+    ecu (string: an installed strategy, the command source named in the bag), duration (s,
+    0 = the scenario's), control_period (s), physics_dt (s), lockstep_timeout (s)
 
 Each :meth:`tick` advances one control period (``control_period / physics_dt`` physics steps),
 then publishes ``/clock`` and the sensor frame stamped with the new sim time (topic contract,
@@ -28,14 +28,11 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu, JointState
+from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Header
 
 from awd_plant.runner.build import build_vehicle, coupling_names
@@ -50,17 +47,7 @@ from .cdr import frame_messages
 from .contract import load_contract
 from .executor import LockstepTimeoutError, catch_signals, drive_lockstep, events_executor
 from .messages import command_value, plant_diagnostics, seconds
-
-# Reliable and deep: in lockstep nothing may be dropped, and a recorder subscribing with the
-# same profile is compatible with every publisher here.
-QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                 history=HistoryPolicy.KEEP_LAST)
-# the rclpy message class of each contract type name
-MESSAGE_TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState": JointState,
-                 "nav_msgs/msg/Odometry": Odometry, "sensor_msgs/msg/Imu": Imu,
-                 "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray,
-                 "sensor_msgs/msg/FluidPressure": FluidPressure,
-                 "geometry_msgs/msg/WrenchStamped": WrenchStamped}
+from .topics import MESSAGE_TYPES, QOS
 
 
 class ParameterError(ValueError):

@@ -22,7 +22,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from awd_plant.ros.executor import check_interrupted
-from awd_plant.ros.node import QOS
+from awd_plant.ros.topics import QOS
 
 from .info import BagError, read_info
 

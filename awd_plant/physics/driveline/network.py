@@ -534,6 +534,10 @@ class Network:
         row = self._row_of_element[element]
         return float(-last.config.jt[row, i] * last.lam[row] / last.dt)
 
+    def elements_on(self, shaft: str) -> list[str]:
+        """The constraint elements (meshes, joints, clutch rows) acting on ``shaft``."""
+        return [r.element for r in self._rows if shaft in (*r.port_a, *r.port_b)]
+
     def row_index(self, elements: list[str], shafts: list[str]) -> tuple[np.ndarray, np.ndarray]:
         """For :meth:`row_torques`: the rows of constraint elements and the shafts paired."""
         return (np.array([self._row_of_element[e] for e in elements], dtype=np.int64),

@@ -1,0 +1,22 @@
+"""The plant's topics as rclpy sees them: the QoS profile of every endpoint and the rclpy
+message class of each type name in the topic contract (contract.py)."""
+
+from __future__ import annotations
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu, JointState
+
+# Reliable and deep: in lockstep nothing may be dropped, and a recorder subscribing with the
+# same profile is compatible with every publisher here.
+QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                 history=HistoryPolicy.KEEP_LAST)
+# the rclpy message class of each contract type name
+MESSAGE_TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState": JointState,
+                 "nav_msgs/msg/Odometry": Odometry, "sensor_msgs/msg/Imu": Imu,
+                 "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray,
+                 "sensor_msgs/msg/FluidPressure": FluidPressure,
+                 "geometry_msgs/msg/WrenchStamped": WrenchStamped}
