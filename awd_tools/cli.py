@@ -256,7 +256,7 @@ def cmd_info(args: argparse.Namespace) -> int:
         info = read_info(args.bag)
     except BagError as exc:
         raise UsageError(str(exc)) from None
-    print(json.dumps(info.as_dict(), indent=2) if args.json else format_info(info))
+    print(_to_json(info.as_dict(), indent=2) if args.json else format_info(info))
     if info.warning:
         print(f"warning: {args.bag}: {info.warning}", file=sys.stderr)
     return 0
@@ -288,7 +288,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         plot_run(result.series, plot, title)
         plot_analysis(result.columns, args.plots, title)
         kpis["plots"] = [str(p) for p in paths]
-    print(json.dumps(kpis, indent=2) if args.json else _kpi_table(kpis, None))
+    print(_to_json(kpis, indent=2) if args.json else _kpi_table(kpis, None))
     if result.warning:
         print(f"warning: {args.bag}: {result.warning}", file=sys.stderr)
     return 0
@@ -316,7 +316,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         plot_compare([r.series for r in results], labels, plots[0])
         plot_compare_driveline([r.columns for r in results], labels, plots[1])
     if args.json:
-        print(json.dumps([{"bag": str(b), **r.kpis} for b, r in zip(args.bags, results,
+        print(_to_json([{"bag": str(b), **r.kpis} for b, r in zip(args.bags, results,
                                                                      strict=True)], indent=2))
     else:
         print(_compare_table(labels, [r.kpis for r in results]))
@@ -337,10 +337,9 @@ def _compare_table(labels: list[str], runs: list[dict[str, object]]) -> str:
         for k, run in enumerate(runs):
             value = run.get(key)
             cell = _cell(value)
-            numbers = all(isinstance(x, int | float) and not isinstance(x, bool)
-                          for x in (value, first))
-            if k and numbers and first:
-                cell += f" ({100.0 * (value - first) / abs(first):+.0f} %)"  # type: ignore[operator]
+            change = _change(value, first) if k else ""
+            if change:
+                cell += f" ({change})"
             cells.append(f"{cell:>{col}}")
         lines.append(f"{key:<{width}}  " + "  ".join(cells))
     return "\n".join(lines)
@@ -365,7 +364,7 @@ def cmd_regress(args: argparse.Namespace) -> int:
         print(file=sys.stderr)
     ok = result.within(args.tolerance)
     if args.json:
-        print(json.dumps({"bag": str(result.bag), "ecu": result.ecu,
+        print(_to_json({"bag": str(result.bag), "ecu": result.ecu,
                           "calibration": result.calibration, "tolerance": args.tolerance,
                           "within": ok,
                           "actuators": [d.as_dict() for d in result.differences]}, indent=2))
@@ -503,7 +502,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         except (ValueError, KeyError) as exc:
             raise UsageError(f"--baseline: {str(exc).strip(chr(39) + chr(34))}") from None
     if args.json:
-        print(json.dumps(kpis if base is None else {**kpis, "baseline": base}, indent=2))
+        print(_to_json(kpis if base is None else {**kpis, "baseline": base}, indent=2))
     else:
         print(_kpi_table(kpis, base))
     return 0 if kpis.get("finite", True) else 1
@@ -531,13 +530,39 @@ def _kpi_table(kpis: dict[str, object], base: dict[str, object] | None) -> str:
         if key in _RUN_ONLY:
             lines.append(f"{key:<{width}}  {value}")
             continue
-        change = ""
-        numbers = all(isinstance(x, int | float) and not isinstance(x, bool)
-                      for x in (value, other))
-        if numbers and other:
-            change = f"{100.0 * (value - other) / abs(other):+.1f} %"  # type: ignore[operator]
+        change = _change(value, other)
         lines.append(f"{key:<{width}}  {_cell(value):>14}  {_cell(other):>14}  {change:>8}")
     return "\n".join(lines)
+
+
+def _to_json(value: object, indent: int = 2) -> str:
+    """JSON of ``value`` with every non-finite number as ``null`` (NaN and Infinity are not
+    JSON)."""
+    def clean(v: object) -> object:
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [clean(x) for x in v]
+        return v
+
+    return json.dumps(clean(value), indent=indent, allow_nan=False)
+
+
+def _change(value: object, base: object) -> str:
+    """The run's change against the baseline in %, where that means something: both numbers,
+    and the baseline not near zero (at least 1 % of the run's magnitude; a KPI that the
+    baseline car hardly has, like the slip of an undriven axle, shows ``n/a``)."""
+    numbers = all(isinstance(x, int | float) and not isinstance(x, bool)
+                  and math.isfinite(x) for x in (value, base))
+    if not numbers:
+        return ""
+    if value == base:
+        return "+0.0 %"
+    if abs(base) < 0.01 * abs(value):  # type: ignore[arg-type]
+        return "n/a"
+    return f"{100.0 * (value - base) / abs(base):+.1f} %"  # type: ignore[operator]
 
 
 def _cell(value: object) -> str:
@@ -581,7 +606,7 @@ def cmd_rig(args: argparse.Namespace) -> int:
     results = _rig_runs(args)
     if args.json:
         out = [_jsonable(r.as_dict()) for r in results]
-        print(json.dumps(out[0] if len(out) == 1 else out, indent=2))
+        print(_to_json(out[0] if len(out) == 1 else out, indent=2))
     else:
         reference = _reference() if args.thesis else {}
         print(_table(results, reference))

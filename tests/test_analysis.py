@@ -155,7 +155,7 @@ def test_compare_puts_the_runs_side_by_side(bags, capsys, tmp_path):
     assert main(["compare", str(bags["direct"]), str(bags["lockstep"]), "--plots",
                  str(tmp_path)]) == 0
     lines = {line.split()[0]: line for line in capsys.readouterr().out.splitlines()[1:]}
-    assert "(+0 %)" in lines["yaw_rate_rms_error_rps"]  # the same run over two transports
+    assert "(+0.0 %)" in lines["yaw_rate_rms_error_rps"]  # the same run over two transports
     assert lines["transport"].split()[1:] == ["direct", "lockstep"]
     assert (tmp_path / "compare.png").stat().st_size > 10_000
     assert (tmp_path / "compare_driveline.png").stat().st_size > 10_000

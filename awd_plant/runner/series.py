@@ -1,8 +1,19 @@
 """A run's time series, one entry per control tick, and the KPIs computed from it.
 
-:func:`record_frame` appends a sensor frame; :func:`kpi_summary` gives the run's key figures
-(distance m, speeds m/s, accelerations m/s², slips, yaw rate rad/s, coupling torque N·m ...),
-the same from every transport and from a recorded bag (awd_tools.bags.analysis).
+:func:`record_frame` appends a sensor frame; :func:`kpi_summary` gives the run's key figures,
+the same from every transport and from a recorded bag (awd_tools.bags.analysis):
+
+- ``distance_m``: the path length Σ|Δp| of the odometry positions, from the odom origin where
+  every run starts (REP-105), so a circle counts its laps; ``final_speed_mps`` and
+  ``mean_accel_mps2``: the body-frame v_x, signed along the heading (a car going backwards
+  shows it);
+- ``time_0_50_kmh_s`` / ``time_0_100_kmh_s``: only for a run that starts from standstill
+  (|v_x| < 0.5 m/s in its first frame), else ``None``;
+- ``spun`` and ``spin_time_s``: the first time the side slip β = atan2(v_y, v_x) exceeds
+  0.5 rad in magnitude above 1 m/s, or, in a run with no steering input, the heading deviates
+  more than 90° from the initial one;
+- :func:`step_steer_metrics` (ISO 7401) when the steering is a step, :func:`understeer_gradient`
+  (ISO 4138, constant radius) when the run is a circle of slowly rising speed (see each).
 """
 
 from __future__ import annotations
@@ -20,10 +31,14 @@ class RunSeries:
     """The time series the KPIs are computed from (one entry per control tick)."""
 
     t: list[float] = field(default_factory=list)
-    v: list[float] = field(default_factory=list)
+    v: list[float] = field(default_factory=list)  # |v|, m/s
     ax: list[float] = field(default_factory=list)
     x: list[float] = field(default_factory=list)
     yaw_rate: list[float] = field(default_factory=list)
+    vx: list[float] = field(default_factory=list)  # body frame, m/s, signed along the heading
+    y: list[float] = field(default_factory=list)
+    yaw: list[float] = field(default_factory=list)  # rad
+    ay: list[float] = field(default_factory=list)  # m/s², the IMU's (low-passed)
     slip: list[list[float]] = field(default_factory=list)
     coupling_torque: list[float] = field(default_factory=list)  # largest |T| of the couplings
     steer: list[float] = field(default_factory=list)  # mean road-wheel angle, rad
@@ -56,6 +71,10 @@ def record_frame(s: RunSeries, f: Frame) -> None:
     s.slip.append(list(f.slip_ratio))
     s.steer.append(f.steering)
     s.vy.append(f.vy)
+    s.vx.append(f.vx)
+    s.y.append(f.y)
+    s.yaw.append(f.yaw)
+    s.ay.append(f.ay)
     # the frame's driveline torques are 0 for the shafts, the engine's brake torque and the
     # transmitted torque of each coupling: the largest magnitude but the engine's is the most
     # loaded coupling's
@@ -68,27 +87,126 @@ def record_frame(s: RunSeries, f: Frame) -> None:
     s.max_wheel_speed = max(s.max_wheel_speed, *f.wheel_speed, -min(f.wheel_speed))
 
 
+STANDSTILL = 0.5  # m/s: a run starting slower than this starts from standstill
+SPIN_BETA = 0.5  # rad
+SPIN_MIN_SPEED = 1.0  # m/s: below it the side slip angle means nothing
+
+
 def _time_to(t: np.ndarray, v: np.ndarray, target: float) -> float | None:
+    """When v first reaches ``target``, for a run that starts from standstill."""
+    if not abs(v[0]) < STANDSTILL:
+        return None
     hit = np.nonzero(v >= target)[0]
     return round(float(t[hit[0]]), 3) if hit.size else None
 
 
+def path_length(s: RunSeries) -> float:
+    """Σ|Δp| over the frames, from the odom origin (m)."""
+    x, y = np.array([0.0, *s.x]), np.array([0.0, *s.y])
+    return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+
+
+def spin_time(s: RunSeries) -> float | None:
+    """The first time the car is spinning (module docstring), or None."""
+    t, vx, vy = np.array(s.t), np.array(s.vx), np.array(s.vy)
+    moving = np.hypot(vx, vy) > SPIN_MIN_SPEED
+    spinning = moving & (np.abs(np.arctan2(vy, vx)) > SPIN_BETA)
+    if np.max(np.abs(s.steer)) < 1e-6:  # a straight-line run: the heading must hold too
+        yaw = np.unwrap(np.array(s.yaw))
+        spinning |= np.abs(yaw - yaw[0]) > 0.5 * math.pi
+    hit = np.nonzero(spinning)[0]
+    return round(float(t[hit[0]]), 3) if hit.size else None
+
+
+STEP_STEER_KEYS = ("yaw_response_time_s", "yaw_peak_response_time_s", "yaw_overshoot",
+                   "yaw_rate_gain_1ps", "lateral_accel_gain_mps2_per_rad")
+
+
+def step_steer_metrics(s: RunSeries) -> dict[str, float | None] | None:
+    """ISO 7401 step-steer response, when the road-wheel angle δ is a step (from rest at 0 to a
+    constant δ_s, held to the end for at least 1 s): with t₅₀ the time δ passes δ_s/2 and r_ss,
+    a_y,ss the means over the last 0.5 s,
+
+        response time       t(r first reaches 0.9·r_ss) − t₅₀           s
+        peak response time  t(r peaks) − t₅₀                             s
+        overshoot           (r_peak − r_ss)/r_ss                         -
+        yaw-rate gain       r_ss/δ_s                                     1/s
+        lateral-acc. gain   a_y,ss/δ_s (road-wheel angle, not the hand wheel's)  m/s²/rad
+    """
+    t, steer, r = np.array(s.t), np.array(s.steer), np.array(s.yaw_rate)
+    ay = np.array(s.ay)
+    if t.size < 10:
+        return None
+    final = float(np.mean(steer[t >= t[-1] - 0.5]))
+    if abs(final) < 1e-4 or abs(steer[0]) > 0.02 * abs(final):
+        return None
+    reached = np.nonzero(np.abs(steer - final) <= 0.02 * abs(final))[0]
+    if not reached.size or t[-1] - t[reached[0]] < 1.0:
+        return None
+    held = steer[reached[0]:]
+    if np.max(np.abs(held - final)) > 0.02 * abs(final):
+        return None  # not held: no step
+    t50 = float(t[np.nonzero(np.abs(steer) >= 0.5 * abs(final))[0][0]])
+    last = t >= t[-1] - 0.5
+    r_ss, ay_ss = float(np.mean(r[last])), float(np.mean(ay[last]))
+    if abs(r_ss) < 1e-6:
+        return None
+    after = t >= t50
+    rel = r[after] / r_ss
+    rise = np.nonzero(rel >= 0.9)[0]
+    peak = int(np.argmax(rel))
+    values = (round(float(t[after][rise[0]] - t50), 3) if rise.size else None,
+              round(float(t[after][peak] - t50), 3), round(float(rel[peak] - 1.0), 4),
+              round(r_ss / final, 4), round(ay_ss / final, 3))
+    return dict(zip(STEP_STEER_KEYS, values, strict=True))
+
+
+def understeer_gradient(s: RunSeries) -> float | None:
+    """ISO 4138 constant-radius understeer gradient K in °/g, when the run is a circle of
+    slowly rising speed: the slope of the road-wheel angle over the lateral acceleration,
+    δ = L/R + K·a_y, fitted by least squares on the quasi-steady frames, those in the linear
+    range 0.5 m/s² ≤ |a_y| ≤ 0.4 g whose path curvature r/v_x is within 2 % of the median
+    (the driver's settling excluded); None unless they are at least 80 % of the linear-range
+    frames and sweep at least 1 m/s². Returns K·g·180/π."""
+    vx, r, ay, steer = (np.array(a) for a in (s.vx, s.yaw_rate, s.ay, s.steer))
+    moving = vx > 2.0
+    if np.count_nonzero(moving) < 50:
+        return None
+    curvature = np.where(moving, r / np.where(moving, vx, 1.0), 0.0)
+    median = float(np.median(curvature[moving]))
+    if abs(median) < 1e-4:
+        return None
+    side = math.copysign(1.0, median)  # left or right circle: a_y and δ share its sign
+    a, d = side * ay, side * steer
+    linear = moving & (a >= 0.5) & (a <= 0.4 * 9.81)
+    steady = linear & (np.abs(curvature / median - 1.0) <= 0.02)
+    n = np.count_nonzero(steady)
+    if n < 20 or n < 0.8 * np.count_nonzero(linear) or np.ptp(a[steady]) < 1.0:
+        return None
+    slope = float(np.polyfit(a[steady], d[steady], 1)[0])
+    return round(slope * 9.81 * 180.0 / math.pi, 3)
+
+
 def kpi_summary(s: RunSeries) -> dict[str, object]:
-    t, v = np.array(s.t), np.array(s.v)
+    t = np.array(s.t)
     slip = np.array(s.slip).reshape(-1, 4)
     if not t.size:
         return {"finite": s.finite}
+    vx = np.array(s.vx)
     front = slip[:, :2].mean(axis=1)
     rear = slip[:, 2:].mean(axis=1)
     rms, beta = yaw_tracking(s)
+    spin = spin_time(s)
     return {
         "finite": s.finite,
-        "distance_m": round(float(s.x[-1]), 3),
-        "final_speed_mps": round(float(v[-1]), 3),
-        "mean_accel_mps2": round(float((v[-1] - v[0]) / max(t[-1], 1e-9)), 4),
+        "distance_m": round(path_length(s), 3),
+        "final_speed_mps": round(float(vx[-1]), 3),
+        "mean_accel_mps2": round(float((vx[-1] - vx[0]) / max(t[-1], 1e-9)), 4),
         "peak_accel_mps2": round(float(np.max(s.ax)), 4),
-        "time_0_50_kmh_s": _time_to(t, v, 50 / 3.6),
-        "time_0_100_kmh_s": _time_to(t, v, 100 / 3.6),
+        "time_0_50_kmh_s": _time_to(t, vx, 50 / 3.6),
+        "time_0_100_kmh_s": _time_to(t, vx, 100 / 3.6),
+        "spun": spin is not None,
+        "spin_time_s": spin,
         "peak_front_slip": round(float(np.max(np.abs(slip[:, :2]))), 4),
         "peak_rear_slip": round(float(np.max(np.abs(slip[:, 2:]))), 4),
         "peak_slip_difference": round(float(np.max(np.abs(front - rear))), 4),
@@ -98,4 +216,6 @@ def kpi_summary(s: RunSeries) -> dict[str, object]:
         "yaw_rate_rms_error_rps": round(rms, 5),
         "peak_sideslip_rad": round(beta, 5),
         "max_wheel_speed_rps": round(s.max_wheel_speed, 3),
+        **(step_steer_metrics(s) or dict.fromkeys(STEP_STEER_KEYS)),
+        "understeer_gradient_deg_per_g": understeer_gradient(s),
     }

@@ -181,6 +181,9 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
         "vx": arr("odom", lambda m: m.twist.twist.linear.x),
         "vy": arr("odom", lambda m: m.twist.twist.linear.y),
         "x": arr("odom", lambda m: m.pose.pose.position.x),
+        "y": arr("odom", lambda m: m.pose.pose.position.y),
+        "yaw": arr("odom", lambda m: 2.0 * math.atan2(m.pose.pose.orientation.z,
+                                                      m.pose.pose.orientation.w)),
         "ax": arr("imu", lambda m: m.linear_acceleration.x),
         "ay": arr("imu", lambda m: m.linear_acceleration.y),
         "yaw_rate": arr("imu", lambda m: m.angular_velocity.z),
@@ -222,7 +225,8 @@ def _series(c: dict[str, np.ndarray], metadata: dict[str, str]) -> RunSeries:
     s = RunSeries(t=c["t"].tolist(), v=np.hypot(c["vx"], c["vy"]).tolist(), ax=c["ax"].tolist(),
                   x=c["x"].tolist(), yaw_rate=c["yaw_rate"].tolist(), slip=slip.tolist(),
                   coupling_torque=c["coupling_torque"].tolist(), steer=c["steering"].tolist(),
-                  vy=c["vy"].tolist())
+                  vy=c["vy"].tolist(), vx=c["vx"].tolist(), y=c["y"].tolist(),
+                  yaw=np.unwrap(c["yaw"]).tolist(), ay=c["ay"].tolist())
     s.finite = bool(np.all(np.isfinite(c["vx"] + c["vy"] + c["yaw_rate"] + wheels.sum(axis=1)
                                        + slip.sum(axis=1))))
     s.max_wheel_speed = float(np.max(np.abs(wheels)))

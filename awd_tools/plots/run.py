@@ -9,8 +9,22 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
 
 from awd_plant.runner.series import RunSeries
+
+# the smallest y span each panel shows, in its own unit: a straight run's yaw rate of 1e-14
+# rad/s is drawn as the zero it is, not magnified into rounding noise
+MIN_SPAN = {"speed": 2.0, "accel": 0.5, "yaw_rate": 0.05, "slip": 0.02, "torque": 10.0}
+
+
+def physical_scale(ax: Axes, quantity: str) -> None:
+    """Widen the axis's y range to at least MIN_SPAN[quantity] about its data's middle."""
+    low, high = ax.dataLim.y0, ax.dataLim.y1
+    span = MIN_SPAN[quantity]
+    if np.isfinite(low) and np.isfinite(high) and high - low < span:
+        middle = 0.5 * (low + high)
+        ax.set_ylim(middle - 0.5 * span, middle + 0.5 * span)
 
 
 def plot_run(series: RunSeries, path: str | Path, title: str) -> None:
@@ -27,8 +41,10 @@ def plot_run(series: RunSeries, path: str | Path, title: str) -> None:
     axes[1, 0].legend(ncol=4, fontsize=8)
     axes[1, 1].plot(t, series.yaw_rate)
     axes[1, 1].set(ylabel="yaw rate [rad/s]", xlabel="t [s]")
-    for ax in axes.flat:
+    for ax, quantity in zip(axes.flat, ("speed", "accel", "slip", "yaw_rate"), strict=True):
         ax.grid(True, alpha=0.3)
+        if ax.get_yscale() == "linear":
+            physical_scale(ax, quantity)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
@@ -50,8 +66,9 @@ def plot_compare(runs: list[RunSeries], labels: list[str], path: str | Path) -> 
     axes[0, 1].set(ylabel="mean axle slip ratio [-]")
     axes[1, 0].set(ylabel="yaw rate [rad/s]", xlabel="time [s]")
     axes[1, 1].set(ylabel="coupling torque [N·m]", xlabel="time [s]")
-    for ax in axes.flat:
+    for ax, quantity in zip(axes.flat, ("speed", "slip", "yaw_rate", "torque"), strict=True):
         ax.grid(True, alpha=0.3)
+        physical_scale(ax, quantity)
     axes[0, 0].legend(fontsize=8)
     axes[0, 1].legend(fontsize=7)
     fig.tight_layout()
