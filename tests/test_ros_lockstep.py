@@ -123,15 +123,19 @@ def test_a_20_s_run_loses_nothing_and_every_reader_decodes_it(tmp_path):
     contract = yaml.safe_load((ROOT / "config" / "contract.yaml").read_text())
     types = {spec["name"]: spec["type"] for spec in contract["topics"].values()}
     types["/ecu/haldex/pressure"] = "sensor_msgs/msg/FluidPressure"
+    types["/vehicle/clutch/coupling/temperature"] = "sensor_msgs/msg/Temperature"
     counts: dict[str, int] = {}
     with AnyReader([out], default_typestore=TS) as reader:
         assert {c.topic: c.msgtype for c in reader.connections} == types
         for conn, _, raw in reader.messages():
             reader.deserialize(raw, conn.msgtype)
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    names = {**{k: spec["name"] for k, spec in contract["topics"].items()},
+             "clutch_temperature:coupling": "/vehicle/clutch/coupling/temperature"}
+    assert set(kpis["published"]) == set(names)
     for key, n in kpis["published"].items():
         if key != "diagnostics":
-            assert counts[contract["topics"][key]["name"]] == n == 2000, key
+            assert counts[names[key]] == n == 2000, key
     assert counts["/ecu/haldex/pressure"] == 2000
     assert counts["/diagnostics"] == kpis["recorded"]["/diagnostics"] >= 40  # plant + ECU, 1 Hz
     with next(out.glob("*.mcap")).open("rb") as f:

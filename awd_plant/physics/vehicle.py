@@ -16,6 +16,8 @@ spin, smoothed by tanh(ω/ω_0) so that a car at rest stays at rest.
 The engine drives the driveline's ``input`` port through the torque converter (or directly)
 and a fixed gearbox whose ratio makes the overall ratio engine : propeller shafts the
 vehicle's ``overall_ratio`` for every layout (thesis Table 4.1.1: 2 × 1.33 = 2.66).
+Each clutch pack of the layout has a temperature (clutch_thermal.py: its friction heat from
+the driveline, μ(T)), updated every 10 ms.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ import numpy as np
 
 from . import vehicle_kernel as kernel
 from .actuator import ActuatorModel
+from .clutch_thermal import ClutchThermalParams, PackTemperatures
 from .driveline.elements import (
     Actuator,
     ActuatorPressure,
@@ -46,6 +49,7 @@ from .tyre import Surface, TyreParams
 
 WHEELS = ("fl", "fr", "rl", "rr")
 G = 9.81
+THERMAL_PERIOD = 0.01  # s: the pack temperatures and μ(T) are updated at this interval
 # Brake pack geometry (chosen): capacity = μ·n·r_eff·F, so F_max = T_max / (μ·n·r_eff).
 _BRAKE = ClutchFriction(outer_radius=0.15, inner_radius=0.10, surfaces=2, piston_area=0.002,
                         mu_kinetic=0.40, mu_static=0.45)
@@ -75,6 +79,7 @@ class VehicleParams:
     brake_torque_front: float = 1500.0  # N·m per wheel at full pedal (chosen)
     brake_torque_rear: float = 800.0
     turbine_inertia: float = 0.05  # chosen
+    clutch_thermal: ClutchThermalParams = field(default_factory=ClutchThermalParams)
 
     @property
     def wheelbase(self) -> float:
@@ -255,6 +260,14 @@ class Vehicle:
         self._actuators = {a.name: ActuatorModel(a, 1e-3) for a in layout.actuators.values()}
         self._dynamic_actuators = [(n, m) for n, m in self._actuators.items() if not m.ideal]
         self.wheels = {w: WheelState(self, i) for i, w in enumerate(WHEELS)}
+        # the layout's clutch packs heat up (clutch_thermal.py); the wheel brakes do not
+        self.pack_names = [c.name for c in layout.elements if isinstance(c, Clutch)]
+        self._pack_idx = np.array([self.net.clutch_names.index(n) for n in self.pack_names],
+                                  dtype=np.int64)
+        self.packs = PackTemperatures(params.clutch_thermal, len(self.pack_names))
+        self._heat_seen = np.zeros(len(self.pack_names))
+        self._friction_scale = np.ones(len(self.net.clutch_names))
+        self._thermal_elapsed = 0.0
         if params.torque_converter is None:
             self.net.set_speeds({"engine": params.initial_engine_speed})
 
@@ -361,6 +374,24 @@ class Vehicle:
         # powertrain, tyres, driveline and body in one compiled call (vehicle_kernel.py)
         net.step_through(kernel.physics_step, dt, throttle, *self._kernel_args)
         self.time += dt
+        self._thermal_elapsed += dt
+        if self._thermal_elapsed >= THERMAL_PERIOD - 1e-12 and self.pack_names:
+            self._update_packs()
+
+    def _update_packs(self) -> None:
+        """The packs take in their friction heat since the last update; μ follows (from the
+        next step)."""
+        heat_total = self.net.clutch_heat[self._pack_idx]
+        factors = self.packs.update(heat_total - self._heat_seen, self._thermal_elapsed)
+        self._heat_seen = heat_total.copy()
+        self._thermal_elapsed = 0.0
+        self._friction_scale[self._pack_idx] = factors
+        self.net.set_friction_scale(self._friction_scale)
+
+    @property
+    def pack_temperatures(self) -> list[float]:
+        """°C of the layout's clutch packs (``pack_names``), at the last update."""
+        return self.packs.temperature.tolist()
 
     @property
     def engine_speed(self) -> float:

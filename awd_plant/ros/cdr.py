@@ -20,6 +20,8 @@ from typing import Any
 
 from awd_plant.runner.frame import Frame
 
+from .contract import CLUTCH_TEMPERATURE
+
 _U32 = struct.Struct("<I")
 _STAMP = struct.Struct("<iI")
 _ZEROS_9 = (0.0,) * 9
@@ -122,6 +124,11 @@ def fluid_pressure(t: float, pressure: float) -> bytes:
     return bytes(w.buf)
 
 
+def temperature(t: float, celsius: float) -> bytes:
+    """sensor_msgs/msg/Temperature (°C), variance 0: the same fields as FluidPressure."""
+    return fluid_pressure(t, celsius)
+
+
 def wrench_torque_z(t: float, torque: float) -> bytes:
     """geometry_msgs/msg/WrenchStamped with only a torque about z (N·m)."""
     w = _Writer()
@@ -134,7 +141,8 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
     """{contract topic key: serialized message} for one sensor frame, the clock included:
     wheel states (angle rad, speed rad/s, hub torque N·m), wheel slips (slip ratio, slip angle
     rad), the driveline (speed rad/s, torque N·m by name), the driver's inputs, odometry and
-    IMU (REP-103 body axes; planar: z = 0, gravity on the IMU's z)."""
+    IMU (REP-103 body axes; planar: z = 0, gravity on the IMU's z), each clutch pack's
+    temperature (°C) under ``clutch_temperature:<name>``."""
     t, wheels, frames = frame.stamp, contract["wheels"], contract["frames"]
     n_dl = len(frame.driveline_names)
     return {
@@ -150,4 +158,6 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
         "driver": joint_state(t, contract["driver_inputs"],
                               [frame.throttle, frame.brake, frame.steering], [0.0] * 3,
                               [0.0] * 3),
+        **{f"{CLUTCH_TEMPERATURE}{name}": temperature(t, value)
+           for name, value in zip(frame.clutch_names, frame.clutch_temperature, strict=True)},
     }

@@ -1,6 +1,6 @@
 """The topic contract (``config/contract.yaml``): the plant's topic names, message types,
-wheel and driver-input joint names, frame ids and the ECU command topics, read by the node,
-the recorders and the bag tools from this one file."""
+wheel and driver-input joint names, frame ids, the per-clutch topics and the ECU command
+topics, read by the node, the recorders and the bag tools from this one file."""
 
 from __future__ import annotations
 
@@ -9,6 +9,18 @@ from typing import Any
 from awd_plant.physics.yaml_io import load_yaml
 from awd_plant.runner.paths import config_dir
 
+CLUTCH_TEMPERATURE = "clutch_temperature:"  # + the clutch's name: a frame message's key
+
 
 def load_contract() -> dict[str, Any]:
     return load_yaml((config_dir() / "contract.yaml").read_text(encoding="utf-8"))
+
+
+def topic(contract: dict[str, Any], key: str) -> tuple[str, str]:
+    """(topic name, type) of a frame message's key: a ``topics`` entry of the contract, or
+    ``clutch_temperature:<clutch>`` for a pack's temperature topic."""
+    if key.startswith(CLUTCH_TEMPERATURE):
+        spec = contract["per_clutch"]["temperature"]
+        return spec["name"].format(clutch=key[len(CLUTCH_TEMPERATURE):]), spec["type"]
+    spec = contract["topics"][key]
+    return spec["name"], spec["type"]

@@ -32,6 +32,7 @@ from awd_plant.runner.build import default_calibration, run_metadata
 from awd_plant.runner.plugins import load_ecu_node_class
 from awd_plant.runner.series import RunSeries, kpi_summary
 
+from .contract import topic
 from .executor import (
     LockstepTimeoutError,
     catch_signals,
@@ -108,7 +109,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         else:
             nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params))
         if out is not None:
-            topics = {spec["name"]: spec["type"] for spec in plant.contract["topics"].values()}
+            topics = dict(topic(plant.contract, key) for key in plant.topic_keys)
             for name, act in plant.actuators.items():
                 kind = "torque" if act.kind == "torque" else "pressure"
                 topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
@@ -214,7 +215,7 @@ def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,
     """Spin until the recorder has every message the plant published and every command the
     plant received (what the ECU sent)."""
     deadline = time.monotonic() + timeout
-    expected = {plant.contract["topics"][k]["name"]: n for k, n in plant.published.items()}
+    expected = {topic(plant.contract, k)[0]: n for k, n in plant.published.items()}
     for name in plant.actuators:
         expected[plant.command_topic(name)] = plant.commands_received.get(name, 0)
     diagnostics = plant.contract["topics"]["diagnostics"]["name"]

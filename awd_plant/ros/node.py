@@ -44,7 +44,7 @@ from awd_plant.runner.plugins import strategy_names
 from awd_plant.runner.series import RunSeries, record_frame
 
 from .cdr import frame_messages
-from .contract import load_contract
+from .contract import CLUTCH_TEMPERATURE, load_contract, topic
 from .executor import LockstepTimeoutError, catch_signals, drive_lockstep, events_executor
 from .messages import command_value, plant_diagnostics, seconds
 from .topics import MESSAGE_TYPES, QOS
@@ -108,8 +108,13 @@ class PlantNode(Node):
         self.duration = duration or self.scenario.duration
         self.ticks = round(self.duration / self.control_period)
         self.couplings = coupling_names(self.car)
-        self.pub = {key: self.create_publisher(MESSAGE_TYPES[spec["type"]], spec["name"], QOS)
-                    for key, spec in self.contract["topics"].items()}
+        # the contract's topics and one temperature topic per clutch pack
+        self.topic_keys = [*self.contract["topics"],
+                           *(f"{CLUTCH_TEMPERATURE}{name}" for name in self.car.pack_names)]
+        self.pub = {}
+        for key in self.topic_keys:
+            name, msg_type = topic(self.contract, key)
+            self.pub[key] = self.create_publisher(MESSAGE_TYPES[msg_type], name, QOS)
         self.actuators = {a.name: a for a in self.car.layout.actuators.values()}
         self.pending: dict[str, float] = {}
         self.refused = 0

@@ -24,7 +24,7 @@ from rosbags.typesys import Stores, get_typestore
 from awd_plant.runner.frame import Frame
 
 from . import cdr
-from .contract import load_contract
+from .contract import load_contract, topic
 
 
 def open_bag(path: Path, metadata: dict[str, str]) -> Writer:
@@ -90,6 +90,9 @@ class BagRecorder:
         self._write_raw(key, self.ts.serialize_cdr(msg, msgtype), t)
 
     def _write_raw(self, key: str, data: bytes, t: float) -> None:
+        if key not in self.conn:  # a per-clutch topic, on the first frame
+            name, msgtype = topic(self.contract, key)
+            self.conn[key] = self.writer.add_connection(name, msgtype, typestore=self.ts)
         self.writer.write(self.conn[key], round(t * 1e9), data)
         self.counts[key] = self.counts.get(key, 0) + 1
 

@@ -8,7 +8,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu, JointState
+from sensor_msgs.msg import FluidPressure, Imu, JointState, Temperature
 
 # Reliable and deep: in lockstep nothing may be dropped, and a recorder subscribing with the
 # same profile is compatible with every publisher here.
@@ -19,4 +19,5 @@ MESSAGE_TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState":
                  "nav_msgs/msg/Odometry": Odometry, "sensor_msgs/msg/Imu": Imu,
                  "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray,
                  "sensor_msgs/msg/FluidPressure": FluidPressure,
+                 "sensor_msgs/msg/Temperature": Temperature,
                  "geometry_msgs/msg/WrenchStamped": WrenchStamped}

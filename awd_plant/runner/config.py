@@ -14,6 +14,7 @@ from typing import Any
 
 import yaml
 
+from awd_plant.physics.clutch_thermal import ClutchThermalParams
 from awd_plant.physics.driveline import units as u
 from awd_plant.physics.driveline.layout import Fields, LayoutError
 from awd_plant.physics.engine import GenericEngine, TorqueConverter
@@ -99,6 +100,20 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
     overall = g.number("overall_ratio", u.DIMENSIONLESS, 2.66, lo=0.0, lo_open=True)
     gear_eta = g.number("efficiency", u.DIMENSIONLESS, 0.99, lo=0.0, lo_open=True, hi=1.0)
     g.finish()
+    th = _section(f, "clutch_thermal", "the clutch packs' thermal model")
+    default = ClutchThermalParams()
+    thermal = ClutchThermalParams(
+        heat_capacity=th.number("heat_capacity", u.HEAT_CAPACITY, default.heat_capacity, lo=0.0,
+                                lo_open=True),
+        conductance=th.number("conductance", u.CONDUCTANCE, default.conductance, lo=0.0),
+        ambient=th.number("ambient", u.CELSIUS, default.ambient, lo=-60.0, hi=200.0),
+        reference=th.number("reference", u.CELSIUS, default.reference, lo=-60.0, hi=400.0),
+        mu_coefficient=th.number("mu_coefficient", u.PER_KELVIN, default.mu_coefficient,
+                                 lo=-0.05, hi=0.05),
+        factor_min=th.number("factor_min", u.DIMENSIONLESS, default.factor_min, lo=0.0,
+                             lo_open=True, hi=1.0),
+        factor_max=th.number("factor_max", u.DIMENSIONLESS, default.factor_max, lo=1.0, hi=2.0))
+    th.finish()
     b = _section(f, "brakes", "the brakes")
     brake_front = b.number("front", u.TORQUE, 1500.0, lo=0.0)
     brake_rear = b.number("rear", u.TORQUE, 800.0, lo=0.0)
@@ -118,7 +133,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
         tyre=tyre, engine=engine, torque_converter=converter,
         initial_engine_speed=initial_speed, overall_ratio=overall,
         gearbox_efficiency=gear_eta, brake_torque_front=brake_front,
-        brake_torque_rear=brake_rear)
+        brake_torque_rear=brake_rear, clutch_thermal=thermal)
     f.raw("description", "")
     f.finish()
     return VehicleConfig(params, layout, str(path))

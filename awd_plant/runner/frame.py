@@ -4,14 +4,15 @@
 speeds (rad/s) and hub drive torques (N·m); longitudinal slip ratios and slip angles (rad);
 the body's planar pose, velocities (m/s, body frame) and accelerations (m/s²); every shaft of
 the layout by name with its speed (rad/s), the engine (speed, brake torque N·m) and each
-coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs. The plant node
+coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs; each clutch pack's
+temperature (°C). The plant node
 publishes it (awd_plant.ros.cdr encodes it) and the direct transport hands it to the ECU and
 the recorder, so every transport carries the same numbers.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -45,6 +46,9 @@ class Frame:
     throttle: float
     brake: float
     steering: float
+    # the layout's clutch packs and their temperatures (°C, plant state: clutch_thermal.py)
+    clutch_names: list[str] = field(default_factory=list)
+    clutch_temperature: list[float] = field(default_factory=list)
 
 
 def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float]) -> Frame:
@@ -73,4 +77,5 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         slip_angle=np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist(),
         x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
         driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
-        throttle=drive[0], brake=drive[1], steering=drive[2])
+        throttle=drive[0], brake=drive[1], steering=drive[2],
+        clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)

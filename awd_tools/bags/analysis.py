@@ -41,6 +41,8 @@ from .info import BagError, mcap_file, read_info
 
 WHEELS = ("fl", "fr", "rl", "rr")
 TEMPERATURE_KEY = "clutch_temperature_C"  # the ECU's /diagnostics key (awd_ecu strategies)
+# the plant's /vehicle/clutch/<name>/temperature topics (config/contract.yaml per_clutch)
+PACK_PREFIX, PACK_SUFFIX = "/vehicle/clutch/", "/temperature"
 FAULT_CODE = re.compile(r"\bE\d{3}\b")
 SENSORS = {"/vehicle/wheel_states": "wheels", "/vehicle/wheel_slip": "slip",
            "/vehicle/odometry": "odom", "/vehicle/imu": "imu", "/driver/inputs": "driver",
@@ -67,6 +69,7 @@ def analyze(bag: str | Path) -> Analysis:
     commands: dict[str, dict[int, float]] = {}
     levels = [0, 0, 0, 0]  # /diagnostics statuses per level: OK, WARN, ERROR, STALE
     temperatures: list[float] = []  # the ECU's clutch temperature estimates, °C
+    packs: dict[str, dict[int, float]] = {}  # the plant's pack temperatures, °C, by clutch
     codes: set[str] = set()  # the fault codes the ECU reported
     with mcap_file(bag).open("rb") as stream:
         reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
@@ -82,6 +85,10 @@ def analyze(bag: str | Path) -> Analysis:
                                  if isinstance(status.level, bytes) else int(status.level))
                         levels[level] += 1
                         _read_status(status, level, temperatures, codes)
+                elif topic.startswith(PACK_PREFIX) and topic.endswith(PACK_SUFFIX):
+                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+                    name = topic[len(PACK_PREFIX):-len(PACK_SUFFIX)]
+                    packs.setdefault(name, {})[stamp] = float(msg.temperature)
                 elif topic.startswith("/ecu/") and topic != "/ecu/ack":
                     stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
                     value = (msg.wrench.torque.z if hasattr(msg, "wrench")
@@ -95,6 +102,9 @@ def analyze(bag: str | Path) -> Analysis:
         raise BagError(f"{bag}: no complete frame of the sensor topics "
                        f"({', '.join(SENSORS)})")
     columns = _columns(rows, commands, stamps, info.metadata)
+    for name, values in sorted(packs.items()):
+        columns[f"clutch_{name}_temperature"] = np.array([values.get(s, math.nan)
+                                                          for s in stamps])
     series = _series(columns, info.metadata)
     kpis = kpi_summary(series)
     kpis.update({k: info.metadata[k] for k in ("scenario", "layout", "ecu", "transport")
@@ -103,6 +113,9 @@ def analyze(bag: str | Path) -> Analysis:
     kpis["warn_statuses"], kpis["error_statuses"] = levels[1], levels[2]
     kpis["peak_clutch_temperature_C"] = (round(max(temperatures), 2) if temperatures
                                          else None)
+    pack_peaks = [float(np.nanmax(v)) for k, v in columns.items()
+                  if k.endswith("_temperature") and np.any(np.isfinite(v))]
+    kpis["peak_pack_temperature_C"] = round(max(pack_peaks), 2) if pack_peaks else None
     kpis["fault_codes"] = sorted(codes)
     kpis["fault_count"] = len(codes)
     kpis["frames"] = len(stamps)

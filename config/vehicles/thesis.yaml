@@ -32,3 +32,11 @@ gearbox:
   overall_ratio: 2.66    # engine : propeller shafts (Table 4.1.1: 2 × 1.33, or 2.66 alone)
   efficiency: 0.99
 brakes: {front: 1500, rear: 800}   # N·m per wheel at full pedal (chosen)
+clutch_thermal:          # every clutch pack of the layout (awd_plant/physics/clutch_thermal.py)
+  heat_capacity: 4000    # J/K, chosen: plates, oil film and drum of a hang-on pack
+  conductance: 20        # W/K to the housing and oil, chosen: a 200 s time constant
+  ambient: 40            # °C, the oil at the start
+  reference: 40          # °C at which the layout files' friction coefficients hold
+  mu_coefficient: -0.0015  # 1/K, chosen: wet paper-based packs lose ~10-20 % of μ by 150 °C
+  factor_min: 0.6
+  factor_max: 1.1

@@ -267,9 +267,9 @@ class Network:
         n_cl = len(self._clutches)
         self._flags = np.zeros((2, n_cl), dtype=bool)
         self._stuck, self._live_mask = self._flags  # views: stuck; engaged or stuck
-        self._cl_state = np.zeros((5, n_cl))  # views below and in the kernel's docstring
-        self._pressure, self._cap_kin, self._cap_sta, self._direction, self._sensed = \
-            self._cl_state
+        self._cl_state = np.zeros((6, n_cl))  # views below and in the kernel's docstring
+        self._pressure, self._cap_kin, self._cap_sta, self._direction, self._sensed, \
+            self._heat = self._cl_state
         # a force-commanded pack's pressure is F/A; a pressure-commanded one's is its command
         self._per_command = [
             1.0 / c.friction.piston_area
@@ -334,7 +334,12 @@ class Network:
                 "vc": o.vc.start, "end_rel": self._end_rel.start,
                 "end_slip": self._end_slip.start, "end_vc": self._end_vc.start}
         sense = np.full((n_cl, 2), -1, dtype=np.int64)
-        self._cl_par = np.zeros((n_cl, 7))
+        self._cl_par = np.zeros((n_cl, 8))
+        # column 7: the pack's drag row among the damping observations, −1 for none
+        self._cl_par[:, 7] = -1.0
+        for d, name in enumerate(self._drag_names):
+            if name in self._clutch_index:
+                self._cl_par[self._clutch_index[name], 7] = d
         for i, c in enumerate(self._clutches):
             f, law = c.friction, c.pressure
             kin, sta = f.capacity_per_pascal()
@@ -345,6 +350,7 @@ class Network:
                 self._cl_par[i, :3] = 2.0, law.preload, law.gain
                 self._cl_par[i, 6] = law.lag
                 sense[i] = self._row_of_element[law.element], self._index[law.shaft]
+        self._cl_capacity = self._cl_par[:, 4:6].copy()  # N·m per Pa at friction scale 1
         self._dims = np.array([*(dims[name] for name in DIMS), *sense.ravel(),
                                *self._target_rows], dtype=np.int64)
         self._vc_par = np.array([[*v.coefficients, 1.0 if any(v.coefficients[1:]) else 0.0]
@@ -426,6 +432,24 @@ class Network:
                              f"{act.maximum:g}] {act.unit}, got {value!r}")
         self.commands[actuator] = value
         self._refresh_commands()
+
+    def set_friction_scale(self, scale: np.ndarray) -> None:
+        """Scale every clutch's kinetic and static friction coefficient (one factor per clutch,
+        in the order of :meth:`clutch_names`; 1 = the layout's values), e.g. for temperature:
+        the capacities follow from the next step."""
+        self._cl_par[:, 4:6] = self._cl_capacity * np.asarray(scale, dtype=float)[:, None]
+        self._istate[0] = 1
+
+    @property
+    def clutch_names(self) -> list[str]:
+        return [c.name for c in self._clutches]
+
+    @property
+    def clutch_heat(self) -> np.ndarray:
+        """Heat (J) each clutch has dissipated since the network was built: the kinetic
+        friction work of its slipping steps and its viscous drag loss, as the ledger books
+        them (a view)."""
+        return self._heat
 
     def set_mode(self, mode: str) -> None:
         """Apply a mode of the layout: its actuator commands (e.g. chain_tc AWD)."""

@@ -16,7 +16,8 @@ Array layouts (the state arrays are shared with the Network, which keeps views o
     eta         2 × n_perm: η_ab, η_ba of every row
     cl_par      n_clutch × [law (0 commanded, 1 constant, 2 torque-sensing), value (Pa; the
                 preload for law 2), gain (Pa per N·m), threshold (Pa), kinetic N·m per Pa,
-                static N·m per Pa, sensing lag (s)]
+                static N·m per Pa, sensing lag (s), the pack's drag row among the damping
+                observations (−1: none)]
     vc_par      n_viscous × [b1 … b5, non-linear (1/0)]
     cfg_dt      n_cfg: the step each configuration was built for (s)
     cfg_i       n_cfg × [m, key (mode of each lossy row, then 1/0 stuck of each clutch), lock
@@ -24,8 +25,10 @@ Array layouts (the state arrays are shared with the Network, which keeps views o
     cfg_f       n_cfg × (R + m_max) × (C + n_perm): rows 0…R−1 are [k_all | k_target] with
                 rows ω⁺, λ (padded to m_max with zeros), the observations; then J_T (padded)
     flags       2 × n_clutch: stuck, live (engaged or stuck)
-    cl_state    5 × n_clutch: pressure (Pa), kinetic and static capacity (N·m), direction of
-                slip (±1), sensed torque (N·m)
+    cl_state    6 × n_clutch: pressure (Pa), kinetic and static capacity (N·m), direction of
+                slip (±1), sensed torque (N·m), heat (J: the kinetic friction work and the
+                viscous drag loss the ledger books for the pack, accumulated; the plant's
+                pack temperature takes it from here)
     istate      [commands changed since the last step (1/0), ``end`` valid (1/0)]
     end         the observations at the end of the last step = this step's start
     scratch     [solution (R); kinetic clutch torques (n_clutch); viscous torques (n_viscous)]
@@ -201,7 +204,7 @@ def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndar
             vc_par: np.ndarray, target_rows: np.ndarray, jc_perm: np.ndarray,
             cl_par: np.ndarray, cl_sense: np.ndarray, sensed: np.ndarray,
             cfg_jt: np.ndarray, cfg_lock: np.ndarray, cfg_mlock: np.ndarray,
-            work: np.ndarray, acc: np.ndarray) -> None:
+            work: np.ndarray, acc: np.ndarray, heat: np.ndarray) -> None:
     """Book the step's work and losses at ω̄ (network.py's module docstring) and advance the
     torque-sensing packs' sensed torque."""
     n, n_l, n_cl, n_d = dims[N], dims[N_LOSSY], dims[N_CLUTCH], dims[N_DRIVE]
@@ -243,9 +246,15 @@ def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndar
                 numerical += friction
             else:
                 loss += friction
+                heat[i] += friction
         pos = cfg_lock[c, i]
         if pos >= 0:
             numerical += sol[n + pos] * slip_mean
+    for i in range(n_cl):  # the pack's viscous drag heats it too
+        d = int(cl_par[i, 7])
+        if d >= 0:
+            v = sol[obs + dims[MEAN_DAMPING] + d]
+            heat[i] += dt * v * v
     for k in range(dims[N_VISCOUS]):
         if vc_par[k, 5] != 0.0:
             loss += dt * vc_torque[k] * sol[obs + dims[MEAN_VC] + k]
@@ -275,7 +284,7 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
     cl_torque = scratch[rows:rows + n_cl]
     vc_torque = scratch[rows + n_cl:]
     stuck, live = flags[0], flags[1]
-    caps, direction, sensed = cl_state[:3], cl_state[3], cl_state[4]
+    caps, direction, sensed, heat = cl_state[:3], cl_state[3], cl_state[4], cl_state[5]
     cfg_key = cfg_i[:, 1:1 + n_key]
     cfg_lock = cfg_i[:, 1 + n_key:1 + n_key + n_cl]
     cfg_mlock = cfg_i[:, 1 + n_key + n_cl:]
@@ -352,7 +361,7 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
     modes[:] = modes_l
     _commit(dims, c, sol, dt, omega, drive, start, stuck, direction, live, cl_torque,
             vc_torque, vc_par, target_rows, jc_perm, cl_par, sense, sensed,
-            cfg_f[:, rows:, :n], cfg_lock, cfg_mlock, work, acc)
+            cfg_f[:, rows:, :n], cfg_lock, cfg_mlock, work, acc, heat)
     omega_start[:] = omega
     omega[:] = sol[:n]
     end[:] = sol[obs + dims[N_MEAN]:]

@@ -50,6 +50,10 @@ MASS = Dimension("mass", "kg", {"kg": 1.0, "t": 1e3})
 VELOCITY = Dimension("speed", "m/s", {"m/s": 1.0, "km/h": 1.0 / 3.6})
 ANGLE = Dimension("angle", "rad", {"rad": 1.0, "deg": 3.141592653589793 / 180.0})
 DENSITY = Dimension("density", "kg/m^3", {"kg/m^3": 1.0})
+HEAT_CAPACITY = Dimension("heat capacity", "J/K", {"J/K": 1.0, "kJ/K": 1e3})
+CONDUCTANCE = Dimension("thermal conductance", "W/K", {"W/K": 1.0})
+CELSIUS = Dimension("temperature", "degC", {"degC": 1.0, "°C": 1.0})
+PER_KELVIN = Dimension("temperature coefficient", "1/K", {"1/K": 1.0})
 
 
 class UnitError(ValueError):
