@@ -14,7 +14,7 @@ topics:
   diagnostics:  {name: /diagnostics, type: diagnostic_msgs/msg/DiagnosticArray, rate: 1}
 # one topic per clutch pack of the layout ({clutch}: its name in the layout file)
 per_clutch:
-  temperature: {name: "/vehicle/clutch/{clutch}/temperature", type: sensor_msgs/msg/Temperature, rate: 100}
+  temperature: {name: "/vehicle/clutch/{clutch}/temperature", type: sensor_msgs/msg/Temperature, rate: 10}
 commands:
   pressure: {name: "/ecu/{actuator}/pressure", type: sensor_msgs/msg/FluidPressure, rate: 100}
   torque:   {name: "/ecu/{actuator}/torque", type: geometry_msgs/msg/WrenchStamped, rate: 100}

@@ -27,7 +27,7 @@ def test_constant_power_heats_the_pack_as_the_analytic_first_order_response():
     packs = PackTemperatures(p, 1)
     power, h = 2000.0, 0.01
     for _ in range(60_000):  # 600 s = 3 time constants
-        packs.update(np.array([power * h]), h)
+        packs.update([power * h], h)
     t = 600.0
     exact = p.ambient + power / p.conductance * (1.0 - math.exp(-t * p.conductance /
                                                               p.heat_capacity))
@@ -38,9 +38,9 @@ def test_the_pack_energy_balance_closes_for_any_heat_input():
     rng = np.random.default_rng(7)
     packs = PackTemperatures(ClutchThermalParams(), 3)
     for _ in range(5000):
-        packs.update(rng.uniform(0.0, 50.0, 3) * rng.integers(0, 2, 3), 0.01)
-    np.testing.assert_allclose(packs.stored + packs.cooled, packs.heat_in, rtol=1e-12)
-    assert np.all(packs.heat_in > 0.0)
+        packs.update(list(rng.uniform(0.0, 50.0, 3) * rng.integers(0, 2, 3)), 0.01)
+    np.testing.assert_allclose(np.add(packs.stored, packs.cooled), packs.heat_in, rtol=1e-12)
+    assert min(packs.heat_in) > 0.0
 
 
 def test_friction_follows_the_stated_linear_law_with_its_limits():
@@ -72,7 +72,7 @@ def test_the_pack_takes_in_the_friction_work_the_driveline_reports_and_mu_follow
     assert packs.stored[0] + packs.cooled[0] == pytest.approx(packs.heat_in[0], rel=1e-9)
     temperature = car.pack_temperatures[0]
     assert temperature > car.params.clutch_thermal.ambient + 4.0
-    factor = float(car.params.clutch_thermal.friction_factor(temperature))
+    factor = car.params.clutch_thermal.friction_factor(temperature)
     car.step(1e-3, inputs)  # the capacities follow the new μ from the next step
     status = car.net.clutch("coupling")
     pack = next(e for e in car.net.layout.elements if e.name == "coupling")
@@ -81,6 +81,8 @@ def test_the_pack_takes_in_the_friction_work_the_driveline_reports_and_mu_follow
     assert status.capacity_kinetic == pytest.approx(per_pascal * status.pressure * factor,
                                                     rel=1e-9)
     assert factor < 0.995
+    for _ in range(99):  # to the next 0.1 s: a frame carrying the temperature
+        car.step(1e-3, inputs)
     frame = sensor_frame(car, ["coupling"], (0.0, 0.0, 0.0))
     assert frame.clutch_names == ["coupling"]
     assert frame.clutch_temperature == car.pack_temperatures
@@ -92,7 +94,9 @@ def test_the_temperature_topic_is_recorded_and_analysed(tmp_path):
                commands={"haldex": 2e5}, duration=3.0, recorder=BagRecorder(out))
     result = analyze(out)
     series = result.columns["clutch_coupling_temperature"]
-    assert series.size == 300 and np.all(np.diff(series) >= -1e-9)  # heating, no cooling yet
-    assert result.kpis["peak_pack_temperature_C"] == pytest.approx(float(series.max()),
+    samples = series[np.isfinite(series)]
+    assert series.size == 300 and samples.size == 30  # frames at 100 Hz, samples at 10 Hz
+    assert np.all(np.diff(samples) >= -1e-9)  # heating, no cooling yet
+    assert result.kpis["peak_pack_temperature_C"] == pytest.approx(float(samples.max()),
                                                                    abs=0.01)
     assert result.kpis["peak_pack_temperature_C"] > 41.0

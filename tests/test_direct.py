@@ -45,7 +45,7 @@ def test_run_records_a_bag_every_reader_opens(tmp_path):
                 assert list(msg.name) == ["wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr"]
     assert TOPICS | {"/ecu/haldex/pressure", "/vehicle/clutch/coupling/temperature"} == set(
         counts)
-    assert counts["/vehicle/clutch/coupling/temperature"] == 200
+    assert counts["/vehicle/clutch/coupling/temperature"] == 20  # 10 Hz
     assert counts["/vehicle/wheel_states"] == 200  # 100 Hz for 2 s
     assert stamps[0] == pytest.approx(0.01) and stamps[-1] == pytest.approx(2.0)
     with (next(out.glob("*.mcap"))).open("rb") as f:

@@ -134,8 +134,8 @@ def test_a_20_s_run_loses_nothing_and_every_reader_decodes_it(tmp_path):
              "clutch_temperature:coupling": "/vehicle/clutch/coupling/temperature"}
     assert set(kpis["published"]) == set(names)
     for key, n in kpis["published"].items():
-        if key != "diagnostics":
-            assert counts[names[key]] == n == 2000, key
+        if key != "diagnostics":  # 100 Hz, the pack temperature 10 Hz
+            assert counts[names[key]] == n == (200 if key.startswith("clutch") else 2000), key
     assert counts["/ecu/haldex/pressure"] == 2000
     assert counts["/diagnostics"] == kpis["recorded"]["/diagnostics"] >= 40  # plant + ECU, 1 Hz
     with next(out.glob("*.mcap")).open("rb") as f:

@@ -27,8 +27,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 
 @dataclass(frozen=True)
 class ClutchThermalParams:
@@ -40,34 +38,39 @@ class ClutchThermalParams:
     factor_min: float = 0.6
     factor_max: float = 1.1
 
-    def friction_factor(self, temperature: np.ndarray | float) -> np.ndarray:
+    def friction_factor(self, temperature: float) -> float:
         """μ(T)/μ_layout."""
-        f = 1.0 + self.mu_coefficient * (np.asarray(temperature, dtype=float) - self.reference)
-        return np.clip(f, self.factor_min, self.factor_max)
+        f = 1.0 + self.mu_coefficient * (temperature - self.reference)
+        return min(max(f, self.factor_min), self.factor_max)
 
 
 class PackTemperatures:
-    """The temperatures of ``n`` clutch packs, with the energy they took in and gave off."""
+    """The temperatures of ``n`` clutch packs, with the energy they took in and gave off
+    (plain floats: a handful of packs, updated every 10 ms inside the physics loop)."""
 
     def __init__(self, params: ClutchThermalParams, n: int) -> None:
         self.params = params
-        self.temperature = np.full(n, params.ambient)  # °C
-        self.heat_in = np.zeros(n)  # J, Σ Q
-        self.cooled = np.zeros(n)  # J, Σ G·h·(T⁺ − T_amb)
+        self.temperature = [params.ambient] * n  # °C
+        self.heat_in = [0.0] * n  # J, Σ Q
+        self.cooled = [0.0] * n  # J, Σ G·h·(T⁺ − T_amb)
 
-    def update(self, heat: np.ndarray, h: float) -> np.ndarray:
-        """Take in the friction heat ``heat`` (J per pack) of an interval of ``h`` s; returns
-        the new friction factors."""
+    def update(self, heat: list[float], h: float) -> list[float]:
+        """Take in the heat ``heat`` (J per pack) of an interval of ``h`` s; returns the new
+        friction factors."""
         p = self.params
         gh = p.conductance * h
-        new = (p.heat_capacity * self.temperature + heat + gh * p.ambient) / (
-            p.heat_capacity + gh)
-        self.heat_in += heat
-        self.cooled += gh * (new - p.ambient)
-        self.temperature = new
-        return p.friction_factor(new)
+        factors = []
+        for i, q in enumerate(heat):
+            new = (p.heat_capacity * self.temperature[i] + q + gh * p.ambient) / (
+                p.heat_capacity + gh)
+            self.heat_in[i] += q
+            self.cooled[i] += gh * (new - p.ambient)
+            self.temperature[i] = new
+            factors.append(p.friction_factor(new))
+        return factors
 
     @property
-    def stored(self) -> np.ndarray:
+    def stored(self) -> list[float]:
         """C·(T − T_amb) per pack, J: the heat still in the packs."""
-        return self.params.heat_capacity * (self.temperature - self.params.ambient)
+        p = self.params
+        return [p.heat_capacity * (T - p.ambient) for T in self.temperature]

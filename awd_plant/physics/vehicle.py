@@ -262,11 +262,10 @@ class Vehicle:
         self.wheels = {w: WheelState(self, i) for i, w in enumerate(WHEELS)}
         # the layout's clutch packs heat up (clutch_thermal.py); the wheel brakes do not
         self.pack_names = [c.name for c in layout.elements if isinstance(c, Clutch)]
-        self._pack_idx = np.array([self.net.clutch_names.index(n) for n in self.pack_names],
-                                  dtype=np.int64)
+        self._pack_idx = [self.net.clutch_names.index(n) for n in self.pack_names]
         self.packs = PackTemperatures(params.clutch_thermal, len(self.pack_names))
-        self._heat_seen = np.zeros(len(self.pack_names))
-        self._friction_scale = np.ones(len(self.net.clutch_names))
+        self._heat_seen = [0.0] * len(self.pack_names)
+        self._factors = [1.0] * len(self.pack_names)
         self._thermal_elapsed = 0.0
         if params.torque_converter is None:
             self.net.set_speeds({"engine": params.initial_engine_speed})
@@ -379,19 +378,23 @@ class Vehicle:
             self._update_packs()
 
     def _update_packs(self) -> None:
-        """The packs take in their friction heat since the last update; μ follows (from the
-        next step)."""
-        heat_total = self.net.clutch_heat[self._pack_idx]
-        factors = self.packs.update(heat_total - self._heat_seen, self._thermal_elapsed)
-        self._heat_seen = heat_total.copy()
+        """The packs take in their heat since the last update; μ follows (from the next
+        step)."""
+        total = self.net.clutch_heat
+        heat = [float(total[i]) - seen for i, seen in zip(self._pack_idx, self._heat_seen,
+                                                          strict=True)]
+        self._heat_seen = [float(total[i]) for i in self._pack_idx]
+        factors = self.packs.update(heat, self._thermal_elapsed)
         self._thermal_elapsed = 0.0
-        self._friction_scale[self._pack_idx] = factors
-        self.net.set_friction_scale(self._friction_scale)
+        for k, (i, f) in enumerate(zip(self._pack_idx, factors, strict=True)):
+            if f != self._factors[k]:
+                self._factors[k] = f
+                self.net.set_friction_scale(i, f)
 
     @property
     def pack_temperatures(self) -> list[float]:
         """°C of the layout's clutch packs (``pack_names``), at the last update."""
-        return self.packs.temperature.tolist()
+        return list(self.packs.temperature)
 
     @property
     def engine_speed(self) -> float:

@@ -5,7 +5,7 @@ speeds (rad/s) and hub drive torques (N·m); longitudinal slip ratios and slip a
 the body's planar pose, velocities (m/s, body frame) and accelerations (m/s²); every shaft of
 the layout by name with its speed (rad/s), the engine (speed, brake torque N·m) and each
 coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs; each clutch pack's
-temperature (°C). The plant node
+temperature (°C, every 0.1 s of sim time). The plant node
 publishes it (awd_plant.ros.cdr encodes it) and the direct transport hands it to the ECU and
 the recorder, so every transport carries the same numbers.
 """
@@ -20,6 +20,8 @@ from awd_plant.physics import vehicle_kernel as kernel
 from awd_plant.physics.vehicle import Vehicle
 
 ENGINE = "engine"  # the /vehicle/driveline entry of the engine (crankshaft)
+# the pack temperatures are sampled at 10 Hz of sim time: they change over minutes
+TEMPERATURE_PERIOD = 0.1  # s
 
 
 @dataclass
@@ -46,7 +48,8 @@ class Frame:
     throttle: float
     brake: float
     steering: float
-    # the layout's clutch packs and their temperatures (°C, plant state: clutch_thermal.py)
+    # the layout's clutch packs and their temperatures (°C, plant state: clutch_thermal.py),
+    # in the frames on the TEMPERATURE_PERIOD grid (empty in the others)
     clutch_names: list[str] = field(default_factory=list)
     clutch_temperature: list[float] = field(default_factory=list)
 
@@ -78,4 +81,9 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
         driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
         throttle=drive[0], brake=drive[1], steering=drive[2],
-        clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
+        **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
+           if _on_grid(car.time, TEMPERATURE_PERIOD) else {}))
+
+
+def _on_grid(t: float, period: float) -> bool:
+    return abs(t / period - round(t / period)) < 1e-6

@@ -433,11 +433,13 @@ class Network:
         self.commands[actuator] = value
         self._refresh_commands()
 
-    def set_friction_scale(self, scale: np.ndarray) -> None:
-        """Scale every clutch's kinetic and static friction coefficient (one factor per clutch,
-        in the order of :meth:`clutch_names`; 1 = the layout's values), e.g. for temperature:
+    def set_friction_scale(self, clutch: int, factor: float) -> None:
+        """Scale clutch ``clutch``'s (its index in :attr:`clutch_names`) kinetic and static
+        friction coefficients by ``factor`` (1 = the layout's values), e.g. for temperature:
         the capacities follow from the next step."""
-        self._cl_par[:, 4:6] = self._cl_capacity * np.asarray(scale, dtype=float)[:, None]
+        base = self._cl_capacity[clutch]
+        self._cl_par[clutch, 4] = base[0] * factor
+        self._cl_par[clutch, 5] = base[1] * factor
         self._istate[0] = 1
 
     @property
