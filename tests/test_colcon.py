@@ -146,12 +146,13 @@ def test_pip_install_ships_the_ros2_run_layout(tmp_path):
     site = prefix / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / \
         "site-packages"
     env = {**os.environ, "PYTHONPATH": str(site), "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
-    for command, first in (("layouts", "active_torque_bias"), ("scenarios", "coast_down")):
+    for command, folder in (("layouts", "drivelines"), ("scenarios", "scenarios")):
         run = subprocess.run([sys.executable, "-m", "awd_tools.cli", command], env=env,
                              capture_output=True, text=True, timeout=120, check=False,
                              cwd=tmp_path)
         assert run.returncode == 0, run.stderr
-        assert run.stdout.startswith(first), run.stdout
+        listed = [line.split()[0] for line in run.stdout.splitlines()]
+        assert listed == sorted(p.stem for p in (config / folder).glob("*.yaml"))
     where = subprocess.run([sys.executable, "-c", "import awd_plant.runner.paths as p; "
                             "print(p.__file__); print(p.config_dir())"], env=env,
                            capture_output=True, text=True, check=True, cwd=tmp_path)

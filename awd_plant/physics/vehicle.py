@@ -29,12 +29,13 @@ import numpy as np
 
 from . import vehicle_kernel as kernel
 from .actuator import ActuatorModel
+from .brakes import BrakeParams, BrakeTractionControl
 from .clutch_thermal import ClutchThermalParams, PackTemperatures
 from .driveline.elements import (
     Actuator,
-    ActuatorPressure,
     Clutch,
     ClutchFriction,
+    ConstantPressure,
     GearPair,
     Layout,
     Shaft,
@@ -49,7 +50,7 @@ from .tyre import Surface, TyreParams
 
 WHEELS = ("fl", "fr", "rl", "rr")
 G = 9.81
-THERMAL_PERIOD = 0.01  # s: the pack temperatures and μ(T) are updated at this interval
+THERMAL_PERIOD = 0.01  # s: the pack temperatures, μ(T) and the EDL update at this interval
 # Brake pack geometry (chosen): capacity = μ·n·r_eff·F, so F_max = T_max / (μ·n·r_eff).
 _BRAKE = ClutchFriction(outer_radius=0.15, inner_radius=0.10, surfaces=2, piston_area=0.002,
                         mu_kinetic=0.40, mu_static=0.45)
@@ -80,6 +81,7 @@ class VehicleParams:
     brake_torque_rear: float = 800.0
     turbine_inertia: float = 0.05  # chosen
     clutch_thermal: ClutchThermalParams = field(default_factory=ClutchThermalParams)
+    brake_system: BrakeParams = field(default_factory=BrakeParams)
 
     @property
     def wheelbase(self) -> float:
@@ -205,16 +207,23 @@ def vehicle_layout(layout: Layout, params: VehicleParams) -> Layout:
     elements = [GearPair("gearbox", source, layout.ports["input"], ratio, False,
                          params.gearbox_efficiency),
                 *layout.elements, TorqueSource(f"{source}_torque", source, f"{source}_torque")]
-    actuators = dict(layout.actuators)
-    kin_per_n = _BRAKE.mu_kinetic * _BRAKE.surfaces * _BRAKE.effective_radius
     for w in WHEELS:
         shaft = layout.ports[f"wheel_{w}"]
         elements.append(TorqueSource(f"load_{w}", shaft, f"load_{w}"))
-        elements.append(Clutch(f"brake_{w}", shaft, None, _BRAKE, ActuatorPressure(f"brake_{w}")))
-        t_max = params.brake_torque_front if w[0] == "f" else params.brake_torque_rear
-        actuators[f"brake_{w}"] = Actuator(f"brake_{w}", "force", 0.0, t_max / kin_per_n)
-    return replace(layout, shafts=shafts, elements=tuple(elements), actuators=actuators,
+        # the brake system (brakes.py) sets the pack's pressure in the compiled step
+        elements.append(Clutch(f"brake_{w}", shaft, None, _BRAKE, ConstantPressure(0.0)))
+    return replace(layout, shafts=shafts, elements=tuple(elements),
                    ports={**layout.ports, "powertrain": source})
+
+
+def brake_actuators(params: VehicleParams) -> dict[str, Actuator]:
+    """The four wheel brakes as pressure actuators (Pa) an ECU may command: [0, p_max], p_max
+    giving the vehicle file's full-pedal torque per wheel."""
+    per_pascal = _BRAKE.capacity_per_pascal()[0]  # kinetic N·m per Pa
+    return {f"brake_{w}": Actuator(f"brake_{w}", "pressure", 0.0,
+                                   (params.brake_torque_front if w[0] == "f"
+                                    else params.brake_torque_rear) / per_pascal)
+            for w in WHEELS}
 
 
 class Vehicle:
@@ -246,7 +255,17 @@ class Vehicle:
         self.traction_control: TractionControl | None = None  # the engine's TCS, when on
         self.time = 0.0
         self._wheel_shaft = {w: layout.ports[f"wheel_{w}"] for w in WHEELS}
-        self._brake_force = {w: self.net.layout.actuators[f"brake_{w}"].maximum for w in WHEELS}
+        self.brake_actuators = brake_actuators(params)
+        bp = params.brake_system
+        self._brakes = np.array([[self.net.clutch_names.index(f"brake_{w}"),
+                                  self.brake_actuators[f"brake_{w}"].maximum, bp.time_constant,
+                                  0.0, 0.0, 0.0, 0.0,
+                                  self.brake_actuators[f"brake_{w}"].maximum, 0.0, 1.0, 0.0]
+                                 for w in WHEELS])
+        self._abs_par = bp.abs_array()
+        self._brake_new = np.zeros((4, 4))
+        self.edl: BrakeTractionControl | None = None  # the brake traction control, when on
+        self._driving = False
         self._brake = -1.0
         self._steer_in = 0.0
         self._steer4 = np.zeros(4)
@@ -298,7 +317,8 @@ class Vehicle:
         self._kernel_args = (self._pt, self._tc_tables, self._pt_state, self.body.a,
                              self._wheel, self._steer4, self._par, self._geo, self._mf,
                              self._seg, self._default_surface, self._arctan, self._load,
-                             self._wheel_idx, self._load_idx)
+                             self._wheel_idx, self._load_idx, self._brakes, self._abs_par,
+                             self._brake_new)
 
     # --- helpers ------------------------------------------------------------------------
 
@@ -312,9 +332,42 @@ class Vehicle:
         else:
             self.engine_speed = max(self.net.speed("turbine"), self.params.initial_engine_speed)
 
+    @property
+    def actuators(self) -> dict[str, Actuator]:
+        """What an ECU may command: the layout's actuators and the four wheel brakes."""
+        return {**self.layout.actuators, **self.brake_actuators}
+
+    @property
+    def abs(self) -> bool:
+        """The brake system's ABS is on (the scenario's ``driver.abs``)."""
+        return bool(self._brakes[0, kernel.B_ON])
+
+    @abs.setter
+    def abs(self, on: bool) -> None:
+        self._brakes[:, kernel.B_ON] = 1.0 if on else 0.0
+
+    @property
+    def brake_pressures(self) -> list[float]:
+        """The wheel brakes' line pressures (fl, fr, rl, rr), Pa."""
+        return self._brakes[:, kernel.B_P].tolist()
+
+    @property
+    def abs_active(self) -> list[bool]:
+        """Which wheels are under ABS control (fl, fr, rl, rr)."""
+        return [bool(x) for x in self._brakes[:, kernel.B_ACTIVE]]
+
+    @property
+    def edl_active(self) -> list[bool]:
+        """Which wheels the brake traction control brakes (fl, fr, rl, rr)."""
+        return [p > 0.0 for p in self._brakes[:, kernel.B_EDL]]
+
     def command(self, actuator: str, value: float) -> None:
-        """An ECU command to one of the layout's actuators; it reaches the driveline through
-        the actuator's dynamics (actuator.py) from the next physics step."""
+        """An ECU command to one of the layout's actuators (through the actuator's dynamics,
+        actuator.py) or a wheel brake's pressure (through the hydraulics, brakes.py), from
+        the next physics step."""
+        if actuator in self.brake_actuators:
+            self._brakes[WHEELS.index(actuator[len("brake_"):]), kernel.B_ECU] = value
+            return
         model = self._actuators[actuator]
         if model.ideal:
             self.net.set_command(actuator, value)
@@ -359,8 +412,8 @@ class Vehicle:
         if driver.brake != self._brake:
             self._brake = driver.brake
             pedal = min(max(driver.brake, 0.0), 1.0)
-            for w in WHEELS:
-                net.set_command(f"brake_{w}", pedal * self._brake_force[w])
+            self._brakes[:, kernel.B_PEDAL] = pedal * self._brakes[:, kernel.B_PMAX]
+        self._driving = driver.throttle > 0.05 and driver.brake <= 0.0
         for name, model in self._dynamic_actuators:
             act = model if model.dt == dt else self._rebuild_actuator(name, model, dt)
             before = act.value  # (the dead time is counted in steps of dt)
@@ -374,8 +427,14 @@ class Vehicle:
         net.step_through(kernel.physics_step, dt, throttle, *self._kernel_args)
         self.time += dt
         self._thermal_elapsed += dt
-        if self._thermal_elapsed >= THERMAL_PERIOD - 1e-12 and self.pack_names:
-            self._update_packs()
+        if self._thermal_elapsed >= THERMAL_PERIOD - 1e-12:
+            if self.edl is not None:
+                omega = net.omega[self._wheel_idx].tolist()
+                self._brakes[:, kernel.B_EDL] = self.edl.step(
+                    omega, p.tyre.radius, self.body.vx, self._driving, self._thermal_elapsed)
+            if self.pack_names:
+                self._update_packs()
+            self._thermal_elapsed = 0.0
 
     def _update_packs(self) -> None:
         """The packs take in their heat since the last update; μ follows (from the next
@@ -385,7 +444,6 @@ class Vehicle:
                                                           strict=True)]
         self._heat_seen = [float(total[i]) for i in self._pack_idx]
         factors = self.packs.update(heat, self._thermal_elapsed)
-        self._thermal_elapsed = 0.0
         for k, (i, f) in enumerate(zip(self._pack_idx, factors, strict=True)):
             if f != self._factors[k]:
                 self._factors[k] = f

@@ -66,6 +66,10 @@ from .driveline.network_kernel import MISS, step_network  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
 
 KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE, ANGLE = range(9)
+# the brake array, 4 × [brake clutch, p_max Pa, τ s, p Pa, p_pedal, p_ECU, p_EDL, p_ABS Pa,
+# under ABS (1/0), ABS on (1/0), κ of the last step] (brakes.py states the equations)
+B_CLUTCH, B_PMAX, B_TAU, B_P, B_PEDAL, B_ECU, B_EDL, B_LIMIT, B_ACTIVE, B_ON, B_KAPPA = \
+    range(11)
 
 
 @njit(cache=True)
@@ -164,11 +168,39 @@ def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np
 
 
 @njit(cache=True)
+def brake_pressures(dt: float, brakes: np.ndarray, abs_par: np.ndarray, wheel: np.ndarray,
+                    omega: np.ndarray, radius: float, new: np.ndarray) -> None:
+    """The wheel brakes' pressures after this step (brakes.py's equations): fills ``new``
+    with 4 × [p⁺, p_ABS⁺, under ABS, κ]; a pure function of the state (physics_step commits
+    it once the driveline step is taken). The ABS reads the wheel's kinematic slip
+    κ = (ω·r − v_cx)/v_cx from its speed ω (rad/s), as a wheel-speed sensor sees it, not the
+    tyre's relaxed slip state."""
+    for i in range(4):
+        demand = max(brakes[i, B_PEDAL], brakes[i, B_ECU], brakes[i, B_EDL])
+        p, limit, active = brakes[i, B_P], brakes[i, B_LIMIT], 0.0
+        kappa = (omega[i] * radius - wheel[i, VCX]) / max(abs(wheel[i, VCX]), abs_par[4])
+        if brakes[i, B_ON] > 0.5 and demand > 0.0 and wheel[i, VCX] > abs_par[4]:
+            if kappa < abs_par[0] and kappa < brakes[i, B_KAPPA]:  # beyond, and diverging
+                limit = min(limit, p) - abs_par[2] * dt
+            elif kappa > abs_par[1]:
+                limit += abs_par[3] * dt
+            limit = min(max(limit, 0.0), brakes[i, B_PMAX])
+            if limit < demand:
+                active, demand = 1.0, limit
+        else:
+            limit = brakes[i, B_PMAX]
+        tau = brakes[i, B_TAU]
+        new[i, 0] = p + (demand - p) * (dt / (tau + dt)) if tau > 0.0 else demand
+        new[i, 1], new[i, 2], new[i, 3] = limit, active, kappa
+
+
+@njit(cache=True)
 def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.ndarray,
                  pt_state: np.ndarray, body: np.ndarray, wheel: np.ndarray,
                  steer: np.ndarray, par: np.ndarray, geo: np.ndarray, mf: np.ndarray,
                  seg: np.ndarray, default_surface: int, arctan_law: bool, load: np.ndarray,
-                 wheel_idx: np.ndarray, load_idx: np.ndarray, omega: np.ndarray,
+                 wheel_idx: np.ndarray, load_idx: np.ndarray, brakes: np.ndarray,
+                 abs_par: np.ndarray, brake_new: np.ndarray, omega: np.ndarray,
                  omega_start: np.ndarray, drive: np.ndarray, targets: np.ndarray,
                  end: np.ndarray, dims: np.ndarray, eta: np.ndarray, cl_par: np.ndarray,
                  vc_par: np.ndarray, jc_perm: np.ndarray, cfg_dt: np.ndarray,
@@ -176,11 +208,13 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
                  cl_state: np.ndarray, modes: np.ndarray, istate: np.ndarray,
                  scratch: np.ndarray, ledger: np.ndarray, out: np.ndarray) -> int:
     """One physics step in one call: the powertrain's torque into the driveline, tyre forces at
-    the present state and their torques into the wheel-load sources, the driveline step
-    (network_kernel.step_network, whose arrays follow ``load_idx``), then the body, the tyre
-    slips with the new wheel speeds and the engine speed. Returns step_network's answer; on
-    ``MISS`` only pure functions of the state were evaluated (nothing changed), so the caller
-    builds the configuration and calls again.
+    the present state and their torques into the wheel-load sources, the wheel brakes'
+    pressures (:func:`brake_pressures`, into their packs' ``cl_par``), the driveline step
+    (network_kernel.step_network, whose arrays follow ``brake_new``), then the body, the tyre
+    slips with the new wheel speeds, the engine speed and the brake state. Returns
+    step_network's answer; on ``MISS`` only pure functions of the state were evaluated
+    (nothing changed but the brake packs' pressures, set to what the retry sets again), so
+    the caller builds the configuration and calls again.
 
     Powertrain (engine.py's equations), ``pt`` = [mode, engine shaft, turbine shaft, source,
     J_engine, curve (GenericEngine.curve)…], ``pt_state`` = [Ω_engine, τ_engine]: mode 0
@@ -208,6 +242,12 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
                                default_surface, arctan_law, load)
     for i in range(4):
         drive[load_idx[i]] = load[i]
+    brake_pressures(dt, brakes, abs_par, wheel, omega_w, par[8], brake_new)
+    for i in range(4):
+        k = int(brakes[i, B_CLUTCH])
+        if cl_par[k, 1] != brake_new[i, 0]:
+            cl_par[k, 1] = brake_new[i, 0]  # the same value again on a MISS and retry
+            istate[0] = 1  # the packs' capacities follow
     c = step_network(dt, eps, omega, omega_start, drive, targets, end, dims, eta, cl_par,
                      vc_par, jc_perm, cfg_dt, cfg_i, cfg_f, flags, cl_state, modes, istate,
                      scratch, ledger, out)
@@ -217,4 +257,7 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
         omega_w[i] = omega[wheel_idx[i]]
     advance_body(body, wheel, omega_w, par, fxb, fyb, mz, dt)
     pt_state[0], pt_state[1] = new_speed, torque
+    for i in range(4):
+        brakes[i, B_P], brakes[i, B_LIMIT] = brake_new[i, 0], brake_new[i, 1]
+        brakes[i, B_ACTIVE], brakes[i, B_KAPPA] = brake_new[i, 2], brake_new[i, 3]
     return c

@@ -8,6 +8,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+from awd_plant.physics.brakes import BrakeTractionControl
 from awd_plant.physics.driveline.elements import Clutch
 from awd_plant.physics.traction_control import TractionControl
 from awd_plant.physics.tyre import load_surfaces
@@ -29,6 +30,9 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
     car.neutral = scenario.neutral
     if scenario.traction_control is not None:
         car.traction_control = TractionControl(scenario.traction_control)
+    car.abs = scenario.abs
+    if scenario.edl is not None:
+        car.edl = BrakeTractionControl(scenario.edl)
     return car
 
 

@@ -14,6 +14,7 @@ from typing import Any
 
 import yaml
 
+from awd_plant.physics.brakes import EdlParams
 from awd_plant.physics.clutch_thermal import ClutchThermalParams
 from awd_plant.physics.driveline import units as u
 from awd_plant.physics.driveline.layout import Fields, LayoutError
@@ -174,6 +175,8 @@ class Scenario:
     commands: dict[str, float] = field(default_factory=dict)
     digest: str = ""
     traction_control: TractionControlParams | None = None  # the engine's TCS: off by default
+    abs: bool = True  # the brake system's ABS (production cars have it)
+    edl: EdlParams | None = None  # the brake traction control: off by default
 
 
 def _table(f: Fields, key: str, dim: u.Dimension, default: Table | None,
@@ -246,6 +249,33 @@ def _traction_control(d: Fields) -> TractionControlParams | None:
     return params
 
 
+def _edl(d: Fields) -> EdlParams | None:
+    """``driver.edl``: absent or false (off), true (the defaults) or a map."""
+    raw = d.raw("edl", False)
+    if raw is False or raw is None:
+        return None
+    if raw is True:
+        return EdlParams()
+    e = _section(d, "edl", "the brake traction control")
+    base = EdlParams()
+    params = EdlParams(
+        target_slip=e.number("target_slip", u.DIMENSIONLESS, base.target_slip, lo=0.0, hi=1.0),
+        min_slip_speed=e.number("min_slip_speed", u.VELOCITY, base.min_slip_speed, lo=0.0),
+        kp=e.number("kp", u.PRESSURE_PER_SPEED, base.kp, lo=0.0),
+        ki=e.number("ki", u.PRESSURE_PER_LENGTH, base.ki, lo=0.0),
+        max_pressure=e.number("max_pressure", u.PRESSURE, base.max_pressure, lo=0.0),
+        max_speed=e.number("max_speed", u.VELOCITY, base.max_speed, lo=0.0))
+    e.finish()
+    return params
+
+
+def _switch(d: Fields, key: str, default: bool) -> bool:
+    value = d.raw(key, default)
+    if not isinstance(value, bool):
+        raise d.error(key, f"expected true or false, got {value!r}")
+    return value
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     path = _named(name_or_path, "scenario", "scenarios")
     text = path.read_text(encoding="utf-8") if path.is_file() else ""
@@ -282,6 +312,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         path=path_spec,
         neutral=bool(d.raw("neutral", False)),
         traction_control=_traction_control(d),
+        abs=_switch(d, "abs", True),
+        edl=_edl(d),
         commands=dict(f.raw("commands", {}) or {}),
         digest=hashlib.sha256(text.encode()).hexdigest()[:16],
     )

@@ -50,7 +50,7 @@ def apply_commands(car: Vehicle, commands: dict[str, float]) -> int:
     command stays). Returns how many were refused."""
     refused = 0
     for name, value in commands.items():
-        act = car.layout.actuators.get(name)
+        act = car.actuators.get(name)
         if act is None or not math.isfinite(value) or not act.minimum <= value <= act.maximum:
             refused += 1
             continue

@@ -1,0 +1,95 @@
+"""The brake system: hydraulic wheel brakes, ABS, and brake-based traction control of a
+spinning wheel on an open axle (the "electronic differential lock", EDL). Both controllers
+are the brake system's own, in the plant, beside the engine's traction control, and each is
+switched per scenario (``driver.abs``, ``driver.edl``).
+
+Each wheel brake is a friction pack against the housing (driveline/elements.Clutch) whose
+apply pressure p (Pa) follows the demand through the hydraulics, a first-order lag:
+
+    p⁺ = p + (p_d − p)·h/(τ + h)        (implicit, per physics step h)
+    p_d = min(max(p_pedal, p_ECU, p_EDL), p_ABS)
+
+with p_pedal = pedal·p_max (the driver: p_max gives the wheel its full-pedal torque
+T_max = μ_k·n·r_eff·A·p_max, the vehicle file's ``brakes``), p_ECU the ECU's command on
+``/ecu/brake_<wheel>/pressure`` (range-checked [0, p_max]) and p_EDL the traction control's.
+
+**ABS** (every physics step, vehicle_kernel.brake_pressures), per wheel, while braking and the
+wheel's contact patch moves faster than v_ABS: a pressure ceiling p_ABS that is dumped while
+the wheel's longitudinal slip κ is below κ_release and still falling (p_ABS ← min(p_ABS, p) −
+r_dump·h), held otherwise, and rebuilt above κ_apply (p_ABS ← p_ABS + r_build·h); outside
+braking p_ABS = p_max. The wheel is "under ABS control" while p_ABS < its demand.
+κ = (ω·r − v_cx)/v_cx is the wheel's kinematic slip from its speed, as a wheel-speed sensor
+gives it (no tyre relaxation lag), and the true ground speed at the wheel (a production ABS
+estimates that speed).
+
+**EDL** (every 10 ms), per axle while the driver drives (throttle > 0.05, no pedal) below
+v_EDL: with e = |ω_l − ω_r|·r − Δv*, Δv* = max(κ*·v_x, Δv_min) (m/s), a PI
+I ← clamp(I + k_i·e·h, 0, p_EDL,max), p_EDL = clamp(k_p·e + I, 0, p_EDL,max) on the faster
+wheel, 0 on the other; it winds back when the slip speed falls below Δv*. Braking the
+spinning wheel gives it a reaction torque, so an open differential passes more than 2·T_min
+(seed 000 §3.1).
+
+Defaults (chosen): τ = 20 ms; κ_release −0.15, κ_apply −0.08 (between the slip of the dry,
+wet, snow and ice peaks: 0.09…0.39), r_dump 60 MPa/s, r_build 30 MPa/s (tuned on straight
+stops from 100 km/h, tests/test_brakes.py), v_ABS 1 m/s (ABS
+hands over to the locked wheels at walking pace, as production systems do); EDL κ* 0.1,
+Δv_min 0.5 m/s, k_p 2 MPa per m/s, k_i 4 MPa per m, p_EDL,max 3 MPa, v_EDL 15 m/s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class BrakeParams:
+    time_constant: float = 0.02  # s, hydraulics
+    abs_release_slip: float = -0.15
+    abs_apply_slip: float = -0.08
+    abs_dump_rate: float = 60e6  # Pa/s
+    abs_build_rate: float = 30e6  # Pa/s
+    abs_min_speed: float = 1.0  # m/s
+
+    def abs_array(self) -> np.ndarray:
+        """The kernel's ``abs_par``: [κ_release, κ_apply, r_dump, r_build, v_ABS]."""
+        return np.array([self.abs_release_slip, self.abs_apply_slip, self.abs_dump_rate,
+                         self.abs_build_rate, self.abs_min_speed])
+
+
+@dataclass(frozen=True)
+class EdlParams:
+    target_slip: float = 0.1  # κ*
+    min_slip_speed: float = 0.5  # Δv_min, m/s
+    kp: float = 2e6  # Pa per m/s
+    ki: float = 4e6  # Pa per m
+    max_pressure: float = 3e6  # Pa
+    max_speed: float = 15.0  # m/s
+
+
+class BrakeTractionControl:
+    """EDL: one PI per axle (front: wheels 0, 1; rear: 2, 3), the pressure on the faster
+    wheel. ``step`` returns the four EDL pressures (Pa)."""
+
+    def __init__(self, params: EdlParams) -> None:
+        self.params = params
+        self.integral = [0.0, 0.0]
+        self.active = [False, False]
+
+    def step(self, omega: list[float], radius: float, vx: float, driving: bool,
+             h: float) -> list[float]:
+        p = self.params
+        out = [0.0, 0.0, 0.0, 0.0]
+        allowed = max(p.target_slip * abs(vx), p.min_slip_speed)
+        for axle in (0, 1):
+            left, right = omega[2 * axle], omega[2 * axle + 1]
+            error = abs(left - right) * radius - allowed
+            if not driving or abs(vx) > p.max_speed:
+                error = min(error, 0.0)  # wind back only
+            self.integral[axle] = min(max(self.integral[axle] + p.ki * error * h, 0.0),
+                                      p.max_pressure)
+            pressure = min(max(p.kp * error + self.integral[axle], 0.0), p.max_pressure)
+            self.active[axle] = pressure > 0.0
+            out[2 * axle + (0 if left > right else 1)] = pressure
+        return out
