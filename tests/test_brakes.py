@@ -13,10 +13,12 @@ import pytest
 from awd_plant.physics.brakes import BrakeTractionControl, EdlParams
 from awd_plant.physics.tyre import load_surfaces
 from awd_plant.physics.vehicle import DriverInput
+from awd_plant.ros.recorder import BagRecorder
 from awd_plant.runner.build import build_vehicle
 from awd_plant.runner.config import load_scenario
-from awd_plant.runner.direct import apply_commands
+from awd_plant.runner.direct import apply_commands, run_direct
 from awd_plant.runner.driver import Driver
+from awd_tools.bags.analysis import analyze
 from conftest import ROOT
 
 SURFACES = load_surfaces(ROOT / "config" / "surfaces.yaml")
@@ -130,3 +132,20 @@ def test_the_brake_traction_control_lifts_an_open_axle_past_two_t_min():
     assert runaway > 50.0
     assert abs(drift) < 1.0
     assert traction >= 1.5 * two_t_min
+
+
+def test_the_brake_system_is_recorded_and_analysed(tmp_path):
+    """/vehicle/brakes carries each wheel's line pressure, brake torque and the ABS and EDL
+    flags; `awd analyze` gives how long ABS acted, here from the pedal to walking pace."""
+    kpis = {}
+    for abs_on in (True, False):
+        scenario = dataclasses.replace(load_scenario("abs_stop"), abs=abs_on, duration=4.0)
+        out = tmp_path / f"abs_{abs_on}"
+        run_direct(scenario, layout="haldex", recorder=BagRecorder(out))
+        result = analyze(out)
+        kpis[abs_on] = result.kpis
+        pressure = result.columns["brake_fl_pressure"]
+        assert pressure[0] == 0.0 and np.nanmax(pressure) > 1e6
+        assert np.nanmax(np.abs(result.columns["brake_fl_torque"])) > 500.0
+    assert 2.0 < kpis[True]["abs_active_s"] < 3.5  # the stop from the pedal takes ~3 s
+    assert kpis[False]["abs_active_s"] == 0.0 and kpis[True]["edl_active_s"] == 0.0

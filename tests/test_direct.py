@@ -23,7 +23,8 @@ from awd_tools.cli import main
 from conftest import ROOT
 
 TOPICS = {"/clock", "/vehicle/wheel_states", "/vehicle/wheel_slip", "/vehicle/odometry",
-          "/vehicle/imu", "/vehicle/driveline", "/driver/inputs", "/diagnostics"}
+          "/vehicle/imu", "/vehicle/driveline", "/driver/inputs", "/vehicle/brakes",
+          "/diagnostics"}
 
 
 def test_run_records_a_bag_every_reader_opens(tmp_path):

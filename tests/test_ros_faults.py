@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -73,6 +74,36 @@ def test_nan_and_out_of_range_commands_are_refused():
         assert plant.refused == 3
         assert plant.pending == {"haldex": 2e5}  # the last valid command is kept
         assert plant.published["diagnostics"] == 3  # one per refused command
+    finally:
+        rclpy.shutdown(context=ctx)
+
+
+def test_wheel_brake_commands_reach_the_brakes_and_are_range_checked():
+    """/ecu/brake_<wheel>/pressure: an in-range command applies at the next tick through the
+    hydraulics; NaN and a pressure above the wheel's p_max are refused with a diagnostic."""
+    ctx = Context()
+    rclpy.init(context=ctx, args=[])
+    try:
+        plant = PlantNode(context=ctx, parameter_overrides=[
+            Parameter("scenario", value="tight_turn"), Parameter("layout", value="haldex")])
+        sender = Node("sender", context=ctx)
+        pub = sender.create_publisher(FluidPressure, "/ecu/brake_rl/pressure", QOS)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(plant)
+        executor.add_node(sender)
+        while pub.get_subscription_count() == 0:
+            executor.spin_once(timeout_sec=0.01)
+        p_max = plant.car.brake_actuators["brake_rl"].maximum
+        for value in (1.5e6, math.nan, 1.01 * p_max):
+            pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
+        deadline = time.monotonic() + 10
+        while plant.refused < 2 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.01)
+        assert plant.refused == 2 and plant.pending == {"brake_rl": 1.5e6}
+        for _ in range(30):  # 0.3 s: the line pressure settles (τ = 20 ms)
+            plant.tick()
+        assert plant.car.brake_pressures[2] == pytest.approx(1.5e6, rel=1e-3)
+        assert plant.car.brake_pressures[3] == 0.0
     finally:
         rclpy.shutdown(context=ctx)
 

@@ -124,6 +124,8 @@ def test_a_20_s_run_loses_nothing_and_every_reader_decodes_it(tmp_path):
     types = {spec["name"]: spec["type"] for spec in contract["topics"].values()}
     types["/ecu/haldex/pressure"] = "sensor_msgs/msg/FluidPressure"
     types["/vehicle/clutch/coupling/temperature"] = "sensor_msgs/msg/Temperature"
+    for wheel in ("fl", "fr", "rl", "rr"):  # the brakes an ECU may command (this one does not)
+        types[f"/ecu/brake_{wheel}/pressure"] = "sensor_msgs/msg/FluidPressure"
     counts: dict[str, int] = {}
     with AnyReader([out], default_typestore=TS) as reader:
         assert {c.topic: c.msgtype for c in reader.connections} == types

@@ -137,6 +137,13 @@ def wrench_torque_z(t: float, torque: float) -> bytes:
     return bytes(w.buf)
 
 
+def frame_brakes(contract: dict[str, Any]) -> list[str]:
+    """/vehicle/brakes joint names: brake_<wheel> (position = line pressure Pa, effort = brake
+    torque N·m), then abs_<wheel> and edl_<wheel> (position 1 while that controller acts)."""
+    wheels = [w.removeprefix("wheel_") for w in contract["wheels"]]
+    return [f"{kind}_{w}" for kind in ("brake", "abs", "edl") for w in wheels]
+
+
 def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
     """{contract topic key: serialized message} for one sensor frame, the clock included:
     wheel states (angle rad, speed rad/s, hub torque N·m), wheel slips (slip ratio, slip angle
@@ -158,6 +165,10 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
         "driver": joint_state(t, contract["driver_inputs"],
                               [frame.throttle, frame.brake, frame.steering], [0.0] * 3,
                               [0.0] * 3),
+        "brakes": joint_state(t, [*frame_brakes(contract)],
+                              [*frame.brake_pressure, *map(float, frame.abs_active),
+                               *map(float, frame.edl_active)], [0.0] * 12,
+                              [*frame.brake_torque, *[0.0] * 8]),
         **{f"{CLUTCH_TEMPERATURE}{name}": temperature(t, value)
            for name, value in zip(frame.clutch_names, frame.clutch_temperature, strict=True)},
     }

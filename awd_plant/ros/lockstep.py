@@ -110,7 +110,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params))
         if out is not None:
             topics = dict(topic(plant.contract, key) for key in plant.topic_keys)
-            for name, act in plant.actuators.items():
+            for name, act in plant.commandable.items():
                 kind = "torque" if act.kind == "torque" else "pressure"
                 topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
@@ -216,7 +216,7 @@ def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,
     plant received (what the ECU sent)."""
     deadline = time.monotonic() + timeout
     expected = {topic(plant.contract, k)[0]: n for k, n in plant.published.items()}
-    for name in plant.actuators:
+    for name in plant.commandable:
         expected[plant.command_topic(name)] = plant.commands_received.get(name, 0)
     diagnostics = plant.contract["topics"]["diagnostics"]["name"]
     expected[diagnostics] = expected.get(diagnostics, 0) + plant.ecu_diagnostics

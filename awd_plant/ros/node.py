@@ -10,7 +10,8 @@ and what is allowed:
 
 Each :meth:`tick` advances one control period (``control_period / physics_dt`` physics steps),
 then publishes ``/clock`` and the sensor frame stamped with the new sim time (topic contract,
-``config/contract.yaml``). ECU commands arrive on ``/ecu/<actuator>/pressure|torque`` stamped
+``config/contract.yaml``). ECU commands arrive on ``/ecu/<actuator>/pressure|torque`` (the
+layout's actuators and the wheel brakes ``brake_<wheel>``) stamped
 with the frame they answer; they are checked (finite, in range — otherwise refused, the last
 valid command kept, a diagnostic raised) and apply from the next tick. The ECU's
 ``/ecu/ack`` (std_msgs/Header, stamped with the frame, frame_id "<strategy>:<n>") tells a
@@ -115,7 +116,10 @@ class PlantNode(Node):
         for key in self.topic_keys:
             name, msg_type = topic(self.contract, key)
             self.pub[key] = self.create_publisher(MESSAGE_TYPES[msg_type], name, QOS)
+        # the ECU's actuators (the layout's), and all the plant accepts commands for: those and
+        # the four wheel brakes (/ecu/brake_<wheel>/pressure)
         self.actuators = {a.name: a for a in self.car.layout.actuators.values()}
+        self.commandable = dict(self.car.actuators)
         self.pending: dict[str, float] = {}
         self.refused = 0
         self.acked: dict[int, int] = {}  # tick → number of commands the ECU sent for it
@@ -126,7 +130,7 @@ class PlantNode(Node):
         self.tick_count = 0
         self.series = RunSeries(wheelbase=self.car.params.wheelbase)
         self._last_diag = -math.inf
-        for act in self.actuators.values():
+        for act in self.commandable.values():
             msg_type = WrenchStamped if act.kind == "torque" else FluidPressure
             self.create_subscription(msg_type, self.command_topic(act.name),
                                      lambda m, a=act.name: self._on_command(a, m), QOS)
@@ -138,7 +142,7 @@ class PlantNode(Node):
 
     def command_topic(self, actuator: str) -> str:
         """``/ecu/<actuator>/pressure`` or ``/ecu/<actuator>/torque`` (the contract)."""
-        kind = "torque" if self.actuators[actuator].kind == "torque" else "pressure"
+        kind = "torque" if self.commandable[actuator].kind == "torque" else "pressure"
         return self.contract["commands"][kind]["name"].format(actuator=actuator)
 
     def _on_command(self, actuator: str, msg: Any) -> None:
@@ -146,7 +150,7 @@ class PlantNode(Node):
         self.received[tick] = self.received.get(tick, 0) + 1
         self.commands_received[actuator] = self.commands_received.get(actuator, 0) + 1
         value = command_value(msg)
-        act = self.actuators[actuator]
+        act = self.commandable[actuator]
         if not math.isfinite(value) or not act.minimum <= value <= act.maximum:
             self.refused += 1
             self._publish("diagnostics", plant_diagnostics(

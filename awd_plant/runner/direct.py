@@ -82,8 +82,9 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     total = scenario.duration if duration is None else duration
     substeps = max(1, round(control_period / dt))
     ticks = round(total / control_period)
+    # what the bag records commands for: the layout's actuators and the wheel brakes
     actuators = {a.name: ("torque" if a.kind == "torque" else "pressure")
-                 for a in car.layout.actuators.values()}
+                 for a in car.actuators.values()}
     if recorder is not None:
         recorder.open(run_metadata(scenario, car, ecu, "direct",
                                    calibration or default_calibration(ecu)), actuators)

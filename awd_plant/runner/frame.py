@@ -4,7 +4,8 @@
 speeds (rad/s) and hub drive torques (N·m); longitudinal slip ratios and slip angles (rad);
 the body's planar pose, velocities (m/s, body frame) and accelerations (m/s²); every shaft of
 the layout by name with its speed (rad/s), the engine (speed, brake torque N·m) and each
-coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs; each clutch pack's
+coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs; the brake system
+(line pressures Pa, brake torques N·m, ABS and EDL activity per wheel); each clutch pack's
 temperature (°C, every 0.1 s of sim time). The plant node
 publishes it (awd_plant.ros.cdr encodes it) and the direct transport hands it to the ECU and
 the recorder, so every transport carries the same numbers.
@@ -20,6 +21,7 @@ from awd_plant.physics import vehicle_kernel as kernel
 from awd_plant.physics.vehicle import Vehicle
 
 ENGINE = "engine"  # the /vehicle/driveline entry of the engine (crankshaft)
+BRAKES = ("brake_fl", "brake_fr", "brake_rl", "brake_rr")
 # the pack temperatures are sampled at 10 Hz of sim time: they change over minutes
 TEMPERATURE_PERIOD = 0.1  # s
 
@@ -48,6 +50,12 @@ class Frame:
     throttle: float
     brake: float
     steering: float
+    # the brake system (brakes.py): line pressure Pa, transmitted torque N·m, ABS and EDL
+    # active, per wheel (fl, fr, rl, rr)
+    brake_pressure: list[float] = field(default_factory=lambda: [0.0] * 4)
+    brake_torque: list[float] = field(default_factory=lambda: [0.0] * 4)
+    abs_active: list[bool] = field(default_factory=lambda: [False] * 4)
+    edl_active: list[bool] = field(default_factory=lambda: [False] * 4)
     # the layout's clutch packs and their temperatures (°C, plant state: clutch_thermal.py),
     # in the frames on the TEMPERATURE_PERIOD grid (empty in the others)
     clutch_names: list[str] = field(default_factory=list)
@@ -72,6 +80,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     speeds += slips.tolist()
     torques += transmitted.tolist()
     wheel = car.wheel_array
+    _, brake_torque = net.clutch_slips_torques(BRAKES)
     return Frame(
         stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),
         wheel_speed=net.omega[car.wheel_index].tolist(),
@@ -81,6 +90,8 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
         driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
         throttle=drive[0], brake=drive[1], steering=drive[2],
+        brake_pressure=car.brake_pressures, brake_torque=brake_torque.tolist(),
+        abs_active=car.abs_active, edl_active=car.edl_active,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
            if _on_grid(car.time, TEMPERATURE_PERIOD) else {}))
 

@@ -46,7 +46,7 @@ PACK_PREFIX, PACK_SUFFIX = "/vehicle/clutch/", "/temperature"
 FAULT_CODE = re.compile(r"\bE\d{3}\b")
 SENSORS = {"/vehicle/wheel_states": "wheels", "/vehicle/wheel_slip": "slip",
            "/vehicle/odometry": "odom", "/vehicle/imu": "imu", "/driver/inputs": "driver",
-           "/vehicle/driveline": "driveline"}
+           "/vehicle/driveline": "driveline", "/vehicle/brakes": "brakes"}
 
 
 @dataclass
@@ -167,6 +167,24 @@ def _driveline(rows: dict[str, dict[int, object]], stamps: list[int],
     return cols
 
 
+def _brakes(frames: dict[int, Any], stamps: list[int]) -> dict[str, np.ndarray]:
+    """/vehicle/brakes by joint name: ``brake_<w>_pressure`` Pa, ``brake_<w>_torque`` N·m,
+    ``abs_<w>`` and ``edl_<w>`` (1 while acting); none for a bag without the topic."""
+    if not frames:
+        return {}
+    cols: dict[str, np.ndarray] = {}
+    for k, s in enumerate(stamps):
+        msg = frames.get(s)
+        if msg is None:
+            continue
+        for name, position, effort in zip(msg.name, msg.position, msg.effort, strict=False):
+            keys = ((f"{name}_pressure", position), (f"{name}_torque", effort)) if \
+                name.startswith("brake_") else ((name, position),)
+            for key, value in keys:
+                cols.setdefault(key, np.full(len(stamps), math.nan))[k] = value
+    return cols
+
+
 def clutch_slip_energy(columns: dict[str, np.ndarray]) -> float:
     """Friction energy (J) dissipated in the clutches: ∫ Σ |T·Δω| dt, trapezoidal over the
     frames (their rate, 100 Hz by default, not the plant's 1 kHz: a sampled figure)."""
@@ -207,6 +225,7 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
         **{f"torque_{w}": hub[:, i] for i, w in enumerate(WHEELS)},
         **{f"slip_{w}": slip[:, i] for i, w in enumerate(WHEELS)},
         **_driveline(rows, stamps, metadata),
+        **_brakes(rows["brakes"], stamps),
     }
     for name, values in sorted(commands.items()):
         cols[f"cmd_{name}"] = np.array([values.get(s, math.nan) for s in stamps])
@@ -229,6 +248,12 @@ def _bag_kpis(c: dict[str, np.ndarray]) -> dict[str, object]:
     out["front_torque_share_min"] = round(float(np.min(share)), 4)
     out["front_torque_share_max"] = round(float(np.max(share)), 4)
     out["clutch_slip_energy_kJ"] = round(clutch_slip_energy(c) * 1e-3, 3)
+    # the brake system: how long ABS and EDL acted on any wheel, s (frames × their period)
+    period = float(np.median(np.diff(c["t"]))) if c["t"].size > 1 else 0.0
+    for kind in ("abs", "edl"):
+        flags = [c[f"{kind}_{w}"] for w in WHEELS if f"{kind}_{w}" in c]
+        out[f"{kind}_active_s"] = (round(float(np.sum(np.nanmax(flags, axis=0) > 0.5))
+                                         * period, 3) if flags else None)
     return out
 
 
