@@ -100,7 +100,10 @@ def _split_mu_axle(axle: dict) -> tuple[Vehicle, float, float]:
             "axles": {"front": {"driven": False}, "rear": {"input": "rear", "ratio": 1.0,
                                                            **axle}},
             "ports": {"input": "input", "rear": "rear"}}
-    params = replace(THESIS, cg_height=0.0, rolling_resistance=0.0)
+    # the tyres' standstill damping off: the rig holds the body at 0 m/s, the regime where it
+    # acts, and the seed's limits are those of the friction law alone
+    params = replace(THESIS, cg_height=0.0, rolling_resistance=0.0,
+                     tyre=replace(THESIS.tyre, low_speed_damping=0.0))
     road = Road("dry_common", (Segment("ice", y_min=0.0),))
     car = Vehicle(params, layout_from_dict(data), road, SURFACES)
     car.neutral = True

@@ -9,7 +9,7 @@ import pytest
 
 from awd_plant.physics import vehicle_kernel as kernel
 from awd_plant.physics.road import Road, Segment
-from awd_plant.physics.tyre import combined_forces, load_surfaces
+from awd_plant.physics.tyre import combined_forces, load_surfaces, low_speed_damped
 from awd_plant.physics.vehicle import WHEELS, Vehicle, VehicleParams
 from conftest import ROOT, layout
 
@@ -48,6 +48,12 @@ def test_kernel_tyre_forces_match_the_reference_functions():
             surface = SURFACES[road.surface_at(wx, wy)]
             fx, fy = combined_forces(car.wheels[w].kappa, math.atan(car.wheels[w].tan_alpha),
                                      max(fz, 0.0), surface, p.tyre)
+            # the contact patch's velocity in the wheel frame, and the low-speed damping
+            vxi, vyi = b.vx - b.r * yi, b.vy + b.r * xi
+            c, s = math.cos(steer[i]), math.sin(steer[i])
+            vcx, vcy = c * vxi + s * vyi, -s * vxi + c * vyi
+            fx, fy = low_speed_damped(fx, fy, omega[i] * p.tyre.radius - vcx, vcx, vcy,
+                                      max(fz, 0.0), surface, p.tyre)
             assert car.wheels[w].surface == surface.name
             assert (car.wheels[w].fx, car.wheels[w].fy) == pytest.approx((fx, fy), abs=1e-9)
             c, s = math.cos(steer[i]), math.sin(steer[i])

@@ -12,6 +12,12 @@ Combined:     σ_x = κ, σ_y = tan α, σ = √(σ_x² + σ_y²) (the slip vect
               curves exactly the surface's μ(κ) (the thesis's μ_max table) and μ(tan α).
 Load:         λ(F_z) = 1 − k_load·(F_z − F_z0)/F_z0, the usual fall of μ with load.
 Seed 000:     F = μ·F_z·(2/π)·arctan(20·κ)  (eq. 17 per wheel, F_z the wheel's share of m·g).
+Low speed:    the relaxation state is a spring at standstill (a deflection over the relaxation
+              length); the patch is damped as MF-Tyre's k_vlow does: with the slip speed
+              v_s = ω·r − v_cx and s = max(|v_cx|, |v_s|) below V_low,
+              F_x += w·v_s, F_y −= w·v_cy, w = ½·k_vlow·F_z·λ·(1 + cos(π·s/V_low)) (N per m/s),
+              the sum held within μ_peak·F_z·λ (:func:`low_speed_damped`); the vehicle step
+              also holds a resting wheel's slip state within the sticking range.
 """
 
 from __future__ import annotations
@@ -97,12 +103,30 @@ class TyreParams:
     relaxation_lat: float = 0.4
     v_min: float = 0.5
     law: str = "magic_formula"  # or "arctan" (seed 000 eq. 17)
+    low_speed_damping: float = 3.0  # k_vlow, s/m per unit of load (chosen: ζ ≈ 0.45 at rest)
+    low_speed: float = 0.5  # V_low, m/s: the damping fades out by this contact-patch speed
 
 
 def combined_forces(kappa: float, alpha: float, fz: float, surface: Surface,
                     params: TyreParams) -> tuple[float, float]:
     """(F_x, F_y) in N in the wheel frame for slip κ, slip angle α (rad) and load F_z (N)."""
     return slip_forces(kappa, math.tan(alpha), fz, surface, params)
+
+
+def low_speed_damped(fx: float, fy: float, slip_speed: float, vcx: float, vcy: float,
+                     fz: float, surface: Surface, params: TyreParams) -> tuple[float, float]:
+    """(F_x, F_y) with the low-speed damping of the module docstring (speeds in m/s)."""
+    speed = max(abs(vcx), abs(slip_speed))
+    if fz <= 0.0 or speed >= params.low_speed:
+        return fx, fy
+    scale = fz * max(0.0, 1.0 - params.load_sensitivity * (fz - params.nominal_load)
+                     / params.nominal_load)
+    w = 0.5 * params.low_speed_damping * scale * (1.0 + math.cos(math.pi * speed
+                                                                 / params.low_speed))
+    fx, fy = fx + w * slip_speed, fy - w * vcy
+    limit = scale * surface.mu_peak
+    total = math.hypot(fx, fy)
+    return (fx * limit / total, fy * limit / total) if total > limit else (fx, fy)
 
 
 def slip_forces(kappa: float, tan_alpha: float, fz: float, surface: Surface,

@@ -296,7 +296,7 @@ class Vehicle:
             p.mass, p.cg_to_front, p.cg_to_rear, p.cg_height, p.track, p.yaw_inertia,
             0.5 * p.air_density * p.drag_coefficient * p.frontal_area, p.rolling_resistance,
             t.radius, t.relaxation_long, t.relaxation_lat, t.v_min, t.nominal_load,
-            t.load_sensitivity, road.grade, G])
+            t.load_sensitivity, road.grade, G, t.low_speed_damping, t.low_speed])
         positions, static = p.wheel_positions(), p.static_loads()
         self._geo = np.array([[*positions[w], static[w], 1.0 if w[0] == "f" else 0.0]
                               for w in WHEELS])

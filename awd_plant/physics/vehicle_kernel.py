@@ -10,7 +10,8 @@ the body.
 
 Array layouts (all float64 unless noted):
     body  [x, y, yaw, vx, vy, r, ax, ay]                           (odom / body frame, SI)
-    par   [m, l_f, l_r, h, B, I_z, ½ρC_dA, f_r, r_w, L_x, L_y, v_min, F_z0, k_load, grade, g]
+    par   [m, l_f, l_r, h, B, I_z, ½ρC_dA, f_r, r_w, L_x, L_y, v_min, F_z0, k_load, grade, g,
+           k_vlow, V_low]
     geo   4 × [x_i, y_i, F_z,static, front (1/0)]                 (wheel fl, fr, rl, rr)
     mf    n_surfaces × [B, C, D, E, μ_peak]
     seg   n_segments × [x_start, x_end, y_min, y_max, surface]
@@ -66,6 +67,7 @@ from .driveline.network_kernel import MISS, step_network  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
 
 KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE, ANGLE = range(9)
+STICK_SPEED = 0.02  # m/s: below it the contact patch sticks (advance_body)
 # the brake array, 4 × [brake clutch, p_max Pa, τ s, p Pa, p_pedal, p_ECU, p_EDL, p_ABS Pa,
 # under ABS (1/0), ABS on (1/0), κ of the last step] (brakes.py states the equations)
 B_CLUTCH, B_PMAX, B_TAU, B_P, B_PEDAL, B_ECU, B_EDL, B_LIMIT, B_ACTIVE, B_ON, B_KAPPA = \
@@ -89,6 +91,7 @@ def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: n
         body[6], body[7]
     mass, lf, lr, h, track = par[0], par[1], par[2], par[3], par[4]
     radius, f_r, fz0, k_load = par[8], par[7], par[12], par[13]
+    k_vlow, v_low = par[16], par[17]
     wheelbase = lf + lr
     long_t = mass * ax * h / (2.0 * wheelbase)
     lat = mass * ay * h / track
@@ -127,6 +130,19 @@ def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: n
                                         mf[surface, 3], sigma)
                     fx = force * kap / sigma
                     fy = force * tan_a / sigma
+            # low-speed damping of the contact patch (tyre.py): the relaxation's spring at
+            # standstill would ring; within the friction limit
+            slide = omega[i] * radius - vcx
+            speed = max(abs(vcx), abs(slide))  # a spinning or sliding wheel is not damped
+            if speed < v_low:
+                w = 0.5 * k_vlow * scale * (1.0 + math.cos(math.pi * speed / v_low))
+                fx += w * slide
+                fy -= w * vcy
+                limit = scale * mf[surface, 4]
+                total = math.sqrt(fx * fx + fy * fy)
+                if total > limit:
+                    fx *= limit / total
+                    fy *= limit / total
         wheel[i, FZ], wheel[i, FX], wheel[i, FY] = fz, fx, fy
         wheel[i, VCX], wheel[i, VCY], wheel[i, SURFACE] = vcx, vcy, surface
         load[i] = -fx * radius - f_r * fz * radius * math.tanh(omega[i] / 0.5)
@@ -139,9 +155,14 @@ def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: n
 
 @njit(cache=True)
 def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np.ndarray,
-                 fxb: float, fyb: float, mz: float, dt: float) -> None:
+                 mf: np.ndarray, fxb: float, fyb: float, mz: float, dt: float) -> None:
     """Integrate the body (semi-implicit Euler), relax the tyre slips with the wheel speeds ω⁺
-    that the driveline step produced, and advance the wheel angles."""
+    that the driveline step produced, and advance the wheel angles. A wheel at rest on the
+    ground (contact-patch and wheel surface speeds below STICK_SPEED) has its
+    slip states (the contact patch's deflection over the relaxation length) held within
+    the sticking range |κ|, |tan α| ≤ μ_peak/(B·C·D), where the patch's elastic force reaches
+    the friction limit: a sliding wheel's state beyond it is not a deflection the tyre can
+    give back when the car comes to rest."""
     mass, iz, drag, grade, g = par[0], par[5], par[6], par[14], par[15]
     radius, lx, ly, v_min = par[8], par[9], par[10], par[11]
     vx, vy, r = body[3], body[4], body[5]
@@ -161,9 +182,17 @@ def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np
     body[7] += alpha * (ay - body[7])
     for i in range(4):
         vcx, vcy = wheel[i, VCX], wheel[i, VCY]
-        damp = max(abs(vcx), v_min)
+        # the slip reference speed is held at v_min only while the wheel turns: a wheel at
+        # rest (held by its brake) keeps its deflection, so a parked car does not creep
+        resting = abs(omega[i]) * radius < STICK_SPEED
+        damp = abs(vcx) if resting else max(abs(vcx), v_min)
         wheel[i, KAPPA] += dt * (omega[i] * radius - vcx - damp * wheel[i, KAPPA]) / lx
         wheel[i, TAN_ALPHA] += dt * (-vcy - damp * wheel[i, TAN_ALPHA]) / ly
+        if resting and abs(vcx) < STICK_SPEED:
+            s = int(wheel[i, SURFACE])
+            stick = mf[s, 4] / (mf[s, 0] * mf[s, 1] * mf[s, 2])
+            wheel[i, KAPPA] = min(max(wheel[i, KAPPA], -stick), stick)
+            wheel[i, TAN_ALPHA] = min(max(wheel[i, TAN_ALPHA], -stick), stick)
         wheel[i, ANGLE] += dt * omega[i]
 
 
@@ -255,7 +284,7 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
         return MISS
     for i in range(4):
         omega_w[i] = omega[wheel_idx[i]]
-    advance_body(body, wheel, omega_w, par, fxb, fyb, mz, dt)
+    advance_body(body, wheel, omega_w, par, mf, fxb, fyb, mz, dt)
     pt_state[0], pt_state[1] = new_speed, torque
     for i in range(4):
         brakes[i, B_P], brakes[i, B_LIMIT] = brake_new[i, 0], brake_new[i, 1]
