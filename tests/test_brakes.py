@@ -72,14 +72,18 @@ def stop(surface: str, abs_on: bool, layout: str = "haldex") -> dict[str, float]
             "time": car.time - t0}
 
 
-@pytest.mark.parametrize(("surface", "factor"), [("dry_common", 1.15), ("ice", 1.3)])
-def test_an_abs_stop_keeps_the_wheels_turning_within_the_friction_limit(surface, factor):
+# (surface, the acceptance bound, what this ABS achieves: measured 1.059 and 1.013, pinned so
+# that a weaker control law fails)
+@pytest.mark.parametrize(("surface", "factor", "achieved"), [("dry_common", 1.15, 1.08),
+                                                             ("ice", 1.3, 1.03)])
+def test_an_abs_stop_keeps_the_wheels_turning_within_the_friction_limit(surface, factor,
+                                                                        achieved):
     result = stop(surface, abs_on=True)
     limit = result["v0"] ** 2 / (2.0 * SURFACES[surface].mu_peak * 9.81)
     print(f"{surface}: {result['distance']:.2f} m = {result['distance'] / limit:.3f} × "
           f"v²/(2μg) = {limit:.2f} m; longest lock {result['locked'] * 1e3:.0f} ms")
     assert result["locked"] <= 0.1
-    assert result["distance"] <= factor * limit
+    assert result["distance"] <= min(factor, achieved) * limit
 
 
 def test_without_abs_the_wheels_lock():
@@ -149,3 +153,34 @@ def test_the_brake_system_is_recorded_and_analysed(tmp_path):
         assert np.nanmax(np.abs(result.columns["brake_fl_torque"])) > 500.0
     assert 2.0 < kpis[True]["abs_active_s"] < 3.5  # the stop from the pedal takes ~3 s
     assert kpis[False]["abs_active_s"] == 0.0 and kpis[True]["edl_active_s"] == 0.0
+
+
+@pytest.mark.parametrize("layout", ["open_ideal", "haldex"])
+def test_the_brake_traction_control_leaves_a_cornering_car_alone(layout):
+    """tight_turn (full lock) entered at its 2 m/s: the outer wheels turn faster than the inner
+    ones by the geometry alone, no wheel spins, so the EDL never brakes (it did on every tick
+    when it compared the two wheel speeds instead of each wheel's slip speed)."""
+    scenario = dataclasses.replace(load_scenario("tight_turn"), edl=EdlParams(), duration=5.0,
+                                   initial_speed=2.0)
+    car = build_vehicle(scenario, layout)
+    driver = Driver(scenario, car.params.wheelbase)
+    acted = 0
+    while car.time < 5.0 - 1e-9:
+        inputs = driver(car.time, car.body, 0.01)
+        for _ in range(10):
+            car.step(DT, inputs)
+        acted += any(car.edl_active)
+    assert acted == 0
+
+
+@pytest.mark.parametrize("dt", [1e-3, 5e-3, 1e-2])
+def test_the_standstill_damping_is_stable_at_every_physics_step(dt):
+    """A car creeping at 0.05 m/s, no pedal: the contact patches' slip speed decays (the
+    explicit damping is capped at ½·J/(r²·h)), no step-to-step chatter at 1, 5 or 10 ms."""
+    car = build_vehicle(dataclasses.replace(parked(), initial_speed=0.05), "haldex")
+    slips = []
+    for _ in range(round(1.0 / dt)):
+        car.step(dt, DriverInput())
+        omega = car.net.omega[car.wheel_index]
+        slips.append(np.abs(omega * car.params.tyre.radius - car.wheel_array[:, 5]).max())
+    assert max(slips[len(slips) // 2:]) < 0.02  # m/s

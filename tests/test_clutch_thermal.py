@@ -34,6 +34,19 @@ def test_constant_power_heats_the_pack_as_the_analytic_first_order_response():
     assert packs.temperature[0] == pytest.approx(exact, rel=1e-4)
 
 
+def test_the_update_is_implicit_euler_even_for_a_stiff_pack():
+    """G·h/C = 1 (a tiny pack, a long interval), where an explicit update would oscillate:
+    T_n = T_amb + Q/(G·h)·(1 − a^n) with a = C/(C + G·h), the implicit closed form."""
+    p = ClutchThermalParams(heat_capacity=10.0, conductance=100.0)
+    packs = PackTemperatures(p, 1)
+    q, h = 50.0, 0.1
+    a = p.heat_capacity / (p.heat_capacity + p.conductance * h)
+    for n in range(1, 9):
+        packs.update([q], h)
+        assert packs.temperature[0] == pytest.approx(
+            p.ambient + q / (p.conductance * h) * (1.0 - a**n), rel=1e-12)
+
+
 def test_the_pack_energy_balance_closes_for_any_heat_input():
     rng = np.random.default_rng(7)
     packs = PackTemperatures(ClutchThermalParams(), 3)

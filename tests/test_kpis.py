@@ -46,6 +46,8 @@ def test_distance_is_the_path_length_of_a_circle():
                y=radius * (1.0 - np.cos(angle)), yaw=angle)
     assert path_length(s) == pytest.approx(speed * t[-1], rel=1e-4)
     assert kpi_summary(s)["distance_m"] == pytest.approx(200.0, rel=1e-4)
+    s.x[500] = math.nan  # one bad frame costs its two steps, not the figure
+    assert path_length(s) == pytest.approx(speed * t[-1], rel=2e-2)
     # displacement would be the chord, far shorter
     assert math.hypot(s.x[-1], s.y[-1]) < 0.8 * 200.0
 
@@ -60,6 +62,13 @@ def test_launch_times_only_from_standstill_and_speed_signed_along_the_heading():
     backwards = kpi_summary(series(t, -1.0 * t))
     assert backwards["final_speed_mps"] == pytest.approx(-10.0)
     assert backwards["mean_accel_mps2"] == pytest.approx(-1.0, rel=1e-2)
+    assert backwards["spun"] is False  # driven in reverse: no spin
+    # 2 s at rest before the launch do not count
+    waiting = kpi_summary(series(t, np.where(t > 2.0, 2.0 * (t - 2.0), 0.0)))
+    assert waiting["time_0_50_kmh_s"] == pytest.approx(50 / 3.6 / 2.0, abs=2 * DT)
+    # a forward run that ends going backwards has spun
+    turned = kpi_summary(series(t, 10.0 - 2.0 * t))
+    assert turned["spun"] is True and turned["spin_time_s"] == pytest.approx(5.5, abs=DT)
 
 
 def test_a_spin_is_flagged_at_the_time_the_side_slip_passes_half_a_radian():

@@ -21,18 +21,21 @@ def test_kernel_tyre_forces_match_the_reference_functions():
     road = Road("wet", (Segment("ice", x_start=5.0), Segment("snow", y_min=0.0, x_start=8.0)))
     car = Vehicle(p, layout("open_ideal"), road, SURFACES)
     rng = np.random.default_rng(3)
-    for _ in range(200):
+    damped = 0
+    for k in range(400):
+        slow = k % 2  # every other sample at walking pace: the low-speed damping acts
         car.body.a[:] = [rng.uniform(0, 12), rng.uniform(-2, 2), rng.uniform(-0.3, 0.3),
-                         rng.uniform(0, 30), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5),
-                         rng.uniform(-5, 5), rng.uniform(-5, 5)]
+                         rng.uniform(0, 0.6 if slow else 30), rng.uniform(-0.3, 0.3) if slow
+                         else rng.uniform(-1, 1), rng.uniform(-0.05, 0.05) if slow
+                         else rng.uniform(-0.5, 0.5), rng.uniform(-5, 5), rng.uniform(-5, 5)]
         car._wheel[:, kernel.KAPPA] = rng.uniform(-0.5, 0.5, 4)
         car._wheel[:, kernel.TAN_ALPHA] = rng.uniform(-0.2, 0.2, 4)
         steer = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0, 0.0])
-        omega = rng.uniform(0, 100, 4)
+        omega = rng.uniform(0, 2.0, 4) if slow else rng.uniform(0, 100, 4)
         load = np.zeros(4)
         fxb, fyb, mz = kernel.tyre_forces(car.body.a, car._wheel, omega, steer, car._par,
                                           car._geo, car._mf, car._seg,
-                                          car._default_surface, False, load)
+                                          car._default_surface, False, load, 1e-3)
         b = car.body
         wb = p.wheelbase
         pos, static = p.wheel_positions(), p.static_loads()
@@ -52,8 +55,10 @@ def test_kernel_tyre_forces_match_the_reference_functions():
             vxi, vyi = b.vx - b.r * yi, b.vy + b.r * xi
             c, s = math.cos(steer[i]), math.sin(steer[i])
             vcx, vcy = c * vxi + s * vyi, -s * vxi + c * vyi
+            cap = 0.5 * car._geo[i, 4] / (p.tyre.radius ** 2 * 1e-3)
             fx, fy = low_speed_damped(fx, fy, omega[i] * p.tyre.radius - vcx, vcx, vcy,
-                                      max(fz, 0.0), surface, p.tyre)
+                                      max(fz, 0.0), surface, p.tyre, cap)
+            damped += abs(vcx) < p.tyre.low_speed
             assert car.wheels[w].surface == surface.name
             assert (car.wheels[w].fx, car.wheels[w].fy) == pytest.approx((fx, fy), abs=1e-9)
             c, s = math.cos(steer[i]), math.sin(steer[i])
@@ -63,6 +68,7 @@ def test_kernel_tyre_forces_match_the_reference_functions():
                 omega[i] / 0.5)
             assert load[i] == pytest.approx(-fx * p.tyre.radius - rolling, abs=1e-9)
         assert (fxb, fyb, mz) == pytest.approx((sum_x, sum_y, moment), abs=1e-8)
+    assert damped > 300  # the low-speed branch was exercised
 
 
 def test_cached_kernels_are_dropped_when_the_kernels_they_call_change(tmp_path):

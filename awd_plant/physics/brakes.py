@@ -23,11 +23,14 @@ gives it (no tyre relaxation lag), and the true ground speed at the wheel (a pro
 estimates that speed).
 
 **EDL** (every 10 ms), per axle while the driver drives (throttle > 0.05, no pedal) below
-v_EDL: with e = |ω_l − ω_r|·r − Δv*, Δv* = max(κ*·v_x, Δv_min) (m/s), a PI
-I ← clamp(I + k_i·e·h, 0, p_EDL,max), p_EDL = clamp(k_p·e + I, 0, p_EDL,max) on the faster
-wheel, 0 on the other; it winds back when the slip speed falls below Δv*. Braking the
-spinning wheel gives it a reaction torque, so an open differential passes more than 2·T_min
-(seed 000 §3.1).
+v_EDL: with each wheel's slip speed s_i = σ·(ω_i·r − v_cx,i) (m/s, σ the sign of v_x: the
+contact-patch speeds take the turn's geometry out, so a cornering car's outer wheel is not
+"spinning") and Δv* = max(κ*·|v_x|, Δv_min), the error of the faster-slipping wheel
+e = min(s_fast − Δv*, s_fast − s_slow − Δv*) (it must spin, and spin more than the other)
+drives a PI I ← clamp(I + k_i·e·h, 0, p_EDL,max), p_EDL = clamp(k_p·e + I, 0, p_EDL,max) on
+that wheel, 0 on the other; it winds back when the error is negative. An undriven axle's
+wheels do not spin, so it leaves them alone. Braking the spinning wheel gives it a reaction
+torque, so an open differential passes more than 2·T_min (seed 000 §3.1).
 
 Defaults (chosen): τ = 20 ms; κ_release −0.15, κ_apply −0.08 (between the slip of the dry,
 wet, snow and ice peaks: 0.09…0.39), r_dump 60 MPa/s, r_build 30 MPa/s (tuned on straight
@@ -77,19 +80,25 @@ class BrakeTractionControl:
         self.integral = [0.0, 0.0]
         self.active = [False, False]
 
-    def step(self, omega: list[float], radius: float, vx: float, driving: bool,
-             h: float) -> list[float]:
+    def step(self, omega: list[float], patch_speed: list[float], radius: float, vx: float,
+             driving: bool, h: float) -> list[float]:
+        """``omega``: wheel speeds (rad/s), ``patch_speed``: each contact patch's speed along
+        its wheel (v_cx, m/s), fl, fr, rl, rr."""
         p = self.params
         out = [0.0, 0.0, 0.0, 0.0]
+        sense = 1.0 if vx >= 0.0 else -1.0
         allowed = max(p.target_slip * abs(vx), p.min_slip_speed)
         for axle in (0, 1):
-            left, right = omega[2 * axle], omega[2 * axle + 1]
-            error = abs(left - right) * radius - allowed
+            i, j = 2 * axle, 2 * axle + 1
+            s_i = sense * (omega[i] * radius - patch_speed[i])
+            s_j = sense * (omega[j] * radius - patch_speed[j])
+            fast, s_fast, s_slow = (i, s_i, s_j) if s_i >= s_j else (j, s_j, s_i)
+            error = min(s_fast - allowed, s_fast - s_slow - allowed)
             if not driving or abs(vx) > p.max_speed:
                 error = min(error, 0.0)  # wind back only
             self.integral[axle] = min(max(self.integral[axle] + p.ki * error * h, 0.0),
                                       p.max_pressure)
             pressure = min(max(p.kp * error + self.integral[axle], 0.0), p.max_pressure)
             self.active[axle] = pressure > 0.0
-            out[2 * axle + (0 if left > right else 1)] = pressure
+            out[fast] = pressure
         return out

@@ -14,10 +14,11 @@ Load:         λ(F_z) = 1 − k_load·(F_z − F_z0)/F_z0, the usual fall of μ 
 Seed 000:     F = μ·F_z·(2/π)·arctan(20·κ)  (eq. 17 per wheel, F_z the wheel's share of m·g).
 Low speed:    the relaxation state is a spring at standstill (a deflection over the relaxation
               length); the patch is damped as MF-Tyre's k_vlow does: with the slip speed
-              v_s = ω·r − v_cx and s = max(|v_cx|, |v_s|) below V_low,
-              F_x += w·v_s, F_y −= w·v_cy, w = ½·k_vlow·F_z·λ·(1 + cos(π·s/V_low)) (N per m/s),
-              the sum held within μ_peak·F_z·λ (:func:`low_speed_damped`); the vehicle step
-              also holds a resting wheel's slip state within the sticking range.
+              v_s = ω·r − v_cx and s = max(|(v_cx, v_cy)|, |v_s|) below V_low,
+              F_x += w·v_s, F_y −= w·v_cy, w = ½·k_vlow·F_z·λ·(1 + cos(π·s/V_low)) (N per m/s)
+              but at most ½·J_wheel/(r²·h) (the step is explicit: no overshoot at any step h
+              or load), the sum held within μ_peak·F_z·λ (:func:`low_speed_damped`); the
+              vehicle step also holds a resting wheel's slip state within the sticking range.
 """
 
 from __future__ import annotations
@@ -114,15 +115,18 @@ def combined_forces(kappa: float, alpha: float, fz: float, surface: Surface,
 
 
 def low_speed_damped(fx: float, fy: float, slip_speed: float, vcx: float, vcy: float,
-                     fz: float, surface: Surface, params: TyreParams) -> tuple[float, float]:
-    """(F_x, F_y) with the low-speed damping of the module docstring (speeds in m/s)."""
-    speed = max(abs(vcx), abs(slip_speed))
+                     fz: float, surface: Surface, params: TyreParams,
+                     cap: float = math.inf) -> tuple[float, float]:
+    """(F_x, F_y) with the low-speed damping of the module docstring (speeds in m/s; ``cap``:
+    the most damping, N per m/s, the explicit step allows: ½·J_wheel/(r²·h))."""
+    speed = max(math.hypot(vcx, vcy), abs(slip_speed))
     if fz <= 0.0 or speed >= params.low_speed:
         return fx, fy
     scale = fz * max(0.0, 1.0 - params.load_sensitivity * (fz - params.nominal_load)
                      / params.nominal_load)
-    w = 0.5 * params.low_speed_damping * scale * (1.0 + math.cos(math.pi * speed
-                                                                 / params.low_speed))
+    w = min(0.5 * params.low_speed_damping * scale * (1.0 + math.cos(math.pi * speed
+                                                                     / params.low_speed)),
+            cap)
     fx, fy = fx + w * slip_speed, fy - w * vcy
     limit = scale * surface.mu_peak
     total = math.hypot(fx, fy)

@@ -298,8 +298,9 @@ class Vehicle:
             t.radius, t.relaxation_long, t.relaxation_lat, t.v_min, t.nominal_load,
             t.load_sensitivity, road.grade, G, t.low_speed_damping, t.low_speed])
         positions, static = p.wheel_positions(), p.static_loads()
-        self._geo = np.array([[*positions[w], static[w], 1.0 if w[0] == "f" else 0.0]
-                              for w in WHEELS])
+        inertia = {s.name: s.inertia for s in self.net.layout.shafts}
+        self._geo = np.array([[*positions[w], static[w], 1.0 if w[0] == "f" else 0.0,
+                               inertia[self._wheel_shaft[w]]] for w in WHEELS])
         self._surface_names = sorted(surfaces)
         index = {name: k for k, name in enumerate(self._surface_names)}
         self._mf = np.array([[s.law.B, s.law.C, s.law.D, s.law.E, s.mu_peak]
@@ -431,7 +432,8 @@ class Vehicle:
             if self.edl is not None:
                 omega = net.omega[self._wheel_idx].tolist()
                 self._brakes[:, kernel.B_EDL] = self.edl.step(
-                    omega, p.tyre.radius, self.body.vx, self._driving, self._thermal_elapsed)
+                    omega, self._wheel[:, kernel.VCX].tolist(), p.tyre.radius, self.body.vx,
+                    self._driving, self._thermal_elapsed)
             if self.pack_names:
                 self._update_packs()
             self._thermal_elapsed = 0.0

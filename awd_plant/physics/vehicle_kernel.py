@@ -12,7 +12,7 @@ Array layouts (all float64 unless noted):
     body  [x, y, yaw, vx, vy, r, ax, ay]                           (odom / body frame, SI)
     par   [m, l_f, l_r, h, B, I_z, ½ρC_dA, f_r, r_w, L_x, L_y, v_min, F_z0, k_load, grade, g,
            k_vlow, V_low]
-    geo   4 × [x_i, y_i, F_z,static, front (1/0)]                 (wheel fl, fr, rl, rr)
+    geo   4 × [x_i, y_i, F_z,static, front (1/0), J_wheel kg·m²]  (wheel fl, fr, rl, rr)
     mf    n_surfaces × [B, C, D, E, μ_peak]
     seg   n_segments × [x_start, x_end, y_min, y_max, surface]
     wheel 4 × [κ, tan α, F_z, F_x, F_y, v_cx, v_cy, surface, wheel angle]
@@ -83,7 +83,8 @@ def _mu(b: float, c: float, d: float, e: float, s: float) -> float:
 @njit(cache=True)
 def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: np.ndarray,
                 par: np.ndarray, geo: np.ndarray, mf: np.ndarray, seg: np.ndarray,
-                default_surface: int, arctan_law: bool, load: np.ndarray) -> tuple:
+                default_surface: int, arctan_law: bool, load: np.ndarray,
+                dt: float) -> tuple:
     """Loads, surfaces and tyre forces of the four wheels; fills ``load`` with the torque each
     tyre (and its rolling resistance) applies to its wheel shaft; returns the body-frame
     force and yaw moment (ΣF_x, ΣF_y, M_z)."""
@@ -133,9 +134,13 @@ def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: n
             # low-speed damping of the contact patch (tyre.py): the relaxation's spring at
             # standstill would ring; within the friction limit
             slide = omega[i] * radius - vcx
-            speed = max(abs(vcx), abs(slide))  # a spinning or sliding wheel is not damped
+            # a spinning wheel, or one sliding along or across, is not damped
+            speed = max(math.sqrt(vcx * vcx + vcy * vcy), abs(slide))
             if speed < v_low:
                 w = 0.5 * k_vlow * scale * (1.0 + math.cos(math.pi * speed / v_low))
+                # explicit in the step: at most half of what would stop the wheel's slip in
+                # one step (w·r²·h/J ≤ ½), so it cannot overshoot at any step or load
+                w = min(w, 0.5 * geo[i, 4] / (radius * radius * dt))
                 fx += w * slide
                 fy -= w * vcy
                 limit = scale * mf[surface, 4]
@@ -188,7 +193,7 @@ def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np
         damp = abs(vcx) if resting else max(abs(vcx), v_min)
         wheel[i, KAPPA] += dt * (omega[i] * radius - vcx - damp * wheel[i, KAPPA]) / lx
         wheel[i, TAN_ALPHA] += dt * (-vcy - damp * wheel[i, TAN_ALPHA]) / ly
-        if resting and abs(vcx) < STICK_SPEED:
+        if resting and math.sqrt(vcx * vcx + vcy * vcy) < STICK_SPEED:
             s = int(wheel[i, SURFACE])
             stick = mf[s, 4] / (mf[s, 0] * mf[s, 1] * mf[s, 2])
             wheel[i, KAPPA] = min(max(wheel[i, KAPPA], -stick), stick)
@@ -268,7 +273,7 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
     for i in range(4):
         omega_w[i] = omega[wheel_idx[i]]
     fxb, fyb, mz = tyre_forces(body, wheel, omega_w, steer, par, geo, mf, seg,
-                               default_surface, arctan_law, load)
+                               default_surface, arctan_law, load, dt)
     for i in range(4):
         drive[load_idx[i]] = load[i]
     brake_pressures(dt, brakes, abs_par, wheel, omega_w, par[8], brake_new)

@@ -8,10 +8,10 @@ the same from every transport and from a recorded bag (awd_tools.bags.analysis):
   ``mean_accel_mps2``: the body-frame v_x, signed along the heading (a car going backwards
   shows it);
 - ``time_0_50_kmh_s`` / ``time_0_100_kmh_s``: only for a run that starts from standstill
-  (|v_x| < 0.5 m/s in its first frame), else ``None``;
-- ``spun`` and ``spin_time_s``: the first time the side slip β = atan2(v_y, v_x) exceeds
-  0.5 rad in magnitude above 1 m/s, or, in a run with no steering input, the heading deviates
-  more than 90° from the initial one;
+  (|v_x| < 0.5 m/s in its first frame), else ``None``; timed from the last frame at rest;
+- ``spun`` and ``spin_time_s``: the first time the side slip β = atan2(v_y, ±v_x) (against
+  the direction the run first moved in) exceeds 0.5 rad in magnitude above 1 m/s, or, in a
+  run with no steering input, the heading deviates more than 90° from the initial one;
 - :func:`step_steer_metrics` (ISO 7401) when the steering is a step, :func:`understeer_gradient`
   (ISO 4138, constant radius) when the run is a circle of slowly rising speed (see each).
 """
@@ -93,24 +93,32 @@ SPIN_MIN_SPEED = 1.0  # m/s: below it the side slip angle means nothing
 
 
 def _time_to(t: np.ndarray, v: np.ndarray, target: float) -> float | None:
-    """When v first reaches ``target``, for a run that starts from standstill."""
+    """For a run that starts from standstill: the time from its last frame at rest
+    (|v| < 0.01 m/s, or the run's start) to the first frame at ``target``."""
     if not abs(v[0]) < STANDSTILL:
         return None
     hit = np.nonzero(v >= target)[0]
-    return round(float(t[hit[0]]), 3) if hit.size else None
+    if not hit.size:
+        return None
+    rest = np.nonzero(np.abs(v[: hit[0]]) < 0.01)[0]
+    start = float(t[rest[-1]]) if rest.size else 0.0
+    return round(float(t[hit[0]]) - start, 3)
 
 
 def path_length(s: RunSeries) -> float:
     """Σ|Δp| over the frames, from the odom origin (m)."""
     x, y = np.array([0.0, *s.x]), np.array([0.0, *s.y])
-    return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+    return float(np.nansum(np.hypot(np.diff(x), np.diff(y))))  # a NaN frame adds nothing
 
 
 def spin_time(s: RunSeries) -> float | None:
     """The first time the car is spinning (module docstring), or None."""
     t, vx, vy = np.array(s.t), np.array(s.vx), np.array(s.vy)
     moving = np.hypot(vx, vy) > SPIN_MIN_SPEED
-    spinning = moving & (np.abs(np.arctan2(vy, vx)) > SPIN_BETA)
+    # β against the direction the run first moves in: a run driven in reverse has not spun
+    first = np.nonzero(moving)[0]
+    sense = 1.0 if not first.size or vx[first[0]] >= 0.0 else -1.0
+    spinning = moving & (np.abs(np.arctan2(vy, sense * vx)) > SPIN_BETA)
     if np.max(np.abs(s.steer)) < 1e-6:  # a straight-line run: the heading must hold too
         yaw = np.unwrap(np.array(s.yaw))
         spinning |= np.abs(yaw - yaw[0]) > 0.5 * math.pi
