@@ -12,6 +12,7 @@ topics:
   driveline:    {name: /vehicle/driveline, type: sensor_msgs/msg/JointState, rate: 100}
   driver:       {name: /driver/inputs, type: sensor_msgs/msg/JointState, rate: 100}
   brakes:       {name: /vehicle/brakes, type: sensor_msgs/msg/JointState, rate: 100}
+  powertrain:   {name: /vehicle/powertrain, type: sensor_msgs/msg/JointState, rate: 100}
   diagnostics:  {name: /diagnostics, type: diagnostic_msgs/msg/DiagnosticArray, rate: 1}
 # one topic per clutch pack of the layout ({clutch}: its name in the layout file)
 per_clutch:

@@ -24,7 +24,7 @@ from conftest import ROOT
 
 TOPICS = {"/clock", "/vehicle/wheel_states", "/vehicle/wheel_slip", "/vehicle/odometry",
           "/vehicle/imu", "/vehicle/driveline", "/driver/inputs", "/vehicle/brakes",
-          "/diagnostics"}
+          "/vehicle/powertrain", "/diagnostics"}
 
 
 def test_run_records_a_bag_every_reader_opens(tmp_path):
@@ -35,10 +35,18 @@ def test_run_records_a_bag_every_reader_opens(tmp_path):
     ts = get_typestore(Stores.ROS2_JAZZY)
     counts: dict[str, int] = {}
     stamps = []
+    powertrain: dict[int, dict] = {}
+    engine: dict[int, tuple[float, float]] = {}
     with AnyReader([out], default_typestore=ts) as reader:
         for conn, t, raw in reader.messages():
             msg = reader.deserialize(raw, conn.msgtype)
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
+            if conn.topic == "/vehicle/powertrain":
+                powertrain[t] = dict(zip(msg.name, zip(msg.position, msg.velocity, msg.effort,
+                                                       strict=True), strict=True))
+            if conn.topic == "/vehicle/driveline":
+                k = list(msg.name).index("engine")
+                engine[t] = (msg.velocity[k], msg.effort[k])
             if conn.topic == "/vehicle/wheel_states":
                 stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
                 assert t == round(stamp * 1e9)  # log time = sim stamp
@@ -47,6 +55,12 @@ def test_run_records_a_bag_every_reader_opens(tmp_path):
     assert TOPICS | {"/ecu/haldex/pressure", "/vehicle/clutch/coupling/temperature"} == set(
         counts)
     assert counts["/vehicle/clutch/coupling/temperature"] == 20  # 10 Hz
+    # the powertrain's bus signals: the engine as on /vehicle/driveline, the one fixed gear
+    assert set(powertrain) == set(engine) and len(engine) == 200
+    for t, signals in powertrain.items():
+        assert signals["engine"][1:] == pytest.approx(engine[t])
+        assert signals["gear"][0] == 1.0 and signals["tcs"][0] == 0.0  # this run has no TCS
+    assert max(s["engine"][1] for s in powertrain.values()) > 200.0  # rad/s: it revs
     assert counts["/vehicle/wheel_states"] == 200  # 100 Hz for 2 s
     assert stamps[0] == pytest.approx(0.01) and stamps[-1] == pytest.approx(2.0)
     with (next(out.glob("*.mcap"))).open("rb") as f:

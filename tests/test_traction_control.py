@@ -44,3 +44,24 @@ def test_a_split_mu_launch_is_held_at_the_target_slip():
     assert kpis["max_wheel_speed_rps"] < 40.0
     spin = run_direct(load_scenario("split_mu_spin"), layout="open_ideal", duration=10.0)
     assert spin["max_wheel_speed_rps"] > 300.0
+
+
+def test_the_throttle_cut_is_a_powertrain_bus_signal():
+    """/vehicle/powertrain's ``tcs`` is the engine traction control's cut on a split-μ
+    launch: the frame carries the controller's own figure."""
+    from awd_plant.runner.build import build_vehicle  # noqa: PLC0415
+    from awd_plant.runner.driver import Driver  # noqa: PLC0415
+    from awd_plant.runner.frame import sensor_frame  # noqa: PLC0415
+
+    scenario = load_scenario("split_mu_launch")
+    car = build_vehicle(scenario, "open_ideal")
+    driver = Driver(scenario, car.params.wheelbase)
+    cuts = []
+    for _ in range(200):
+        inputs = driver(car.time, car.body, 0.01)
+        for _ in range(10):
+            car.step(1e-3, inputs)
+        frame = sensor_frame(car, [], (inputs.throttle, inputs.brake, inputs.steer))
+        assert frame.tcs_reduction == car.traction_control.reduction and frame.gear == 1
+        cuts.append(frame.tcs_reduction)
+    assert max(cuts) > 0.3 and min(cuts) == 0.0

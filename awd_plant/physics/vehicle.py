@@ -457,6 +457,16 @@ class Vehicle:
         return list(self.packs.temperature)
 
     @property
+    def gear(self) -> int:
+        """The gear engaged: 1, the one fixed ratio (``overall_ratio``), or 0 in neutral."""
+        return 0 if self.neutral else 1
+
+    @property
+    def tcs_reduction(self) -> float:
+        """The engine traction control's cut of the throttle (0…1), 0 when it is off."""
+        return self.traction_control.reduction if self.traction_control is not None else 0.0
+
+    @property
     def engine_speed(self) -> float:
         """rad/s; on the gearbox's input shaft when there is no torque converter."""
         return float(self._pt_state[0])

@@ -137,6 +137,14 @@ def wrench_torque_z(t: float, torque: float) -> bytes:
     return bytes(w.buf)
 
 
+def _engine(frame: Frame, field: int) -> float:
+    """The engine's speed (0, rad/s) or brake torque (1, N·m) from the frame's driveline."""
+    k = frame.driveline_names.index("engine") if "engine" in frame.driveline_names else -1
+    if k < 0:
+        return 0.0
+    return frame.driveline_speed[k] if field == 0 else frame.driveline_torque[k]
+
+
 def frame_brakes(contract: dict[str, Any]) -> list[str]:
     """/vehicle/brakes joint names: brake_<wheel> (position = line pressure Pa, effort = brake
     torque N·m), then abs_<wheel> and edl_<wheel> (position 1 while that controller acts)."""
@@ -148,8 +156,11 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
     """{contract topic key: serialized message} for one sensor frame, the clock included:
     wheel states (angle rad, speed rad/s, hub torque N·m), wheel slips (slip ratio, slip angle
     rad), the driveline (speed rad/s, torque N·m by name), the driver's inputs, odometry and
-    IMU (REP-103 body axes; planar: z = 0, gravity on the IMU's z), each clutch pack's
-    temperature (°C) under ``clutch_temperature:<name>``."""
+    IMU (REP-103 body axes; planar: z = 0, gravity on the IMU's z), the powertrain's bus
+    signals (``engine``: velocity = speed rad/s, effort = brake torque N·m; ``gear``: position =
+    the gear, 0 neutral; ``tcs``: position = the engine traction control's throttle cut 0…1),
+    the brake system (:func:`frame_brakes`), each clutch pack's temperature (°C) under
+    ``clutch_temperature:<name>``."""
     t, wheels, frames = frame.stamp, contract["wheels"], contract["frames"]
     n_dl = len(frame.driveline_names)
     return {
@@ -165,6 +176,9 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
         "driver": joint_state(t, contract["driver_inputs"],
                               [frame.throttle, frame.brake, frame.steering], [0.0] * 3,
                               [0.0] * 3),
+        "powertrain": joint_state(t, ["engine", "gear", "tcs"],
+                                  [0.0, float(frame.gear), frame.tcs_reduction],
+                                  [_engine(frame, 0), 0.0, 0.0], [_engine(frame, 1), 0.0, 0.0]),
         "brakes": joint_state(t, [*frame_brakes(contract)],
                               [*frame.brake_pressure, *map(float, frame.abs_active),
                                *map(float, frame.edl_active)], [0.0] * 12,

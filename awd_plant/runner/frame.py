@@ -4,7 +4,8 @@
 speeds (rad/s) and hub drive torques (N·m); longitudinal slip ratios and slip angles (rad);
 the body's planar pose, velocities (m/s, body frame) and accelerations (m/s²); every shaft of
 the layout by name with its speed (rad/s), the engine (speed, brake torque N·m) and each
-coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs; the brake system
+coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs; the powertrain's bus
+signals (engine speed and torque, gear, traction-control cut); the brake system
 (line pressures Pa, brake torques N·m, ABS and EDL activity per wheel); each clutch pack's
 temperature (°C, every 0.1 s of sim time). The plant node
 publishes it (awd_plant.ros.cdr encodes it) and the direct transport hands it to the ECU and
@@ -50,6 +51,10 @@ class Frame:
     throttle: float
     brake: float
     steering: float
+    # the powertrain's bus signals: the gear engaged (0 neutral) and the engine traction
+    # control's throttle cut (0…1); the engine's speed and torque are in the driveline entries
+    gear: int = 1
+    tcs_reduction: float = 0.0
     # the brake system (brakes.py): line pressure Pa, transmitted torque N·m, ABS and EDL
     # active, per wheel (fl, fr, rl, rr)
     brake_pressure: list[float] = field(default_factory=lambda: [0.0] * 4)
@@ -90,6 +95,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
         driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
         throttle=drive[0], brake=drive[1], steering=drive[2],
+        gear=car.gear, tcs_reduction=car.tcs_reduction,
         brake_pressure=car.brake_pressures, brake_torque=brake_torque.tolist(),
         abs_active=car.abs_active, edl_active=car.edl_active,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
