@@ -128,6 +128,9 @@ def test_missing_vehicle_field(tmp_path):
     ({"driver": {"traction_control": {"kd": 1.0}}}, "kd", "unknown key"),
     ({"driver": {"traction_control": {"target_slip": 1.5}}}, "target_slip",
      "expected a value in [0"),
+    ({"driver": {"edl": {"kp": -1.0}}}, "kp", "expected a value in [0, inf] Pa/(m/s)"),
+    ({"driver": {"edl": {"bogus": 1}}}, "bogus", "unknown key in the brake traction control"),
+    ({"driver": {"abs": "maybe"}}, "abs", "expected true or false"),
 ])
 def test_bad_scenario_files_fail_before_the_run(tmp_path, change, field, words):
     data = yaml.safe_load((ROOT / "config" / "scenarios" / "mu_transition.yaml").read_text())

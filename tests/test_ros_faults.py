@@ -53,59 +53,59 @@ def test_sigterm_mid_run_leaves_a_complete_readable_bag(tmp_path):
             reader.deserialize(raw, conn.msgtype)
 
 
-def test_nan_and_out_of_range_commands_are_refused():
+@pytest.fixture
+def plant_and_sender():
+    """A haldex plant node of ``scenario`` and a node publishing FluidPressure on ``topic``,
+    matched, on one executor: ``make(scenario, topic) -> (plant, publisher, executor)``."""
     ctx = Context()
     rclpy.init(context=ctx, args=[])
-    try:
+
+    def make(scenario: str, topic: str):
         plant = PlantNode(context=ctx, parameter_overrides=[
-            Parameter("scenario", value="coast_down"), Parameter("layout", value="haldex")])
+            Parameter("scenario", value=scenario), Parameter("layout", value="haldex")])
         sender = Node("sender", context=ctx)
-        pub = sender.create_publisher(FluidPressure, "/ecu/haldex/pressure", QOS)
+        pub = sender.create_publisher(FluidPressure, topic, QOS)
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(plant)
         executor.add_node(sender)
         while pub.get_subscription_count() == 0:
             executor.spin_once(timeout_sec=0.01)
-        for value in (2e5, math.nan, 9e9, -1.0):
-            pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
-        deadline = time.monotonic() + 10
-        while plant.refused < 3 and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.01)
-        assert plant.refused == 3
-        assert plant.pending == {"haldex": 2e5}  # the last valid command is kept
-        assert plant.published["diagnostics"] == 3  # one per refused command
-    finally:
-        rclpy.shutdown(context=ctx)
+        return plant, pub, executor
+
+    yield make
+    rclpy.shutdown(context=ctx)
 
 
-def test_wheel_brake_commands_reach_the_brakes_and_are_range_checked():
+def _spin_until(executor, done) -> None:
+    deadline = time.monotonic() + 10
+    while not done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def test_nan_and_out_of_range_commands_are_refused(plant_and_sender):
+    plant, pub, executor = plant_and_sender("coast_down", "/ecu/haldex/pressure")
+    for value in (2e5, math.nan, 9e9, -1.0):
+        pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
+    _spin_until(executor, lambda: plant.refused >= 3)
+    assert plant.refused == 3
+    assert plant.pending == {"haldex": 2e5}  # the last valid command is kept
+    assert plant.published["diagnostics"] == 3  # one per refused command
+
+
+def test_wheel_brake_commands_reach_the_brakes_and_are_range_checked(plant_and_sender):
     """/ecu/brake_<wheel>/pressure: an in-range command applies at the next tick through the
     hydraulics; NaN and a pressure above the wheel's p_max are refused with a diagnostic."""
-    ctx = Context()
-    rclpy.init(context=ctx, args=[])
-    try:
-        plant = PlantNode(context=ctx, parameter_overrides=[
-            Parameter("scenario", value="tight_turn"), Parameter("layout", value="haldex")])
-        sender = Node("sender", context=ctx)
-        pub = sender.create_publisher(FluidPressure, "/ecu/brake_rl/pressure", QOS)
-        executor = SingleThreadedExecutor(context=ctx)
-        executor.add_node(plant)
-        executor.add_node(sender)
-        while pub.get_subscription_count() == 0:
-            executor.spin_once(timeout_sec=0.01)
-        p_max = plant.car.brake_actuators["brake_rl"].maximum
-        for value in (1.5e6, math.nan, 1.01 * p_max):
-            pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
-        deadline = time.monotonic() + 10
-        while plant.refused < 2 and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.01)
-        assert plant.refused == 2 and plant.pending == {"brake_rl": 1.5e6}
-        for _ in range(30):  # 0.3 s: the line pressure settles (τ = 20 ms)
-            plant.tick()
-        assert plant.car.brake_pressures[2] == pytest.approx(1.5e6, rel=1e-3)
-        assert plant.car.brake_pressures[3] == 0.0
-    finally:
-        rclpy.shutdown(context=ctx)
+    plant, pub, executor = plant_and_sender("tight_turn", "/ecu/brake_rl/pressure")
+    p_max = plant.car.brake_actuators["brake_rl"].maximum
+    for value in (1.5e6, math.nan, 1.01 * p_max):
+        pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
+    _spin_until(executor, lambda: plant.refused >= 2)
+    assert plant.refused == 2 and plant.pending == {"brake_rl": 1.5e6}
+    assert plant.published["diagnostics"] == 2
+    for _ in range(30):  # 0.3 s: the line pressure settles (τ = 20 ms)
+        plant.tick()
+    assert plant.car.brake_pressures[2] == pytest.approx(1.5e6, rel=1e-3)
+    assert plant.car.brake_pressures[3] == 0.0
 
 
 def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):

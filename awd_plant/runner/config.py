@@ -231,41 +231,31 @@ def _road(f: Fields, surfaces: set[str]) -> Road:
     return Road(default, tuple(segments), grade)
 
 
-def _traction_control(d: Fields) -> TractionControlParams | None:
-    """``driver.traction_control``: absent or false (off), true (the defaults) or a map."""
-    raw = d.raw("traction_control", False)
+# a controller's parameters: {field: (dimension, lowest, highest)}
+Ranges = dict[str, tuple[u.Dimension, float, float | None]]
+TCS_RANGES: Ranges = {"target_slip": (u.DIMENSIONLESS, 0.0, 1.0),
+                      "min_slip_speed": (u.VELOCITY, 0.0, None),
+                      "kp": (u.DIMENSIONLESS, 0.0, None), "ki": (u.DIMENSIONLESS, 0.0, None)}
+EDL_RANGES: Ranges = {"target_slip": (u.DIMENSIONLESS, 0.0, 1.0),
+                      "min_slip_speed": (u.VELOCITY, 0.0, None),
+                      "kp": (u.PRESSURE_PER_SPEED, 0.0, None),
+                      "ki": (u.PRESSURE_PER_LENGTH, 0.0, None),
+                      "max_pressure": (u.PRESSURE, 0.0, None), "max_speed": (u.VELOCITY, 0.0, None)}
+
+
+def _controller(d: Fields, key: str, context: str, cls: type, ranges: Ranges) -> Any:
+    """``driver.<key>``: absent or false (off: None), true (``cls()``, the defaults) or a map
+    of some of its parameters, each checked against ``ranges``."""
+    raw = d.raw(key, False)
     if raw is False or raw is None:
         return None
     if raw is True:
-        return TractionControlParams()
-    t = _section(d, "traction_control", "the engine's traction control")
-    base = TractionControlParams()
-    params = TractionControlParams(
-        target_slip=t.number("target_slip", u.DIMENSIONLESS, base.target_slip, lo=0.0, hi=1.0),
-        min_slip_speed=t.number("min_slip_speed", u.VELOCITY, base.min_slip_speed, lo=0.0),
-        kp=t.number("kp", u.DIMENSIONLESS, base.kp, lo=0.0),
-        ki=t.number("ki", u.DIMENSIONLESS, base.ki, lo=0.0))
-    t.finish()
-    return params
-
-
-def _edl(d: Fields) -> EdlParams | None:
-    """``driver.edl``: absent or false (off), true (the defaults) or a map."""
-    raw = d.raw("edl", False)
-    if raw is False or raw is None:
-        return None
-    if raw is True:
-        return EdlParams()
-    e = _section(d, "edl", "the brake traction control")
-    base = EdlParams()
-    params = EdlParams(
-        target_slip=e.number("target_slip", u.DIMENSIONLESS, base.target_slip, lo=0.0, hi=1.0),
-        min_slip_speed=e.number("min_slip_speed", u.VELOCITY, base.min_slip_speed, lo=0.0),
-        kp=e.number("kp", u.PRESSURE_PER_SPEED, base.kp, lo=0.0),
-        ki=e.number("ki", u.PRESSURE_PER_LENGTH, base.ki, lo=0.0),
-        max_pressure=e.number("max_pressure", u.PRESSURE, base.max_pressure, lo=0.0),
-        max_speed=e.number("max_speed", u.VELOCITY, base.max_speed, lo=0.0))
-    e.finish()
+        return cls()
+    f = _section(d, key, context)
+    base = cls()
+    params = cls(**{name: f.number(name, dim, getattr(base, name), lo=lo, hi=hi)
+                    for name, (dim, lo, hi) in ranges.items()})
+    f.finish()
     return params
 
 
@@ -311,9 +301,10 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         speed_target=_table(d, "speed", u.VELOCITY, None, 0.0, 80.0),
         path=path_spec,
         neutral=bool(d.raw("neutral", False)),
-        traction_control=_traction_control(d),
+        traction_control=_controller(d, "traction_control", "the engine's traction control",
+                                     TractionControlParams, TCS_RANGES),
         abs=_switch(d, "abs", True),
-        edl=_edl(d),
+        edl=_controller(d, "edl", "the brake traction control", EdlParams, EDL_RANGES),
         commands=dict(f.raw("commands", {}) or {}),
         digest=hashlib.sha256(text.encode()).hexdigest()[:16],
     )
