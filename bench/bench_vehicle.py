@@ -27,13 +27,13 @@ DT = 1e-3
 DURATION = 5.0
 
 
-def ours(layout: str, record: bool) -> float:
-    """Wall seconds for a 5 s step steer."""
+def ours(layout: str, record: bool, ecu: str = "passive") -> float:
+    """Wall seconds for a 5 s step steer (the ECU in the loop: ``ecu``)."""
     scenario = load_scenario("step_steer")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "bag" if record else None
         t0 = time.perf_counter()
-        run_direct(scenario, layout=layout, duration=DURATION,
+        run_direct(scenario, layout=layout, duration=DURATION, ecu=ecu,
                    recorder=BagRecorder(out) if out is not None else None)
         return time.perf_counter() - t0
 
@@ -62,6 +62,7 @@ def commonroad_mb() -> float:
 def main() -> int:
     rounds = parse_rounds(__doc__)
     cases = {"haldex (no bag)": lambda: ours("haldex", False),
+             "haldex + haldex ECU (no bag)": lambda: ours("haldex", False, "haldex"),
              "haldex (recorded)": lambda: ours("haldex", True),
              "open_ideal (no bag)": lambda: ours("open_ideal", False),
              "commonroad MB": commonroad_mb}

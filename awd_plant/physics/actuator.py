@@ -60,6 +60,8 @@ class ActuatorModel:
         if s.time_constant > 0.0:
             blend = 1.0 - math.exp(-self.dt / s.time_constant)
             goal = self.value + (delayed - self.value) * blend
+            if abs(goal - delayed) <= 1e-9 * max(1.0, abs(delayed)):
+                goal = delayed  # converged: the lag's tail is below any unit's resolution
         if s.rate_limit > 0.0:
             step = s.rate_limit * self.dt
             goal = min(max(goal, self.value - step), self.value + step)

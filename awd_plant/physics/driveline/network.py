@@ -288,6 +288,12 @@ class Network:
         self._source_input = {s.input: i for i, s in enumerate(self._sources)}
         self._source_dir = self._matrix([self._pair(s.shaft, None) for s in self._sources])
         self._tactuators = [e for e in layout.elements if isinstance(e, TorqueActuator)]
+        # what each actuator drives: its torque actuators and its packs (set_command)
+        self._command_uses = {
+            name: ([i for i, e in enumerate(self._tactuators) if e.actuator == name],
+                   [i for i, c in enumerate(self._clutches)
+                    if isinstance(c.pressure, ActuatorPressure) and c.pressure.actuator == name])
+            for name in layout.actuators}
         self._tact_dir = self._matrix([e.gain * self._pair(e.a, e.b) for e in self._tactuators])
         # one array of what drives the network: torque sources, then actuator commands
         self._drive_value = np.array([s.value for s in self._sources]
@@ -431,7 +437,12 @@ class Network:
             raise ValueError(f"actuator {actuator!r}: expected a value in [{act.minimum:g}, "
                              f"{act.maximum:g}] {act.unit}, got {value!r}")
         self.commands[actuator] = value
-        self._refresh_commands()
+        tacts, packs = self._command_uses[actuator]  # only what this actuator drives
+        for i in tacts:
+            self._tact_value[i] = value
+        for i in packs:
+            self._cl_par[i, 1] = value * self._per_command[i]
+        self._istate[0] = 1  # the commands changed: recompute the packs' capacities
 
     def set_friction_scale(self, clutch: int, factor: float) -> None:
         """Scale clutch ``clutch``'s (its index in :attr:`clutch_names`) kinetic and static
