@@ -47,3 +47,25 @@ def test_vehicle_commands_pass_through_the_layouts_actuator_model():
     assert spec.dead_time > 0 and spec.time_constant > 0
     assert pressures[5] == 0.0  # still in the dead time
     assert 0.0 < pressures[40] < 2e6 and pressures[-1] > 0.7 * 2e6  # lagging towards it
+
+
+@pytest.mark.parametrize("dt", [1e-3, 2e-3])
+def test_the_compiled_actuator_follows_the_reference_model_step_for_step(dt):
+    """The vehicle steps its actuators inside the compiled step (vehicle_kernel
+    .actuator_outputs); under a random command sequence the Haldex pack's pressure equals
+    ActuatorModel's output (dead time, lag, rate limit, range) at every step."""
+    import numpy as np  # noqa: PLC0415
+
+    surfaces = load_surfaces(ROOT / "config" / "surfaces.yaml")
+    car = Vehicle(VehicleParams(), layout("haldex"), Road("dry"), surfaces)
+    spec = car.layout.actuators["haldex"]
+    reference = ActuatorModel(spec, dt)
+    rng = np.random.default_rng(5)
+    for k in range(round(1.0 / dt)):
+        if k % round(0.01 / dt) == 0:  # a new command every 10 ms
+            value = float(rng.uniform(0.0, spec.maximum))
+            car.command("haldex", value)
+            reference.command(value)
+        car.step(dt, DriverInput())
+        assert car.net.clutch("coupling").pressure == pytest.approx(reference.step(),
+                                                                    rel=1e-12, abs=1e-9)

@@ -8,7 +8,9 @@ Per actuator (its layout entry: ``dead_time`` s, ``time_constant`` s, ``rate_lim
     y      ∈ [min, max]
 
 and y is what the clutch (pressure → capacity, thesis eq. 3-6) or the torque actuator sees.
-All zero: the command passes straight through.
+All zero: the command passes straight through. This class is the reference law; a vehicle
+steps its actuators by the same law inside its compiled step (vehicle_kernel.actuator_outputs,
+tested step for step against it).
 """
 
 from __future__ import annotations
@@ -35,13 +37,6 @@ class ActuatorModel:
 
     def command(self, value: float) -> None:
         self._target = value
-
-    def with_step(self, dt: float) -> ActuatorModel:
-        """The same actuator stepped at ``dt``: its output and its command carried over, the
-        dead-time queue restarted at the new step."""
-        model = ActuatorModel(self.spec, dt)
-        model.value, model._target = self.value, self._target
-        return model
 
     @property
     def ideal(self) -> bool:

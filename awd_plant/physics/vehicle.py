@@ -272,12 +272,11 @@ class Vehicle:
         # the driveline elements (not brakes or tyre loads) acting on each wheel shaft
         self._drivers = {w: self.net.elements_on(self._wheel_shaft[w]) for w in WHEELS}
         self._arrays(params, road, surfaces)
+        self._dynamic_actuators(layout)
         pairs = [(e, self._wheel_shaft[w], k) for k, w in enumerate(WHEELS)
                  for e in self._drivers[w]]
         self._driver_rows = self.net.row_index([e for e, _, _ in pairs], [s for _, s, _ in pairs])
         self._driver_wheel = np.array([k for _, _, k in pairs], dtype=np.int64)
-        self._actuators = {a.name: ActuatorModel(a, 1e-3) for a in layout.actuators.values()}
-        self._dynamic_actuators = [(n, m) for n, m in self._actuators.items() if not m.ideal]
         self.wheels = {w: WheelState(self, i) for i, w in enumerate(WHEELS)}
         # the layout's clutch packs heat up (clutch_thermal.py); the wheel brakes do not
         self.pack_names = [c.name for c in layout.elements if isinstance(c, Clutch)]
@@ -315,11 +314,43 @@ class Vehicle:
         self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
                                     for w in WHEELS])
         self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
+
+    def _pack_kernel_args(self) -> None:
+        """The arrays physics_step takes after (dt, ε, throttle), as one tuple (rebuilt when
+        an array is replaced: the actuators' dead-time queues at a new step)."""
         self._kernel_args = (self._pt, self._tc_tables, self._pt_state, self.body.a,
                              self._wheel, self._steer4, self._par, self._geo, self._mf,
                              self._seg, self._default_surface, self._arctan, self._load,
                              self._wheel_idx, self._load_idx, self._brakes, self._abs_par,
-                             self._brake_new)
+                             self._brake_new, self._act, self._act_queue, self._act_targets,
+                             self._act_new)
+
+    def _dynamic_actuators(self, layout: Layout) -> None:
+        """The layout's actuators with dynamics (dead time, lag or rate limit), stepped in the
+        compiled step by actuator.ActuatorModel's law (vehicle_kernel.actuator_outputs)."""
+        self._dynamic = [a for a in layout.actuators.values()
+                         if not ActuatorModel(a, 1e-3).ideal]
+        self._act_row = {a.name: k for k, a in enumerate(self._dynamic)}
+        self._act = np.array([[a.time_constant, a.rate_limit, a.minimum, a.maximum, a.default,
+                               a.default, 0.0, 0.0] for a in self._dynamic]).reshape(-1, 8)
+        self._act_new = np.zeros((len(self._dynamic), 2))
+        self._act_targets = np.array([[k, kind, index, factor]
+                                      for k, a in enumerate(self._dynamic)
+                                      for kind, index, factor in
+                                      self.net.command_targets(a.name)]).reshape(-1, 4)
+        self._act_dt = 0.0
+        self._actuator_step(1e-3)
+
+    def _actuator_step(self, dt: float) -> None:
+        """Count the dead times in steps of ``dt``: the queues restart, full of each
+        actuator's present output (what it was doing, not a command yet to pass)."""
+        delays = [round(a.dead_time / dt) for a in self._dynamic]
+        self._act_queue = np.zeros((len(self._dynamic), max([1, *delays])))
+        for k, n in enumerate(delays):
+            self._act_queue[k, :n] = self._act[k, kernel.A_VALUE]
+            self._act[k, kernel.A_DELAY], self._act[k, kernel.A_HEAD] = n, 0.0
+        self._act_dt = dt
+        self._pack_kernel_args()
 
     # --- helpers ------------------------------------------------------------------------
 
@@ -369,11 +400,11 @@ class Vehicle:
         if actuator in self.brake_actuators:
             self._brakes[WHEELS.index(actuator[len("brake_"):]), kernel.B_ECU] = value
             return
-        model = self._actuators[actuator]
-        if model.ideal:
-            self.net.set_command(actuator, value)
+        row = self._act_row.get(actuator)
+        if row is None:
+            self.net.set_command(actuator, value)  # no dynamics: at once
         else:
-            model.command(value)
+            self._act[row, kernel.A_COMMAND] = value
 
     @property
     def wheel_array(self) -> np.ndarray:
@@ -384,12 +415,6 @@ class Vehicle:
     def wheel_index(self) -> np.ndarray:
         """Positions of the wheel shafts (fl, fr, rl, rr) in ``net.omega``."""
         return self._wheel_idx
-
-    def _rebuild_actuator(self, name: str, old: ActuatorModel, dt: float) -> ActuatorModel:
-        model = old.with_step(dt)
-        self._actuators[name] = model
-        self._dynamic_actuators = [(n, m) for n, m in self._actuators.items() if not m.ideal]
-        return model
 
     def hub_torques(self) -> list[float]:
         """Drive torque (N·m) the driveline delivered into each wheel (fl, fr, rl, rr) in the
@@ -404,8 +429,8 @@ class Vehicle:
     # --- the step -----------------------------------------------------------------------
 
     def step(self, dt: float, driver: DriverInput) -> None:
-        """Advance dt (s): the driver's inputs and the actuators' outputs (Python, they change
-        at their own rates), then the compiled physics step."""
+        """Advance dt (s): the driver's inputs (Python, they change at their own rates), then
+        the compiled physics step (actuators, brakes, powertrain, tyres, driveline, body)."""
         p, net = self.params, self.net
         if driver.steer != self._steer_in:
             self._steer_in = driver.steer
@@ -415,11 +440,8 @@ class Vehicle:
             pedal = min(max(driver.brake, 0.0), 1.0)
             self._brakes[:, kernel.B_PEDAL] = pedal * self._brakes[:, kernel.B_PMAX]
         self._driving = driver.throttle > 0.05 and driver.brake <= 0.0
-        for name, model in self._dynamic_actuators:
-            act = model if model.dt == dt else self._rebuild_actuator(name, model, dt)
-            before = act.value  # (the dead time is counted in steps of dt)
-            if act.step() != before:
-                net.set_command(name, act.value)
+        if dt != self._act_dt and self._dynamic:
+            self._actuator_step(dt)  # the dead times are counted in steps of dt
         throttle = driver.throttle
         if self.traction_control is not None:
             fastest = float(net.omega[self._wheel_idx].max()) * p.tyre.radius

@@ -68,6 +68,10 @@ from .engine import converter_torques, engine_torque  # noqa: E402
 
 KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE, ANGLE = range(9)
 STICK_SPEED = 0.02  # m/s: below it the contact patch sticks (advance_body)
+# the dynamic actuators (actuator.py's law), n × [τ s, rate limit /s, min, max, value, command,
+# dead-time steps, queue head]; their targets m × [actuator row, kind (0 pack pressure, 1 drive
+# value), index, factor]
+A_TAU, A_RATE, A_MIN, A_MAX, A_VALUE, A_COMMAND, A_DELAY, A_HEAD = range(8)
 # the brake array, 4 × [brake clutch, p_max Pa, τ s, p Pa, p_pedal, p_ECU, p_EDL, p_ABS Pa,
 # under ABS (1/0), ABS on (1/0), κ of the last step] (brakes.py states the equations)
 B_CLUTCH, B_PMAX, B_TAU, B_P, B_PEDAL, B_ECU, B_EDL, B_LIMIT, B_ACTIVE, B_ON, B_KAPPA = \
@@ -229,12 +233,36 @@ def brake_pressures(dt: float, brakes: np.ndarray, abs_par: np.ndarray, wheel: n
 
 
 @njit(cache=True)
+def actuator_outputs(dt: float, act: np.ndarray, queue: np.ndarray, new: np.ndarray) -> None:
+    """The dynamic actuators' outputs after this step, actuator.ActuatorModel.step's law (dead
+    time as a queue of commands, first-order lag, rate limit, range): fills ``new`` with
+    n × [output, the command leaving the queue]; pure (physics_step commits it)."""
+    for a in range(act.shape[0]):
+        n_delay = int(act[a, A_DELAY])
+        delayed = queue[a, int(act[a, A_HEAD])] if n_delay > 0 else act[a, A_COMMAND]
+        value = act[a, A_VALUE]
+        goal = delayed
+        if act[a, A_TAU] > 0.0:
+            blend = 1.0 - math.exp(-dt / act[a, A_TAU])
+            goal = value + (delayed - value) * blend
+            if abs(goal - delayed) <= 1e-9 * max(1.0, abs(delayed)):
+                goal = delayed
+        if act[a, A_RATE] > 0.0:
+            step = act[a, A_RATE] * dt
+            goal = min(max(goal, value - step), value + step)
+        new[a, 0] = min(max(goal, act[a, A_MIN]), act[a, A_MAX])
+        new[a, 1] = delayed
+
+
+@njit(cache=True)
 def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.ndarray,
                  pt_state: np.ndarray, body: np.ndarray, wheel: np.ndarray,
                  steer: np.ndarray, par: np.ndarray, geo: np.ndarray, mf: np.ndarray,
                  seg: np.ndarray, default_surface: int, arctan_law: bool, load: np.ndarray,
                  wheel_idx: np.ndarray, load_idx: np.ndarray, brakes: np.ndarray,
-                 abs_par: np.ndarray, brake_new: np.ndarray, omega: np.ndarray,
+                 abs_par: np.ndarray, brake_new: np.ndarray, act: np.ndarray,
+                 act_queue: np.ndarray, act_targets: np.ndarray, act_new: np.ndarray,
+                 omega: np.ndarray,
                  omega_start: np.ndarray, drive: np.ndarray, targets: np.ndarray,
                  end: np.ndarray, dims: np.ndarray, eta: np.ndarray, cl_par: np.ndarray,
                  vc_par: np.ndarray, jc_perm: np.ndarray, cfg_dt: np.ndarray,
@@ -276,6 +304,16 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
                                default_surface, arctan_law, load, dt)
     for i in range(4):
         drive[load_idx[i]] = load[i]
+    actuator_outputs(dt, act, act_queue, act_new)
+    for m in range(act_targets.shape[0]):
+        a, k = int(act_targets[m, 0]), int(act_targets[m, 2])
+        value = act_new[a, 0] * act_targets[m, 3]
+        if act_targets[m, 1] == 0.0:
+            if cl_par[k, 1] != value:
+                cl_par[k, 1] = value  # the same value again on a MISS and retry
+                istate[0] = 1
+        else:
+            drive[k] = value
     brake_pressures(dt, brakes, abs_par, wheel, omega_w, par[8], brake_new)
     for i in range(4):
         k = int(brakes[i, B_CLUTCH])
@@ -291,6 +329,14 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
         omega_w[i] = omega[wheel_idx[i]]
     advance_body(body, wheel, omega_w, par, mf, fxb, fyb, mz, dt)
     pt_state[0], pt_state[1] = new_speed, torque
+    for a in range(act.shape[0]):
+        act[a, A_VALUE] = act_new[a, 0]
+        n_delay = int(act[a, A_DELAY])
+        if n_delay > 0:  # the command enters the queue where the delayed one left
+            head = int(act[a, A_HEAD])
+            queue_in = act[a, A_COMMAND]
+            act_queue[a, head] = queue_in
+            act[a, A_HEAD] = (head + 1) % n_delay
     for i in range(4):
         brakes[i, B_P], brakes[i, B_LIMIT] = brake_new[i, 0], brake_new[i, 1]
         brakes[i, B_ACTIVE], brakes[i, B_KAPPA] = brake_new[i, 2], brake_new[i, 3]

@@ -444,6 +444,15 @@ class Network:
             self._cl_par[i, 1] = value * self._per_command[i]
         self._istate[0] = 1  # the commands changed: recompute the packs' capacities
 
+    def command_targets(self, actuator: str) -> list[tuple[int, int, float]]:
+        """What a compiled step that drives ``actuator`` itself writes (vehicle_kernel's
+        actuators): (0, pack, factor) for a pack's pressure ``cl_par[pack, 1] = value·factor``,
+        (1, k, 1) for a torque actuator's drive value ``drive[k] = value``."""
+        tacts, packs = self._command_uses[actuator]
+        n_sources = len(self._sources)
+        return ([(1, n_sources + i, 1.0) for i in tacts]
+                + [(0, i, float(self._per_command[i])) for i in packs])
+
     def set_friction_scale(self, clutch: int, factor: float) -> None:
         """Scale clutch ``clutch``'s (its index in :attr:`clutch_names`) kinetic and static
         friction coefficients by ``factor`` (1 = the layout's values), e.g. for temperature:
