@@ -13,11 +13,25 @@ topics:
   driver:       {name: /driver/inputs, type: sensor_msgs/msg/JointState, rate: 100}
   brakes:       {name: /vehicle/brakes, type: sensor_msgs/msg/JointState, rate: 100}
   powertrain:   {name: /vehicle/powertrain, type: sensor_msgs/msg/JointState, rate: 100}
+  # the production sensors' bus signals (awd_plant/physics/sensors.py): all an ECU reads of the
+  # vehicle; bus joints: steering (position rad), engine (velocity rad/s, effort N*m),
+  # engine_request (effort N*m: the driver's demand before the traction control's cut),
+  # gear (position), abs (position 1 while the ABS acts)
+  wheel_speed_sensors: {name: /sensors/wheel_speeds, type: sensor_msgs/msg/JointState, rate: 100}
+  imu_sensor:   {name: /sensors/imu, type: sensor_msgs/msg/Imu, rate: 100}
+  bus:          {name: /sensors/bus, type: sensor_msgs/msg/JointState, rate: 100}
   diagnostics:  {name: /diagnostics, type: diagnostic_msgs/msg/DiagnosticArray, rate: 1}
 # one topic per clutch pack of the layout ({clutch}: its name in the layout file)
 per_clutch:
   temperature: {name: "/vehicle/clutch/{clutch}/temperature", type: sensor_msgs/msg/Temperature, rate: 10}
+# the topics an ECU subscribes to (awd_ecu/control/frame.py TOPICS): the sensors' bus and the
+# pedals, never the plant's true state
+ecu_inputs: [wheel_speed_sensors, imu_sensor, bus, driver]
+# what the ECU publishes besides its commands: its state estimate (awd_ecu estimation.py),
+# joints speed and lateral_speed (m/s), side_slip (rad), mu, slip_<wheel> (-), in position
+ecu_outputs:
+  estimate: {name: /ecu/estimate, type: sensor_msgs/msg/JointState, rate: 100}
 commands:
   pressure: {name: "/ecu/{actuator}/pressure", type: sensor_msgs/msg/FluidPressure, rate: 100}
   torque:   {name: "/ecu/{actuator}/torque", type: geometry_msgs/msg/WrenchStamped, rate: 100}
-frames: {odom: odom, base_link: base_link}
+frames: {odom: odom, base_link: base_link, imu: imu_link}

@@ -10,3 +10,4 @@ plant:
     control_period: 0.01      # s, [0.001, 1.0]
     physics_dt: 0.001         # s, [0.0001, 0.01]
     lockstep_timeout: 5.0     # wall s to wait for each ECU answer, [0.01, 600]
+    sensors: ""               # production | ideal; '' = the scenario's or vehicle's

@@ -69,3 +69,14 @@ def record(out: Path, scenario: str = "mu_transition", layout: str = "haldex",
     assert main(["run", scenario, "--layout", layout, "--ecu", ecu, "--transport", transport,
                  "--duration", str(duration), "--out", str(out), "--json"]) == 0
     return out
+
+
+def calibration_data(path: Path) -> dict:
+    """An ECU calibration file's fields, its pack's layout path made absolute, ready to be
+    changed and written elsewhere."""
+    import yaml  # noqa: PLC0415
+
+    data = yaml.safe_load(path.read_text())
+    if isinstance(data.get("pack"), dict):
+        data["pack"] = {**data["pack"], "layout": str(path.parent / data["pack"]["layout"])}
+    return data

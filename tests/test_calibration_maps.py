@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from awd_ecu.control.calibration import CalibrationError, Map1D, Map2D, load_calibration
 from awd_ecu.control.hang_on import RANGES, HangOnCalibration
-from conftest import ROOT
+from conftest import ROOT, calibration_data
 
 CAL = ROOT / "config" / "ecu" / "haldex.yaml"
 
@@ -35,7 +35,7 @@ def test_a_2d_map_is_bilinear_in_its_cell_and_clamps_each_input():
 
 
 def _with(tmp_path, **changes):
-    data = yaml.safe_load(CAL.read_text())
+    data = calibration_data(CAL)
     data.update(changes)
     path = tmp_path / "cal.yaml"
     path.write_text(yaml.safe_dump(data))

@@ -120,7 +120,8 @@ def test_the_ecu_temperature_estimate_tracks_the_plant_pack(tmp_path):
     60 s of the thesis's full-throttle μ-transition (slipping at each surface change, cooling
     after): the analysis's RMS error, recomputed here from the bag's two topics (each
     estimate against the plant's latest sample before it), within 15 °C — and, as this
-    model does, within 2 °C, with the pack heating by more than 5 K."""
+    model does, within 2 °C, with the pack heating by more than 4 K (the production law locks
+    the coupling at pull-away, so it slips less than the demonstrator law's 5 K did)."""
     from rosbags.highlevel import AnyReader  # noqa: PLC0415
     from rosbags.typesys import Stores, get_typestore  # noqa: PLC0415
 
@@ -152,4 +153,4 @@ def test_the_ecu_temperature_estimate_tracks_the_plant_pack(tmp_path):
     assert len(errors) >= 50
     assert kpis["clutch_temperature_error_rms_C"] == pytest.approx(rms, abs=1e-3)
     assert rms <= 15.0 and rms <= 2.0
-    assert kpis["peak_pack_temperature_C"] > 45.0
+    assert kpis["peak_pack_temperature_C"] > 44.0

@@ -24,7 +24,8 @@ from conftest import ROOT
 
 TOPICS = {"/clock", "/vehicle/wheel_states", "/vehicle/wheel_slip", "/vehicle/odometry",
           "/vehicle/imu", "/vehicle/driveline", "/driver/inputs", "/vehicle/brakes",
-          "/vehicle/powertrain", "/diagnostics"}
+          "/vehicle/powertrain", "/diagnostics", "/sensors/wheel_speeds", "/sensors/imu",
+          "/sensors/bus"}
 
 
 def test_run_records_a_bag_every_reader_opens(tmp_path):

@@ -15,14 +15,14 @@ from awd_ecu.control.hang_on import HangOnStrategy as HaldexStrategy
 from awd_ecu.control.strategy import ActuatorRange
 from awd_plant.runner.config import load_scenario, load_vehicle
 from awd_plant.runner.direct import run_direct
-from conftest import ROOT
+from conftest import ROOT, calibration_data
 
 CAL = ROOT / "config" / "ecu" / "haldex.yaml"
 ACTS = {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)}
 
 
 def _with(tmp_path, change: dict, drop: str | None = None):
-    data = yaml.safe_load(CAL.read_text())
+    data = calibration_data(CAL)
     data.update(change)
     if drop:
         data.pop(drop)
@@ -151,38 +151,47 @@ def test_at_160_kmh_the_coupling_holds_at_most_a_tenth_of_its_maximum():
     strategy = HaldexStrategy.from_file(ACTS, CAL)
     w = 44.4 / 0.3
     for k in range(300):
-        strategy.step(SensorFrame(stamp=0.01 * (k + 1), throttle=1.0, vx=44.4,
-                                  wheel_speed=(w + 1.0, w + 1.0, w - 1.0, w - 1.0)))
+        strategy.step(SensorFrame(stamp=0.01 * (k + 1), throttle=1.0, engine_request=250.0,
+                                  gear=6, wheel_speed=(w + 1.0, w + 1.0, w - 1.0, w - 1.0)))
     assert strategy.torque <= 0.1 * strategy.calibration.max_torque
     assert strategy.torque > 0.0  # reduced, not switched off
 
 
 def test_the_coupling_opens_within_50_ms_of_the_abs_acting():
     """A full-pedal ABS stop from 100 km/h on dry with haldex and its ECU, the coupling
-    engaged by a launch-like demand before: at the first 10 ms frame whose /vehicle/brakes
-    says the ABS controls a wheel, the ECU commands the coupling open (0 Pa, past its rate
-    limit), and the plant's coupling torque is below 20 N·m within 50 ms of the ABS's first
-    step (the actuator's 10 ms dead time, then its 15 ms release lag)."""
+    engaged by a launch-like demand before, production sensors: at the first 10 ms frame whose
+    bus says the ABS controls a wheel (one bus period late), the ECU commands the coupling
+    open (0 Pa, past its rate limit), and the plant's coupling torque is below 20 N·m within
+    50 ms of the ABS's first step (the bus's 10 ms, the actuator's 10 ms dead time, then its
+    15 ms release lag)."""
     from awd_plant.physics.vehicle import DriverInput  # noqa: PLC0415
-    from awd_plant.runner.build import build_vehicle, coupling_names, default_calibration  # noqa: PLC0415
+    from awd_plant.runner.build import (  # noqa: PLC0415
+        build_sensors,
+        build_vehicle,
+        coupling_names,
+        default_calibration,
+    )
     from awd_plant.runner.direct import apply_commands  # noqa: PLC0415
     from awd_plant.runner.frame import sensor_frame  # noqa: PLC0415
     from awd_plant.runner.plugins import load_ecu_class  # noqa: PLC0415
 
     scenario = load_scenario("abs_stop")
     car = build_vehicle(scenario, "haldex")
+    sensors = build_sensors(car, scenario, 0.01)  # production: the ABS flag 10 ms late
     acts = car.layout.actuators
     core = load_ecu_class()("haldex", {a.name: (a.kind, a.minimum, a.maximum)
                                        for a in acts.values()}, None,
                             default_calibration("haldex"))
+    kiss = core.strategy.calibration.pack.kiss_torque
     names, first, opened, command = coupling_names(car), None, None, None
     while car.time < 4.0 and opened is None:
         t = car.time
         inputs = DriverInput(throttle=0.6 if t < 1.0 else 0.0, brake=0.0 if t < 1.0 else 1.0)
-        frame = sensor_frame(car, names, (inputs.throttle, inputs.brake, inputs.steer))
+        frame = sensor_frame(car, names, (inputs.throttle, inputs.brake, inputs.steer),
+                             sensors)
         answer = core.answer_direct(frame)
-        if first is not None and command is None:
-            command = answer["haldex"]  # the first frame after the ABS began
+        if frame.bus.abs_active and command is None:
+            command = answer["haldex"]  # the first frame whose bus says the ABS acts
         elif first is None:
             assert answer["haldex"] > 0.0 or t < 0.5
         apply_commands(car, answer)
@@ -190,12 +199,17 @@ def test_the_coupling_opens_within_50_ms_of_the_abs_acting():
             car.step(1e-3, inputs)
             if first is None and any(car.abs_active):
                 first = car.time
-                assert abs(car.net.clutch("coupling").torque) > 50.0  # engaged before
+                # engaged before: braking holds it at the kiss point (the pack kept filled)
+                assert abs(car.net.clutch("coupling").torque) >= kiss
             if first is not None and command is not None and \
                     abs(car.net.clutch("coupling").torque) < 20.0:
                 opened = car.time
                 break
-    print(f"ABS from {first:.3f} s; ECU command {command} Pa at the next frame; coupling "
-          f"below 20 N·m {1e3 * (opened - first):.0f} ms after the ABS began")
+    print(f"ABS from {first:.3f} s; ECU command {command} Pa at the frame that reports it; "
+          f"coupling below 20 N·m {1e3 * (opened - first):.0f} ms after the ABS began")
     assert command == 0.0
     assert opened is not None and opened - first <= 0.050
+    # pinned from the end of the period in which the ABS began: the bus's 10 ms, then the
+    # actuator's 10 ms dead time and the pack's release below 20 N·m in 1 ms
+    reported = math.ceil(first / 0.01 - 1e-9) * 0.01
+    assert opened - reported == pytest.approx(0.021, abs=5e-4)

@@ -24,7 +24,7 @@ OMEGA = V / 0.3  # rad/s
 
 
 def _frame(k: int, wheels=(OMEGA,) * 4, **kw) -> SensorFrame:
-    return SensorFrame(stamp=0.01 * (k + 1), wheel_speed=tuple(wheels), vx=V, **kw)
+    return SensorFrame(stamp=0.01 * (k + 1), wheel_speed=tuple(wheels), **kw)
 
 
 def _core(strategy: str = "haldex") -> EcuCore:
@@ -53,12 +53,15 @@ def test_a_single_spike_is_flagged_and_does_not_latch():
     assert cond.condition(_frame(3))[1] == {}  # ... and then it is over
 
 
-def test_real_wheel_spin_is_not_implausible():
-    """An open-differential wheel spinning at 3× the car's speed on split-μ is physics."""
+@pytest.mark.parametrize("spinning", [(0,), (0, 1)], ids=["one wheel", "the front axle"])
+def test_real_wheel_spin_is_not_implausible(spinning):
+    """An open-differential wheel spinning at 3× the car's speed on split-μ, or both front
+    wheels on ice, is physics: the undriven wheels are not "dropping out"."""
     cond = InputConditioner()
     for k in range(20):
         spin = OMEGA * (1.0 + 0.1 * k)  # 667 rad/s² of spin-up
-        _, faults = cond.condition(_frame(k, (spin, OMEGA, OMEGA, OMEGA), throttle=1.0))
+        wheels = tuple(spin if i in spinning else OMEGA for i in range(4))
+        _, faults = cond.condition(_frame(k, wheels, throttle=1.0))
         assert faults == {}
 
 
@@ -132,9 +135,10 @@ def test_every_strategy_commands_finite_in_range_values_for_any_input(name, thro
             step = core.decide
         else:
             step = make_strategy(name, acts, {n: 1e9 for n in acts}, calibration).step
-        for k, (w, th, steer, ax, ay, r, vx) in enumerate(frames):
+        for k, (w, th, steer, ax, ay, r, torque) in enumerate(frames):
             frame = SensorFrame(stamp=0.01 * (k + 1), wheel_speed=(w, w * 1.1, w * 0.9, w),
-                                throttle=th, steering=steer, ax=ax, ay=ay, yaw_rate=r, vx=vx)
+                                throttle=th, steering=steer, ax=ax, ay=ay, yaw_rate=r,
+                                engine_torque=torque, engine_request=torque, gear=k % 8 - 1)
             for actuator, command in step(frame).items():
                 a = acts[actuator]
                 assert math.isfinite(command) and a.minimum <= command <= a.maximum

@@ -28,8 +28,7 @@ def test_first_order_heating_and_cooling():
 
 def test_sustained_slip_derates_before_the_cutoff_then_recovers():
     strategy = HangOnStrategy.from_file(ACTS, ROOT / "config" / "ecu" / "haldex.yaml")
-    slipping = SensorFrame(stamp=0.0, throttle=1.0, wheel_speed=(60.0, 60.0, 20.0, 20.0),
-                           vx=6.0)
+    slipping = SensorFrame(stamp=0.0, throttle=1.0, wheel_speed=(60.0, 60.0, 20.0, 20.0))
     seen_derating = None
     for k in range(60_000):  # up to 10 min at 100 Hz
         strategy.step(SensorFrame(**{**slipping.__dict__, "stamp": 0.01 * (k + 1)}))

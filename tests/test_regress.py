@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from awd_tools.cli import main
-from conftest import ROOT, record
+from conftest import ROOT, calibration_data, record
 
 
 @pytest.fixture(scope="module")
@@ -40,8 +40,8 @@ def test_the_unchanged_ecu_reproduces_the_recording_exactly(bags, capsys, which)
 
 
 def test_a_changed_gain_shows_on_the_actuator_and_fails(bags, capsys, tmp_path):
-    cal = yaml.safe_load((ROOT / "config" / "ecu" / "haldex.yaml").read_text())
-    cal["kp"] = 2 * cal["kp"]
+    cal = calibration_data(ROOT / "config" / "ecu" / "haldex.yaml")
+    cal["max_torque"] = 0.5 * cal["max_torque"]  # the launch on ice holds the maximum
     path = tmp_path / "haldex.yaml"
     path.write_text(yaml.safe_dump(cal))
     code, out = _regress(capsys, bags["lockstep"], "--calibration", path)

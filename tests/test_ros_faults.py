@@ -109,7 +109,8 @@ def test_wheel_brake_commands_reach_the_brakes_and_are_range_checked(plant_and_s
 
 
 def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
-    """A 1 s lockstep mu_transition haldex run whose /vehicle/wheel_states messages pass
+    """A 1 s lockstep mu_transition haldex run whose /sensors/wheel_speeds messages (what the
+    ECU reads of the wheels) pass
     through ``tamper(t, msg)`` (it returns the message to publish, or None to drop it);
     returns the pressure commands [(t, Pa)] and the ECU's statuses [(t, level, message,
     values)] from the bag."""
@@ -118,7 +119,7 @@ def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
     original = PlantNode._publish
 
     def publish(self, key, msg):
-        if key == "wheel_states":  # the node publishes serialized frames: decode to tamper
+        if key == "wheel_speed_sensors":  # the node publishes serialized frames: decode to tamper
             msg = tamper(self.car.time, deserialize_message(msg, JointState))
         if msg is not None:
             original(self, key, msg)
@@ -139,7 +140,7 @@ def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
 
 
 def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, monkeypatch):
-    """/vehicle/wheel_states stops from t = 0.3 s to 0.6 s: the pressure reaches 0 within
+    """/sensors/wheel_speeds stops from t = 0.3 s to 0.6 s: the pressure reaches 0 within
     200 ms of sim time, /diagnostics has an ERROR with code E101, and the command returns."""
     pressure, status = _haldex_run_with_wheel_states(
         tmp_path, monkeypatch, lambda t, msg: None if 0.3 < t < 0.6 else msg)
@@ -147,7 +148,7 @@ def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, mon
     before = [p for t, p in pressure if 0.2 <= t <= 0.3]
     assert min(before) > 1e5  # engaged on ice
     assert all(p == 0.0 for t, p in pressure if 0.5 <= t < 0.6)  # safe within 200 ms
-    assert errors and errors[0][1].startswith("E101 stale wheel_states")
+    assert errors and errors[0][1].startswith("E101 stale wheel_speed_sensors")
     assert 0.3 < errors[0][0] < 0.4
     assert max(p for t, p in pressure if t >= 0.8) > 1e5  # recovered
     from awd_tools.bags.analysis import analyze  # noqa: PLC0415

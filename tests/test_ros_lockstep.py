@@ -121,7 +121,8 @@ def test_a_20_s_run_loses_nothing_and_every_reader_decodes_it(tmp_path):
     kpis = run_lockstep("mu_transition", layout="haldex", ecu="fixed",
                         commands={"haldex": 3e5}, duration=20.0, out=out)
     contract = yaml.safe_load((ROOT / "config" / "contract.yaml").read_text())
-    types = {spec["name"]: spec["type"] for spec in contract["topics"].values()}
+    types = {spec["name"]: spec["type"] for spec in [*contract["topics"].values(),
+                                                     *contract["ecu_outputs"].values()]}
     types["/ecu/haldex/pressure"] = "sensor_msgs/msg/FluidPressure"
     types["/vehicle/clutch/coupling/temperature"] = "sensor_msgs/msg/Temperature"
     for wheel in ("fl", "fr", "rl", "rr"):  # the brakes an ECU may command (this one does not)

@@ -12,6 +12,10 @@ A field may be a lookup table, as production calibrations are:
 Axes have at least two points, strictly increasing and finite; every table value is finite
 and within the field's range. A bad table fails naming the file, the table and the part of it
 (``x``, ``y``, ``z[i]``) with what was expected.
+
+A field may also be a :class:`~awd_ecu.control.clutch_pack.ClutchPack`, written
+``{layout: <driveline file, relative to the calibration>, element: <clutch>}``: the ECU's
+model of the pack it commands is read from the plant's own layout file.
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
 
 import yaml
+
+from .clutch_pack import ClutchPack, ClutchPackError, read_clutch_pack
 
 T = TypeVar("T")
 
@@ -98,6 +104,8 @@ def load_calibration(cls: type[T], path: str | Path,
             values[name] = _map1d(value, where)
         elif kinds[name] is Map2D:
             values[name] = _map2d(value, where)
+        elif kinds[name] is ClutchPack:
+            values[name] = _clutch_pack(value, where, path.parent)
         else:
             values[name] = where.number(value, name)
     return cls(**values)
@@ -144,6 +152,14 @@ class _Where:
             raise self.error(part, f"expected a list of {length} numbers (one per axis "
                                    f"point), got {value!r}")
         return tuple(self.number(v, part) for v in value)
+
+
+def _clutch_pack(value: object, where: _Where, folder: Path) -> ClutchPack:
+    spec = where.keys(value, ("layout", "element"))
+    try:
+        return read_clutch_pack(folder / str(spec["layout"]), str(spec["element"]))
+    except ClutchPackError as exc:
+        raise where.error(where.field, str(exc)) from None
 
 
 def _map1d(value: object, where: _Where) -> Map1D:

@@ -51,6 +51,13 @@ class EcuCore:
         return {**getattr(self.strategy, "status", {}), "safety_factor": self.monitor.factor}
 
     @property
+    def estimate(self) -> dict[str, float]:
+        """The strategy's state estimate (estimation.py: speed, lateral speed, side slip, μ,
+        slips) for /ecu/estimate; empty for a strategy that estimates nothing."""
+        state = getattr(getattr(self.strategy, "estimator", None), "state", None)
+        return state.as_dict() if state is not None else {}
+
+    @property
     def mode(self) -> str:
         """normal, degraded (a substitute input in use) or safe (ramping to the safe state)."""
         return self.monitor.mode
@@ -97,15 +104,13 @@ class EcuCore:
         return self.decide(frame_from_messages(self._last_msgs), set(msgs), stamp)
 
     def answer_direct(self, frame: Any) -> dict[str, float]:
-        """{actuator: command} for the plant's own frame object (the direct transport): the
-        same fields as the messages carry, without building them."""
+        """{actuator: command} for the plant's own frame object (the direct transport): its
+        bus signals and pedals, the same fields as the messages carry, without building
+        them."""
+        bus = frame.bus
         return self.decide(SensorFrame(
-            stamp=frame.stamp, wheel_speed=tuple(frame.wheel_speed),
-            hub_torque=tuple(frame.hub_torque), slip_ratio=tuple(frame.slip_ratio),
-            slip_angle=tuple(frame.slip_angle), vx=frame.vx, vy=frame.vy,
-            yaw_rate=frame.yaw_rate, ax=frame.ax, ay=frame.ay, throttle=frame.throttle,
-            brake=frame.brake, steering=frame.steering,
-            driveline=dict(zip(frame.driveline_names,
-                               zip(frame.driveline_speed, frame.driveline_torque, strict=True),
-                               strict=True)),
-            abs_active=any(frame.abs_active)))
+            stamp=frame.stamp, wheel_speed=tuple(bus.wheel_speed), yaw_rate=bus.yaw_rate,
+            ax=bus.ax, ay=bus.ay, throttle=frame.throttle, brake=frame.brake,
+            steering=bus.steering, engine_speed=bus.engine_speed,
+            engine_torque=bus.engine_torque, engine_request=bus.engine_request, gear=bus.gear,
+            abs_active=bus.abs_active))

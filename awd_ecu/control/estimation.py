@@ -1,16 +1,33 @@
-"""State estimation shared by the strategies (pure; SI units, REP-103).
+"""State estimation shared by the strategies: the vehicle's motion from what a series ECU
+measures (pure; SI units, REP-103: x forward, y left, yaw rate r > 0 turning left).
 
-From one sensor frame per control period h:
+From one sensor frame per control period h (frame.py: wheel-speed sensors, IMU, steering):
 
-* vehicle speed v̂ — a complementary filter: predicted with the measured longitudinal
-  acceleration, v̂⁻ = v̂ + h·a_x, then pulled towards the slowest wheel's ground speed ω·r while
-  driving (the least-slipping wheel) and the fastest while braking, with gain k_v per step;
-* wheel slips κ_i = (ω_i·r − v̂)/max(v̂, v_min);
+* tilt-compensated accelerations: the accelerometer reads the specific force, which the body's
+  pitch and roll tilt into gravity (awd_plant sensors: a_x,m = a_x − g·sin θ, a_y,m = a_y +
+  g·sin φ); with the suspension's gradients θ = −k_θ·a_x and φ = k_φ·a_y (rad per m/s²)
+  a_x = a_x,m/(1 + g·k_θ), a_y = a_y,m/(1 + g·k_φ);
+* each wheel's ground speed seen at the centre of mass: v_i = ω_i·r·cos δ_i + r_z·y_i (δ_i
+  the front wheels' steering angle, y_i = ±B/2 the wheel's lateral position): zero slip
+  makes every v_i the same v_x in a turn;
+* vehicle speed v̂ — for the first ``settle`` periods after a start the wheel reference
+  itself, then a complementary filter: predicted with the acceleration, v̂⁻ = v̂ + h·a_x,
+  then corrected towards the wheel reference v_w (the slowest v_i while driving, the fastest
+  while braking or with the ABS acting: the wheel that slips least) with the gain
+  k = k_v/(1 + (max(s·e, 0)/e_0)²), e = v_w − v̂⁻, s = +1 driving, −1 braking. An innovation
+  in the direction slip would cause (all wheels spinning up, or all locking) is trusted less
+  the larger it is, so v̂ then follows the accelerometer; one the other way is taken at once;
+* wheel slips κ_i = (v_i − v̂)/max(v̂, v_min) (the plant's slip ratio seen at the CG);
+* lateral velocity v̂_y — kinematic integration blended with the linear single-track model:
+  dv̂_y/dt = a_y − r_z·v̂ + (v_y,ss − v̂_y)/τ_y, v_y,ss = r_z·(l_r − m·l_f·v̂²/(L·C_r)) the
+  steady-state lateral velocity at the measured yaw rate (C_r the rear axle's cornering
+  stiffness, N/rad); the model pulls the integration's drift (bias, tilt) away over τ_y, the
+  integration carries the transients; side slip β̂ = atan(v̂_y/max(v̂, v_min));
 * the front-over-rear axle speed difference compensated for cornering: on a slip-free turn the
   front axle centre runs on a larger radius than the rear one by 1/cos δ (Ackermann about the
   rear axle), so Δω_c = ω̄_front·cos δ − ω̄_rear is zero without slip (seed 000 eq. 16);
 * a friction estimate μ̂ = max(μ_min, used friction √(a_x² + a_y²)/g), decaying slowly
-  towards μ_min when the car uses less;
+  towards μ_min when the car uses less (a lower bound of what the road gives);
 * dynamic axle loads F_z,f = m·g·l_r/L − m·a_x·h/L, F_z,r = m·g − F_z,f (N).
 """
 
@@ -26,13 +43,20 @@ G = 9.81
 
 @dataclass(frozen=True)
 class VehicleModel:
-    """What the ECU knows of the car (its calibration): SI units."""
+    """What the ECU knows of the car (its calibration, the thesis car's values): SI units."""
 
     mass: float = 1000.0
     cg_to_front: float = 1.4
     cg_to_rear: float = 1.6
     cg_height: float = 0.5
     wheel_radius: float = 0.3
+    track: float = 1.5
+    # the suspension's tilt per m/s² of acceleration: 1.6 °/g of pitch, 3 °/g of roll
+    pitch_gradient: float = 0.00285  # rad per m/s²
+    roll_gradient: float = 0.00534
+    # the rear axle's cornering stiffness on dry road (the plant's tyre at the static load:
+    # awd_plant.physics.handling.axle_cornering_stiffness gives 65.1 kN/rad)
+    rear_cornering_stiffness: float = 65000.0  # N/rad
 
     @property
     def wheelbase(self) -> float:
@@ -41,12 +65,27 @@ class VehicleModel:
 
 @dataclass
 class Estimate:
-    speed: float = 0.0  # m/s
+    speed: float = 0.0  # v̂, m/s
+    lateral_speed: float = 0.0  # v̂_y, m/s
     slip: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     axle_difference: float = 0.0  # compensated ω̄_front·cos δ − ω̄_rear, rad/s
     mu: float = 0.1
     load_front: float = 0.0  # N
     load_rear: float = 0.0
+    ax: float = 0.0  # tilt-compensated, m/s²
+    ay: float = 0.0
+
+    @property
+    def side_slip(self) -> float:
+        """β̂, rad."""
+        return math.atan2(self.lateral_speed, max(self.speed, 1.0))
+
+    def as_dict(self) -> dict[str, float]:
+        """The signals the ECU publishes on /ecu/estimate (names are the joint names)."""
+        return {"speed": self.speed, "lateral_speed": self.lateral_speed,
+                "side_slip": self.side_slip, "mu": self.mu,
+                **{f"slip_{w}": s for w, s in zip(("fl", "fr", "rl", "rr"), self.slip,
+                                                  strict=True)}}
 
 
 @dataclass
@@ -54,35 +93,65 @@ class Estimator:
     car: VehicleModel
     period: float = 0.01
     speed_gain: float = 0.05  # k_v per control period
+    trust_band: float = 0.2  # e_0, m/s
+    lateral_time: float = 0.5  # τ_y, s
     v_min: float = 1.0  # m/s, slip reference at low speed
     mu_min: float = 0.1
     mu_decay: float = 0.002  # per control period
+    settle: int = 5  # periods after a (re)start in which v̂ is the wheel reference itself
     state: Estimate | None = None
+    _age: int = 0
 
     def reset(self) -> None:
         self.state = None
+        self._age = 0
 
     def update(self, f: SensorFrame) -> Estimate:
-        r, car = self.car.wheel_radius, self.car
-        ground = [w * r for w in f.wheel_speed]
+        car, h = self.car, self.period
+        ax = f.ax / (1.0 + G * car.pitch_gradient)
+        ay = f.ay / (1.0 + G * car.roll_gradient)
+        r, half = f.yaw_rate, 0.5 * car.track
+        cos_d = math.cos(f.steering)
+        scale = car.wheel_radius
+        ground = (f.wheel_speed[0] * scale * cos_d - r * half,
+                  f.wheel_speed[1] * scale * cos_d + r * half,
+                  f.wheel_speed[2] * scale - r * half,
+                  f.wheel_speed[3] * scale + r * half)
+        braking = f.brake > 0.05 or f.abs_active
         prev = self.state
-        if prev is None:
-            speed = max(0.0, min(ground))
-            mu = self.mu_min
+        self._age += 1
+        if prev is None or self._age <= self.settle:
+            # (re)starting: no estimate to doubt the wheels with yet (the tooth wheels need
+            # two edges for a first reading)
+            speed = max(0.0, max(ground) if braking else min(ground))
+            lateral, mu = 0.0, self.mu_min
         else:
-            predicted = prev.speed + self.period * f.ax
-            reference = max(ground) if f.brake > 0.05 else min(ground)
-            speed = max(0.0, predicted + self.speed_gain * (reference - predicted))
-            used = math.hypot(f.ax, f.ay) / G
+            predicted = prev.speed + h * ax
+            if braking:
+                error, sign = max(ground) - predicted, -1.0
+            else:
+                error, sign = min(ground) - predicted, 1.0
+            doubt = max(sign * error, 0.0) / self.trust_band
+            gain = self.speed_gain / (1.0 + doubt * doubt)  # inf for absurd readings: 0
+            speed = max(0.0, predicted + gain * error)
+            steady = r * (car.cg_to_rear - car.mass * car.cg_to_front * speed * speed
+                          / (car.wheelbase * car.rear_cornering_stiffness))
+            lateral = prev.lateral_speed + h * (ay - r * speed
+                                                + (steady - prev.lateral_speed)
+                                                / self.lateral_time)
+            if speed < self.v_min:  # nearly stopped: no lateral motion to speak of
+                lateral = 0.0
+            used = math.hypot(ax, ay) / G
             mu = max(self.mu_min, used, prev.mu - self.mu_decay)
         den = max(speed, self.v_min)
-        slip = tuple((g - speed) / den for g in ground)
         front = 0.5 * (f.wheel_speed[0] + f.wheel_speed[1])
         rear = 0.5 * (f.wheel_speed[2] + f.wheel_speed[3])
         load_front = (car.mass * G * car.cg_to_rear / car.wheelbase
-                      - car.mass * f.ax * car.cg_height / car.wheelbase)
+                      - car.mass * ax * car.cg_height / car.wheelbase)
         load_front = min(max(load_front, 0.0), car.mass * G)
-        self.state = Estimate(speed=speed, slip=slip,  # type: ignore[arg-type]
-                              axle_difference=front * math.cos(f.steering) - rear, mu=mu,
-                              load_front=load_front, load_rear=car.mass * G - load_front)
+        self.state = Estimate(
+            speed=speed, lateral_speed=lateral,
+            slip=tuple((g - speed) / den for g in ground),  # type: ignore[arg-type]
+            axle_difference=front * cos_d - rear, mu=mu, load_front=load_front,
+            load_rear=car.mass * G - load_front, ax=ax, ay=ay)
         return self.state

@@ -7,9 +7,12 @@
 Per control period h, from the estimate (estimation.py), with s = +1 when the front axle is
 the primary one and −1 when it is the rear:
 
-    T_ff  = k_ff · θ · T_drive · F_z,secondary/(F_z,f + F_z,r)   secondary-axle feedforward
-            (N·m): the driver's torque demand (throttle θ × the props' torque at full
-            throttle) shared as the dynamic axle loads
+    T_ff  = f_ff(v̂, |a_y|) · max(T_e, 0) · |i(g)| · F_z,secondary/(F_z,f + F_z,r)
+            secondary-axle feedforward (N·m): the engine torque the driver requests T_e
+            (before any traction-control cut: the coupling is pre-loaded for the demand, not
+            for what the slipping wheels leave) and the gear g from the bus, i(g) the
+            engine-to-propeller-shaft ratio of that gear (a map), shared as the dynamic axle
+            loads and shaped by a map on the speed and lateral acceleration
     e     = max(s·Δω_c − d, 0)                                   primary-axle slip beyond d
     T_fb  = k_p·e + k_i·∫e dt                                   PI, integral frozen at the limits
     T     = T_ff + T_fb, then: launch pre-engagement (v̂ < v_launch and θ > 0.2 ⇒ T ≥ T_launch),
@@ -21,7 +24,8 @@ the primary one and −1 when it is the rear:
     T_CL  = T / i_CL · f_θ                                        i_CL = 1 (Haldex), 5 (ATB);
             f_θ the thermal derating (thermal.py): the pack's slip speed is estimated as
             i_slip × the axle speed difference, its friction power heats the lumped pack
-    p     = T_CL/(μ_k·N·r_eff·A) + p_kiss  for T_CL > 0, else 0   inverse clutch model (Pa)
+    p     = max(T_CL/(μ_k·N·r_eff·A), p_kiss)  for T_CL > 0, else 0   inverse clutch model (Pa)
+            of the pack the layout file defines (clutch_pack.py: the plant's own kiss point)
 
 Δω_c is the front-over-rear speed difference compensated for cornering, so a turning car does
 not engage the coupling for its geometry alone. A frame with a non-finite input gives the safe
@@ -35,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .calibration import Map1D, Map2D, load_calibration
+from .clutch_pack import ClutchPack
 from .estimation import Estimator, VehicleModel
 from .frame import SensorFrame
 from .strategy import ActuatorRange, require_calibration, single_actuator
@@ -45,8 +50,8 @@ from .thermal import ClutchThermal, ThermalParams
 class HangOnCalibration:
     primary_front: float  # 1: front-driven (the clutch feeds the rear), 0: rear-driven
     torque_ratio: float  # secondary-axle torque per unit of clutch torque (1 Haldex, 5 ATB)
-    drive_torque: float  # N·m at the propeller shafts at full throttle
-    feedforward_gain: float  # -
+    feedforward: Map2D  # f_ff(v̂ m/s, |a_y| m/s²), -
+    gear_ratio: Map1D  # i(gear): engine speed per propeller-shaft speed, by gear number
     kp: float  # N·m per rad/s of compensated front-over-rear speed difference
     ki: float  # N·m per rad
     deadband: float  # rad/s
@@ -57,11 +62,7 @@ class HangOnCalibration:
     speed_factor: Map1D  # f_speed(v̂ m/s), 0…1
     brake_attenuation: float  # -
     rate_limit: float  # N·m/s
-    mu_kinetic: float  # the coupling's pack, for the inverse clutch model
-    surfaces: float
-    effective_radius: float  # m
-    piston_area: float  # m²
-    kiss_pressure: float  # Pa
+    pack: ClutchPack  # the coupling's pack, for the inverse clutch model
     slip_ratio: float  # clutch slip speed per rad/s of axle speed difference (-)
     thermal_capacity: float  # J/K
     thermal_resistance: float  # K/W
@@ -73,12 +74,11 @@ class HangOnCalibration:
 
 RANGES = {
     "primary_front": (0.0, 1.0), "torque_ratio": (0.1, 20.0),
-    "drive_torque": (0.0, 2e4), "feedforward_gain": (0.0, 2.0), "kp": (0.0, 1e4),
+    "feedforward": (0.0, 2.0), "gear_ratio": (-50.0, 50.0), "kp": (0.0, 1e4),
     "ki": (0.0, 1e5), "deadband": (0.0, 50.0), "max_torque": (0.0, 1e4),
     "launch_speed": (0.0, 30.0), "launch_torque": (0.0, 1e4), "turn_factor": (0.0, 1.0),
     "speed_factor": (0.0, 1.0), "brake_attenuation": (0.0, 1.0), "rate_limit": (1.0, 1e6),
-    "mu_kinetic": (0.01, 1.0), "surfaces": (1.0, 100.0), "effective_radius": (0.005, 1.0),
-    "piston_area": (1e-5, 1.0), "kiss_pressure": (0.0, 1e6), "slip_ratio": (0.0, 100.0),
+    "pack": (0.0, 0.0), "slip_ratio": (0.0, 100.0),
     "thermal_capacity": (1.0, 1e7), "thermal_resistance": (1e-4, 10.0),
     "ambient_temperature": (-40.0, 80.0), "derate_temperature": (0.0, 500.0),
     "cutoff_temperature": (0.0, 600.0), "recover_temperature": (-40.0, 500.0),
@@ -131,7 +131,7 @@ class HangOnStrategy:
     def step(self, frame: SensorFrame) -> dict[str, float]:
         c, h = self.calibration, self.period
         values = (*frame.wheel_speed, frame.throttle, frame.brake, frame.steering, frame.ax,
-                  frame.ay)
+                  frame.ay, frame.yaw_rate, frame.engine_request)
         if not all(math.isfinite(v) for v in values):
             # implausible input: the safe state (coupling open), estimates restarted
             self.reset()
@@ -142,7 +142,8 @@ class HangOnStrategy:
         secondary = est.load_rear if front_primary else est.load_front
         share = secondary / total if total > 0.0 else 0.0
         throttle = min(max(frame.throttle, 0.0), 1.0)
-        torque = c.feedforward_gain * throttle * c.drive_torque * share
+        drive = max(frame.engine_request, 0.0) * abs(c.gear_ratio(frame.gear))
+        torque = c.feedforward(est.speed, abs(est.ay)) * drive * share
         sign = 1.0 if front_primary else -1.0
         error = max(sign * est.axle_difference - c.deadband, 0.0)
         feedback = c.kp * error + c.ki * self.integral
@@ -159,10 +160,8 @@ class HangOnStrategy:
         self.torque = min(max(torque, self.torque - step), self.torque + step)
         if frame.abs_active:  # the ABS controls a wheel: the coupling opens at once
             self.torque, self.integral = 0.0, 0.0
-        per_pa = c.mu_kinetic * c.surfaces * c.effective_radius * c.piston_area
         slip = c.slip_ratio * abs(est.axle_difference)
         derating = self.thermal.update(self.torque / c.torque_ratio * slip, h)
         self.torque *= derating
-        clutch = self.torque / c.torque_ratio
-        pressure = clutch / per_pa + c.kiss_pressure if clutch > 0.0 else 0.0
+        pressure = c.pack.pressure(self.torque / c.torque_ratio)
         return {self.actuator.name: self.actuator.clamp(pressure)}

@@ -5,7 +5,7 @@ the strategy may use and the faults found, each ``code → (severity, descriptio
 severity 1 (WARN: degraded, a substitute value is used) or 2 (ERROR: the safety monitor ramps
 the commands to the safe state).
 
-Scalar inputs (speeds, accelerations, yaw rate, pedals, steering, hub torques, slips): a
+Scalar inputs (accelerations, yaw rate, pedals, steering, engine speed and torque): a
 non-finite value or one outside its physical range (``SCALAR_RANGES``) is rejected and the last
 valid value held — E109, WARN; held longer than ``hold_max`` it is stale — E110, ERROR.
 
@@ -16,10 +16,12 @@ Wheel speeds ω_i (rad/s). Wheel i is implausible when
   The bound is the largest angular acceleration the wheel can have, (drive + brake torque) /
   wheel inertia, with margin: the plant's scenarios reach 810 rad/s² (tight turn spin-up), the
   default is 5000 rad/s²;
-* it drops out: not braking, v_x > ``dropout_speed`` and ω_i·r < ``dropout_ratio``·v_x. A
-  wheel on a driven, unbraked car cannot run much slower than the ground (a spinning wheel
-  runs faster, so a spread check against the other wheels would flag real wheel spin on an
-  open differential; the plant reaches 112 m/s of spread on split-μ launch).
+* it drops out: not braking, v_g > ``dropout_speed`` and ω_i·r < ``dropout_ratio``·v_g, v_g
+  the slowest of the other three wheels' ground speeds (the ECU has no true speed). A wheel
+  on a driven, unbraked car cannot run much slower than the ground, and the others all run
+  at least at it (a spinning wheel runs faster, so a spread check against the fastest wheel
+  would flag real wheel spin on an open differential; the plant reaches 112 m/s of spread on
+  split-μ launch, and both front wheels spin together on ice).
 
 One implausible wheel is replaced by its axle partner (E107, WARN: degraded); two or more leave
 no trustworthy slip signal (E108, ERROR). ω_i,prev is the previous finite reading and h is
@@ -39,21 +41,24 @@ from .frame import WHEELS, SensorFrame
 WARN, ERROR = 1, 2
 
 SCALAR_RANGES: dict[str, tuple[float, float]] = {
-    "vx": (-100.0, 100.0),  # m/s
-    "vy": (-50.0, 50.0),
     "yaw_rate": (-10.0, 10.0),  # rad/s
     "ax": (-50.0, 50.0),  # m/s²
     "ay": (-50.0, 50.0),
     "throttle": (0.0, 1.0),
     "brake": (0.0, 1.0),
     "steering": (-1.0, 1.0),  # rad
+    "engine_speed": (-100.0, 1500.0),  # rad/s
+    "engine_torque": (-2e3, 5e3),  # N·m
+    "engine_request": (-2e3, 5e3),
 }
-VECTOR_RANGES: dict[str, tuple[float, float]] = {
-    "hub_torque": (-2e4, 2e4),  # N·m
-    "slip_ratio": (-1e3, 1e3),
-    "slip_angle": (-math.pi / 2, math.pi / 2),  # rad
-}
+VECTOR_RANGES: dict[str, tuple[float, float]] = {}
 PARTNER = (1, 0, 3, 2)  # the other wheel on the same axle
+
+
+def _others(speeds: tuple[float, ...], i: int) -> float:
+    """The slowest of the other three wheels' speeds: on an unbraked car no wheel runs much
+    slower than the ground, so it bounds the ground speed (spinning wheels run faster)."""
+    return min(s for j, s in enumerate(speeds) if j != i)
 
 
 def _in_range(value: float, lo: float, hi: float) -> bool:
@@ -173,9 +178,10 @@ class InputConditioner:
             elif self._wheels is not None and h is not None and h > 0.0 and (
                     abs(w - self._wheels[i]) > lim.wheel_accel_max * h):
                 bad[i] = f"jump of {w - self._wheels[i]:+.1f} rad/s in {h * 1e3:.0f} ms"
-            elif (f.brake < 0.05 and f.vx > lim.dropout_speed
-                  and w * lim.wheel_radius < lim.dropout_ratio * f.vx):
-                bad[i] = f"{w * lim.wheel_radius:.1f} m/s at {f.vx:.1f} m/s"
+            elif f.brake < 0.05 and (ground := _others(f.wheel_speed, i) * lim.wheel_radius
+                                     ) > lim.dropout_speed and (
+                    w * lim.wheel_radius < lim.dropout_ratio * ground):
+                bad[i] = f"{w * lim.wheel_radius:.1f} m/s with the others at {ground:.1f} m/s"
         wheels = list(f.wheel_speed)
         if len(bad) == 1:
             (i, _), = bad.items()

@@ -14,8 +14,7 @@ from dataclasses import dataclass, field
 
 from .plausibility import ERROR, WARN
 
-CODES = {"wheel_states": "E101", "wheel_slip": "E102", "odometry": "E103", "imu": "E104",
-         "driveline": "E105", "driver": "E106"}
+CODES = {"wheel_speed_sensors": "E101", "imu_sensor": "E104", "bus": "E105", "driver": "E106"}
 MODES = {0: "normal", WARN: "degraded", ERROR: "safe"}
 
 

@@ -8,13 +8,15 @@
     M_z   = I_ff·dr_ref/dt + k_p·e + k_i·∫e dt                  yaw moment demand (N·m): the
             feedforward asks for the yaw acceleration the reference changes by (I_ff ≈ the
             yaw inertia); the integral is frozen while the actuator saturates (anti-windup)
-    β     = atan(v_y/v_x); beyond β_max the demand fades to 0 over β_band (side-slip guard)
+    β̂     = the estimated side slip (estimation.py: the ECU has no true v_y); beyond β_max the
+            demand fades to 0 over β_band (side-slip guard)
     u     = M_z / m_u                                          actuator torque (N·m): m_u is
             the yaw moment one N·m of actuator torque makes — on a rear left/right axle
             (track B, wheel radius r, gain k) m_u = k·B/r; on a front/rear biasing transfer
             case (tv_tc, eq. 2-21/2-22) it is the small, speed-dependent effect of moving drive
             torque between the axles, calibrated as a constant
-Below 2 m/s nothing is commanded. A frame with a non-finite input gives u = 0.
+v is the estimated speed v̂ and r the gyro's yaw rate. Below 2 m/s nothing is commanded. A
+frame with a non-finite input gives u = 0.
 """
 
 from __future__ import annotations
@@ -90,13 +92,12 @@ class TorqueVectoringStrategy:
 
     def step(self, frame: SensorFrame) -> dict[str, float]:
         c = self.calibration
-        values = (frame.vx, frame.vy, frame.yaw_rate, frame.steering, frame.ax, frame.ay,
-                  *frame.wheel_speed)
+        values = (frame.yaw_rate, frame.steering, frame.ax, frame.ay, *frame.wheel_speed)
         if not all(math.isfinite(v) for v in values):
             self.reset()
             return {self.actuator.name: self.actuator.clamp(0.0)}
         est = self.estimator.update(frame)
-        v = max(frame.vx, 0.0)
+        v = est.speed
         if v < 2.0:
             self.integral = 0.0
             return {self.actuator.name: self.actuator.clamp(0.0)}
@@ -107,7 +108,7 @@ class TorqueVectoringStrategy:
         error = self.reference - frame.yaw_rate
         rate = (self.reference - previous) / self.period
         moment = c.feedforward_inertia * rate + c.kp * error + c.ki * self.integral
-        beta = math.atan2(frame.vy, max(frame.vx, 0.1))
+        beta = est.side_slip
         if abs(beta) > c.beta_max:
             moment *= max(0.0, 1.0 - (abs(beta) - c.beta_max) / c.beta_band)
         moment = max(-c.max_moment, min(c.max_moment, moment))

@@ -7,9 +7,10 @@ Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descr
     fixed_values (the fixed strategy's commands, parallel to actuator_names).
 It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
-same stamp and ``frame_id`` = "<strategy>:<number of commands>": the lockstep plant waits for
-the ack and that many commands. ``/diagnostics`` reports the strategy at 1 Hz of
-sim time, and at once when the set of faults changes (EcuCore.diagnostic).
+same stamp and ``frame_id`` = "<strategy>:<number of commands>" (before it, the strategy's
+state estimate on ``/ecu/estimate``, sensor_msgs/JointState: one joint per signal): the
+lockstep plant waits for the ack and that many commands. ``/diagnostics`` reports the
+strategy at 1 Hz of sim time, and at once when the set of faults changes (EcuCore.diagnostic).
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
@@ -35,19 +35,17 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
 from awd_ecu.control.core import EcuCore
-from awd_ecu.control.frame import seconds
+from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
 
 from .messages import command_message
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
-SENSORS = {"wheel_states": ("/vehicle/wheel_states", JointState),
-           "wheel_slip": ("/vehicle/wheel_slip", JointState),
-           "odometry": ("/vehicle/odometry", Odometry),
-           "imu": ("/vehicle/imu", Imu),
-           "driveline": ("/vehicle/driveline", JointState),
-           "driver": ("/driver/inputs", JointState)}
+_TYPES = {"sensor_msgs/msg/JointState": JointState, "sensor_msgs/msg/Imu": Imu}
+# what the ECU subscribes to: the production sensors' bus and the pedals (frame.TOPICS),
+# never the plant's true state (/vehicle/odometry, /vehicle/wheel_slip ...)
+SENSORS = {key: (name, _TYPES[kind]) for key, (name, kind) in TOPICS.items()}
 
 
 class EcuParameterError(ValueError):
@@ -91,6 +89,7 @@ class EcuNode(Node):
             f"/ecu/{n}/{'torque' if k == 'torque' else 'pressure'}", QOS)
             for n, (k, _, _) in actuators.items()}
         self.ack = self.create_publisher(Header, "/ecu/ack", QOS)
+        self.estimate = self.create_publisher(JointState, "/ecu/estimate", QOS)
         self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", QOS)
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
@@ -152,6 +151,10 @@ class EcuNode(Node):
                   for name, value in self.core.answer_values(frame, seconds(stamp)).items()}
         for name, msg in answer.items():
             self.pub[name].publish(msg)
+        estimate = self.core.estimate
+        if estimate:
+            self.estimate.publish(JointState(header=Header(stamp=stamp), name=list(estimate),
+                                             position=list(estimate.values())))
         # topics are not ordered among themselves: the ack says how many commands to expect
         self.ack.publish(Header(stamp=stamp, frame_id=f"{self.core.strategy.name}:{len(answer)}"))
         self.answered += 1

@@ -50,6 +50,7 @@ from .energy import VehicleLedger
 from .engine import GenericEngine, TorqueConverter
 from .gearbox import GearboxParams, ShiftControl, gear_speeds, gearbox_parts
 from .road import Road
+from .sensors import SensorParams
 from .steering import SteeringCompliance, ackermann
 from .suspension import SuspensionParams
 from .traction_control import TractionControl, TractionControlParams
@@ -95,6 +96,8 @@ class VehicleParams:
     suspension: SuspensionParams = field(default_factory=SuspensionParams)
     compliance: ComplianceParams = field(default_factory=ComplianceParams)
     steering: SteeringCompliance = field(default_factory=SteeringCompliance)
+    # what the ECU's sensors make of the car (sensors.py); the plant's runners sample them
+    sensors: SensorParams = field(default_factory=SensorParams)
 
     @property
     def wheelbase(self) -> float:

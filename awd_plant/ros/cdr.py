@@ -18,6 +18,7 @@ import math
 import struct
 from typing import Any
 
+from awd_plant.physics.sensors import BusSample
 from awd_plant.runner.frame import Frame
 
 from .contract import CLUTCH_TEMPERATURE
@@ -113,14 +114,19 @@ def odometry(t: float, frame_id: str, child_frame_id: str, x: float, y: float,
     return bytes(w.buf)
 
 
-def imu(t: float, frame_id: str, attitude: tuple[float, float, float],
+def imu(t: float, frame_id: str, attitude: tuple[float, float, float] | None,
         rates: tuple[float, float, float], ax: float, ay: float, az: float) -> bytes:
     """sensor_msgs/msg/Imu: orientation (roll, pitch, yaw), angular velocity (roll, pitch,
-    yaw rate) and the linear acceleration; covariances zero."""
+    yaw rate) and the linear acceleration; covariances zero. ``attitude`` None: a sensor
+    without orientation (identity, orientation_covariance[0] = −1, as REP-145 asks)."""
     w = _Writer()
     w.header(t, frame_id)
-    w.doubles(quaternion(*attitude))
-    w.doubles(_ZEROS_9)
+    if attitude is None:
+        w.doubles((0.0, 0.0, 0.0, 1.0))
+        w.doubles((-1.0, *_ZEROS_9[1:]))
+    else:
+        w.doubles(quaternion(*attitude))
+        w.doubles(_ZEROS_9)
     w.doubles(rates)
     w.doubles(_ZEROS_9)
     w.doubles((ax, ay, az))
@@ -173,7 +179,7 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
     signals (``engine``: velocity = speed rad/s, effort = brake torque N·m; ``gear``: position =
     the gear, 0 neutral; ``tcs``: position = the engine traction control's throttle cut 0…1),
     the brake system (:func:`frame_brakes`), each clutch pack's temperature (°C) under
-    ``clutch_temperature:<name>``."""
+    ``clutch_temperature:<name>``; and the production sensors' bus (:func:`bus_messages`)."""
     t, wheels, frames = frame.stamp, contract["wheels"], contract["frames"]
     n_dl = len(frame.driveline_names)
     attitude = (frame.roll, frame.pitch, frame.yaw)
@@ -198,6 +204,27 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
                               [*frame.brake_pressure, *map(float, frame.abs_active),
                                *map(float, frame.edl_active)], [0.0] * 12,
                               [*frame.brake_torque, *[0.0] * 8]),
+        **bus_messages(t, frame.bus, contract),
         **{f"{CLUTCH_TEMPERATURE}{name}": temperature(t, value)
            for name, value in zip(frame.clutch_names, frame.clutch_temperature, strict=True)},
+    }
+
+
+BUS_JOINTS = ["steering", "engine", "engine_request", "gear", "abs"]
+
+
+def bus_messages(t: float, bus: BusSample, contract: dict[str, Any]) -> dict[str, bytes]:
+    """The production sensors' topics: the wheel speeds (velocity rad/s), the IMU (yaw rate
+    rad/s and the specific force m/s², no orientation; gravity on z) and the bus
+    (``BUS_JOINTS``: steering position rad, engine velocity rad/s and effort N·m, the
+    driver's engine torque request effort N·m, gear position, abs position 1/0)."""
+    return {
+        "wheel_speed_sensors": joint_state(t, contract["wheels"], [0.0] * 4,
+                                           list(bus.wheel_speed), [0.0] * 4),
+        "imu_sensor": imu(t, contract["frames"]["imu"], None, (0.0, 0.0, bus.yaw_rate), bus.ax,
+                          bus.ay, 9.81),
+        "bus": joint_state(t, BUS_JOINTS, [bus.steering, 0.0, 0.0, float(bus.gear),
+                                           float(bus.abs_active)],
+                           [0.0, bus.engine_speed, 0.0, 0.0, 0.0],
+                           [0.0, bus.engine_torque, bus.engine_request, 0.0, 0.0]),
     }

@@ -18,9 +18,10 @@ def load_contract() -> dict[str, Any]:
 
 def topic(contract: dict[str, Any], key: str) -> tuple[str, str]:
     """(topic name, type) of a frame message's key: a ``topics`` entry of the contract, or
-    ``clutch_temperature:<clutch>`` for a pack's temperature topic."""
+    ``clutch_temperature:<clutch>`` for a pack's temperature topic, or an ``ecu_outputs``
+    entry."""
     if key.startswith(CLUTCH_TEMPERATURE):
         spec = contract["per_clutch"]["temperature"]
         return spec["name"].format(clutch=key[len(CLUTCH_TEMPERATURE):]), spec["type"]
-    spec = contract["topics"][key]
+    spec = contract["topics"].get(key) or contract["ecu_outputs"][key]
     return spec["name"], spec["type"]

@@ -109,14 +109,15 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         else:
             nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params))
         if out is not None:
-            topics = dict(topic(plant.contract, key) for key in plant.topic_keys)
+            topics = dict(topic(plant.contract, key) for key in [*plant.topic_keys,
+                                                                 *plant.contract["ecu_outputs"]])
             for name, act in plant.commandable.items():
                 kind = "torque" if act.kind == "torque" else "pressure"
                 topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
             meta = run_metadata(plant.scenario, car, ecu, transport,
                                 calibration or default_calibration(ecu),
-                                processes=str(processes))
+                                processes=str(processes), sensors=plant.sensors.params.mode)
             recorder = RecorderNode(out, topics, meta, context=ctx)
             nodes.append(recorder)
         executor = events_executor(ctx)
@@ -188,7 +189,6 @@ def _ros_value(value: object) -> str:
     return repr(float(value)) if isinstance(value, float) else str(value)
 
 
-SENSOR_KEYS = ("wheel_states", "wheel_slip", "odometry", "imu", "driveline", "driver")
 
 
 def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderNode | None,
@@ -196,11 +196,13 @@ def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderN
     """Wait until every sensor topic has the ECU (and the recorder) subscribed, and the ECU's
     command and ack publishers reach the plant: with volatile durability a message sent
     before its subscriber matched is lost (no sleeping: spin and check)."""
-    wanted = 2 if recorder is not None else 1
+    recording = 1 if recorder is not None else 0
+    inputs = set(plant.contract["ecu_inputs"])
     commands = [plant.command_topic(a) for a in plant.actuators]
     deadline = time.monotonic() + timeout
     while True:
-        ok = all(plant.pub[k].get_subscription_count() >= wanted for k in SENSOR_KEYS)
+        ok = all(plant.pub[k].get_subscription_count() >= recording + (k in inputs)
+                 for k in plant.topic_keys)
         ok = ok and plant.count_publishers("/ecu/ack") >= 1
         ok = ok and all(plant.count_publishers(t) >= 1 for t in commands)
         if ok:

@@ -6,7 +6,8 @@ and what is allowed:
 
     scenario (string), layout (string, '' = the scenario's), vehicle (string, ''),
     ecu (string: an installed strategy, the command source named in the bag), duration (s,
-    0 = the scenario's), control_period (s), physics_dt (s), lockstep_timeout (s)
+    0 = the scenario's), control_period (s), physics_dt (s), lockstep_timeout (s),
+    sensors (production | ideal, '' = the scenario's or vehicle's)
 
 Each :meth:`tick` advances one control period (``control_period / physics_dt`` physics steps),
 then publishes ``/clock`` and the sensor frame stamped with the new sim time (topic contract,
@@ -36,7 +37,13 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Header
 
-from awd_plant.runner.build import build_vehicle, coupling_names, reference_understeer
+from awd_plant.physics.sensors import MODES as SENSOR_MODES
+from awd_plant.runner.build import (
+    build_sensors,
+    build_vehicle,
+    coupling_names,
+    reference_understeer,
+)
 from awd_plant.runner.config import load_scenario, scenario_names
 from awd_plant.runner.driver import Driver
 from awd_plant.runner.frame import sensor_frame
@@ -102,9 +109,16 @@ class PlantNode(Node):
                                        "physics step in s")
         self.lockstep_timeout = _float_param(self, "lockstep_timeout", 5.0, 0.01, 600.0,
                                              "wall seconds to wait for the ECU's answer")
+        sensors = _choice_param(self, "sensors", "", ["", *SENSOR_MODES],
+                                "production | ideal sensors; '' = the scenario's or vehicle's")
         self.substeps = max(1, round(self.control_period / self.physics_dt))
         self.scenario = load_scenario(scenario)
         self.car = build_vehicle(self.scenario, layout or None, vehicle or None)
+        try:
+            self.sensors = build_sensors(self.car, self.scenario, self.control_period,
+                                         sensors or None)
+        except ValueError as exc:
+            raise ParameterError(f"parameter 'control_period': {exc}") from None
         self.driver = Driver(self.scenario, self.car.params.wheelbase)
         self.duration = duration or self.scenario.duration
         self.ticks = round(self.duration / self.control_period)
@@ -196,7 +210,7 @@ class PlantNode(Node):
         self.car.advance(self.physics_dt, inputs, self.substeps)
         self.tick_count += 1
         frame = sensor_frame(self.car, self.couplings,
-                             (inputs.throttle, inputs.brake, inputs.steer))
+                             (inputs.throttle, inputs.brake, inputs.steer), self.sensors)
         record_frame(self.series, frame)
         for key, data in frame_messages(frame, self.contract).items():
             self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
@@ -229,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
                       file=sys.stderr)
                 return 1
             executor.spin_once(timeout_sec=0.05)
-        while node.pub["wheel_states"].get_subscription_count() == 0:
+        while node.pub["wheel_speed_sensors"].get_subscription_count() == 0:
             executor.spin_once(timeout_sec=0.05)
         try:
             drive_lockstep(executor, node, node.lockstep_timeout)

@@ -115,6 +115,13 @@ class BagRecorder:
                     else cdr.fluid_pressure(t, value))
             self._write_raw(f"cmd:{act}", data, t)
 
+    def write_estimate(self, t: float, values: dict[str, float]) -> None:
+        """The ECU's state estimate for the frame stamped t (/ecu/estimate: one joint per
+        signal, the value in position)."""
+        names = list(values)
+        self._write_raw("estimate", cdr.joint_state(t, names, [values[n] for n in names],
+                                                    [0.0] * len(names), [0.0] * len(names)), t)
+
     def write_diagnostics(self, t: float, name: str, level: int, message: str,
                           values: dict[str, str] | None = None) -> None:
         """One /diagnostics status (the plant's own, or the ECU's on the direct transport)."""

@@ -11,6 +11,7 @@ from pathlib import Path
 from awd_plant.physics.brakes import BrakeTractionControl
 from awd_plant.physics.driveline.elements import Clutch
 from awd_plant.physics.handling import understeer_gradient
+from awd_plant.physics.sensors import SensorSuite
 from awd_plant.physics.traction_control import TractionControl
 from awd_plant.physics.tyre import load_surfaces
 from awd_plant.physics.vehicle import Vehicle
@@ -36,6 +37,13 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
     if scenario.edl is not None:
         car.edl = BrakeTractionControl(scenario.edl)
     return car
+
+
+def build_sensors(car: Vehicle, scenario: Scenario, period: float,
+                  mode: str | None = None) -> SensorSuite:
+    """The car's sensors and bus at the control period (s): the vehicle's own sensors, in
+    ``mode`` (production | ideal) when given, else the scenario's, else the vehicle's."""
+    return SensorSuite(car.params.sensors.with_mode(mode or scenario.sensors), period)
 
 
 def reference_understeer(car: Vehicle) -> float:

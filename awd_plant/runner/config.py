@@ -22,6 +22,8 @@ from awd_plant.physics.driveline.layout import Fields, LayoutError
 from awd_plant.physics.engine import GenericEngine, TorqueConverter
 from awd_plant.physics.gearbox import GearboxParams
 from awd_plant.physics.road import Road, Segment
+from awd_plant.physics.sensors import MODES as SENSOR_MODES
+from awd_plant.physics.sensors import SensorParams
 from awd_plant.physics.steering import SteeringCompliance
 from awd_plant.physics.suspension import SuspensionParams, check_stable
 from awd_plant.physics.traction_control import TractionControlParams
@@ -122,6 +124,33 @@ def _compliance(c: Fields) -> ComplianceParams:
     return params
 
 
+def _sensors(s: Fields) -> SensorParams:
+    d = SensorParams()
+    accel = s.raw("accel_bias", list(d.accel_bias))
+    if not (isinstance(accel, list) and len(accel) == 2):
+        raise s.error("accel_bias", f"expected [b_x, b_y] in m/s^2, got {accel!r}")
+    bias = Fields({"x": accel[0], "y": accel[1]}, s.source, f"{s.element}.accel_bias",
+                  s.context)
+    params = SensorParams(
+        mode=s.text("mode", d.mode, SENSOR_MODES),
+        teeth=s.integer("teeth", d.teeth, lo=4),
+        pitch_error=s.number("pitch_error", u.DIMENSIONLESS, d.pitch_error, lo=0.0, hi=0.1),
+        edge_jitter=s.number("edge_jitter", u.TIME, d.edge_jitter, lo=0.0, hi=1e-3),
+        edge_timeout=s.number("edge_timeout", u.TIME, d.edge_timeout, lo=0.0, lo_open=True,
+                              hi=10.0),
+        latency=s.number("latency", u.TIME, d.latency, lo=0.0, hi=1.0),
+        accel_noise=s.number("accel_noise", u.ACCELERATION, d.accel_noise, lo=0.0, hi=10.0),
+        accel_bias=(bias.number("x", u.ACCELERATION, lo=-5.0, hi=5.0),
+                    bias.number("y", u.ACCELERATION, lo=-5.0, hi=5.0)),
+        gyro_noise=s.number("gyro_noise", u.SPEED, d.gyro_noise, lo=0.0, hi=1.0),
+        gyro_bias=s.number("gyro_bias", u.SPEED, d.gyro_bias, lo=-1.0, hi=1.0),
+        steering_resolution=s.number("steering_resolution", u.ANGLE, d.steering_resolution,
+                                     lo=0.0, hi=0.1),
+        seed=s.integer("seed", d.seed, lo=0))
+    s.finish()
+    return params
+
+
 def _suspension(s: Fields) -> SuspensionParams:
     d = SuspensionParams()
 
@@ -197,6 +226,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
     t.finish()
     suspension = _suspension(_section(f, "suspension", "the suspension"))
     compliance = _compliance(_section(f, "compliance", "the driveline compliance"))
+    sensors = _sensors(_section(f, "sensors", "the production sensors"))
     st = _section(f, "steering", "the steering")
     steering = SteeringCompliance(
         trail=st.number("trail", u.LENGTH, 0.0, lo=0.0, hi=0.2),
@@ -251,7 +281,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
         initial_engine_speed=initial_speed, overall_ratio=overall,
         gearbox_efficiency=gear_eta, brake_torque_front=brake_front,
         brake_torque_rear=brake_rear, clutch_thermal=thermal, gearbox=gearbox,
-        suspension=suspension, steering=steering, compliance=compliance)
+        suspension=suspension, steering=steering, compliance=compliance, sensors=sensors)
     f.raw("description", "")
     f.finish()
     if gearbox is not None and max(gearbox.up_speed[1], gearbox.kickdown_speed) \
@@ -306,6 +336,7 @@ class Scenario:
     traction_control: TractionControlParams | None = None  # the engine's TCS: off by default
     abs: bool = True  # the brake system's ABS (production cars have it)
     edl: EdlParams | None = None  # the brake traction control: off by default
+    sensors: str | None = None  # production | ideal; None: the vehicle's own (sensors.mode)
 
 
 def _table(f: Fields, key: str, dim: u.Dimension, default: Table | None,
@@ -436,6 +467,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         abs=_switch(d, "abs", True),
         edl=_controller(d, "edl", "the brake traction control", EdlParams, EDL_RANGES),
         commands=dict(f.raw("commands", {}) or {}),
+        sensors=f.text("sensors", None, SENSOR_MODES) if f.has("sensors") else None,
         digest=hashlib.sha256(text.encode()).hexdigest()[:16],
     )
     initial = _section(f, "initial", "the initial state")

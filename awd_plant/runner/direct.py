@@ -19,6 +19,7 @@ from typing import Protocol
 from awd_plant.physics.vehicle import Vehicle
 
 from .build import (
+    build_sensors,
     build_vehicle,
     coupling_names,
     default_calibration,
@@ -35,7 +36,8 @@ from .series import RunSeries, kpi_summary, record_frame
 class FrameRecorder(Protocol):
     """Where a direct run's messages go: opened with the run's metadata and its actuators
     ({name: "pressure" | "torque"}) once the vehicle is built, then given every frame, the
-    commands answering it and the ECU's status, and closed (also on an error or Ctrl-C)."""
+    commands answering it, the ECU's estimate and status, and closed (also on an error or
+    Ctrl-C)."""
 
     path: Path
 
@@ -44,6 +46,8 @@ class FrameRecorder(Protocol):
     def write_frame(self, frame: Frame) -> None: ...
 
     def write_commands(self, t: float, commands: dict[str, float]) -> None: ...
+
+    def write_estimate(self, t: float, values: dict[str, float]) -> None: ...
 
     def write_diagnostics(self, t: float, name: str, level: int, message: str,
                           values: dict[str, str] | None = None) -> None: ...
@@ -71,10 +75,13 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                control_period: float = 0.01,
                progress: Callable[[float, float], None] | None = None,
                series: RunSeries | None = None,
-               calibration: str | None = None) -> dict[str, object]:
+               calibration: str | None = None,
+               sensors: str | None = None) -> dict[str, object]:
     """Run a scenario headless; record it to ``recorder`` when given; return the KPI summary
-    (and fill ``series`` with the per-tick time series when given)."""
+    (and fill ``series`` with the per-tick time series when given). ``sensors``: production |
+    ideal (None: the scenario's, else the vehicle's)."""
     car = build_vehicle(scenario, layout, vehicle)
+    suite = build_sensors(car, scenario, control_period, sensors)
     acts = car.layout.actuators
     # the scenario's fixed commands for the actuators this layout has, then the caller's
     fixed = ({**{k: v for k, v in scenario.commands.items() if k in acts}, **(commands or {})}
@@ -93,7 +100,8 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
                  for a in car.actuators.values()}
     if recorder is not None:
         recorder.open(run_metadata(scenario, car, ecu, "direct",
-                                   calibration or default_calibration(ecu)), actuators)
+                                   calibration or default_calibration(ecu),
+                                   sensors=suite.params.mode), actuators)
     series = RunSeries() if series is None else series
     series.wheelbase = car.params.wheelbase
     series.understeer = reference_understeer(car)
@@ -104,7 +112,8 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
         for k in range(ticks):
             inputs = driver(car.time, car.body, control_period)
             car.advance(dt, inputs, substeps)
-            frame = sensor_frame(car, couplings, (inputs.throttle, inputs.brake, inputs.steer))
+            frame = sensor_frame(car, couplings, (inputs.throttle, inputs.brake, inputs.steer),
+                                 suite)
             record_frame(series, frame)
             # the ECU answers frame k; its commands apply from tick k + 1
             answer = core.answer_direct(frame)
@@ -113,6 +122,9 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
             if recorder is not None:
                 recorder.write_frame(frame)
                 recorder.write_commands(frame.stamp, answer)
+                estimate = getattr(core, "estimate", None)
+                if estimate:
+                    recorder.write_estimate(frame.stamp, estimate)
                 # the ECU's status as its node would publish it (a plugin ECU may have none)
                 status = diagnose(frame.stamp) if diagnose is not None else None
                 if status is not None:
@@ -129,7 +141,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     kpis = kpi_summary(series)
     kpis.update(scenario=scenario.name, layout=car.layout.name, ecu=ecu,
                 refused_commands=refused, ecu_fault_codes=sorted(fault_codes),
-                sim_time=round(car.time, 6), wall_time=round(wall, 3),
+                sensors=suite.params.mode, sim_time=round(car.time, 6), wall_time=round(wall, 3),
                 real_time_factor=round(car.time / wall, 2) if wall > 0 else None,
                 bag=str(recorder.path) if recorder is not None else None,
                 energy=car.energy().summary())

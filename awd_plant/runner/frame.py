@@ -7,7 +7,9 @@ the layout by name with its speed (rad/s), the engine (speed, brake torque N·m)
 coupling (slip speed rad/s, transmitted torque N·m); the driver's inputs; the powertrain's bus
 signals (engine speed and torque, gear, traction-control cut); the brake system
 (line pressures Pa, brake torques N·m, ABS and EDL activity per wheel); each clutch pack's
-temperature (°C, every 0.1 s of sim time). The plant node
+temperature (°C, every 0.1 s of sim time); and the production sensors' bus signals
+(awd_plant.physics.sensors: wheel speeds off the tooth wheels, the IMU, steering angle, engine
+speed and torque, gear, ABS flag), the only part of the frame an ECU reads. The plant node
 publishes it (awd_plant.ros.cdr encodes it) and the direct transport hands it to the ECU and
 the recorder, so every transport carries the same numbers.
 """
@@ -19,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from awd_plant.physics import vehicle_kernel as kernel
+from awd_plant.physics.sensors import BusSample, SensorSuite, Truth
 from awd_plant.physics.vehicle import Vehicle
 
 ENGINE = "engine"  # the /vehicle/driveline entry of the engine (crankshaft)
@@ -71,10 +74,15 @@ class Frame:
     pitch: float = 0.0
     roll_rate: float = 0.0
     pitch_rate: float = 0.0
+    # what the production sensors put on the bus at this tick (the ECU's only vehicle input)
+    bus: BusSample = field(default_factory=BusSample)
 
 
-def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float]) -> Frame:
-    """The sensor frame of the present state: wheels, body, every shaft and coupling."""
+def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float],
+                 sensors: SensorSuite | None = None) -> Frame:
+    """The sensor frame of the present state: wheels, body, every shaft and coupling, and
+    the bus signals of ``sensors`` (sampled once per call: call it once per control tick;
+    None: the exact values, as ideal sensors give)."""
     net, b = car.net, car.body
     names = [*net.shaft_names]
     speeds = net.omega.tolist()
@@ -94,9 +102,17 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     torques += transmitted[:n].tolist()
     brake_torque = transmitted[n:]
     wheel = car.wheel_array
+    wheel_speed = net.omega[car.wheel_index].tolist()
+    request = car.params.engine.torque(car.engine_speed, drive[0])
+    truth = Truth(car.time, tuple(wheel[:, kernel.ANGLE].tolist()), tuple(wheel_speed), b.ax,
+                  b.ay, b.r, b.roll, b.pitch, drive[2], car.engine_speed, car.engine_torque,
+                  request, car.gear, any(car.abs_active))
+    bus = (sensors.sample(truth) if sensors is not None
+           else BusSample(truth.wheel_speed, b.ax, b.ay, b.r, drive[2], car.engine_speed,
+                          car.engine_torque, request, car.gear, truth.abs_active))
     return Frame(
         stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),
-        wheel_speed=net.omega[car.wheel_index].tolist(),
+        wheel_speed=wheel_speed,
         hub_torque=car.hub_torques(),
         slip_ratio=wheel[:, kernel.KAPPA].tolist(),
         slip_angle=np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist(),
@@ -106,7 +122,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         gear=car.gear, tcs_reduction=car.tcs_reduction,
         brake_pressure=car.brake_pressures, brake_torque=brake_torque.tolist(),
         abs_active=car.abs_active, edl_active=car.edl_active,
-        roll=b.roll, pitch=b.pitch, roll_rate=b.roll_rate, pitch_rate=b.pitch_rate,
+        roll=b.roll, pitch=b.pitch, roll_rate=b.roll_rate, pitch_rate=b.pitch_rate, bus=bus,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
            if _on_grid(car.time, TEMPERATURE_PERIOD) else {}))
 

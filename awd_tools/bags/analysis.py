@@ -20,7 +20,9 @@ Bag KPIs beyond the run's: per-wheel slip peak and RMS, the front share of the h
 torque, ``clutch_slip_energy_kJ`` (∫ Σ|T·Δω| dt over the frames), the ECU's peak clutch
 temperature estimate (``clutch_temperature_C`` on /diagnostics, reported once a second and at
 each change of faults) and its error against the plant's pack temperature
-(``clutch_temperature_error_rms_C`` / ``_max_C``), the fault codes and their count, and the
+(``clutch_temperature_error_rms_C`` / ``_max_C``), the ECU's state estimate (/ecu/estimate,
+columns ``est_<signal>``) against the plant's truth (``estimation_<signal>_rms`` / ``_max``:
+speed and lateral speed m/s, side slip rad, slips), the fault codes and their count, and the
 WARN/ERROR status counts.
 """
 
@@ -47,6 +49,10 @@ TEMPERATURE_KEY = "clutch_temperature_C"  # the ECU's /diagnostics key (awd_ecu 
 # the plant's /vehicle/clutch/<name>/temperature topics (config/contract.yaml per_clutch)
 PACK_PREFIX, PACK_SUFFIX = "/vehicle/clutch/", "/temperature"
 FAULT_CODE = re.compile(r"\bE\d{3}\b")
+ESTIMATE = "/ecu/estimate"  # the ECU's state estimate (config/contract.yaml ecu_outputs)
+# the estimated signals against the plant's truth: estimate joint → the truth's column
+TRUTH = {"speed": "vx", "lateral_speed": "vy", "side_slip": "side_slip",
+         **{f"slip_{w}": f"slip_{w}" for w in WHEELS}}
 SENSORS = {"/vehicle/wheel_states": "wheels", "/vehicle/wheel_slip": "slip",
            "/vehicle/odometry": "odom", "/vehicle/imu": "imu", "/driver/inputs": "driver",
            "/vehicle/driveline": "driveline", "/vehicle/brakes": "brakes"}
@@ -74,6 +80,7 @@ def analyze(bag: str | Path) -> Analysis:
     temperatures: list[tuple[int, float]] = []  # the ECU's pack temperature estimates: ns, °C
     packs: dict[str, dict[int, float]] = {}  # the plant's pack temperatures, °C, by clutch
     codes: set[str] = set()  # the fault codes the ECU reported
+    estimates: dict[int, dict[str, float]] = {}  # the ECU's /ecu/estimate, by stamp
     with mcap_file(bag).open("rb") as stream:
         reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
         try:
@@ -93,6 +100,9 @@ def analyze(bag: str | Path) -> Analysis:
                     stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
                     name = topic[len(PACK_PREFIX):-len(PACK_SUFFIX)]
                     packs.setdefault(name, {})[stamp] = float(msg.temperature)
+                elif topic == ESTIMATE:
+                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+                    estimates[stamp] = dict(zip(msg.name, msg.position, strict=False))
                 elif topic.startswith("/ecu/") and topic != "/ecu/ack":
                     stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
                     value = (msg.wrench.torque.z if hasattr(msg, "wrench")
@@ -106,6 +116,7 @@ def analyze(bag: str | Path) -> Analysis:
         raise BagError(f"{bag}: no complete frame of the sensor topics "
                        f"({', '.join(SENSORS)})")
     columns = _columns(rows, commands, stamps, info.metadata)
+    columns.update(_estimate_columns(estimates, stamps))
     for name, values in sorted(packs.items()):
         columns[f"clutch_{name}_temperature"] = np.array([values.get(s, math.nan)
                                                           for s in stamps])
@@ -118,6 +129,7 @@ def analyze(bag: str | Path) -> Analysis:
     kpis["peak_clutch_temperature_C"] = (round(max(t for _, t in temperatures), 2)
                                          if temperatures else None)
     kpis.update(temperature_error(temperatures, packs))
+    kpis.update(estimation_errors(columns))
     pack_peaks = [float(np.nanmax(v)) for k, v in columns.items()
                   if k.endswith("_temperature") and np.any(np.isfinite(v))]
     kpis["peak_pack_temperature_C"] = round(max(pack_peaks), 2) if pack_peaks else None
@@ -125,6 +137,33 @@ def analyze(bag: str | Path) -> Analysis:
     kpis["fault_count"] = len(codes)
     kpis["frames"] = len(stamps)
     return Analysis(series, columns, kpis, info.metadata, info.warning)
+
+
+def _estimate_columns(estimates: dict[int, dict[str, float]], stamps: list[int]
+                      ) -> dict[str, np.ndarray]:
+    """``est_<signal>`` columns from /ecu/estimate (NaN in a frame without one)."""
+    names = sorted({n for e in estimates.values() for n in e})
+    return {f"est_{n}": np.array([estimates.get(s, {}).get(n, math.nan) for s in stamps])
+            for n in names}
+
+
+def estimation_errors(columns: dict[str, np.ndarray]) -> dict[str, float | None]:
+    """The ECU's estimates against the plant's truth (``TRUTH``): RMS and largest |error|
+    per signal over the frames with an estimate, ``estimation_<signal>_rms`` / ``_max`` (m/s,
+    rad or -); None without /ecu/estimate. The truth's side slip is atan(v_y/max(v_x, 1)),
+    as the ECU defines it; its slips are the plant's tyre slip states."""
+    truth = {**columns, "side_slip": np.arctan2(columns["vy"], np.maximum(columns["vx"], 1.0))}
+    out: dict[str, float | None] = {}
+    for signal, key in TRUTH.items():
+        est = columns.get(f"est_{signal}")
+        ok = np.isfinite(est) if est is not None else None
+        if ok is None or not ok.any():
+            out[f"estimation_{signal}_rms"] = out[f"estimation_{signal}_max"] = None
+            continue
+        e = est[ok] - truth[key][ok]
+        out[f"estimation_{signal}_rms"] = round(float(np.sqrt(np.mean(e * e))), 4)
+        out[f"estimation_{signal}_max"] = round(float(np.max(np.abs(e))), 4)
+    return out
 
 
 def temperature_error(estimates: list[tuple[int, float]],

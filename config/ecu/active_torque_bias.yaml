@@ -1,11 +1,25 @@
-# Calibration of the active_torque_bias strategy (awd_ecu/control/hang_on.py) for the thesis vehicle on
-# the active_torque_bias layout: rear-driven, the clutch + planetary (u = 4) feeds the front
-# with T_F = 5·T_CL. The pack mirrors config/drivelines/active_torque_bias.yaml's CL
-# (r_o 70 mm, r_i 50 mm: r_eff 60.3 mm; 8 surfaces; 30 cm²; μ_k 0.12; kiss point 0.5 bar).
+# Calibration of the active_torque_bias strategy (awd_ecu/control/hang_on.py) for the thesis vehicle on the
+# active_torque_bias layout. The coupling's pack is read from config/drivelines/active_torque_bias.yaml itself
+# (`pack`), so the ECU's inverse clutch model and the plant share one kiss point.
+# Rear-driven: the clutch + planetary (u = 4) feeds the front with T_F = 5·T_CL.
 primary_front: 0          # rear-driven: the coupling feeds the front axle
 torque_ratio: 5.0         # T_F = T_CL + T_m = 5·T_CL (thesis eq. 2-25)
-drive_torque: 1500        # N·m at the props at full throttle
-feedforward_gain: 1.0
+# feedforward: the engine torque (bus) × the gear's ratio to the propeller shafts, shared as
+# the axle loads, × this map on the estimated speed (m/s, rows) and |lateral acceleration|
+# (m/s², columns): above the axle-load split when pulling away straight (the coupling
+# locks: each axle takes what its tyres can), the load split at speed, less as the car
+# corners hard (no wind-up on a circle)
+feedforward:
+  x: [0.0, 10.0, 30.0]
+  y: [0.0, 3.0, 6.0]
+  z: [[1.5, 0.7, 0.3],
+      [1.0, 0.5, 0.2],
+      [0.6, 0.3, 0.1]]
+# engine speed per propeller-shaft speed by gear (-1 reverse, 0 neutral): the ZF 6HP26 ratios
+# of the thesis car × its final ratio 2.83 (awd_plant/physics/gearbox.py)
+gear_ratio:
+  x: [-1, 0, 1, 2, 3, 4, 5, 6]
+  y: [-9.629, 0.0, 11.803, 6.621, 4.305, 3.234, 2.454, 1.956]
 kp: 60                    # N·m of front torque per rad/s of rear-over-front speed difference
 ki: 300                   # N·m per rad
 deadband: 1.0             # rad/s
@@ -27,11 +41,8 @@ speed_factor:
   y: [1.0, 1.0, 0.4, 0.08]
 brake_attenuation: 0.8
 rate_limit: 20000         # N·m/s
-mu_kinetic: 0.12
-surfaces: 8
-effective_radius: 0.06033
-piston_area: 0.003
-kiss_pressure: 50000      # Pa
+# the coupling's pack as the plant's layout defines it (one kiss point for ECU and plant)
+pack: {layout: ../drivelines/active_torque_bias.yaml, element: CL}
 slip_ratio: 6.65      # 5 × 1.33: the pack slips at 5·(ω_R − ω_F) at the props
 thermal_capacity: 4000    # J/K, the pack's lumped heat capacity (chosen)
 thermal_resistance: 0.05  # K/W to the oil and housing (chosen: 1.6 kW at 120 K above ambient)

@@ -118,8 +118,8 @@ class Fields:
                                   f"got {value!r}")
         return x
 
-    def integer(self, key: str, *, lo: int) -> int:
-        value = self.raw(key)
+    def integer(self, key: str, default: Any = _MISSING, *, lo: int) -> int:
+        value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
             raise self.error(key, f"expected an integer ≥ {lo}, got {value!r}")
         return value

@@ -57,6 +57,7 @@ HEAT_CAPACITY = Dimension("heat capacity", "J/K", {"J/K": 1.0, "kJ/K": 1e3})
 CONDUCTANCE = Dimension("thermal conductance", "W/K", {"W/K": 1.0})
 CELSIUS = Dimension("temperature", "degC", {"degC": 1.0, "°C": 1.0})
 PER_KELVIN = Dimension("temperature coefficient", "1/K", {"1/K": 1.0})
+ACCELERATION = Dimension("acceleration", "m/s^2", {"m/s^2": 1.0, "m/s2": 1.0})
 ANGULAR_STIFFNESS = Dimension("angular stiffness", "N*m/rad", {"N*m/rad": 1.0, "Nm/rad": 1.0,
                                                               "N*m/deg": 180.0 / 3.141592653589793})
 
