@@ -57,6 +57,9 @@ class VehicleModel:
     # the rear axle's cornering stiffness on dry road (the plant's tyre at the static load:
     # awd_plant.physics.handling.axle_cornering_stiffness gives 65.1 kN/rad)
     rear_cornering_stiffness: float = 65000.0  # N/rad
+    # the tyres' longitudinal slip stiffness per unit load on dry road, C_κ/F_z (the plant's
+    # Magic Formula B·C·D at μ = 1 gives about 15): a driving wheel slips κ ≈ (a_x/g)/S
+    slip_stiffness: float = 13.0
 
     @property
     def wheelbase(self) -> float:
@@ -93,7 +96,7 @@ class Estimator:
     car: VehicleModel
     period: float = 0.01
     speed_gain: float = 0.05  # k_v per control period
-    trust_band: float = 0.2  # e_0, m/s
+    trust_band: float = 0.02  # e_0, m/s
     lateral_time: float = 0.5  # τ_y, s
     v_min: float = 1.0  # m/s, slip reference at low speed
     mu_min: float = 0.1
@@ -129,8 +132,9 @@ class Estimator:
             predicted = prev.speed + h * ax
             if braking:
                 error, sign = max(ground) - predicted, -1.0
-            else:
-                error, sign = min(ground) - predicted, 1.0
+            else:  # the least-slipping wheel still slips by its share of the drive force
+                error = min(ground) / (1.0 + max(ax, 0.0) / (G * car.slip_stiffness))
+                error, sign = error - predicted, 1.0
             doubt = max(sign * error, 0.0) / self.trust_band
             gain = self.speed_gain / (1.0 + doubt * doubt)  # inf for absurd readings: 0
             speed = max(0.0, predicted + gain * error)

@@ -1,7 +1,9 @@
 """Production sensors: what a series AWD ECU receives on the vehicle bus (pure; SI, REP-103).
 
 The plant samples them once per control period h (the bus period) after the tick's physics;
-``mode: ideal`` gives the exact values without delay, for comparison.
+``mode: ideal`` gives the exact values without delay, for comparison: the wheels' true speeds
+and the IMU's exact specific force (the tilt's share of gravity included, as any accelerometer
+feels it) without bias or noise.
 
 Wheel speed (rad/s, signed): an active Hall sensor with direction detection reading a tooth
 wheel of N teeth, p = 2π/N. Tooth k's edge lies at the wheel angle e_k = (k + ε_{k mod N})·p,
@@ -119,11 +121,14 @@ class _ToothWheel:
         self.edge_time = 0.0
         self.speed = 0.0
 
-    def sample(self, t: float, angle: float, jitter: float, timeout: float) -> float:
+    def sample(self, t: float, angle: float, speed: float, period: float, jitter: float,
+               timeout: float) -> float:
         p = self.pitch
         if self.angle is None:
-            self.angle, self.time = angle, t
-            return 0.0
+            # the sensor ran before the run began: the wheel turned at its first speed for
+            # the two periods before (so a car started at speed is read at once)
+            self.angle, self.time = angle - 2.0 * speed * period, t - 2.0 * period
+            self.sample(t - period, angle - speed * period, speed, period, 0.0, timeout)
         a0, t0 = self.angle, self.time
         self.angle, self.time = angle, t
         k0, k1 = math.floor(a0 / p), math.floor(angle / p)
@@ -154,7 +159,8 @@ class SensorSuite:
             raise ValueError(f"sensors.mode: expected one of {', '.join(MODES)}, "
                              f"got {params.mode!r}")
         delay = params.latency / period
-        if params.latency < 0.0 or abs(delay - round(delay)) > 1e-6:
+        if params.mode == "production" and (params.latency < 0.0
+                                            or abs(delay - round(delay)) > 1e-6):
             raise ValueError(f"sensors.latency: expected a whole number of control periods "
                              f"({period:g} s), got {params.latency:g} s")
         self.params, self.period = params, period
@@ -166,17 +172,20 @@ class SensorSuite:
 
     def sample(self, x: Truth) -> BusSample:
         """The bus signals the ECU receives at x.t."""
+        # an accelerometer, ideal or not, feels the specific force
+        ax = x.ax - G * math.sin(x.pitch)
+        ay = x.ay + G * math.sin(x.roll) * math.cos(x.pitch)
         if self.ideal:
-            return BusSample(tuple(x.wheel_speed), x.ax, x.ay, x.yaw_rate, x.steering,
+            return BusSample(tuple(x.wheel_speed), ax, ay, x.yaw_rate, x.steering,
                              x.engine_speed, x.engine_torque, x.engine_request, x.gear,
                              x.abs_active)
         p = self.params
-        wheels = tuple(w.sample(x.t, a, p.edge_jitter, p.edge_timeout)
-                       for w, a in zip(self.wheels, x.wheel_angle, strict=True))
+        wheels = tuple(w.sample(x.t, a, v, self.period, p.edge_jitter, p.edge_timeout)
+                       for w, a, v in zip(self.wheels, x.wheel_angle, x.wheel_speed,
+                                          strict=True))
         noise = self.rng.normal(0.0, 1.0, 3)
-        ax = x.ax - G * math.sin(x.pitch) + p.accel_bias[0] + p.accel_noise * noise[0]
-        ay = x.ay + G * math.sin(x.roll) * math.cos(x.pitch) + p.accel_bias[1] \
-            + p.accel_noise * noise[1]
+        ax += p.accel_bias[0] + p.accel_noise * noise[0]
+        ay += p.accel_bias[1] + p.accel_noise * noise[1]
         r = x.yaw_rate + p.gyro_bias + p.gyro_noise * noise[2]
         q = p.steering_resolution
         steering = round(x.steering / q) * q if q > 0.0 else x.steering

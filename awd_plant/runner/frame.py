@@ -107,9 +107,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     truth = Truth(car.time, tuple(wheel[:, kernel.ANGLE].tolist()), tuple(wheel_speed), b.ax,
                   b.ay, b.r, b.roll, b.pitch, drive[2], car.engine_speed, car.engine_torque,
                   request, car.gear, any(car.abs_active))
-    bus = (sensors.sample(truth) if sensors is not None
-           else BusSample(truth.wheel_speed, b.ax, b.ay, b.r, drive[2], car.engine_speed,
-                          car.engine_torque, request, car.gear, truth.abs_active))
+    bus = (sensors or _ideal(car)).sample(truth)
     return Frame(
         stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),
         wheel_speed=wheel_speed,
@@ -125,6 +123,11 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         roll=b.roll, pitch=b.pitch, roll_rate=b.roll_rate, pitch_rate=b.pitch_rate, bus=bus,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
            if _on_grid(car.time, TEMPERATURE_PERIOD) else {}))
+
+
+def _ideal(car: Vehicle) -> SensorSuite:
+    """Ideal sensors (stateless: any period will do)."""
+    return SensorSuite(car.params.sensors.with_mode("ideal"), 1.0)
 
 
 def _on_grid(t: float, period: float) -> bool:

@@ -47,6 +47,19 @@ compliance:              # awd_plant/physics/compliance.py: torsional springs in
   half_shaft_damping: 5         # N·m·s/rad, chosen: light material damping
   prop_shaft_stiffness: 25000   # N·m/rad into each final drive, chosen (published 15-40 kN·m/rad)
   prop_shaft_damping: 2
+sensors:                 # awd_plant/physics/sensors.py: what the ECU receives on the bus
+  mode: production       # production | ideal (exact, undelayed: for comparison)
+  teeth: 48              # per tooth wheel, edge-timed
+  pitch_error: 0.003     # σ of the tooth pitch, fraction of a pitch (chosen)
+  edge_jitter: 2.0e-6    # s, σ of the edge capture (chosen)
+  edge_timeout: 0.2      # s without an edge: the wheel reads 0
+  latency: 0.01          # s, sampling to the ECU: one 10 ms bus period
+  accel_noise: 0.05      # m/s², σ per sample (chosen: an ESC cluster)
+  accel_bias: [0.05, -0.04]   # m/s², x and y after calibration (chosen)
+  gyro_noise: 0.002      # rad/s, σ per sample
+  gyro_bias: 0.003       # rad/s
+  steering_resolution: 1.0e-4  # rad of road-wheel angle (0.1° at the wheel, ratio 16)
+  seed: 1
 engine:
   max_power: 150 kW
   speed_at_max_power: 4500 rpm
