@@ -172,3 +172,20 @@ def test_the_tight_turn_coupling_torque_does_not_chatter():
           f"{100 * high:.2f} % of the energy above 50 Hz")
     assert reversals < 0.01 * d.size
     assert np.abs(d).max() <= kiss
+
+
+def test_the_hub_torques_are_the_half_shafts_spring_torques_unrounded():
+    """With compliant half shafts the hub drive torque is the spring's k·θ + c·Δω: the
+    published values equal the springs' own (a regression: they were truncated to whole N·m
+    when no constraint row fed the hubs)."""
+    from awd_plant.physics.vehicle import DriverInput  # noqa: PLC0415
+    from awd_plant.runner.build import build_vehicle  # noqa: PLC0415
+    from awd_plant.runner.config import load_scenario  # noqa: PLC0415
+
+    car = build_vehicle(load_scenario("circle_40m"), "haldex")
+    for _ in range(100):
+        car.advance(1e-3, DriverInput(throttle=0.1), 10)
+    hubs = car.hub_torques()
+    springs = car.net.spring_torques()  # front prop shaft, fl, fr, rear prop shaft, rl, rr
+    assert any(t != round(t) for t in hubs)
+    assert hubs == pytest.approx([springs[1], springs[2], springs[4], springs[5]], rel=1e-12)

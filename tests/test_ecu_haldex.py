@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 import yaml
 from hypothesis import given, settings
@@ -15,6 +16,7 @@ from awd_ecu.control.hang_on import HangOnStrategy as HaldexStrategy
 from awd_ecu.control.strategy import ActuatorRange
 from awd_plant.runner.config import load_scenario, load_vehicle
 from awd_plant.runner.direct import run_direct
+from awd_plant.runner.series import RunSeries
 from conftest import ROOT, calibration_data
 
 CAL = ROOT / "config" / "ecu" / "haldex.yaml"
@@ -132,17 +134,31 @@ def test_without_traction_control_the_centre_cannot_help_on_split_mu():
     assert atb["mean_accel_mps2"] == pytest.approx(open_centre["mean_accel_mps2"], rel=0.02)
 
 
-def test_tight_turn_haldex_does_not_bind_the_driveline():
-    """Parking-speed full-lock turn: against the coupling held fully engaged (a locked
-    centre), the haldex strategy keeps the coupling torque and the tyre scrub small."""
-    scenario = load_scenario("tight_turn")
-    haldex = run_direct(scenario, layout="haldex", ecu="haldex")
-    locked = run_direct(scenario, layout="haldex", ecu="fixed", commands={"haldex": 3e6})
-    print(f"coupling torque peak {haldex['peak_coupling_torque_Nm']:.0f} vs "
-          f"{locked['peak_coupling_torque_Nm']:.0f} N·m; mean |slip| "
-          f"{haldex['mean_abs_slip']:.4f} vs {locked['mean_abs_slip']:.4f}")
+@pytest.mark.parametrize("name", ["tight_turn", "parking"])
+def test_tight_turns_and_parking_do_not_bind_the_driveline(name):
+    """Full-lock turns at 2 m/s and a parking manoeuvre at 1 m/s: against the coupling held
+    fully engaged (a locked centre), the haldex strategy keeps the coupling torque small and
+    the tyre scrub (mean |κ| in the tight-turn frames at steady speed, recomputed here from
+    the series) at least 70 % below the locked centre's."""
+    scenario = load_scenario(name)
+    runs = {}
+    for key, kw in (("haldex", {"ecu": "haldex"}),
+                    ("locked", {"ecu": "fixed", "commands": {"haldex": 3e6}})):
+        series = RunSeries()
+        kpis = run_direct(scenario, layout="haldex", series=series, **kw)
+        v, steered = np.array(series.v), np.abs(series.steer) >= 0.2
+        turning = steered & (np.abs(v / np.median(v[steered]) - 1.0) <= 0.1)
+        scrub = float(np.mean(np.abs(np.array(series.slip)[turning])))
+        assert kpis["turn_scrub"] == pytest.approx(scrub, abs=1e-5)
+        assert turning.sum() > 500
+        runs[key] = kpis
+    haldex, locked = runs["haldex"], runs["locked"]
+    print(f"{name}: coupling torque peak {haldex['peak_coupling_torque_Nm']:.0f} vs "
+          f"{locked['peak_coupling_torque_Nm']:.0f} N·m; scrub {haldex['turn_scrub']:.5f} vs "
+          f"{locked['turn_scrub']:.5f} "
+          f"({100 * (1 - haldex['turn_scrub'] / locked['turn_scrub']):.0f} % below)")
     assert haldex["peak_coupling_torque_Nm"] < 0.2 * locked["peak_coupling_torque_Nm"]
-    assert haldex["mean_abs_slip"] < 0.5 * locked["mean_abs_slip"]
+    assert haldex["turn_scrub"] <= 0.3 * locked["turn_scrub"]
 
 
 def test_at_160_kmh_the_coupling_holds_at_most_a_tenth_of_its_maximum():
@@ -213,3 +229,21 @@ def test_the_coupling_opens_within_50_ms_of_the_abs_acting():
     # actuator's 10 ms dead time and the pack's release below 20 N·m in 1 ms
     reported = math.ceil(first / 0.01 - 1e-9) * 0.01
     assert opened - reported == pytest.approx(0.021, abs=5e-4)
+
+
+def test_no_wind_up_on_a_40_m_circle(tmp_path):
+    """Haldex at a constant 14 m/s on a 40 m dry circle (0.5 g): after the first second (the
+    run starts at speed with the coupling open) the front share of the hub drive torque,
+    recomputed from the bag's hub torques, stays within [0.2, 0.8], so never changes sign."""
+    from awd_plant.ros.recorder import BagRecorder  # noqa: PLC0415
+    from awd_tools.bags.analysis import analyze  # noqa: PLC0415
+
+    out = tmp_path / "circle"
+    run_direct(load_scenario("circle_40m"), layout="haldex", ecu="haldex",
+               recorder=BagRecorder(out))
+    c = analyze(out).columns
+    front = c["torque_fl"] + c["torque_fr"]
+    share = (front / (front + c["torque_rl"] + c["torque_rr"]))[c["t"] >= 1.0]
+    print(f"front share {share.min():.3f} … {share.max():.3f}; a_y {np.mean(c['ay']):.2f} m/s²")
+    assert np.mean(c["ay"]) > 4.5
+    assert share.min() >= 0.2 and share.max() <= 0.8

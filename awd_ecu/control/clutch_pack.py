@@ -5,7 +5,8 @@ The pack follows the plant's law (thesis eq. 3-6/3-7, awd_plant ClutchFriction):
 
     r_eff = 2/3·(r_o³ − r_i³)/(r_o² − r_i²),   T_k = μ_k·N·r_eff·A·P  for P ≥ P_kiss, else 0
 
-so the inverse the strategies use is P(T) = max(T/(μ_k·N·r_eff·A), P_kiss) for T > 0, else 0:
+so the inverse the strategies use is P(T) = max(T/(μ_k·N·r_eff·A), P_kiss) + ΔP for T > 0,
+else 0 (ΔP = 5 kPa, 2 N·m on the haldex pack, so the lagging actuator crosses the kiss point):
 below the kiss point's own torque T_kiss = μ_k·N·r_eff·A·P_kiss the pack gives 0 or T_kiss,
 nothing between. A calibration names it as ``{layout: <file, relative to the calibration>,
 element: <the clutch's name>}``; lengths (m, cm, mm), areas (m^2, cm^2, mm^2) and pressures
@@ -19,6 +20,10 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+# Pa above the pressure the law asks for: the actuator's first-order lag only approaches its
+# command, so a command at the kiss point itself would leave the pack just short of it
+KISS_MARGIN = 5000.0
 
 _UNITS = {"length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3},
           "area": {"m^2": 1.0, "cm^2": 1e-4, "mm^2": 1e-6},
@@ -49,7 +54,7 @@ class ClutchPack:
         """The apply pressure (Pa) for a clutch torque (N·m): module docstring."""
         if torque <= 0.0:
             return 0.0
-        return max(torque / self.torque_per_pascal, self.kiss_pressure)
+        return max(torque / self.torque_per_pascal, self.kiss_pressure) + KISS_MARGIN
 
 
 class ClutchPackError(ValueError):

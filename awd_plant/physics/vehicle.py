@@ -602,8 +602,10 @@ class Vehicle:
     def hub_torques(self) -> list[float]:
         """Drive torque (N·m) the driveline delivered into each wheel (fl, fr, rl, rr) in the
         last step."""
+        # float: with compliant half shafts there may be no rows, and an empty bincount is
+        # an integer array that would truncate the spring torques added to it
         hubs = np.bincount(self._driver_wheel, self.net.row_torques(self._driver_rows),
-                           minlength=4)
+                           minlength=4).astype(float)
         if self._half_shafts:
             torques = self.net.spring_torques()
             for spring, k in self._half_shafts:

@@ -15,6 +15,7 @@ the same from every transport and from a recorded bag (awd_tools.bags.analysis):
 - ``yaw_rate_rms_error_rps`` / ``yaw_rate_rms_error_understeer_rps``: :func:`yaw_tracking`
   against the neutral-steer yaw rate and against the passive car's own (its bicycle-model K),
   both computed here, independent of any controller;
+- ``turn_scrub``: :func:`turn_scrub`, the tyres' mean |κ| in steady tight turns;
 - :func:`step_steer_metrics` (ISO 7401) when the steering is a step, :func:`understeer_gradient`
   (ISO 4138, constant radius) and :func:`roll_gradient` when the run is a circle of slowly
   rising speed (see each).
@@ -229,6 +230,31 @@ def roll_gradient(s: RunSeries) -> float | None:
     return round(slope * 9.81 * 180.0 / math.pi, 3)
 
 
+# a tight turn: |δ| at least this (rad), at a steady speed within this share of its median
+SCRUB_STEER, SCRUB_SPEED = 0.2, 0.1
+
+
+def scrub_frames(s: RunSeries) -> np.ndarray:
+    """The frames of steady tight turning: |δ| ≥ 0.2 rad and |v| within 10 % of the median
+    speed of the steered frames (not the speeding up, which carries drive slip instead)."""
+    steered = np.abs(np.array(s.steer)) >= SCRUB_STEER
+    if not steered.any():
+        return steered
+    v = np.array(s.v)
+    median = float(np.median(v[steered]))
+    return steered & (np.abs(v - median) <= SCRUB_SPEED * median)
+
+
+def turn_scrub(s: RunSeries, slip: np.ndarray) -> float | None:
+    """The tyres' scrub in tight turns: mean |κ| over the wheels and the :func:`scrub_frames`
+    (a parking or full-lock turn, where a bound driveline makes the wheels slip against each
+    other). None without such frames."""
+    turning = scrub_frames(s)
+    if not turning.any():
+        return None
+    return round(float(np.mean(np.abs(slip[turning]))), 5)
+
+
 def kpi_summary(s: RunSeries) -> dict[str, object]:
     t = np.array(s.t)
     slip = np.array(s.slip).reshape(-1, 4)
@@ -256,6 +282,7 @@ def kpi_summary(s: RunSeries) -> dict[str, object]:
         "peak_yaw_rate_rps": round(float(np.max(np.abs(s.yaw_rate))), 4),
         "peak_coupling_torque_Nm": round(float(np.max(s.coupling_torque)), 3),
         "mean_abs_slip": round(float(np.mean(np.abs(slip))), 5),
+        "turn_scrub": turn_scrub(s, slip),
         "yaw_rate_rms_error_rps": round(rms, 5),
         "yaw_rate_rms_error_understeer_rps": round(rms_us, 5),
         "peak_sideslip_rad": round(beta, 5),
