@@ -41,6 +41,13 @@ def test_the_same_kpis_over_lockstep_and_direct_and_as_the_live_run(bags, capsys
     live = json.loads(capsys.readouterr().out)
     assert {k: direct[k] for k in DERIVED} == {k: live[k] for k in DERIVED}
     assert direct["yaw_rate_rms_error_rps"] > 0.0
+    # the live lockstep run's KPIs use the car's own understeer yardstick too
+    assert main(["run", "step_steer", "--layout", "tv_rear", "--ecu", "torque_vectoring",
+                 "--duration", "2", "--no-bag", "--json"]) == 0
+    live = json.loads(capsys.readouterr().out)
+    for k in ("yaw_rate_rms_error_understeer_rps", "yaw_peak_overshoot_understeer"):
+        assert live[k] == direct[k], k
+    assert live["yaw_rate_rms_error_understeer_rps"] != live["yaw_rate_rms_error_rps"]
     # tv_rear is rear-driven with free-rolling front wheels: the front share of drive is ~0
     assert abs(direct["front_torque_share_mean"]) < 0.02
     assert direct["peak_slip_rl"] >= direct["rms_slip_rl"] > 0.0

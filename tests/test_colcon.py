@@ -98,7 +98,7 @@ def test_colcon_build_offers_what_the_pip_install_offers(colcon, tmp_path):
     # ... and they are exactly the pip install's
     assert {(g, n, v) for g, n, v, _ in seen} == pip_eps
     assert {n for g, n, _ in pip_eps if g == "awd.strategies"} == {
-        "passive", "fixed", "haldex", "active_torque_bias", "torque_vectoring"}
+        "passive", "fixed", "haldex", "active_torque_bias", "torque_vectoring", "brake_yaw"}
     # the ECU node offers the same strategies, the awd command the same commands
     args = {"ecu": ["--ros-args", "-p", "strategy:=magic"], "awd": ["--help"]}
     out = {}
@@ -112,8 +112,9 @@ def test_colcon_build_offers_what_the_pip_install_offers(colcon, tmp_path):
         assert (built.returncode, built.stdout, built.stderr) == (
             pip.returncode, pip.stdout, pip.stderr), exe
         out[exe] = pip
-    assert out["ecu"].returncode == 2 and ("expected one of active_torque_bias, fixed, haldex, "
-                                           "passive, torque_vectoring") in out["ecu"].stderr
+    assert out["ecu"].returncode == 2 and ("expected one of active_torque_bias, brake_yaw, "
+                                           "fixed, haldex, passive, torque_vectoring"
+                                           ) in out["ecu"].stderr
     assert out["awd"].returncode == 0
     for command in ("run", "rig", "layouts", "scenarios", "info", "analyze", "compare",
                     "regress", "replay"):

@@ -109,8 +109,12 @@ def test_no_false_alarm_on_the_scenarios(scenario, layout, ecu):
 finite = st.floats(-1e3, 1e3, allow_nan=False)
 anything = st.floats(allow_nan=True, allow_infinity=True)
 value = st.one_of(finite, anything)
+BRAKES = {f"brake_{w}": ActuatorRange(f"brake_{w}", "pressure", 0.0, 9e6)
+          for w in ("fl", "fr", "rl", "rr")}
 LAYOUT_ACTUATORS = {
-    "haldex": {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)},
+    # every ECU is given the wheel brakes besides the layout's actuators
+    "haldex": {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6), **BRAKES},
+    "brake_yaw": {"tv": ActuatorRange("tv", "torque", -800.0, 800.0), **BRAKES},
     "active_torque_bias": {"atb": ActuatorRange("atb", "pressure", 0.0, 3e6)},
     "torque_vectoring": {"tv": ActuatorRange("tv", "torque", -800.0, 800.0)},
     "passive": {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)},

@@ -46,7 +46,7 @@ def test_invalid_parameters_stop_the_nodes_with_a_message():
                          capture_output=True, text=True, timeout=60, check=False)
     assert ecu.returncode == 2
     assert ("parameter 'strategy': unknown ECU strategy 'magic': expected one of "
-            "active_torque_bias, fixed, haldex, passive, torque_vectoring") in ecu.stderr
+            "active_torque_bias, brake_yaw, fixed, haldex, passive, torque_vectoring") in ecu.stderr
 
 
 def test_plant_times_out_when_the_ecu_dies_mid_run():

@@ -15,6 +15,9 @@ from typing import Protocol
 
 from .frame import SensorFrame
 
+# the wheel brakes every vehicle offers besides its layout's actuators (brake_fl … brake_rr)
+BRAKE_PREFIX = "brake_"
+
 
 @dataclass(frozen=True)
 class ActuatorRange:
@@ -33,9 +36,11 @@ class ActuatorRange:
 
 def single_actuator(actuators: dict[str, ActuatorRange], kind: str, strategy: str
                     ) -> ActuatorRange:
-    """The one actuator of ``kind`` a strategy drives; a layout with none or several is a
-    configuration error named after the strategy."""
-    found = [a for a in actuators.values() if a.kind == kind]
+    """The one actuator of ``kind`` a strategy drives, among the layout's (the wheel brakes
+    are not a coupling); a layout with none or several is a configuration error named after
+    the strategy."""
+    found = [a for a in actuators.values()
+             if a.kind == kind and not a.name.startswith(BRAKE_PREFIX)]
     if len(found) != 1:
         raise ValueError(f"the {strategy} strategy needs exactly one {kind} actuator, "
                          f"got {', '.join(actuators) or 'none'}")

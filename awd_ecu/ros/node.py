@@ -4,7 +4,7 @@ Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descr
     strategy (one of the installed ``awd.strategies``, awd_ecu.control.registry), calibration
     (its YAML; '' = the strategy needs none), actuator_names / actuator_kinds (pressure | torque) /
     actuator_min / actuator_max (parallel arrays: what this ECU commands and the ranges),
-    fixed_values (the fixed strategy's commands, parallel to actuator_names).
+    fixed_values (the fixed strategy's commands, parallel to actuator_names; NaN: none).
 It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
 same stamp and ``frame_id`` = "<strategy>:<number of commands>" (before it, the strategy's
@@ -79,7 +79,8 @@ class EcuNode(Node):
                                         f"finite min < max, got {kind!r} [{a}, {b}]")
         actuators = {n: (k, float(a), float(b)) for n, k, a, b in zip(names, kinds, lo, hi,
                                                                        strict=False)}
-        commands = dict(zip(names, fixed, strict=False)) if strategy == "fixed" else {}
+        commands = ({n: v for n, v in zip(names, fixed, strict=False) if math.isfinite(v)}
+                    if strategy == "fixed" else {})
         try:
             self.core = EcuCore(strategy, actuators, commands, calibration or None)
         except ValueError as exc:

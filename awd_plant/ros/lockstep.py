@@ -13,6 +13,7 @@ recorder_node.py's.
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -46,7 +47,7 @@ from .recorder_node import RecorderNode
 
 def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float],
                    calibration: str | None) -> list[Parameter]:
-    acts = list(plant.actuators.values())
+    acts = list(plant.commandable.values())  # the layout's and the wheel brakes
     names = [a.name for a in acts] or [""]
     return [Parameter("strategy", value=ecu),
             Parameter("calibration", value=calibration or default_calibration(ecu) or ""),
@@ -55,8 +56,10 @@ def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float],
                                                for a in acts] or [""]),
             Parameter("actuator_min", value=[float(a.minimum) for a in acts] or [0.0]),
             Parameter("actuator_max", value=[float(a.maximum) for a in acts] or [0.0]),
-            Parameter("fixed_values", value=[float(commands.get(a.name, a.default))
-                                             for a in acts] or [0.0])]
+            # the fixed strategy commands the layout's actuators (NaN: not the brakes)
+            Parameter("fixed_values", value=[float(commands.get(
+                a.name, a.default if a.name in plant.actuators else math.nan))
+                for a in acts] or [0.0])]
 
 
 def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | None = None,
@@ -96,7 +99,8 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         if duration is not None:
             overrides.append(Parameter("duration", value=float(duration)))
         plant = PlantNode(context=ctx, parameter_overrides=overrides)
-        if series is not None:
+        if series is not None:  # the caller's, with the car's yardsticks the KPIs need
+            series.wheelbase, series.understeer = plant.series.wheelbase, plant.series.understeer
             plant.series = series
         fixed = ({**{k: v for k, v in plant.scenario.commands.items() if k in plant.actuators},
                   **(commands or {})} if ecu == "fixed" else {})

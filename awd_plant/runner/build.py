@@ -87,6 +87,13 @@ def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
             "version": VERSION}
 
 
+def ecu_actuators(car: Vehicle) -> dict[str, tuple[str, float, float]]:
+    """What an ECU may command, {name: (pressure | torque, min, max)}: the layout's actuators
+    and the four wheel brakes (``brake_<wheel>``, Pa), which brake-based strategies use."""
+    return {a.name: ("torque" if a.kind == "torque" else "pressure", a.minimum, a.maximum)
+            for a in car.actuators.values()}
+
+
 def coupling_names(car: Vehicle) -> list[str]:
     """The layout's clutches (not the wheel brakes the vehicle adds), as /vehicle/driveline
     names them."""

@@ -23,6 +23,7 @@ from .build import (
     build_vehicle,
     coupling_names,
     default_calibration,
+    ecu_actuators,
     reference_understeer,
     run_metadata,
 )
@@ -82,13 +83,11 @@ def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | 
     ideal (None: the scenario's, else the vehicle's)."""
     car = build_vehicle(scenario, layout, vehicle)
     suite = build_sensors(car, scenario, control_period, sensors)
-    acts = car.layout.actuators
+    acts = ecu_actuators(car)
     # the scenario's fixed commands for the actuators this layout has, then the caller's
     fixed = ({**{k: v for k, v in scenario.commands.items() if k in acts}, **(commands or {})}
              if ecu == "fixed" else {})
-    core = load_ecu_class()(ecu, {a.name: (a.kind, a.minimum, a.maximum)
-                                  for a in acts.values()}, fixed,
-                            calibration or default_calibration(ecu))
+    core = load_ecu_class()(ecu, acts, fixed, calibration or default_calibration(ecu))
     refused = 0
     fault_codes: set[str] = set()  # every ECU fault code seen (a plugin ECU may have none)
     driver = Driver(scenario, car.params.wheelbase)

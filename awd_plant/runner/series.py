@@ -14,7 +14,8 @@ the same from every transport and from a recorded bag (awd_tools.bags.analysis):
   run with no steering input, the heading deviates more than 90° from the initial one;
 - ``yaw_rate_rms_error_rps`` / ``yaw_rate_rms_error_understeer_rps``: :func:`yaw_tracking`
   against the neutral-steer yaw rate and against the passive car's own (its bicycle-model K),
-  both computed here, independent of any controller;
+  both computed here, independent of any controller; ``yaw_peak_overshoot_understeer``: the
+  yaw rate's peak over the passive-understeer reference's (:func:`yaw_peak_overshoot`);
 - ``turn_scrub``: :func:`turn_scrub`, the tyres' mean |κ| in steady tight turns;
 - :func:`step_steer_metrics` (ISO 7401) when the steering is a step, :func:`understeer_gradient`
   (ISO 4138, constant radius) and :func:`roll_gradient` when the run is a circle of slowly
@@ -58,6 +59,24 @@ class RunSeries:
     understeer: float = 0.0
 
 
+def yaw_reference(s: RunSeries, understeer: float = 0.0) -> np.ndarray:
+    """r_ref = v·δ/(L + K·v²) per frame, capped at g/v (see :func:`yaw_tracking`)."""
+    v, steer = np.array(s.v), np.array(s.steer)
+    cap = 9.81 / np.maximum(v, 1.0)
+    return np.clip(v * steer / (s.wheelbase + understeer * v * v), -cap, cap)
+
+
+def yaw_peak_overshoot(s: RunSeries, understeer: float) -> float | None:
+    """How far the yaw rate's peak exceeds the passive-understeer reference's, as a share of
+    it: max|r|/max|r_ref| − 1 (any steered run, a lane change included; < 0 the car turns
+    less than its reference's peak). None for a run without steering."""
+    reference = yaw_reference(s, understeer)
+    peak = float(np.max(np.abs(reference))) if reference.size else 0.0
+    if peak < 1e-3:
+        return None
+    return round(float(np.max(np.abs(s.yaw_rate))) / peak - 1.0, 4)
+
+
 def yaw_tracking(s: RunSeries, understeer: float = 0.0) -> tuple[float, float]:
     """(RMS of r_ref − r in rad/s, peak |side slip β| in rad) over the run.
 
@@ -66,9 +85,8 @@ def yaw_tracking(s: RunSeries, understeer: float = 0.0) -> tuple[float, float]:
     the dry-road limit g/v (μ = 1): computed by the analysis from the series alone, not by
     any ECU. β = atan2(v_y, v_x) with v_x ≈ v (REP-103: positive to the left).
     """
-    v, steer, r = np.array(s.v), np.array(s.steer), np.array(s.yaw_rate)
-    cap = 9.81 / np.maximum(v, 1.0)
-    reference = np.clip(v * steer / (s.wheelbase + understeer * v * v), -cap, cap)
+    v, r = np.array(s.v), np.array(s.yaw_rate)
+    reference = yaw_reference(s, understeer)
     beta = np.arctan2(np.array(s.vy), np.maximum(v, 0.1))
     return float(np.sqrt(np.mean((reference - r) ** 2))), float(np.max(np.abs(beta)))
 
@@ -285,6 +303,7 @@ def kpi_summary(s: RunSeries) -> dict[str, object]:
         "turn_scrub": turn_scrub(s, slip),
         "yaw_rate_rms_error_rps": round(rms, 5),
         "yaw_rate_rms_error_understeer_rps": round(rms_us, 5),
+        "yaw_peak_overshoot_understeer": yaw_peak_overshoot(s, s.understeer),
         "peak_sideslip_rad": round(beta, 5),
         "max_wheel_speed_rps": round(s.max_wheel_speed, 3),
         **(step_steer_metrics(s) or dict.fromkeys(STEP_STEER_KEYS)),

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from awd_plant.ros.contract import load_contract
-from awd_plant.runner.build import default_calibration
+from awd_plant.runner.build import build_vehicle, default_calibration, ecu_actuators
 from awd_plant.runner.config import load_scenario
 from awd_plant.runner.paths import find_layout
 from awd_plant.runner.plugins import load_ecu_class
@@ -49,6 +49,18 @@ class Regression:
         return all(d.max_abs <= tolerance for d in self.differences)
 
 
+def _actuators(meta: dict[str, str], layout: str) -> dict[str, tuple[str, float, float]]:
+    """What the recorded ECU could command: the run's car rebuilt from the bag's scenario and
+    vehicle (layout actuators and wheel brakes), or the layout's actuators alone when the
+    scenario is not known here (a foreign bag)."""
+    try:
+        scenario = load_scenario(meta["scenario"])
+    except (KeyError, ValueError, OSError):
+        return {a.name: ("torque" if a.kind == "torque" else "pressure", a.minimum, a.maximum)
+                for a in find_layout(layout).actuators.values()}
+    return ecu_actuators(build_vehicle(scenario, layout, meta.get("vehicle") or None))
+
+
 def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None = None,
             layout: str | None = None,
             progress: Callable[[int, int], None] | None = None) -> Regression:
@@ -69,18 +81,17 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
         calibration = meta.get("calibration") or None
     if calibration is None:
         calibration = default_calibration(ecu)
-    acts = find_layout(layout_name).actuators
+    acts = _actuators(meta, layout_name)
     commands = None
     if ecu == "fixed" and meta.get("scenario"):
         commands = {k: v for k, v in load_scenario(meta["scenario"]).commands.items()
                     if k in acts}
-    core = load_ecu_class()(ecu, {a.name: (a.kind, a.minimum, a.maximum)
-                                  for a in acts.values()}, commands, calibration)
+    core = load_ecu_class()(ecu, acts, commands, calibration)
     contract = load_contract()
     sensors = {spec["name"]: key for key, spec in contract["topics"].items()
                if key not in ("clock", "diagnostics")}
-    command_topics = {contract["commands"]["torque" if a.kind == "torque" else "pressure"]
-                      ["name"].format(actuator=a.name): a.name for a in acts.values()}
+    command_topics = {contract["commands"][kind]["name"].format(actuator=name): name
+                      for name, (kind, _, _) in acts.items()}
     frames: dict[int, dict[str, Any]] = {}
     recorded: dict[str, dict[int, float]] = {name: {} for name in acts}
     with AnyReader([Path(bag)]) as reader:
@@ -108,6 +119,8 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
                 s[2] += diff * diff
         if progress is not None and (k % 500 == 0 or k == len(stamps) - 1):
             progress(k + 1, len(stamps))
+    # the actuators the recording commands (the wheel brakes only when the ECU braked)
     differences = [ActuatorDifference(name, int(n), mx, math.sqrt(sq / n) if n else 0.0)
-                   for name, (n, mx, sq) in sums.items()]
+                   for name, (n, mx, sq) in sums.items()
+                   if recorded[name] or not name.startswith("brake_")]
     return Regression(Path(bag), ecu, calibration, differences)
