@@ -184,6 +184,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="bag directory (default bags/<scenario>-<layout>-<ecu>-<time>); "
                         "never overwritten")
     p.add_argument("--no-bag", action="store_true", help="run without recording")
+    p.add_argument("--sensors", choices=("production", "ideal"),
+                   help="the ECU's sensors: production (tooth wheels, IMU bias and noise, "
+                        "bus latency) or ideal (exact, undelayed); default: the scenario's, "
+                        "else the vehicle's")
     p.add_argument("--baseline", metavar="LAYOUT[:ECU]", type=_baseline,
                    help="also run the scenario on this layout and ECU (default passive) over "
                         "the direct transport, unrecorded, and print the KPIs side by side "
@@ -467,7 +471,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                               duration=args.duration,
                               recorder=BagRecorder(out) if out is not None else None,
                               ecu=args.ecu, commands=dict(args.command), progress=progress,
-                              series=series, calibration=args.calibration)
+                              series=series, calibration=args.calibration,
+                              sensors=args.sensors)
         else:
             from awd_plant.ros.executor import LockstepTimeoutError  # noqa: PLC0415 - rclpy
             from awd_plant.ros.lockstep import run_lockstep  # noqa: PLC0415
@@ -479,7 +484,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                                     duration=args.duration, out=out, ecu=args.ecu,
                                     commands=dict(args.command), timeout=args.timeout,
                                     progress=progress, series=series,
-                                    calibration=args.calibration)
+                                    calibration=args.calibration, sensors=args.sensors)
             except LockstepTimeoutError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 1

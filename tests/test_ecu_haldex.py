@@ -85,7 +85,8 @@ def test_tight_turn_suppression_and_launch_pre_engagement():
 
 
 def test_mu_transition_haldex_beats_fwd():
-    """Issue 5: lower peak front slip and higher mean acceleration than FWD."""
+    """Issues 5 and 12: lower peak front slip, higher mean acceleration and an earlier
+    100 km/h than FWD (traction control and gearbox on, production sensors)."""
     scenario = load_scenario("mu_transition")
     haldex = run_direct(scenario, layout="haldex", ecu="haldex")
     fwd = run_direct(scenario, layout="fwd", ecu="passive")
@@ -93,6 +94,9 @@ def test_mu_transition_haldex_beats_fwd():
           f"mean acceleration {haldex['mean_accel_mps2']:.3f} vs {fwd['mean_accel_mps2']:.3f}")
     assert haldex["peak_front_slip"] < fwd["peak_front_slip"]
     assert haldex["mean_accel_mps2"] > fwd["mean_accel_mps2"]
+    # 100 km/h within the run; the FWD car does not get there in its 20 s
+    assert haldex["time_0_100_kmh_s"] is not None and (
+        fwd["time_0_100_kmh_s"] is None or haldex["time_0_100_kmh_s"] < fwd["time_0_100_kmh_s"])
     assert haldex["refused_commands"] == 0
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import pytest
 
 from awd_ecu.control.frame import SensorFrame
@@ -47,3 +49,32 @@ def test_sustained_slip_derates_before_the_cutoff_then_recovers():
         if not strategy.thermal.cut_off:
             break
     assert not strategy.thermal.cut_off and strategy.thermal.temperature <= 120.0
+
+
+def test_the_derating_protects_the_pack_before_the_plants_friction_falls_to_its_floor():
+    """Issue 12: the same slip power (8 kW) into the haldex ECU's pack model and the plant's
+    pack (awd_plant clutch_thermal.py, with its μ(T)): the estimate stays within 15 °C of the
+    plant's pack all the way up; the ECU derates from 150 °C, where the plant's pack has lost
+    16.5 % of its friction (μ factor 0.835), and cuts off at 200 °C (0.76), well before the
+    plant's μ floor (0.6, at 307 °C); the torque the hot pack then delivers for a constant
+    demand (demand × derating × μ factor) only falls — never a surge as it heats."""
+    from awd_plant.physics.clutch_thermal import ClutchThermalParams, PackTemperatures  # noqa: PLC0415
+
+    strategy = HangOnStrategy.from_file(ACTS, ROOT / "config" / "ecu" / "haldex.yaml")
+    ecu = strategy.thermal
+    params = ClutchThermalParams()
+    plant = PackTemperatures(params, 1)
+    delivered, worst = [], 0.0
+    while not ecu.cut_off:
+        derating = ecu.update(8000.0, 0.01)
+        (factor,) = plant.update([8000.0 * 0.01], 0.01)
+        worst = max(worst, abs(ecu.temperature - plant.temperature[0]))
+        delivered.append(derating * factor)
+        if derating < 1.0 and ecu.temperature < 150.5:
+            assert params.friction_factor(plant.temperature[0]) == pytest.approx(0.835, abs=0.002)
+    assert worst <= 15.0
+    assert ecu.temperature == pytest.approx(200.0, abs=0.1)
+    assert params.friction_factor(plant.temperature[0]) == pytest.approx(0.76, abs=0.002)
+    assert params.friction_factor(plant.temperature[0]) > params.factor_min
+    assert all(b <= a + 1e-12 for a, b in pairwise(delivered))
+    assert delivered[-1] == 0.0

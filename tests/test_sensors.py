@@ -195,6 +195,8 @@ def test_ideal_sensors_give_the_truth_to_the_estimator(tmp_path):
     ("step_steer", "tv_rear", "torque_vectoring", "tv_rear", "yaw_rate_rms_error_rps", -1.0),
     ("double_lane_change", "tv_rear", "torque_vectoring", "tv_rear", "yaw_rate_rms_error_rps",
      -1.0),
+    ("double_lane_change", "tv_rear", "brake_yaw", "tv_rear",
+     "yaw_rate_rms_error_understeer_rps", -1.0),
 ])
 def test_every_strategy_keeps_80_percent_of_its_advantage_on_production_sensors(
         scenario, layout, ecu, baseline, kpi, sign):
@@ -210,3 +212,22 @@ def test_every_strategy_keeps_80_percent_of_its_advantage_on_production_sensors(
           f"{100 * kept:.0f} % of the advantage kept")
     assert sign * (ideal - base) > 0.0  # an advantage to keep
     assert kept >= 0.8
+
+
+def test_the_cli_switches_the_sensors_and_the_bag_says_which(tmp_path, capsys):
+    """``awd run --sensors ideal`` on both transports: the direct run's KPIs and the lockstep
+    bag's metadata name the sensors; a bad choice is a usage error."""
+    import json  # noqa: PLC0415
+
+    from awd_tools.bags.info import read_info  # noqa: PLC0415
+    from awd_tools.cli import main  # noqa: PLC0415
+
+    assert main(["run", "step_steer", "--transport", "direct", "--duration", "0.2",
+                 "--sensors", "ideal", "--no-bag", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["sensors"] == "ideal"
+    out = tmp_path / "bag"
+    assert main(["run", "step_steer", "--duration", "0.2", "--sensors", "ideal", "--out",
+                 str(out), "--json"]) == 0
+    assert read_info(out).metadata["sensors"] == "ideal"
+    with pytest.raises(SystemExit):
+        main(["run", "step_steer", "--sensors", "perfect"])

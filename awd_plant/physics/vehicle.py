@@ -595,6 +595,11 @@ class Vehicle:
         return self._wheel
 
     @property
+    def road_mu(self) -> list[float]:
+        """The peak friction coefficient of the surface under each wheel (fl, fr, rl, rr)."""
+        return self._mf[self._wheel[:, kernel.SURFACE].astype(int), 4].tolist()
+
+    @property
     def wheel_index(self) -> np.ndarray:
         """Positions of the wheel shafts (fl, fr, rl, rr) in ``net.omega``."""
         return self._wheel_idx

@@ -173,9 +173,10 @@ def frame_brakes(contract: dict[str, Any]) -> list[str]:
 def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
     """{contract topic key: serialized message} for one sensor frame, the clock included:
     wheel states (angle rad, speed rad/s, hub torque N·m), wheel slips (slip ratio, slip angle
-    rad), the driveline (speed rad/s, torque N·m by name), the driver's inputs, odometry and
-    IMU (REP-103 body axes; the body's roll and pitch in the orientations and rates, the
-    position on the road, z = 0; gravity on the IMU's z), the powertrain's bus
+    rad, and in effort the peak friction coefficient of the surface under the wheel), the
+    driveline (speed rad/s, torque N·m by name), the driver's inputs, odometry and IMU
+    (REP-103 body axes; the body's roll and pitch in the orientations and rates, the position
+    on the road, z = 0; gravity on the IMU's z), the powertrain's bus
     signals (``engine``: velocity = speed rad/s, effort = brake torque N·m; ``gear``: position =
     the gear, 0 neutral; ``tcs``: position = the engine traction control's throttle cut 0…1),
     the brake system (:func:`frame_brakes`), each clutch pack's temperature (°C) under
@@ -188,7 +189,8 @@ def frame_messages(frame: Frame, contract: dict[str, Any]) -> dict[str, bytes]:
         "clock": clock(t),
         "wheel_states": joint_state(t, wheels, frame.wheel_angle, frame.wheel_speed,
                                     frame.hub_torque),
-        "wheel_slip": joint_state(t, wheels, frame.slip_ratio, frame.slip_angle, [0.0] * 4),
+        "wheel_slip": joint_state(t, wheels, frame.slip_ratio, frame.slip_angle,
+                                  frame.road_mu),
         "odometry": odometry(t, frames["odom"], frames["base_link"], frame.x, frame.y,
                              attitude, frame.vx, frame.vy, rates),
         "imu": imu(t, frames["base_link"], attitude, rates, frame.ax, frame.ay, 9.81),

@@ -68,7 +68,8 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                  timeout: float = 5.0, transport: str = "lockstep", processes: bool = False,
                  progress: Callable[[float, float], None] | None = None,
                  series: RunSeries | None = None,
-                 calibration: str | None = None) -> dict[str, object]:
+                 calibration: str | None = None,
+                 sensors: str | None = None) -> dict[str, object]:
     """Run a scenario over ROS 2 and record it to ``out`` when given (``series``, when given,
     receives the per-tick time series).
 
@@ -94,6 +95,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
     try:
         overrides = [Parameter("scenario", value=scenario), Parameter("ecu", value=ecu),
                      Parameter("layout", value=layout or ""),
+                     Parameter("sensors", value=sensors or ""),
                      Parameter("vehicle", value=vehicle or ""),
                      Parameter("lockstep_timeout", value=float(timeout))]
         if duration is not None:

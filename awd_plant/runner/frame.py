@@ -74,6 +74,8 @@ class Frame:
     pitch: float = 0.0
     roll_rate: float = 0.0
     pitch_rate: float = 0.0
+    # the peak friction coefficient of the surface under each wheel (the road's truth)
+    road_mu: list[float] = field(default_factory=lambda: [1.0] * 4)
     # what the production sensors put on the bus at this tick (the ECU's only vehicle input)
     bus: BusSample = field(default_factory=BusSample)
 
@@ -120,7 +122,8 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         gear=car.gear, tcs_reduction=car.tcs_reduction,
         brake_pressure=car.brake_pressures, brake_torque=brake_torque.tolist(),
         abs_active=car.abs_active, edl_active=car.edl_active,
-        roll=b.roll, pitch=b.pitch, roll_rate=b.roll_rate, pitch_rate=b.pitch_rate, bus=bus,
+        roll=b.roll, pitch=b.pitch, roll_rate=b.roll_rate, pitch_rate=b.pitch_rate,
+        road_mu=car.road_mu, bus=bus,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
            if _on_grid(car.time, TEMPERATURE_PERIOD) else {}))
 

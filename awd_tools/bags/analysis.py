@@ -51,7 +51,7 @@ PACK_PREFIX, PACK_SUFFIX = "/vehicle/clutch/", "/temperature"
 FAULT_CODE = re.compile(r"\bE\d{3}\b")
 ESTIMATE = "/ecu/estimate"  # the ECU's state estimate (config/contract.yaml ecu_outputs)
 # the estimated signals against the plant's truth: estimate joint → the truth's column
-TRUTH = {"speed": "vx", "lateral_speed": "vy", "side_slip": "side_slip",
+TRUTH = {"speed": "vx", "lateral_speed": "vy", "side_slip": "side_slip", "mu": "road_mu",
          **{f"slip_{w}": f"slip_{w}" for w in WHEELS}}
 SENSORS = {"/vehicle/wheel_states": "wheels", "/vehicle/wheel_slip": "slip",
            "/vehicle/odometry": "odom", "/vehicle/imu": "imu", "/driver/inputs": "driver",
@@ -151,8 +151,11 @@ def estimation_errors(columns: dict[str, np.ndarray]) -> dict[str, float | None]
     """The ECU's estimates against the plant's truth (``TRUTH``): RMS and largest |error|
     per signal over the frames with an estimate, ``estimation_<signal>_rms`` / ``_max`` (m/s,
     rad or -); None without /ecu/estimate. The truth's side slip is atan(v_y/max(v_x, 1)),
-    as the ECU defines it; its slips are the plant's tyre slip states."""
-    truth = {**columns, "side_slip": np.arctan2(columns["vy"], np.maximum(columns["vx"], 1.0))}
+    as the ECU defines it; its slips are the plant's tyre slip states; its μ is the mean of the
+    surfaces' peak μ under the four wheels (the ECU's μ̂, the friction in use, is a lower
+    bound: its error is large while the car uses little of the road)."""
+    truth = {**columns, "side_slip": np.arctan2(columns["vy"], np.maximum(columns["vx"], 1.0)),
+             "road_mu": np.mean([columns[f"mu_{w}"] for w in WHEELS], axis=0)}
     out: dict[str, float | None] = {}
     for signal, key in TRUTH.items():
         est = columns.get(f"est_{signal}")
@@ -283,6 +286,7 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
     wheels = arr("wheels", lambda m: list(m.velocity)).reshape(-1, 4)
     hub = arr("wheels", lambda m: list(m.effort)).reshape(-1, 4)
     slip = arr("slip", lambda m: list(m.position)).reshape(-1, 4)
+    road_mu = arr("slip", lambda m: list(m.effort) or [math.nan] * 4).reshape(-1, 4)
     driver = [dict(zip(rows["driver"][s].name, rows["driver"][s].position, strict=False))
               for s in stamps]
     cols = {
@@ -302,6 +306,7 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
         **{f"omega_{w}": wheels[:, i] for i, w in enumerate(WHEELS)},
         **{f"torque_{w}": hub[:, i] for i, w in enumerate(WHEELS)},
         **{f"slip_{w}": slip[:, i] for i, w in enumerate(WHEELS)},
+        **{f"mu_{w}": road_mu[:, i] for i, w in enumerate(WHEELS)},
         **_driveline(rows, stamps, metadata),
         **_brakes(rows["brakes"], stamps),
     }
