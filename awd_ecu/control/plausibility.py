@@ -55,10 +55,13 @@ VECTOR_RANGES: dict[str, tuple[float, float]] = {}
 PARTNER = (1, 0, 3, 2)  # the other wheel on the same axle
 
 
-def _others(speeds: tuple[float, ...], i: int) -> float:
-    """The slowest of the other three wheels' speeds: on an unbraked car no wheel runs much
-    slower than the ground, so it bounds the ground speed (spinning wheels run faster)."""
-    return min(s for j, s in enumerate(speeds) if j != i)
+def _others(speeds: tuple[float, ...]) -> list[float]:
+    """For each wheel, the slowest of the other three wheels' speeds: on an unbraked car no
+    wheel runs much slower than the ground, so it bounds the ground speed (spinning wheels
+    run faster). One sort per frame: the slowest wheel's is the second slowest."""
+    order = sorted(range(len(speeds)), key=speeds.__getitem__)
+    first, second = speeds[order[0]], speeds[order[1]]
+    return [second if i == order[0] else first for i in range(len(speeds))]
 
 
 def _in_range(value: float, lo: float, hi: float) -> bool:
@@ -172,14 +175,15 @@ class InputConditioner:
         lim = self.limits
         h = None if self._stamp is None else f.stamp - self._stamp
         bad: dict[int, str] = {}
+        others = _others(f.wheel_speed) if f.brake < 0.05 else None
         for i, w in enumerate(f.wheel_speed):
             if not math.isfinite(w) or abs(w) > lim.wheel_speed_max:
                 bad[i] = f"{w!r} rad/s"
             elif self._wheels is not None and h is not None and h > 0.0 and (
                     abs(w - self._wheels[i]) > lim.wheel_accel_max * h):
                 bad[i] = f"jump of {w - self._wheels[i]:+.1f} rad/s in {h * 1e3:.0f} ms"
-            elif f.brake < 0.05 and (ground := _others(f.wheel_speed, i) * lim.wheel_radius
-                                     ) > lim.dropout_speed and (
+            elif others is not None and (ground := others[i] * lim.wheel_radius
+                                         ) > lim.dropout_speed and (
                     w * lim.wheel_radius < lim.dropout_ratio * ground):
                 bad[i] = f"{w * lim.wheel_radius:.1f} m/s with the others at {ground:.1f} m/s"
         wheels = list(f.wheel_speed)

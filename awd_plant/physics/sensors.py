@@ -46,6 +46,7 @@ import numpy as np
 
 G = 9.81
 MODES = ("production", "ideal")
+NOISE_BLOCK = 1000  # samples of IMU noise drawn at once (one call to the generator)
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,7 @@ class SensorParams:
         return SensorParams(**{**self.__dict__, "mode": mode})
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Truth:
     """The plant's state at one sample (what the sensors measure)."""
 
@@ -89,7 +90,7 @@ class Truth:
     abs_active: bool
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class BusSample:
     """What the ECU receives at one tick (module docstring)."""
 
@@ -105,16 +106,26 @@ class BusSample:
     abs_active: bool = False
 
 
+def ideal_sample(x: Truth) -> BusSample:
+    """What ideal sensors give: the true wheel speeds, the exact specific force (the tilt's
+    share of gravity included, as any accelerometer feels it), no bias, noise or delay."""
+    return BusSample(tuple(x.wheel_speed), x.ax - G * math.sin(x.pitch),
+                     x.ay + G * math.sin(x.roll) * math.cos(x.pitch), x.yaw_rate, x.steering,
+                     x.engine_speed, x.engine_torque, x.engine_request, x.gear, x.abs_active)
+
+
 class _ToothWheel:
     """One wheel's edge-period measurement (module docstring)."""
 
-    __slots__ = ("angle", "edge", "edge_time", "errors", "pitch", "rng", "speed", "time")
+    __slots__ = ("angle", "draws", "edge", "edge_time", "errors", "pitch", "rng", "speed",
+                 "time")
 
     def __init__(self, teeth: int, pitch_error: float, rng: np.random.Generator) -> None:
         self.pitch = 2.0 * math.pi / teeth
         self.errors = rng.normal(0.0, pitch_error, teeth).tolist() if pitch_error > 0 \
             else [0.0] * teeth
         self.rng = rng
+        self.draws: list[float] = []  # unit normal draws for the jitter, made in blocks
         self.angle: float | None = None
         self.time = 0.0
         self.edge: int | None = None  # the last edge seen and its time
@@ -143,7 +154,9 @@ class _ToothWheel:
         position = (last + self.errors[last % len(self.errors)]) * p
         tau = t0 + (position - a0) / (angle - a0) * (t - t0)
         if jitter > 0.0:
-            tau += self.rng.normal(0.0, jitter)
+            if not self.draws:
+                self.draws = self.rng.normal(0.0, 1.0, NOISE_BLOCK).tolist()
+            tau += jitter * self.draws.pop()
         tau = min(max(tau, t0), t)
         if self.edge is not None and last != self.edge and tau > self.edge_time:
             self.speed = (last - self.edge) * p / (tau - self.edge_time)
@@ -168,22 +181,23 @@ class SensorSuite:
         rng = np.random.default_rng(params.seed)
         self.wheels = [_ToothWheel(params.teeth, params.pitch_error, rng) for _ in range(4)]
         self.rng = rng
+        self._noise: list[list[float]] = []  # unit normal draws, 3 per sample, made in blocks
         self.queue: deque[BusSample] = deque(maxlen=round(delay) + 1)
 
     def sample(self, x: Truth) -> BusSample:
         """The bus signals the ECU receives at x.t."""
+        if self.ideal:
+            return ideal_sample(x)
         # an accelerometer, ideal or not, feels the specific force
         ax = x.ax - G * math.sin(x.pitch)
         ay = x.ay + G * math.sin(x.roll) * math.cos(x.pitch)
-        if self.ideal:
-            return BusSample(tuple(x.wheel_speed), ax, ay, x.yaw_rate, x.steering,
-                             x.engine_speed, x.engine_torque, x.engine_request, x.gear,
-                             x.abs_active)
         p = self.params
         wheels = tuple(w.sample(x.t, a, v, self.period, p.edge_jitter, p.edge_timeout)
                        for w, a, v in zip(self.wheels, x.wheel_angle, x.wheel_speed,
                                           strict=True))
-        noise = self.rng.normal(0.0, 1.0, 3)
+        if not self._noise:
+            self._noise = self.rng.normal(0.0, 1.0, (NOISE_BLOCK, 3)).tolist()
+        noise = self._noise.pop()
         ax += p.accel_bias[0] + p.accel_noise * noise[0]
         ay += p.accel_bias[1] + p.accel_noise * noise[1]
         r = x.yaw_rate + p.gyro_bias + p.gyro_noise * noise[2]

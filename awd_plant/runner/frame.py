@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from awd_plant.physics import vehicle_kernel as kernel
-from awd_plant.physics.sensors import BusSample, SensorSuite, Truth
+from awd_plant.physics.sensors import BusSample, SensorSuite, Truth, ideal_sample
 from awd_plant.physics.vehicle import Vehicle
 
 ENGINE = "engine"  # the /vehicle/driveline entry of the engine (crankshaft)
@@ -109,7 +109,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     truth = Truth(car.time, tuple(wheel[:, kernel.ANGLE].tolist()), tuple(wheel_speed), b.ax,
                   b.ay, b.r, b.roll, b.pitch, drive[2], car.engine_speed, car.engine_torque,
                   request, car.gear, any(car.abs_active))
-    bus = (sensors or _ideal(car)).sample(truth)
+    bus = sensors.sample(truth) if sensors is not None else ideal_sample(truth)
     return Frame(
         stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),
         wheel_speed=wheel_speed,
@@ -126,11 +126,6 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         road_mu=car.road_mu, bus=bus,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
            if _on_grid(car.time, TEMPERATURE_PERIOD) else {}))
-
-
-def _ideal(car: Vehicle) -> SensorSuite:
-    """Ideal sensors (stateless: any period will do)."""
-    return SensorSuite(car.params.sensors.with_mode("ideal"), 1.0)
 
 
 def _on_grid(t: float, period: float) -> bool:
