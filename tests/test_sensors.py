@@ -108,6 +108,12 @@ def test_bad_sensor_settings_are_refused_naming_the_field(tmp_path):
         path.write_text(f"base: {base}\nsensors: {{{body}}}\n")
         with pytest.raises(ConfigError, match=words):
             load_vehicle(path)
+    # a latency the control period does not divide: found when the run is built, and named
+    path.write_text(f"base: {base}\nsensors: {{latency: 0.015}}\n")
+    with pytest.raises(ConfigError) as info:
+        run_direct(load_scenario("step_steer"), vehicle=str(path), duration=0.1)
+    assert str(info.value).startswith(f"{path}: element 'sensors': field 'latency': expected "
+                                      "a whole number of control periods (0.01 s)")
 
 
 def test_the_ecu_subscribes_to_the_sensor_bus_and_the_pedals_only():
@@ -177,6 +183,26 @@ def test_the_speed_estimate_holds_through_four_wheel_spin_on_ice_and_an_abs_stop
     print(f"four-wheel spin {spin_rms:.3f} m/s over {spin.sum()} frames; ABS {abs_rms:.3f} "
           f"m/s over {acting.sum()} frames")
     assert spin_rms <= 1.0 and abs_rms <= 0.5
+
+
+@pytest.mark.parametrize("scenario, layout, ecu, limit", [
+    ("circle_40m", "haldex", "haldex", 0.05),  # a steady turn: the track's r·B/2 taken out
+    ("step_steer", "tv_rear", "torque_vectoring", 0.1),  # a wheel braked by the TV unit
+    ("double_lane_change", "tv_rear", "brake_yaw", 0.1),  # a wheel braked by the ECU
+    ("parking", "haldex", "haldex", 0.15),  # creeping at 1 m/s, full lock
+])
+def test_the_speed_estimate_holds_in_turns_with_braked_wheels_and_creeping(
+        tmp_path, scenario, layout, ecu, limit):
+    """Regressions: the yaw-rate correction of each wheel's ground speed had the wrong sign
+    (0.53 m/s off on the 40 m circle), one wheel braked by a controller pulled the slowest-
+    wheel reference down for good (0.8 m/s off in the step steer), and a creeping car's
+    estimate stuck below its wheels. Speed RMS over the run, production sensors."""
+    out = tmp_path / "bag"
+    run_direct(load_scenario(scenario), layout=layout, ecu=ecu, recorder=BagRecorder(out))
+    c = analyze(out).columns
+    rms = _rms(c["est_speed"] - c["vx"])
+    print(f"{scenario} {ecu}: speed RMS {rms:.4f} m/s")
+    assert rms <= limit
 
 
 def test_ideal_sensors_give_the_truth_to_the_estimator(tmp_path):

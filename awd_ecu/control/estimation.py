@@ -10,13 +10,18 @@ From one sensor frame per control period h (frame.py: wheel-speed sensors, IMU, 
 * each wheel's ground speed seen at the centre of mass: v_i = ω_i·r·cos δ_i + r_z·y_i (δ_i
   the front wheels' steering angle, y_i = ±B/2 the wheel's lateral position): zero slip
   makes every v_i the same v_x in a turn;
-* vehicle speed v̂ — for the first ``settle`` periods after a start the wheel reference
-  itself, then a complementary filter: predicted with the acceleration, v̂⁻ = v̂ + h·a_x,
-  then corrected towards the wheel reference v_w (the slowest v_i while driving, the fastest
-  while braking or with the ABS acting: the wheel that slips least) with the gain
-  k = k_v/(1 + (max(s·e, 0)/e_0)²), e = v_w − v̂⁻, s = +1 driving, −1 braking. An innovation
-  in the direction slip would cause (all wheels spinning up, or all locking) is trusted less
-  the larger it is, so v̂ then follows the accelerometer; one the other way is taken at once;
+* vehicle speed v̂ — for the first ``settle`` periods with a wheel reading after a start the
+  wheel reference itself, then a complementary filter: predicted with the acceleration,
+  v̂⁻ = v̂ + h·(a_x + r·v̂_y), then corrected towards the wheel reference v_w (the second
+  slowest v_i while driving — one wheel may be braked by a controller — its expected drive
+  slip (a_x/g)/S taken out, S the dry tyre's slip stiffness per load; the fastest while
+  braking or with the ABS acting: the wheel that slips least)
+  with the gain k = k_v/(1 + (max(s·e, 0)/e_0)²), e = v_w − v̂⁻, s = +1 driving, −1 braking.
+  An innovation in the direction slip would cause (all wheels spinning up, or all locking)
+  is trusted less the larger it is, so v̂ then follows the accelerometer; one the other way is
+  taken at once; while creeping (a reference below ``trust_speed``, little throttle, no
+  brake: the wheels roll nearly free and the tooth wheels read coarsely) it is taken at the
+  full gain k_v either way;
 * wheel slips κ_i = (v_i − v̂)/max(v̂, v_min) (the plant's slip ratio seen at the CG);
 * lateral velocity v̂_y — kinematic integration blended with the linear single-track model:
   dv̂_y/dt = a_y − r_z·v̂ + (v_y,ss − v̂_y)/τ_y, v_y,ss = r_z·(l_r − m·l_f·v̂²/(L·C_r)) the
@@ -97,17 +102,24 @@ class Estimator:
     period: float = 0.01
     speed_gain: float = 0.05  # k_v per control period
     trust_band: float = 0.02  # e_0, m/s
+    # creeping (a wheel reference below trust_speed, throttle below trust_throttle, no brake):
+    # the reference is taken at full gain either way
+    trust_speed: float = 3.0  # m/s
+    trust_throttle: float = 0.3
     lateral_time: float = 0.5  # τ_y, s
     v_min: float = 1.0  # m/s, slip reference at low speed
     mu_min: float = 0.1
     mu_decay: float = 0.002  # per control period
-    settle: int = 5  # periods after a (re)start in which v̂ is the wheel reference itself
+    settle: int = 5  # periods with a wheel reading after a (re)start: v̂ is the reference
+    settle_wait: int = 30  # periods to wait for that reading (the tooth wheels' timeout)
     state: Estimate | None = None
     _age: int = 0
+    _periods: int = 0
 
     def reset(self) -> None:
         self.state = None
         self._age = 0
+        self._periods = 0
 
     def update(self, f: SensorFrame) -> Estimate:
         car, h = self.car, self.period
@@ -116,27 +128,38 @@ class Estimator:
         r, half = f.yaw_rate, 0.5 * car.track
         cos_d = math.cos(f.steering)
         scale = car.wheel_radius
-        ground = (f.wheel_speed[0] * scale * cos_d - r * half,
-                  f.wheel_speed[1] * scale * cos_d + r * half,
-                  f.wheel_speed[2] * scale - r * half,
-                  f.wheel_speed[3] * scale + r * half)
+        # a left wheel (y = +B/2) runs r·B/2 slower than the centre of mass: add it back
+        ground = (f.wheel_speed[0] * scale * cos_d + r * half,
+                  f.wheel_speed[1] * scale * cos_d - r * half,
+                  f.wheel_speed[2] * scale + r * half,
+                  f.wheel_speed[3] * scale - r * half)
         braking = f.brake > 0.05 or f.abs_active
         prev = self.state
-        self._age += 1
+        self._periods += 1
+        if any(ground) or self._periods > self.settle_wait:
+            self._age += 1  # periods with a wheel reading (a slow wheel's takes a while)
         if prev is None or self._age <= self.settle:
             # (re)starting: no estimate to doubt the wheels with yet (the tooth wheels need
             # two edges for a first reading)
             speed = max(0.0, max(ground) if braking else min(ground))
             lateral, mu = 0.0, self.mu_min
         else:
-            predicted = prev.speed + h * ax
+            # body axes: a_x = v̇_x − r·v_y (a turning car's a_x is not its speed change)
+            predicted = prev.speed + h * (ax + r * prev.lateral_speed)
             if braking:
-                error, sign = max(ground) - predicted, -1.0
+                reference, sign = max(ground), -1.0
             else:  # the least-slipping wheel still slips by its share of the drive force
-                error = min(ground) / (1.0 + max(ax, 0.0) / (G * car.slip_stiffness))
-                error, sign = error - predicted, 1.0
-            doubt = max(sign * error, 0.0) / self.trust_band
-            gain = self.speed_gain / (1.0 + doubt * doubt)  # inf for absurd readings: 0
+                # the second slowest: one wheel braked by a torque vectoring or brake-based
+                # controller (or the traction control) runs below the ground
+                reference = sorted(ground)[1] / (1.0 + max(ax, 0.0) / (G * car.slip_stiffness))
+                sign = 1.0
+            error = reference - predicted
+            if reference < self.trust_speed and f.throttle < self.trust_throttle and not braking:
+                # creeping: the wheels roll nearly free and are the best guide
+                gain = self.speed_gain
+            else:
+                doubt = max(sign * error, 0.0) / self.trust_band
+                gain = self.speed_gain / (1.0 + doubt * doubt)  # inf for absurd readings: 0
             speed = max(0.0, predicted + gain * error)
             steady = r * (car.cg_to_rear - car.mass * car.cg_to_front * speed * speed
                           / (car.wheelbase * car.rear_cornering_stiffness))

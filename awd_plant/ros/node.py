@@ -114,11 +114,9 @@ class PlantNode(Node):
         self.substeps = max(1, round(self.control_period / self.physics_dt))
         self.scenario = load_scenario(scenario)
         self.car = build_vehicle(self.scenario, layout or None, vehicle or None)
-        try:
-            self.sensors = build_sensors(self.car, self.scenario, self.control_period,
-                                         sensors or None)
-        except ValueError as exc:
-            raise ParameterError(f"parameter 'control_period': {exc}") from None
+        # a latency that is no whole number of control periods names the vehicle file
+        self.sensors = build_sensors(self.car, self.scenario, self.control_period,
+                                     sensors or None)
         self.driver = Driver(self.scenario, self.car.params.wheelbase)
         self.duration = duration or self.scenario.duration
         self.ticks = round(self.duration / self.control_period)

@@ -16,7 +16,7 @@ from awd_plant.physics.traction_control import TractionControl
 from awd_plant.physics.tyre import load_surfaces
 from awd_plant.physics.vehicle import Vehicle
 
-from .config import Scenario, load_vehicle
+from .config import ConfigError, Scenario, load_vehicle
 from .paths import config_dir, find_layout
 
 VERSION = "0.1.0"
@@ -43,7 +43,12 @@ def build_sensors(car: Vehicle, scenario: Scenario, period: float,
                   mode: str | None = None) -> SensorSuite:
     """The car's sensors and bus at the control period (s): the vehicle's own sensors, in
     ``mode`` (production | ideal) when given, else the scenario's, else the vehicle's."""
-    return SensorSuite(car.params.sensors.with_mode(mode or scenario.sensors), period)
+    try:
+        return SensorSuite(car.params.sensors.with_mode(mode or scenario.sensors), period)
+    except ValueError as exc:  # the vehicle file's settings against this control period
+        where, _, message = str(exc).partition(": ")  # "sensors.<field>: what is expected"
+        raise ConfigError(car_files(car)[0], message, "sensors",
+                          where.removeprefix("sensors.")) from None
 
 
 def reference_understeer(car: Vehicle) -> float:
