@@ -5,6 +5,7 @@ lookup finite and within the table's values for any input."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 import yaml
@@ -76,3 +77,26 @@ def test_every_lookup_is_finite_and_within_the_table(x, y):
                          (cal.speed_factor(x), list(cal.speed_factor.y))):
         assert math.isfinite(value)
         assert min(table) - 1e-12 <= value <= max(table) + 1e-12
+
+
+def test_the_ecu_reads_every_layout_clutch_pack_as_the_plant_builds_it():
+    """One kiss point and one capacity: for every clutch of every layout file, the ECU's pack
+    (clutch_pack.py, its own reader) has the plant's torque per pascal (μ_k·D·N·r_eff·A) and
+    threshold pressure, radii or diameters and de-rating included."""
+    from awd_ecu.control.clutch_pack import read_clutch_pack  # noqa: PLC0415
+    from awd_plant.physics.driveline.elements import Clutch  # noqa: PLC0415
+    from awd_plant.runner.paths import find_layout, layout_names  # noqa: PLC0415
+
+    seen = 0
+    for name in layout_names():
+        layout = find_layout(name)
+        for element in layout.elements:
+            if not isinstance(element, Clutch):
+                continue
+            pack = read_clutch_pack(Path(layout.file), element.name)
+            kinetic, _ = element.friction.capacity_per_pascal()
+            assert pack.torque_per_pascal == pytest.approx(kinetic, rel=1e-12), element.name
+            assert pack.kiss_pressure == pytest.approx(element.friction.threshold_pressure,
+                                                       rel=1e-12)
+            seen += 1
+    assert seen >= 10

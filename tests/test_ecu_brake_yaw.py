@@ -59,6 +59,25 @@ def test_understeer_brakes_the_inner_rear_and_oversteer_the_outer_front():
     assert set(calm.values()) == {0.0}  # within the deadband: nothing
 
 
+def test_the_side_slip_guard_yaws_the_car_to_shrink_its_side_slip():
+    """Yaw rate on its reference (nothing for the PD to do) but the estimated body sliding
+    (β̂ < −β_max in a left turn: the rear out to the right): dβ/dt ≈ a_y/v − r, so the guard
+    asks for a negative yaw moment — the outer front (right) brake — never the inner rear,
+    which would yaw the car further into the slide. Mirrored for a right turn."""
+    for steer, wheel in ((0.05, "brake_fr"), (-0.05, "brake_fl")):
+        s = _strategy()
+        w = 20.0 / 0.3
+        for k in range(300):
+            r = s.reference  # on the reference: no yaw-rate error
+            out = s.step(SensorFrame(stamp=0.01 * (k + 1), wheel_speed=(w,) * 4, yaw_rate=r,
+                                     steering=steer, ay=0.0))
+        beta = s.estimator.state.side_slip
+        assert abs(beta) > s.calibration.beta_max and beta * steer < 0.0
+        assert s.moment * beta > 0.0
+        assert out[wheel] > 0.0
+        assert sum(v > 0.0 for v in out.values()) == 1
+
+
 def test_a_layout_without_the_wheel_brakes_is_refused():
     with pytest.raises(ValueError, match="needs the four wheel brakes, missing brake_rr"):
         BrakeYawStrategy.create("brake_yaw", {k: v for k, v in BRAKES.items()

@@ -206,7 +206,9 @@ def test_the_coupling_opens_within_50_ms_of_the_abs_acting():
     names, first, opened, command = coupling_names(car), None, None, None
     while car.time < 4.0 and opened is None:
         t = car.time
-        inputs = DriverInput(throttle=0.6 if t < 1.0 else 0.0, brake=0.0 if t < 1.0 else 1.0)
+        # left-foot braking: the throttle held, so the coupling is still asked for torque
+        # (attenuated while braking) when the ABS begins
+        inputs = DriverInput(throttle=0.6, brake=0.0 if t < 1.0 else 1.0)
         frame = sensor_frame(car, names, (inputs.throttle, inputs.brake, inputs.steer),
                              sensors)
         answer = core.answer_direct(frame)
@@ -219,8 +221,7 @@ def test_the_coupling_opens_within_50_ms_of_the_abs_acting():
             car.step(1e-3, inputs)
             if first is None and any(car.abs_active):
                 first = car.time
-                # engaged before: braking holds it at the kiss point (the pack kept filled)
-                assert abs(car.net.clutch("coupling").torque) >= kiss
+                assert abs(car.net.clutch("coupling").torque) >= kiss  # engaged before
             if first is not None and command is not None and \
                     abs(car.net.clutch("coupling").torque) < 20.0:
                 opened = car.time
@@ -251,3 +252,40 @@ def test_no_wind_up_on_a_40_m_circle(tmp_path):
     print(f"front share {share.min():.3f} … {share.max():.3f}; a_y {np.mean(c['ay']):.2f} m/s²")
     assert np.mean(c["ay"]) > 4.5
     assert share.min() >= 0.2 and share.max() <= 0.8
+
+
+def _frames(strategy, n: int, front: float, rear: float, start: int = 0, **kw):
+    for k in range(start, start + n):
+        strategy.step(SensorFrame(stamp=0.01 * (k + 1), throttle=0.5, gear=3,
+                                  wheel_speed=(front, front, rear, rear), **kw))
+
+
+def test_the_slip_integral_winds_back_once_the_slip_is_gone():
+    """Regression: the integral ran on max(error, 0) and so only grew, holding the coupling
+    engaged long after a slip (155 N·m for the rest of a mu_jump run). Front axle slipping
+    3 rad/s for 1 s, then none: the torque returns to the feedforward's alone."""
+    strategy = HaldexStrategy.from_file(ACTS, CAL)
+    w = 20.0 / 0.3
+    _frames(strategy, 100, w, w, engine_request=0.0)
+    base = strategy.torque  # no slip, no demand
+    _frames(strategy, 100, w + 3.0, w, start=100, engine_request=0.0)
+    assert strategy.integral > 0.0 and strategy.torque > base + 50.0
+    _frames(strategy, 300, w, w, start=200, engine_request=0.0)
+    assert strategy.integral == 0.0
+    assert strategy.torque == pytest.approx(base, abs=1e-6)
+
+
+def test_the_thermal_derating_scales_the_command_without_compounding():
+    """Regression: the derating multiplied the rate limiter's state, so a factor f settled
+    the torque at f·step/(1 − f) instead of f·T. With the pack held at the middle of the
+    derating band (f = 0.5) and a steady demand at the maximum, the commanded torque is half
+    the maximum."""
+    strategy = HaldexStrategy.from_file(ACTS, CAL)
+    th = strategy.thermal
+    w = 20.0 / 0.3
+    for k in range(200):
+        th.temperature = 0.5 * (th.params.derate + th.params.cutoff)  # held: f = 0.5
+        _frames(strategy, 1, w + 30.0, w, start=k, engine_request=300.0)
+    c = strategy.calibration
+    assert strategy.torque == pytest.approx(c.max_torque)
+    assert strategy.status["coupling_torque_Nm"] == pytest.approx(0.5 * c.max_torque, rel=0.01)

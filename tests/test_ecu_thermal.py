@@ -28,27 +28,30 @@ def test_first_order_heating_and_cooling():
     assert th.factor() == 1.0
 
 
-def test_sustained_slip_derates_before_the_cutoff_then_recovers():
+def test_sustained_slip_is_governed_by_the_derating_then_recovers():
+    """The front axle slipping 40 rad/s ahead for 10 min at full demand: the derating starts
+    at 150 °C and governs the slip power, so the pack settles inside the derating band, below
+    the cut-off (the heat balance P = T·f(θ)·Δω = (θ − θ_amb)/R); rolling again, it cools
+    and the full capacity returns."""
     strategy = HangOnStrategy.from_file(ACTS, ROOT / "config" / "ecu" / "haldex.yaml")
     slipping = SensorFrame(stamp=0.0, throttle=1.0, wheel_speed=(60.0, 60.0, 20.0, 20.0))
-    seen_derating = None
-    for k in range(60_000):  # up to 10 min at 100 Hz
+    seen_derating, hottest = None, 0.0
+    for k in range(60_000):  # 10 min at 100 Hz
         strategy.step(SensorFrame(**{**slipping.__dict__, "stamp": 0.01 * (k + 1)}))
         factor, temp = strategy.thermal.factor(), strategy.thermal.temperature
+        hottest = max(hottest, temp)
         if seen_derating is None and 0.0 < factor < 1.0:
             seen_derating = temp
-        if strategy.thermal.cut_off:
-            break
-    assert seen_derating is not None and seen_derating < 200.0  # derated before the cut-off
-    assert strategy.thermal.cut_off
-    cut = strategy.step(SensorFrame(**{**slipping.__dict__, "stamp": 1e4}))
-    assert cut["haldex"] == 0.0  # cut off: the pack is opened
+    p = strategy.thermal.params
+    assert seen_derating is not None and seen_derating == pytest.approx(p.derate, abs=0.5)
+    assert p.derate < strategy.thermal.temperature < hottest + 1e-9 < p.cutoff
+    assert not strategy.thermal.cut_off
     rolling = SensorFrame(stamp=0.0, throttle=0.0, wheel_speed=(20.0, 20.0, 20.0, 20.0))
-    for k in range(200_000):
-        strategy.step(SensorFrame(**{**rolling.__dict__, "stamp": 1e4 + 0.01 * (k + 1)}))
-        if not strategy.thermal.cut_off:
+    for k in range(100_000):
+        strategy.step(SensorFrame(**{**rolling.__dict__, "stamp": 600.0 + 0.01 * (k + 1)}))
+        if strategy.thermal.temperature <= p.derate - 1.0:
             break
-    assert not strategy.thermal.cut_off and strategy.thermal.temperature <= 120.0
+    assert strategy.thermal.factor() == 1.0
 
 
 def test_the_derating_protects_the_pack_before_the_plants_friction_falls_to_its_floor():
@@ -78,3 +81,7 @@ def test_the_derating_protects_the_pack_before_the_plants_friction_falls_to_its_
     assert params.friction_factor(plant.temperature[0]) > params.factor_min
     assert all(b <= a + 1e-12 for a, b in pairwise(delivered))
     assert delivered[-1] == 0.0
+    # cut off, the strategy opens the pack whatever the demand
+    cut = strategy.step(SensorFrame(stamp=0.01, throttle=1.0, engine_request=300.0, gear=1,
+                                    wheel_speed=(60.0, 60.0, 20.0, 20.0)))
+    assert cut["haldex"] == 0.0

@@ -3,13 +3,14 @@ REP-103: yaw rate r > 0 turning left, y left).
 
 Per control period h, from the estimate (estimation.py) and the gyro's yaw rate r:
 
-    r_ref = v̂·δ/(L + K_ref·v̂²),  |r_ref| ≤ (μ̂ + Δμ)·g/max(v̂, 1)   the reference yaw rate: the
+    r_ref = v̂·δ/(L + K_ref·v̂²),  |r_ref| ≤ max(μ̂ + Δμ, 0.3)·g/max(v̂, 1)   the reference: the
             car's own linear response (K_ref its understeer gradient), as a production ESC
             holds the car to it; capped by the friction the road gives
     e     = r_ref − r,   e_d = sign(e)·max(|e| − e_0, 0)         beyond a deadband e_0 only: a
             stability controller acts when the car departs from its reference, not to steer it
     M_z   = k_p·e_d + k_d·de_d/dt,  |M_z| ≤ M_max                 yaw moment demand (N·m)
-    β̂ guard: past β_max the demand is at least k_β·(|β̂| − β_max) against the side slip
+    β̂ guard: past β_max the demand is at least k_β·(|β̂| − β_max) with β̂'s sign (dβ/dt ≈
+            a_y/v − r: more yaw rate of β's sign shrinks the side slip)
     wheel: M_z > 0 brakes a left wheel, M_z < 0 a right one — the rear wheel when M_z turns the
             car further into its turn (understeer, M_z·r ≥ 0: the inner rear), the front one
             when it turns it out (oversteer: the outer front)
@@ -116,8 +117,9 @@ class BrakeYawStrategy:
         moment = c.kp * error + c.kd * (error - self.error) / h
         self.error = error
         beta = est.side_slip
-        if abs(beta) > c.beta_max:  # sliding: at least this much against the side slip
-            guard = -math.copysign(c.beta_gain * (abs(beta) - c.beta_max), beta)
+        if abs(beta) > c.beta_max:  # sliding: at least this much to shrink it
+            # dβ/dt ≈ a_y/v − r: a yaw moment of β's own sign raises r toward it and shrinks β
+            guard = math.copysign(c.beta_gain * (abs(beta) - c.beta_max), beta)
             if guard * moment <= 0.0 or abs(guard) > abs(moment):
                 moment = guard
         self.moment = max(-c.max_moment, min(c.max_moment, moment))

@@ -3,12 +3,13 @@ plant is built from, so ECU and plant share one kiss point and one capacity (pur
 
 The pack follows the plant's law (thesis eq. 3-6/3-7, awd_plant ClutchFriction):
 
-    r_eff = 2/3·(r_o³ − r_i³)/(r_o² − r_i²),   T_k = μ_k·N·r_eff·A·P  for P ≥ P_kiss, else 0
+    r_eff = 2/3·(r_o³ − r_i³)/(r_o² − r_i²),   T_k = D·μ_k·N·r_eff·A·P  for P ≥ P_kiss, else 0
 
 so the inverse the strategies use is P(T) = max(T/(μ_k·N·r_eff·A), P_kiss) + ΔP for T > 0,
 else 0 (ΔP = 5 kPa, 2 N·m on the haldex pack, so the lagging actuator crosses the kiss point):
 below the kiss point's own torque T_kiss = μ_k·N·r_eff·A·P_kiss the pack gives 0 or T_kiss,
-nothing between. A calibration names it as ``{layout: <file, relative to the calibration>,
+nothing between (D the layout's de-rating, 1 unless it says otherwise; radii or diameters as
+the layout gives them). A calibration names it as ``{layout: <file, relative to the calibration>,
 element: <the clutch's name>}``; lengths (m, cm, mm), areas (m^2, cm^2, mm^2) and pressures
 (Pa, kPa, bar, MPa) are read as the layout writes them.
 """
@@ -87,12 +88,19 @@ def read_clutch_pack(layout: Path, element: str) -> ClutchPack:
     if not isinstance(spec, dict) or spec.get("type") != "clutch":
         raise ClutchPackError(f"{layout}: no clutch element {element!r}")
     where = f"{layout}: elements.{element}"
-    ro = _quantity(spec.get("outer_radius"), "length", f"{where}.outer_radius")
-    ri = _quantity(spec.get("inner_radius"), "length", f"{where}.inner_radius")
+    if "outer_diameter" in spec or "inner_diameter" in spec:  # as the layout reader allows
+        ro = _quantity(spec.get("outer_diameter"), "length", f"{where}.outer_diameter") / 2.0
+        ri = _quantity(spec.get("inner_diameter"), "length", f"{where}.inner_diameter") / 2.0
+    else:
+        ro = _quantity(spec.get("outer_radius"), "length", f"{where}.outer_radius")
+        ri = _quantity(spec.get("inner_radius"), "length", f"{where}.inner_radius")
     if not 0.0 <= ri < ro:
         raise ClutchPackError(f"{where}: expected 0 <= inner_radius < outer_radius")
+    derating = _quantity(spec.get("derating", 1.0), "number", f"{where}.derating")
     return ClutchPack(
-        mu_kinetic=_quantity(spec.get("mu_kinetic"), "number", f"{where}.mu_kinetic"),
+        # the worn-disc de-rating D scales the capacity as the plant's does
+        mu_kinetic=derating * _quantity(spec.get("mu_kinetic"), "number",
+                                        f"{where}.mu_kinetic"),
         surfaces=_quantity(spec.get("surfaces"), "number", f"{where}.surfaces"),
         effective_radius=2.0 / 3.0 * (ro**3 - ri**3) / (ro**2 - ri**2),
         piston_area=_quantity(spec.get("piston_area"), "area", f"{where}.piston_area"),

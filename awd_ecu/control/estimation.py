@@ -10,8 +10,9 @@ From one sensor frame per control period h (frame.py: wheel-speed sensors, IMU, 
 * each wheel's ground speed seen at the centre of mass: v_i = ω_i·r·cos δ_i + r_z·y_i (δ_i
   the front wheels' steering angle, y_i = ±B/2 the wheel's lateral position): zero slip
   makes every v_i the same v_x in a turn;
-* vehicle speed v̂ — for the first ``settle`` periods with a wheel reading after a start the
-  wheel reference itself, then a complementary filter: predicted with the acceleration,
+* vehicle speed v̂ — for the first ``settle`` periods after a (re)start the wheel reference
+  itself (the plant's tooth wheels read at once: they ran before the run began), then a
+  complementary filter: predicted with the acceleration,
   v̂⁻ = v̂ + h·(a_x + r·v̂_y), then corrected towards the wheel reference v_w (the second
   slowest v_i while driving — one wheel may be braked by a controller — its expected drive
   slip (a_x/g)/S taken out, S the dry tyre's slip stiffness per load; the fastest while
@@ -59,9 +60,10 @@ class VehicleModel:
     # the suspension's tilt per m/s² of acceleration: 1.6 °/g of pitch, 3 °/g of roll
     pitch_gradient: float = 0.00285  # rad per m/s²
     roll_gradient: float = 0.00534
-    # the rear axle's cornering stiffness on dry road (the plant's tyre at the static load:
-    # awd_plant.physics.handling.axle_cornering_stiffness gives 65.1 kN/rad)
-    rear_cornering_stiffness: float = 65000.0  # N/rad
+    # the rear axle's cornering stiffness on dry asphalt, the `dry_common` surface the handling
+    # scenarios run on (the plant's tyre at the static load:
+    # awd_plant.physics.handling.axle_cornering_stiffness gives 95.1 kN/rad; 65.1 on `dry`)
+    rear_cornering_stiffness: float = 95000.0  # N/rad
     # the tyres' longitudinal slip stiffness per unit load on dry road, C_κ/F_z (the plant's
     # Magic Formula B·C·D at μ = 1 gives about 15): a driving wheel slips κ ≈ (a_x/g)/S
     slip_stiffness: float = 13.0
@@ -110,16 +112,13 @@ class Estimator:
     v_min: float = 1.0  # m/s, slip reference at low speed
     mu_min: float = 0.1
     mu_decay: float = 0.002  # per control period
-    settle: int = 5  # periods with a wheel reading after a (re)start: v̂ is the reference
-    settle_wait: int = 30  # periods to wait for that reading (the tooth wheels' timeout)
+    settle: int = 5  # periods after a (re)start in which v̂ is the wheel reference itself
     state: Estimate | None = None
     _age: int = 0
-    _periods: int = 0
 
     def reset(self) -> None:
         self.state = None
         self._age = 0
-        self._periods = 0
 
     def update(self, f: SensorFrame) -> Estimate:
         car, h = self.car, self.period
@@ -135,9 +134,7 @@ class Estimator:
                   f.wheel_speed[3] * scale - r * half)
         braking = f.brake > 0.05 or f.abs_active
         prev = self.state
-        self._periods += 1
-        if any(ground) or self._periods > self.settle_wait:
-            self._age += 1  # periods with a wheel reading (a slow wheel's takes a while)
+        self._age += 1
         if prev is None or self._age <= self.settle:
             # (re)starting: no estimate to doubt the wheels with yet (the tooth wheels need
             # two edges for a first reading)

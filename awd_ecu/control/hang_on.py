@@ -14,7 +14,8 @@ the primary one and −1 when it is the rear:
             engine-to-propeller-shaft ratio of that gear (a map), shared as the dynamic axle
             loads and shaped by a map on the speed and lateral acceleration
     e     = max(s·Δω_c − d, 0)                                   primary-axle slip beyond d
-    T_fb  = k_p·e + k_i·∫e dt                                   PI, integral frozen at the limits
+    T_fb  = k_p·e + k_i·I,  I = max(∫(s·Δω_c − d) dt, 0)         PI: the integral winds back on
+            the signed error once the slip is gone, held at the top (anti-windup)
     T     = T_ff + T_fb, then: launch pre-engagement (v̂ < v_launch and θ > 0.2 ⇒ T ≥ T_launch),
             × f_turn(|δ|, v̂) (a map on steering angle and speed: the coupling opens in tight
             turns and parking), × f_speed(v̂) (a map: less coupling at high speed), braking
@@ -24,7 +25,7 @@ the primary one and −1 when it is the rear:
     T_CL  = T / i_CL · f_θ                                        i_CL = 1 (Haldex), 5 (ATB);
             f_θ the thermal derating (thermal.py): the pack's slip speed is estimated as
             i_slip × the axle speed difference, its friction power heats the lumped pack
-    p     = max(T_CL/(μ_k·N·r_eff·A), p_kiss)  for T_CL > 0, else 0   inverse clutch model (Pa)
+    p     = max(T_CL/(μ_k·N·r_eff·A), p_kiss) + ΔP  for T_CL > 0, else 0   inverse clutch model
             of the pack the layout file defines (clutch_pack.py: the plant's own kiss point)
 
 Δω_c is the front-over-rear speed difference compensated for cornering, so a turning car does
@@ -121,12 +122,14 @@ class HangOnStrategy:
         self.estimator.reset()
         self.integral = 0.0
         self.torque = 0.0
+        self.derating = 1.0
 
     @property
     def status(self) -> dict[str, float]:
         """Key estimates for /diagnostics."""
         return {"clutch_temperature_C": self.thermal.temperature,
-                "derating": self.thermal.factor(), "coupling_torque_Nm": self.torque}
+                "derating": self.thermal.factor(),
+                "coupling_torque_Nm": self.torque * self.derating}
 
     def step(self, frame: SensorFrame) -> dict[str, float]:
         c, h = self.calibration, self.period
@@ -145,10 +148,12 @@ class HangOnStrategy:
         drive = max(frame.engine_request, 0.0) * abs(c.gear_ratio(frame.gear))
         torque = c.feedforward(est.speed, abs(est.ay)) * drive * share
         sign = 1.0 if front_primary else -1.0
-        error = max(sign * est.axle_difference - c.deadband, 0.0)
+        signed = sign * est.axle_difference - c.deadband
+        error = max(signed, 0.0)
         feedback = c.kp * error + c.ki * self.integral
-        if 0.0 <= torque + feedback < c.max_torque:  # anti-windup
-            self.integral += error * h
+        if torque + feedback < c.max_torque or signed < 0.0:  # anti-windup at the top
+            # the signed error: the integral winds back once the slip is gone
+            self.integral = max(self.integral + signed * h, 0.0)
         torque += feedback
         if est.speed < c.launch_speed and throttle > 0.2:
             torque = max(torque, c.launch_torque)
@@ -161,7 +166,9 @@ class HangOnStrategy:
         if frame.abs_active:  # the ABS controls a wheel: the coupling opens at once
             self.torque, self.integral = 0.0, 0.0
         slip = c.slip_ratio * abs(est.axle_difference)
-        derating = self.thermal.update(self.torque / c.torque_ratio * slip, h)
-        self.torque *= derating
-        pressure = c.pack.pressure(self.torque / c.torque_ratio)
+        # the derating scales the command only: applied to the rate limiter's state it would
+        # compound from tick to tick
+        self.derating = self.thermal.update(self.torque * self.derating / c.torque_ratio
+                                            * slip, h)
+        pressure = c.pack.pressure(self.torque * self.derating / c.torque_ratio)
         return {self.actuator.name: self.actuator.clamp(pressure)}

@@ -1,6 +1,7 @@
 # Calibration of the brake_yaw strategy (awd_ecu/control/brake_yaw.py) for the thesis vehicle on
 # any layout: a stability controller braking one wheel at a time.
-reference_understeer: 0.0038   # K_ref, rad·s²/m: the passive car's own (handling.py, dry)
+reference_understeer: 0.0038   # K_ref, rad·s²/m: a little more understeer than the car's own on
+                               # dry_common (0.0033, handling.py): never more turn than it gives
 friction_headroom: 0.3         # Δμ over the friction in use, for the reference's cap
 deadband: 0.02                 # rad/s of yaw-rate error before it acts (chosen)
 kp: 25000                      # N·m of yaw moment per rad/s beyond the deadband (chosen)
