@@ -34,6 +34,9 @@ the brake system's ABS flag pass as they are.
 
 Bus: every signal is received ``latency`` after it was sampled, a whole number of periods: the
 sample published at tick k is the one taken at tick k − latency/h.
+
+Limitations: the road's grade is not in the accelerometer's tilt (only the body's pitch on
+its suspension), and a wheel that reverses keeps its old sign until its next new edge.
 """
 
 from __future__ import annotations
@@ -77,7 +80,9 @@ class Truth:
     t: float
     wheel_angle: tuple[float, ...]  # rad
     wheel_speed: tuple[float, ...]  # rad/s
-    ax: float  # m/s², body frame, kinematic
+    # m/s², body frame: the plant's accelerations as its load transfer uses them (low-passed
+    # over 20 ms in the vehicle kernel, so the IMU lags that much beyond the bus)
+    ax: float
     ay: float
     yaw_rate: float  # rad/s
     roll: float  # rad
