@@ -51,7 +51,6 @@ SCALAR_RANGES: dict[str, tuple[float, float]] = {
     "engine_torque": (-2e3, 5e3),  # N·m
     "engine_request": (-2e3, 5e3),
 }
-VECTOR_RANGES: dict[str, tuple[float, float]] = {}
 PARTNER = (1, 0, 3, 2)  # the other wheel on the same axle
 
 
@@ -70,15 +69,11 @@ def _in_range(value: float, lo: float, hi: float) -> bool:
 
 
 def _all_in_range(frame: SensorFrame) -> bool:
-    """Every scalar and vector input finite and within its range (plain loops: this runs
+    """Every scalar input finite and within its range (plain loops: this runs
     for every frame)."""
-    for name, (lo, hi) in SCALAR_RANGES.items():
+    for name, (lo, hi) in SCALAR_RANGES.items():  # noqa: SIM110 - a loop: no generator per frame
         if not _in_range(getattr(frame, name), lo, hi):
             return False
-    for name, (lo, hi) in VECTOR_RANGES.items():
-        for v in getattr(frame, name):
-            if not _in_range(v, lo, hi):
-                return False
     return True
 
 
@@ -98,7 +93,7 @@ Faults = dict[str, tuple[int, str]]
 @dataclass
 class InputConditioner:
     limits: PlausibilityLimits = field(default_factory=PlausibilityLimits)
-    _held: dict[str, float] = field(default_factory=dict)  # field (or field[i]) → last valid
+    _held: dict[str, float] = field(default_factory=dict)  # field → last valid value
     _invalid_since: dict[str, float] = field(default_factory=dict)
     _wheels: tuple[float, ...] | None = None
     _stamp: float | None = None
@@ -124,10 +119,6 @@ class InputConditioner:
             for name, (lo, hi) in SCALAR_RANGES.items():
                 changes[name] = self._checked(name, getattr(frame, name), lo, hi, frame.stamp,
                                               faults)
-            for name, (lo, hi) in VECTOR_RANGES.items():
-                changes[name] = tuple(self._checked(f"{name}[{i}]", v, lo, hi, frame.stamp,
-                                                    faults)
-                                      for i, v in enumerate(getattr(frame, name)))
             clean = replace(frame, **changes)
         wheels, bad = self._wheel_speeds(clean)
         previous = self._wheels or tuple(clean.wheel_speed)
@@ -152,9 +143,6 @@ class InputConditioner:
             return
         for name in SCALAR_RANGES:
             self._held[name] = getattr(held, name)
-        for name in VECTOR_RANGES:
-            for i, v in enumerate(getattr(held, name)):
-                self._held[f"{name}[{i}]"] = v
         self._held_frame = None
 
     def _checked(self, key: str, value: float, lo: float, hi: float, stamp: float,
