@@ -6,10 +6,11 @@ surfaces, traction control), the ECU's default calibration, and what a bag recor
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Iterable
 from pathlib import Path
 
 from awd_plant.physics.brakes import BrakeTractionControl
-from awd_plant.physics.driveline.elements import Clutch
+from awd_plant.physics.driveline.elements import Actuator, Clutch
 from awd_plant.physics.handling import understeer_gradient
 from awd_plant.physics.sensors import SensorSuite
 from awd_plant.physics.traction_control import TractionControl
@@ -92,11 +93,16 @@ def run_metadata(scenario: Scenario, car: Vehicle, ecu: str, transport: str,
             "version": VERSION}
 
 
-def ecu_actuators(car: Vehicle) -> dict[str, tuple[str, float, float]]:
-    """What an ECU may command, {name: (pressure | torque, min, max)}: the layout's actuators
-    and the four wheel brakes (``brake_<wheel>``, Pa), which brake-based strategies use."""
+def actuator_ranges(actuators: Iterable[Actuator]) -> dict[str, tuple[str, float, float]]:
+    """{name: (pressure | torque, min, max)}: actuators as an ECU is given them."""
     return {a.name: ("torque" if a.kind == "torque" else "pressure", a.minimum, a.maximum)
-            for a in car.actuators.values()}
+            for a in actuators}
+
+
+def ecu_actuators(car: Vehicle) -> dict[str, tuple[str, float, float]]:
+    """What an ECU may command: the layout's actuators and the four wheel brakes
+    (``brake_<wheel>``, Pa), which brake-based strategies use."""
+    return actuator_ranges(car.actuators.values())
 
 
 def coupling_names(car: Vehicle) -> list[str]:

@@ -18,7 +18,12 @@ from pathlib import Path
 from typing import Any
 
 from awd_plant.ros.contract import load_contract
-from awd_plant.runner.build import build_vehicle, default_calibration, ecu_actuators
+from awd_plant.runner.build import (
+    actuator_ranges,
+    build_vehicle,
+    default_calibration,
+    ecu_actuators,
+)
 from awd_plant.runner.config import load_scenario
 from awd_plant.runner.paths import find_layout
 from awd_plant.runner.plugins import load_ecu_class
@@ -56,8 +61,7 @@ def _actuators(meta: dict[str, str], layout: str) -> dict[str, tuple[str, float,
     try:
         scenario = load_scenario(meta["scenario"])
     except (KeyError, ValueError, OSError):
-        return {a.name: ("torque" if a.kind == "torque" else "pressure", a.minimum, a.maximum)
-                for a in find_layout(layout).actuators.values()}
+        return actuator_ranges(find_layout(layout).actuators.values())
     return ecu_actuators(build_vehicle(scenario, layout, meta.get("vehicle") or None))
 
 
