@@ -35,3 +35,12 @@ commands:
   pressure: {name: "/ecu/{actuator}/pressure", type: sensor_msgs/msg/FluidPressure, rate: 100}
   torque:   {name: "/ecu/{actuator}/torque", type: geometry_msgs/msg/WrenchStamped, rate: 100}
 frames: {odom: odom, base_link: base_link, imu: imu_link}
+# Authentic commands (awd_plant/ros/authentication.py, awd_ecu/ros/node.py): header.frame_id of
+# every command and the ack's third field are the first `hex_digits` of HMAC-<digest>(key,
+# message), the key being the run's (`key_env`); payload = the value's float.hex() for a
+# command, "<strategy>:<n>" for the ack.
+authentication:
+  message: "{topic}|{sec}|{nanosec}|{payload}"
+  digest: sha256
+  hex_digits: 16
+  key_env: AWD_SESSION_KEY

@@ -82,14 +82,32 @@ def _spin_until(executor, done) -> None:
         executor.spin_once(timeout_sec=0.01)
 
 
+def _answer_each_frame(plant, pub, executor, values) -> None:
+    """Publish each value as the answer to a new frame (stamped with it), as an ECU does."""
+    for value in values:
+        plant.tick()
+        seen = plant.commands_received.copy()
+        pub.publish(FluidPressure(header=Header(stamp=_stamp(plant.car.time)),
+                                  fluid_pressure=value))
+        _spin_until(executor, lambda s=seen: plant.commands_received != s)
+
+
+def _stamp(t: float):
+    from awd_plant.ros.messages import stamp  # noqa: PLC0415
+
+    return stamp(t)
+
+
 def test_nan_and_out_of_range_commands_are_refused(plant_and_sender):
     plant, pub, executor = plant_and_sender("coast_down", "/ecu/haldex/pressure")
-    for value in (2e5, math.nan, 9e9, -1.0):
-        pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
-    _spin_until(executor, lambda: plant.refused >= 3)
-    assert plant.refused == 3
-    assert plant.pending == {"haldex": 2e5}  # the last valid command is kept
-    assert plant.published["diagnostics"] == 3  # one per refused command
+    applied = _applied_commands(plant)
+    diagnostics = plant.published.get("diagnostics", 0)
+    _answer_each_frame(plant, pub, executor, (2e5, math.nan, 9e9, -1.0))
+    plant.tick()
+    assert plant.refused == 3 and plant.foreign == 0
+    assert applied == [("haldex", 2e5)]  # the refused ones never reach the car: 2e5 stays
+    # one per refused command, and the 1 Hz "running" status of the first frame
+    assert plant.published["diagnostics"] - diagnostics == 3 + 1
 
 
 def test_wheel_brake_commands_reach_the_brakes_and_are_range_checked(plant_and_sender):
@@ -97,15 +115,50 @@ def test_wheel_brake_commands_reach_the_brakes_and_are_range_checked(plant_and_s
     hydraulics; NaN and a pressure above the wheel's p_max are refused with a diagnostic."""
     plant, pub, executor = plant_and_sender("tight_turn", "/ecu/brake_rl/pressure")
     p_max = plant.car.brake_actuators["brake_rl"].maximum
-    for value in (1.5e6, math.nan, 1.01 * p_max):
-        pub.publish(FluidPressure(header=Header(), fluid_pressure=value))
-    _spin_until(executor, lambda: plant.refused >= 2)
+    diagnostics = plant.published.get("diagnostics", 0)
+    _answer_each_frame(plant, pub, executor, (math.nan, 1.01 * p_max, 1.5e6))
     assert plant.refused == 2 and plant.pending == {"brake_rl": 1.5e6}
-    assert plant.published["diagnostics"] == 2
+    assert plant.published["diagnostics"] - diagnostics == 2 + 1  # + the first "running"
     for _ in range(30):  # 0.3 s: the line pressure settles (τ = 20 ms)
         plant.tick()
     assert plant.car.brake_pressures[2] == pytest.approx(1.5e6, rel=1e-3)
     assert plant.car.brake_pressures[3] == 0.0
+
+
+def test_commands_that_answer_no_frame_of_this_plant_are_refused_as_foreign(plant_and_sender):
+    """Stamp 0 (before any frame), an older frame in lockstep, a second answer to the same
+    frame: each refused, counted as foreign, reported on /diagnostics; none reaches the car."""
+    plant, pub, executor = plant_and_sender("coast_down", "/ecu/haldex/pressure")
+    pub.publish(FluidPressure(header=Header(), fluid_pressure=3e6))  # stamp 0
+    _spin_until(executor, lambda: plant.foreign >= 1)
+    plant.tick()
+    old = _stamp(plant.car.time)
+    plant.tick()
+    pub.publish(FluidPressure(header=Header(stamp=old), fluid_pressure=3e6))  # frame k - 1
+    _spin_until(executor, lambda: plant.foreign >= 2)
+    _answer_each_frame(plant, pub, executor, ())
+    now = _stamp(plant.car.time)
+    pub.publish(FluidPressure(header=Header(stamp=now), fluid_pressure=1e5))
+    pub.publish(FluidPressure(header=Header(stamp=now), fluid_pressure=3e6))  # a second one
+    _spin_until(executor, lambda: plant.foreign >= 3)
+    applied = _applied_commands(plant)
+    plant.tick()
+    assert plant.foreign == 3 and plant.refused == 3
+    assert applied == [("haldex", 1e5)]
+    assert plant.commands_received == {"haldex": 1}
+
+
+def _applied_commands(plant) -> list[tuple[str, float]]:
+    """What reaches the car from now on: (actuator, value) in order."""
+    applied = []
+    command = plant.car.command
+
+    def log(name, value):
+        applied.append((name, value))
+        command(name, value)
+
+    plant.car.command = log
+    return applied
 
 
 def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):

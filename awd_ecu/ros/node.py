@@ -9,13 +9,20 @@ It collects the sensor topics of one frame (the same stamp), runs the strategy, 
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
 same stamp and ``frame_id`` = "<strategy>:<number of commands>" (before it, the strategy's
 state estimate on ``/ecu/estimate``, sensor_msgs/JointState: one joint per signal): the
-lockstep plant waits for the ack and that many commands. ``/diagnostics`` reports the
+lockstep plant waits for the ack and that many commands. With a session key (the run's, given
+in process or as ``$AWD_SESSION_KEY``; never a ROS parameter, which any node may read) every
+command's ``frame_id`` and the ack's third field carry its tag, so that the plant knows them
+for this ECU's (the contract's ``authentication`` section: HMAC-SHA256 of
+"<topic>|<sec>|<nanosec>|<payload>", 16 hex digits). ``/diagnostics`` reports the
 strategy at 1 Hz of sim time, and at once when the set of faults changes (EcuCore.diagnostic).
 """
 
 from __future__ import annotations
 
+import ctypes
+import hmac
 import math
+import os
 import signal
 import sys
 import threading
@@ -52,9 +59,17 @@ class EcuParameterError(ValueError):
     """A parameter outside what the ECU accepts, naming it and the allowed values."""
 
 
+KEY_ENV = "AWD_SESSION_KEY"  # the contract's authentication.key_env
+_LIMIT = 1e9  # |actuator_min|, |actuator_max| (Pa or N·m): beyond any real actuator
+
+
 class EcuNode(Node):
-    def __init__(self, **kwargs: Any) -> None:
+    """``session_key``: the run's command key (None: ``$AWD_SESSION_KEY``, else no tags)."""
+
+    def __init__(self, *, session_key: str | None = None, **kwargs: Any) -> None:
         super().__init__("ecu", **kwargs)
+        key = session_key if session_key is not None else os.environ.get(KEY_ENV, "")
+        self._key = key.encode()
         p = self._param
         strategy = p("strategy", "passive", " | ".join(strategy_names()))
         calibration = p("calibration", "", "the strategy's calibration YAML ('' = none)")
@@ -62,25 +77,35 @@ class EcuNode(Node):
         kinds = list(p("actuator_kinds", [""], "pressure | torque, per actuator"))
         lo = list(p("actuator_min", [0.0], "lower limits (Pa or N·m), per actuator"))
         hi = list(p("actuator_max", [0.0], "upper limits, per actuator"))
-        fixed = list(p("fixed_values", [0.0], "the fixed strategy's commands, per actuator"))
-        period = float(p("period", 0.0, "0: answer each frame as it completes (lockstep); "
-                                        "> 0: answer the latest frame on a wall-clock timer of "
-                                        "this period in s (real time)"))
-        self.stale_wait = float(p("stale_wait", 0.02, "wall s to wait for a missing topic "
-                                                      "before answering a frame without it"))
+        fixed = list(p("fixed_values", [0.0], "the fixed strategy's commands, per actuator "
+                                              "(NaN: none)"))
+        period = _in_range("period", p("period", 0.0, "0: answer each frame as it completes "
+                                                      "(lockstep); > 0: answer the latest frame "
+                                                      "on a wall-clock timer of this period in "
+                                                      "s (real time)"), 0.0, 1.0)
+        self.stale_wait = _in_range("stale_wait", p("stale_wait", 0.02, "wall s to wait for a "
+                                                                        "missing topic before "
+                                                                        "answering a frame "
+                                                                        "without it"),
+                                    0.001, 1.0)
         names = [n for n in names if n]
         if any(len(x) < len(names) for x in (kinds, lo, hi)):
             raise EcuParameterError("parameters 'actuator_kinds', 'actuator_min' and "
                                     "'actuator_max' need one entry per actuator_names entry")
         for name, kind, a, b in zip(names, kinds, lo, hi, strict=False):
-            if kind not in ("pressure", "torque") or not (math.isfinite(a) and math.isfinite(b)
-                                                          and a < b):
+            if kind not in ("pressure", "torque") or not (-_LIMIT <= a < b <= _LIMIT):
                 raise EcuParameterError(f"actuator '{name}': expected kind pressure|torque and "
-                                        f"finite min < max, got {kind!r} [{a}, {b}]")
+                                        f"finite min < max within ±{_LIMIT:g}, got {kind!r} "
+                                        f"[{a}, {b}]")
         actuators = {n: (k, float(a), float(b)) for n, k, a, b in zip(names, kinds, lo, hi,
                                                                        strict=False)}
-        commands = ({n: v for n, v in zip(names, fixed, strict=False) if math.isfinite(v)}
+        commands = ({n: v for n, v in zip(names, fixed, strict=False) if not math.isnan(v)}
                     if strategy == "fixed" else {})
+        for name, value in commands.items():
+            _, a, b = actuators[name]
+            if not a <= value <= b:
+                raise EcuParameterError(f"parameter 'fixed_values': {name} = {value!r}: "
+                                        f"expected NaN (none) or a value in [{a:g}, {b:g}]")
         try:
             self.core = EcuCore(strategy, actuators, commands, calibration or None)
         except ValueError as exc:
@@ -105,8 +130,25 @@ class EcuNode(Node):
         self._watch = self.create_timer(0.005, self._on_watch)
 
     def _param(self, name: str, default: Any, doc: str) -> Any:
-        return self.declare_parameter(name, default,
-                                      ParameterDescriptor(description=doc)).value
+        """The parameter, of the default's type (a params file's wrong type or a malformed
+        value is refused naming it)."""
+        try:
+            value = self.declare_parameter(name, default,
+                                           ParameterDescriptor(description=doc)).value
+        except Exception as exc:  # rclpy raises its own types for a wrong type
+            raise EcuParameterError(f"parameter '{name}': expected a {_kind(default)} "
+                                    f"({doc}): {exc}") from None
+        if isinstance(default, list) and any(isinstance(v, float) for v in default) and not (
+                isinstance(value, list | tuple) or hasattr(value, "tolist")):
+            raise EcuParameterError(f"parameter '{name}': expected a {_kind(default)}, "
+                                    f"got {value!r}")
+        return value
+
+    def _tag(self, topic: str, stamp: Any, payload: str) -> str:
+        if not self._key:
+            return ""
+        text = f"{topic}|{stamp.sec}|{stamp.nanosec}|{payload}"
+        return hmac.new(self._key, text.encode(), "sha256").hexdigest()[:16]
 
     def _on_sensor(self, key: str, msg: Any) -> None:
         stamp_ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
@@ -148,16 +190,20 @@ class EcuNode(Node):
 
     def _answer(self, frame: dict[str, Any]) -> None:
         stamp = frame.pop("_stamp")
-        answer = {name: command_message(self.core.ranges[name].kind, stamp, value)
-                  for name, value in self.core.answer_values(frame, seconds(stamp)).items()}
-        for name, msg in answer.items():
-            self.pub[name].publish(msg)
+        answer = self.core.answer_values(frame, seconds(stamp))
+        for name, value in answer.items():
+            pub = self.pub[name]
+            msg = command_message(self.core.ranges[name].kind, stamp, value)
+            msg.header.frame_id = self._tag(pub.topic_name, stamp, float(value).hex())
+            pub.publish(msg)
         estimate = self.core.estimate
         if estimate:
             self.estimate.publish(JointState(header=Header(stamp=stamp), name=list(estimate),
                                              position=list(estimate.values())))
         # topics are not ordered among themselves: the ack says how many commands to expect
-        self.ack.publish(Header(stamp=stamp, frame_id=f"{self.core.strategy.name}:{len(answer)}"))
+        count = f"{self.core.strategy.name}:{len(answer)}"
+        tag = self._tag("/ecu/ack", stamp, count)
+        self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
         self.answered += 1
         diagnostic = self.core.diagnostic(seconds(stamp))
         if diagnostic is not None:
@@ -169,14 +215,47 @@ class EcuNode(Node):
             self.diagnostics_sent += 1
 
 
+def _in_range(name: str, value: float, lo: float, hi: float) -> float:
+    if not lo <= value <= hi:  # also refuses NaN
+        raise EcuParameterError(f"parameter '{name}': expected a number in [{lo:g}, {hi:g}], "
+                                f"got {value!r}")
+    return float(value)
+
+
+def _kind(default: Any) -> str:
+    if isinstance(default, list):
+        return f"list of {_kind(default[0])}s"
+    return {bool: "boolean", int: "integer", float: "number", str: "string"}[type(default)]
+
+
+def _die_with_parent() -> None:
+    """Started by ``awd run --processes`` (``$AWD_PARENT_PID``): ask the kernel for SIGTERM
+    when the parent dies, however it dies (PR_SET_PDEATHSIG), and stop at once if it is
+    already gone."""
+    parent = os.environ.get("AWD_PARENT_PID")
+    if not parent or not sys.platform.startswith("linux"):
+        return
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(1, signal.SIGTERM, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    if os.getppid() != int(parent):
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
 def main(argv: list[str] | None = None) -> int:
     """``ros2 run awd_ecu ecu [--ros-args ...]``: answer sensor frames until SIGINT or SIGTERM
-    (handled as a flag checked between spins, never inside rclpy's C++ calls)."""
+    (handled as a flag checked between spins, never inside rclpy's C++ calls). Discovery
+    stays on localhost unless ``ROS_AUTOMATIC_DISCOVERY_RANGE`` says otherwise."""
     stop = threading.Event()
-    rclpy.init(args=sys.argv if argv is None else argv,
-               signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.set())
+    _die_with_parent()
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    try:
+        rclpy.init(args=sys.argv if argv is None else argv,
+                   signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # a malformed --ros-args or params file: rclpy's RCLError
+        print(f"ecu: the ROS arguments or parameter file: {_first_line(exc)}", file=sys.stderr)
+        return 2
     try:
         try:
             node = EcuNode()
@@ -193,3 +272,8 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if rclpy.ok():
             rclpy.shutdown()
+
+
+def _first_line(exc: Exception) -> str:
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    return lines[0] if lines else type(exc).__name__

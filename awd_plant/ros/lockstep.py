@@ -33,7 +33,9 @@ from awd_plant.runner.build import default_calibration, run_metadata
 from awd_plant.runner.plugins import load_ecu_node_class
 from awd_plant.runner.series import RunSeries, kpi_summary
 
+from .authentication import KEY_ENV, new_key
 from .contract import topic
+from .domain import reserved_domain
 from .executor import (
     LockstepTimeoutError,
     catch_signals,
@@ -69,25 +71,43 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                  progress: Callable[[float, float], None] | None = None,
                  series: RunSeries | None = None,
                  calibration: str | None = None,
-                 sensors: str | None = None) -> dict[str, object]:
+                 sensors: str | None = None, domain: int | None = None) -> dict[str, object]:
     """Run a scenario over ROS 2 and record it to ``out`` when given (``series``, when given,
     receives the per-tick time series).
 
     ``transport``: ``lockstep`` (the plant waits for each ECU answer; deterministic) or
     ``realtime`` (the plant ticks on the wall clock, the ECU answers on its own timer, commands
     apply from the first tick after they arrive). ``processes``: the ECU runs as a separate
-    process (the installed ``ecu`` executable) over DDS on localhost, on a run-unique domain.
+    process (the installed ``ecu`` executable), dying with this one.
+
+    Isolation: the run's nodes live on a ROS domain of their own (domain.py: reserved for the
+    run, so concurrent runs never see each other; ``domain``: this one, shared on purpose),
+    discovered on localhost unless ``ROS_AUTOMATIC_DISCOVERY_RANGE`` says otherwise, and the
+    plant takes only its ECU's commands (authentication.py: a fresh session key per run).
     """
     if transport not in ("lockstep", "realtime"):
         raise ValueError(f"unknown transport {transport!r}: expected lockstep or realtime")
     # the run's topics stay on this machine unless the user chose otherwise
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    if processes:
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
+    if processes and os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "OFF":
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # OFF reaches no process
+    with reserved_domain(domain) as domain_id:
+        return _run(scenario, domain_id, layout=layout, vehicle=vehicle, ecu=ecu,
+                    commands=commands, duration=duration, out=out, timeout=timeout,
+                    transport=transport, processes=processes, progress=progress,
+                    series=series, calibration=calibration, sensors=sensors)
+
+
+def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None, ecu: str,
+         commands: dict[str, float] | None, duration: float | None, out: Path | None,
+         timeout: float, transport: str, processes: bool,
+         progress: Callable[[float, float], None] | None, series: RunSeries | None,
+         calibration: str | None, sensors: str | None) -> dict[str, object]:
+    key = new_key()
     ctx = Context()
     # signals are ours: a flag the loops check, so nothing is raised inside rclpy's C++ calls
-    rclpy.init(context=ctx, args=[], signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(context=ctx, args=[], domain_id=domain,
+               signal_handler_options=SignalHandlerOptions.NO)
     previous = catch_signals()
     nodes: list[Node] = []
     recorder: RecorderNode | None = None
@@ -100,7 +120,8 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                      Parameter("lockstep_timeout", value=float(timeout))]
         if duration is not None:
             overrides.append(Parameter("duration", value=float(duration)))
-        plant = PlantNode(context=ctx, parameter_overrides=overrides)
+        plant = PlantNode(context=ctx, parameter_overrides=overrides, session_key=key,
+                          realtime=transport == "realtime")
         if series is not None:  # the caller's, with the car's yardsticks the KPIs need
             series.wheelbase, series.understeer = plant.series.wheelbase, plant.series.understeer
             plant.series = series
@@ -111,20 +132,23 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
             ecu_params.append(Parameter("period", value=plant.control_period))
         nodes = [plant]
         if processes:
-            ecu_process = _spawn_ecu(ecu_params)
+            ecu_process = _spawn_ecu(ecu_params, domain, key)
         else:
-            nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params))
+            nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params,
+                                               session_key=key))
         if out is not None:
             topics = dict(topic(plant.contract, key) for key in [*plant.topic_keys,
                                                                  *plant.contract["ecu_outputs"]])
+            commands = {}  # what the plant accepted as its ECU's, handed to the recorder
             for name, act in plant.commandable.items():
                 kind = "torque" if act.kind == "torque" else "pressure"
-                topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
+                commands[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
             meta = run_metadata(plant.scenario, car, ecu, transport,
                                 calibration or default_calibration(ecu),
                                 processes=str(processes), sensors=plant.sensors.params.mode)
-            recorder = RecorderNode(out, topics, meta, context=ctx)
+            recorder = RecorderNode(out, topics, meta, pushed=commands, context=ctx)
+            plant.record_command = recorder.push
             nodes.append(recorder)
         executor = events_executor(ctx)
         for node in nodes:
@@ -148,6 +172,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                 "wall_time": round(wall, 3),
                 "real_time_factor": round(plant.car.time / wall, 2) if wall > 0 else None,
                 "frames": plant.tick_count, "refused_commands": plant.refused,
+                "foreign_messages": plant.foreign, "domain": domain,
                 "published": dict(plant.published),
                 "recorded": dict(recorder.counts) if recorder else None,
                 "bag": str(out) if out is not None else None,
@@ -174,8 +199,11 @@ def _flush(executor: Executor, seconds: float) -> None:
             return
 
 
-def _spawn_ecu(params: list[Parameter]) -> subprocess.Popen:
-    """The installed ``ecu`` executable with these parameters (``-p name:=value``)."""
+def _spawn_ecu(params: list[Parameter], domain: int, key: str) -> subprocess.Popen:
+    """The installed ``ecu`` executable with these parameters (``-p name:=value``) on the
+    run's domain, given the session key through its environment (a ROS parameter would be
+    readable by any node of the domain) and told to die with this process
+    (``AWD_PARENT_PID``: the ECU asks the kernel for SIGTERM when its parent dies)."""
     exe = Path(sys.executable).parent / "ecu"
     if not exe.is_file():
         raise FileNotFoundError(f"--processes needs the installed 'ecu' executable, not found "
@@ -186,7 +214,9 @@ def _spawn_ecu(params: list[Parameter]) -> subprocess.Popen:
         text = ("[" + ",".join(_ros_value(v) for v in value) + "]"
                 if isinstance(value, list) else _ros_value(value))
         args += ["-p", f"{p.name}:={text}"]
-    return subprocess.Popen(args, env=dict(os.environ), stderr=subprocess.PIPE, text=True)
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), KEY_ENV: key,
+           "AWD_PARENT_PID": str(os.getpid())}
+    return subprocess.Popen(args, env=env, stderr=subprocess.PIPE, text=True)
 
 
 def _ros_value(value: object) -> str:

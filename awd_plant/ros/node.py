@@ -13,11 +13,13 @@ Each :meth:`tick` advances one control period (``control_period / physics_dt`` p
 then publishes ``/clock`` and the sensor frame stamped with the new sim time (topic contract,
 ``config/contract.yaml``). ECU commands arrive on ``/ecu/<actuator>/pressure|torque`` (the
 layout's actuators and the wheel brakes ``brake_<wheel>``) stamped
-with the frame they answer; they are checked (finite, in range — otherwise refused, the last
-valid command kept, a diagnostic raised) and apply from the next tick. The ECU's
-``/ecu/ack`` (std_msgs/Header, stamped with the frame, frame_id "<strategy>:<n>") tells a
-lockstep runner how many commands answer that frame; :meth:`answered` is true once they are
-all in.
+with the frame they answer. A command that is not the run's ECU answering a frame the plant
+sent (authentication.py: the stamp, and the tag when the run has a session key) is refused,
+counted in ``foreign`` and reported on /diagnostics, and never reaches the car or the bag. An
+authentic command is checked (finite, in range — otherwise refused, the last valid command
+kept, a diagnostic raised) and applies from the next tick. The ECU's ``/ecu/ack``
+(std_msgs/Header, stamped with the frame, frame_id "<strategy>:<n>[:<tag>]") tells a lockstep
+runner how many commands answer that frame; :meth:`answered` is true once they are all in.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections import OrderedDict
+from collections.abc import Callable
 from typing import Any
 
 import rclpy
@@ -51,10 +55,12 @@ from awd_plant.runner.paths import layout_names
 from awd_plant.runner.plugins import strategy_names
 from awd_plant.runner.series import RunSeries, record_frame
 
+from .authentication import authentic
+from .authentication import session_key as session_key_bytes
 from .cdr import frame_messages
 from .contract import CLUTCH_TEMPERATURE, load_contract, topic
 from .executor import LockstepTimeoutError, catch_signals, drive_lockstep, events_executor
-from .messages import command_value, plant_diagnostics, seconds
+from .messages import command_value, plant_diagnostics
 from .topics import MESSAGE_TYPES, QOS
 
 
@@ -85,9 +91,19 @@ def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: 
     return value
 
 
+_FRAMES_KEPT = 200  # the frames a real-time ECU may still answer (2 s at 10 ms)
+
+
 class PlantNode(Node):
-    def __init__(self, **kwargs: Any) -> None:
+    """``session_key``: the run's command key (authentication.py; None: ``$AWD_SESSION_KEY``,
+    else stamps checked only). ``realtime``: commands may answer any of the last frames (the
+    ECU runs on its own clock), else only the frame the lockstep waits on."""
+
+    def __init__(self, *, session_key: str | None = None, realtime: bool = False,
+                 **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)
+        self._key = session_key_bytes(session_key)
+        self.realtime = realtime
         self.contract = load_contract()
         scenario = self.declare_parameter("scenario", "mu_transition", ParameterDescriptor(
             description="scenario name (config/scenarios) or .yaml path")).value
@@ -133,7 +149,12 @@ class PlantNode(Node):
         self.actuators = {a.name: a for a in self.car.layout.actuators.values()}
         self.commandable = dict(self.car.actuators)
         self.pending: dict[str, float] = {}
-        self.refused = 0
+        self.refused = 0  # every refused command: out of range, non-finite or foreign
+        self.foreign = 0  # of which not the run's ECU answering a frame (and foreign acks)
+        # what the recorder keeps of each authentic command: (topic, message) → None
+        self.record_command: Callable[[str, Any], None] | None = None
+        self._frames: OrderedDict[int, int] = OrderedDict()  # sent frames: stamp (ns) → tick
+        self._last_answer: dict[str, int] = {}  # actuator (or "/ecu/ack") → tick answered
         self.acked: dict[int, int] = {}  # tick → number of commands the ECU sent for it
         self.received: dict[int, int] = {}  # tick → number of commands received
         self.commands_received: dict[str, int] = {}  # actuator → messages received
@@ -159,10 +180,17 @@ class PlantNode(Node):
         return self.contract["commands"][kind]["name"].format(actuator=actuator)
 
     def _on_command(self, actuator: str, msg: Any) -> None:
-        tick = round(seconds(msg.header.stamp) / self.control_period)
+        value = command_value(msg)
+        topic_name = self.command_topic(actuator)
+        tick = self._answered_frame(actuator, topic_name, msg.header, value.hex(),
+                                    msg.header.frame_id)
+        if tick is None:
+            return
         self.received[tick] = self.received.get(tick, 0) + 1
         self.commands_received[actuator] = self.commands_received.get(actuator, 0) + 1
-        value = command_value(msg)
+        if self.record_command is not None:
+            msg.header.frame_id = ""  # the tag has served; the bag keeps no key material
+            self.record_command(topic_name, msg)
         act = self.commandable[actuator]
         if not math.isfinite(value) or not act.minimum <= value <= act.maximum:
             self.refused += 1
@@ -173,9 +201,40 @@ class PlantNode(Node):
         self.pending[actuator] = value
 
     def _on_ack(self, msg: Header) -> None:
-        count = msg.frame_id.rpartition(":")[2]
-        self.acked[round(seconds(msg.stamp) / self.control_period)] = (
-            int(count) if count.isdigit() else 0)
+        # "<strategy>:<n>:<tag>" with a session key, "<strategy>:<n>" without
+        strategy_count, _, tag = (msg.frame_id.rpartition(":") if self._key
+                                  else (msg.frame_id, "", ""))
+        tick = self._answered_frame("/ecu/ack", "/ecu/ack", msg, strategy_count, tag)
+        if tick is None:
+            return
+        count = strategy_count.rpartition(":")[2]
+        self.acked[tick] = int(count) if count.isdigit() else 0
+
+    def _answered_frame(self, source: str, topic_name: str, header: Any, payload: str,
+                        tag: str) -> int | None:
+        """The tick of the frame this message authentically answers, or None: refused (not
+        a frame sent, not the frame awaited, a second answer, or a wrong tag), counted and
+        reported."""
+        sec, nanosec = header.stamp.sec, header.stamp.nanosec
+        tick = self._frames.get(sec * 10**9 + nanosec)
+        last = self._last_answer.get(source, 0)
+        if tick is None:
+            reason = f"stamp {sec}.{nanosec:09d} s is no frame the plant sent"
+        elif not self.realtime and tick != self.tick_count:
+            reason = f"answers frame {tick}, the plant waits on frame {self.tick_count}"
+        elif tick <= last:
+            reason = f"frame {tick} was answered already (latest answer: frame {last})"
+        elif not authentic(self._key, topic_name, sec, nanosec, payload, tag):
+            reason = "its tag is not the run's ECU's"
+        else:
+            self._last_answer[source] = tick
+            return tick
+        self.refused += 1
+        self.foreign += 1
+        self._publish("diagnostics", plant_diagnostics(
+            self.car.time, 2, f"refused a foreign message on {topic_name}: {reason}",
+            {"foreign_messages": str(self.foreign)}))
+        return None
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         if any(status.hardware_id != "awd_plant" for status in msg.status):
@@ -209,6 +268,9 @@ class PlantNode(Node):
         self.tick_count += 1
         frame = sensor_frame(self.car, self.couplings,
                              (inputs.throttle, inputs.brake, inputs.steer), self.sensors)
+        self._frames[round(frame.stamp * 1e9)] = self.tick_count  # as cdr.header stamps it
+        if len(self._frames) > _FRAMES_KEPT:
+            self._frames.popitem(last=False)
         record_frame(self.series, frame)
         for key, data in frame_messages(frame, self.contract).items():
             self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
@@ -216,7 +278,8 @@ class PlantNode(Node):
             self._last_diag = frame.stamp
             self._publish("diagnostics", plant_diagnostics(
                 frame.stamp, 0, "running", {"layout": self.car.layout.name,
-                                            "refused_commands": str(self.refused)}))
+                                            "refused_commands": str(self.refused),
+                                            "foreign_messages": str(self.foreign)}))
         return frame.stamp
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from rclpy.node import Node
+from rclpy.serialization import serialize_message
 from rosbags.typesys import Stores, get_typestore
 
 from .recorder import open_bag
@@ -19,20 +20,29 @@ from .topics import MESSAGE_TYPES, QOS
 class RecorderNode(Node):
     """Raw (serialized) subscriptions on every topic given, written to a new rosbag2 MCAP
     directory with the log time taken from each message's stamp (the first field of every
-    contract message: header.stamp, or the Clock's clock)."""
+    contract message: header.stamp, or the Clock's clock). The ``pushed`` topics are not
+    subscribed: the plant hands over what it accepted on them (:meth:`push`), so a foreign
+    publisher's commands never enter the bag."""
 
     def __init__(self, path: Path, topics: dict[str, str], metadata: dict[str, str],
-                 **kwargs: Any) -> None:
+                 pushed: dict[str, str] | None = None, **kwargs: Any) -> None:
         super().__init__("recorder", **kwargs)
         ts = get_typestore(Stores.ROS2_JAZZY)
         self.writer = open_bag(path, metadata)
-        self.counts: dict[str, int] = dict.fromkeys(topics, 0)
+        self.counts: dict[str, int] = dict.fromkeys([*topics, *(pushed or {})], 0)
         self._conn = {}
         for topic, type_name in topics.items():
             self._conn[topic] = self.writer.add_connection(topic, type_name, typestore=ts)
             self.create_subscription(MESSAGE_TYPES[type_name], topic,
                                      lambda raw, t=topic: self._on(t, raw), QOS, raw=True)
+        for topic, type_name in (pushed or {}).items():
+            self._conn[topic] = self.writer.add_connection(topic, type_name, typestore=ts)
         self._closed = False
+
+    def push(self, topic: str, msg: Any) -> None:
+        """Record a message the plant received and accepted as its ECU's."""
+        if not self._closed:
+            self._on(topic, serialize_message(msg))
 
     def _on(self, topic: str, raw: bytes) -> None:
         sec, nanosec = struct.unpack_from("<iI", raw, 4)  # after the 4-byte CDR header
