@@ -177,6 +177,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "in-process without DDS (the lockstep numbers, faster)")
     p.add_argument("--processes", action="store_true",
                    help="run the ECU as a separate process over DDS on localhost")
+    p.add_argument("--domain", type=_domain, metavar="ID",
+                   help="ROS transports: run on this ROS domain, to watch the run with other "
+                        "nodes (default: a free domain reserved for this run, so concurrent "
+                        "runs never see each other)")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="lockstep: wall seconds to wait for each ECU answer")
     p.add_argument("--duration", type=float, metavar="S", help="override the duration (s)")
@@ -463,8 +467,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     series = RunSeries()
     try:
         if args.transport == "direct":
-            if args.processes:
-                raise UsageError("--processes needs a ROS transport (lockstep or realtime)")
+            if args.processes or args.domain is not None:
+                raise UsageError(f"{'--processes' if args.processes else '--domain'} needs a "
+                                 f"ROS transport (lockstep or realtime)")
             from awd_plant.ros.recorder import BagRecorder  # noqa: PLC0415 - rosbags
 
             kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
@@ -484,7 +489,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                                     duration=args.duration, out=out, ecu=args.ecu,
                                     commands=dict(args.command), timeout=args.timeout,
                                     progress=progress, series=series,
-                                    calibration=args.calibration, sensors=args.sensors)
+                                    calibration=args.calibration, sensors=args.sensors,
+                                    domain=args.domain)
             except LockstepTimeoutError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 1
@@ -511,6 +517,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     else:
         print(_kpi_table(kpis, base))
     return 0 if kpis.get("finite", True) else 1
+
+
+def _domain(text: str) -> int:
+    if not text.isdigit() or not 0 <= int(text) <= 232:
+        raise argparse.ArgumentTypeError(f"expected a ROS domain id, an integer in [0, 232], "
+                                         f"got {text!r}")
+    return int(text)
 
 
 def _baseline(text: str) -> tuple[str, str]:

@@ -163,6 +163,7 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
         except (LockstepTimeoutError, KeyboardInterrupt):
             _flush(executor, 0.3)  # let the recorder take the last frames and the diagnostic
             raise
+        plant.closed = True  # the summary counts what came during the run, all recorded
         if recorder is not None:
             _drain(executor, recorder, plant, timeout)
         wall = time.perf_counter() - wall

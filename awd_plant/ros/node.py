@@ -25,6 +25,7 @@ runner how many commands answer that frame; :meth:`answered` is true once they a
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from collections import OrderedDict
@@ -83,8 +84,16 @@ def _float_param(node: Node, name: str, default: float, lo: float, hi: float,
     return value
 
 
+def _string_param(node: Node, name: str, default: str, doc: str) -> str:
+    try:
+        value = node.declare_parameter(name, default, ParameterDescriptor(description=doc)).value
+    except Exception as exc:  # a params file's wrong type: rclpy's own exception
+        raise ParameterError(f"parameter '{name}': expected a string ({doc}): {exc}") from None
+    return value
+
+
 def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: str) -> str:
-    value = node.declare_parameter(name, default, ParameterDescriptor(description=doc)).value
+    value = _string_param(node, name, default, doc)
     if value not in choices:
         raise ParameterError(f"parameter '{name}': expected one of {', '.join(choices)} "
                              f"({doc}), got {value!r}")
@@ -105,16 +114,15 @@ class PlantNode(Node):
         self._key = session_key_bytes(session_key)
         self.realtime = realtime
         self.contract = load_contract()
-        scenario = self.declare_parameter("scenario", "mu_transition", ParameterDescriptor(
-            description="scenario name (config/scenarios) or .yaml path")).value
+        scenario = _string_param(self, "scenario", "mu_transition",
+                                 "scenario name (config/scenarios) or .yaml path")
         if scenario not in scenario_names() and not scenario.endswith((".yaml", ".yml")):
             raise ParameterError(f"parameter 'scenario': expected one of "
                                  f"{', '.join(scenario_names())} or a .yaml path, got "
                                  f"{scenario!r}")
         layout = _choice_param(self, "layout", "", ["", *layout_names()],
                                "driveline layout; '' = the scenario's or vehicle's")
-        vehicle = self.declare_parameter("vehicle", "", ParameterDescriptor(
-            description="vehicle name; '' = the scenario's")).value
+        vehicle = _string_param(self, "vehicle", "", "vehicle name; '' = the scenario's")
         self.ecu_name = _choice_param(self, "ecu", "passive", strategy_names(),
                                       "the command source, recorded in the bag")
         duration = _float_param(self, "duration", 0.0, 0.0, 3600.0,
@@ -155,6 +163,7 @@ class PlantNode(Node):
         self.record_command: Callable[[str, Any], None] | None = None
         self._frames: OrderedDict[int, int] = OrderedDict()  # sent frames: stamp (ns) → tick
         self._last_answer: dict[str, int] = {}  # actuator (or "/ecu/ack") → tick answered
+        self.closed = False  # the run is over: what still arrives is not taken or counted
         self.acked: dict[int, int] = {}  # tick → number of commands the ECU sent for it
         self.received: dict[int, int] = {}  # tick → number of commands received
         self.commands_received: dict[str, int] = {}  # actuator → messages received
@@ -180,6 +189,8 @@ class PlantNode(Node):
         return self.contract["commands"][kind]["name"].format(actuator=actuator)
 
     def _on_command(self, actuator: str, msg: Any) -> None:
+        if self.closed:
+            return
         value = command_value(msg)
         topic_name = self.command_topic(actuator)
         tick = self._answered_frame(actuator, topic_name, msg.header, value.hex(),
@@ -201,6 +212,8 @@ class PlantNode(Node):
         self.pending[actuator] = value
 
     def _on_ack(self, msg: Header) -> None:
+        if self.closed:
+            return
         # "<strategy>:<n>:<tag>" with a session key, "<strategy>:<n>" without
         strategy_count, _, tag = (msg.frame_id.rpartition(":") if self._key
                                   else (msg.frame_id, "", ""))
@@ -285,14 +298,23 @@ class PlantNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """``ros2 run awd_plant plant [--ros-args ...]``: the plant in lockstep with an ECU that
-    runs in another process (it waits for the ECU to appear, then for each answer)."""
-    rclpy.init(args=sys.argv if argv is None else argv,
-               signal_handler_options=SignalHandlerOptions.NO)
+    runs in another process (it waits for the ECU to appear, then for each answer). Discovery
+    stays on localhost unless ``ROS_AUTOMATIC_DISCOVERY_RANGE`` says otherwise; commands are
+    authenticated with ``$AWD_SESSION_KEY`` when both nodes have it (authentication.py)."""
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    try:
+        rclpy.init(args=sys.argv if argv is None else argv,
+                   signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # a malformed --ros-args or params file: rclpy's RCLError
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        print(f"plant: the ROS arguments or parameter file: {lines[0] if lines else exc!r}",
+              file=sys.stderr)
+        return 2
     catch_signals()
     try:
         try:
             node = PlantNode()
-        except (ParameterError, ValueError) as exc:
+        except (ParameterError, ValueError, KeyError) as exc:
             print(f"plant: {exc}", file=sys.stderr)
             return 2
         executor = events_executor()  # its spin_once is fast (DESIGN.md §5)
