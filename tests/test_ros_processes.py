@@ -5,20 +5,26 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import pytest
+
+from awd_plant.ros.domain import reserved_domain
 from conftest import ROOT
 
 BIN = Path(sys.executable).parent
 
 
-def _env(domain: int) -> dict[str, str]:
-    return {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-            "ROS_DOMAIN_ID": str(domain)}
+@pytest.fixture
+def env():
+    """The environment of processes on a domain reserved for the test (domain.py)."""
+    with reserved_domain() as domain:
+        yield {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+               "ROS_DOMAIN_ID": str(domain)}
 
 
-def test_plant_and_ecu_processes_close_the_loop():
-    env = _env(40 + os.getpid() % 50)
+def test_plant_and_ecu_processes_close_the_loop(env):
     ecu = subprocess.Popen([str(BIN / "ecu"), "--ros-args", "--params-file",
                             str(ROOT / "config" / "ecu.yaml")], env=env,
                            stderr=subprocess.PIPE, text=True)
@@ -36,8 +42,7 @@ def test_plant_and_ecu_processes_close_the_loop():
     assert "Traceback" not in ecu_err
 
 
-def test_invalid_parameters_stop_the_nodes_with_a_message():
-    env = _env(91)
+def test_invalid_parameters_stop_the_nodes_with_a_message(env):
     plant = subprocess.run([str(BIN / "plant"), "--ros-args", "-p", "control_period:=5.0"],
                            env=env, capture_output=True, text=True, timeout=60, check=False)
     assert plant.returncode == 2
@@ -49,12 +54,9 @@ def test_invalid_parameters_stop_the_nodes_with_a_message():
             "active_torque_bias, brake_yaw, fixed, haldex, passive, torque_vectoring") in ecu.stderr
 
 
-def test_plant_times_out_when_the_ecu_dies_mid_run():
+def test_plant_times_out_when_the_ecu_dies_mid_run(env):
     """Lockstep: the ECU process is killed mid-run; the plant reports on /diagnostics and
     ends with a non-zero exit and a clear message instead of hanging."""
-    import time  # noqa: PLC0415
-
-    env = _env(10 + os.getpid() % 20)
     ecu = subprocess.Popen([str(BIN / "ecu"), "--ros-args", "--params-file",
                             str(ROOT / "config" / "ecu.yaml")], env=env,
                            stderr=subprocess.DEVNULL)
@@ -63,7 +65,9 @@ def test_plant_times_out_when_the_ecu_dies_mid_run():
                               "-p", "lockstep_timeout:=1.0"], env=env,
                              stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(3.0)  # well into the run
+        first = plant.stderr.readline()
+        assert first.startswith("plant: ECU found, running 60000 frames"), first
+        time.sleep(0.5)  # into the run
         ecu.kill()
         _, err = plant.communicate(timeout=60)
     finally:
@@ -73,3 +77,64 @@ def test_plant_times_out_when_the_ecu_dies_mid_run():
     assert plant.returncode == 1
     assert "the ECU did not answer the frame at t =" in err
     assert "within 1 s" in err
+
+
+@pytest.mark.parametrize(("node", "text", "expected"), [
+    ("plant", "plant: [\n", "plant: the ROS arguments or parameter file: "),
+    ("ecu", "ecu: [\n", "ecu: the ROS arguments or parameter file: "),
+    ("plant", "plant:\n  ros__parameters:\n    duration: abc\n",
+     "plant: parameter 'duration': expected a number in [0, 3600]"),
+    ("plant", "plant:\n  ros__parameters:\n    scenario: 5\n",
+     "plant: parameter 'scenario': expected a string"),
+    ("ecu", "ecu:\n  ros__parameters:\n    period: -1.0\n",
+     "ecu: parameter 'period': expected a number in [0, 1], got -1.0"),
+    ("ecu", "ecu:\n  ros__parameters:\n    stale_wait: .nan\n",
+     "ecu: parameter 'stale_wait': expected a number in [0.001, 1], got nan"),
+    ("ecu", "ecu:\n  ros__parameters:\n    strategy: fixed\n    actuator_names: [haldex]\n"
+            "    actuator_kinds: [pressure]\n    actuator_min: [0.0]\n"
+            "    actuator_max: [4.0e+6]\n    fixed_values: [1.0e+12]\n",
+     "ecu: parameter 'fixed_values': haldex = 1000000000000.0: expected NaN (none) or a value "
+     "in [0, 4e+06]"),
+])
+def test_a_bad_parameter_file_stops_the_node_with_one_line(env, tmp_path, node, text,
+                                                          expected):
+    params = tmp_path / "params.yaml"
+    params.write_text(text)
+    proc = subprocess.run([str(BIN / node), "--ros-args", "--params-file", str(params)],
+                          env=env, capture_output=True, text=True, timeout=60, check=False)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    ours = [line for line in proc.stderr.splitlines() if line.startswith(f"{node}:")]
+    assert len(ours) == 1 and ours[0].startswith(expected), proc.stderr
+
+
+def test_the_ecu_process_dies_with_a_killed_awd_run(tmp_path):
+    """SIGKILL of ``awd run --processes`` (no handler runs): its ECU child gets SIGTERM from
+    the kernel (PR_SET_PDEATHSIG) and is gone within 1 s."""
+    run = subprocess.Popen([str(BIN / "awd"), "run", "mu_transition", "--processes",
+                            "--duration", "600", "--no-bag"], cwd=ROOT,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        children = Path(f"/proc/{run.pid}/task/{run.pid}/children")
+        deadline = time.monotonic() + 60
+        while not children.read_text().split():
+            assert time.monotonic() < deadline, "no ECU process was started"
+            time.sleep(0.05)
+        ecu = int(children.read_text().split()[0])
+        time.sleep(2.0)  # the run is under way
+        run.kill()
+        run.wait(timeout=10)
+        killed = time.monotonic()
+        while Path(f"/proc/{ecu}").exists() and _state(ecu) != "Z":
+            assert time.monotonic() - killed < 1.0, "the ECU outlived its parent"
+            time.sleep(0.01)
+    finally:
+        if run.poll() is None:
+            run.kill()
+
+
+def _state(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, IndexError):
+        return "gone"

@@ -39,6 +39,7 @@ from .domain import reserved_domain
 from .executor import (
     LockstepTimeoutError,
     catch_signals,
+    check_interrupted,
     drive_lockstep,
     drive_realtime,
     events_executor,
@@ -248,6 +249,7 @@ def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderN
             raise LockstepTimeoutError("lockstep: the plant found no ECU (on /ecu/ack) within "
                                        f"{timeout:g} s")
         executor.spin_once(timeout_sec=0.01)
+        check_interrupted()
 
 
 def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,
@@ -267,3 +269,4 @@ def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,
             raise LockstepTimeoutError(f"recorder: messages still missing after {timeout:g} s: "
                                        f"{missing}")
         executor.spin_once(timeout_sec=0.01)
+        check_interrupted()

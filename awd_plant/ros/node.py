@@ -60,7 +60,13 @@ from .authentication import authentic
 from .authentication import session_key as session_key_bytes
 from .cdr import frame_messages
 from .contract import CLUTCH_TEMPERATURE, load_contract, topic
-from .executor import LockstepTimeoutError, catch_signals, drive_lockstep, events_executor
+from .executor import (
+    LockstepTimeoutError,
+    catch_signals,
+    check_interrupted,
+    drive_lockstep,
+    events_executor,
+)
 from .messages import command_value, plant_diagnostics
 from .topics import MESSAGE_TYPES, QOS
 
@@ -100,6 +106,7 @@ def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: 
     return value
 
 
+_STARTUP_WAIT = 15.0  # s: the least time ``main`` waits for the ECU to appear
 _FRAMES_KEPT = 200  # the frames a real-time ECU may still answer (2 s at 10 ms)
 
 
@@ -319,15 +326,20 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         executor = events_executor()  # its spin_once is fast (DESIGN.md §5)
         executor.add_node(node)
-        deadline = time.monotonic() + node.lockstep_timeout
+        # an ECU process starting beside this one takes seconds to import and to be discovered
+        wait = max(node.lockstep_timeout, _STARTUP_WAIT)
+        deadline = time.monotonic() + wait
         while node.count_publishers("/ecu/ack") == 0:
             if time.monotonic() > deadline:
-                print(f"plant: no ECU found on /ecu/ack within {node.lockstep_timeout:g} s",
-                      file=sys.stderr)
+                print(f"plant: no ECU found on /ecu/ack within {wait:g} s", file=sys.stderr)
                 return 1
             executor.spin_once(timeout_sec=0.05)
+            check_interrupted()
         while node.pub["wheel_speed_sensors"].get_subscription_count() == 0:
             executor.spin_once(timeout_sec=0.05)
+            check_interrupted()
+        print(f"plant: ECU found, running {node.ticks} frames of {node.scenario.name}",
+              file=sys.stderr, flush=True)
         try:
             drive_lockstep(executor, node, node.lockstep_timeout)
         except LockstepTimeoutError as exc:
