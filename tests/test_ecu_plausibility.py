@@ -39,9 +39,9 @@ def test_one_wheel_dropping_out_is_replaced_by_its_axle_partner():
     assert set(faults) == {"E107"} and faults["E107"][0] == WARN
     assert "wheel_rl" in faults["E107"][1] and "wheel_rr" in faults["E107"][1]
     assert clean.wheel_speed[2] == OMEGA * 1.01  # the partner's reading
-    _, faults = cond.condition(_frame(2))  # the sensor is back: its jump back up is flagged
-    assert "jump of +66.7 rad/s" in faults["E107"][1]
-    assert cond.condition(_frame(3))[1] == {}
+    # the sensor is back at its last plausible reading: judged against that one (not the
+    # implausible 0), it is plausible at once
+    assert cond.condition(_frame(2))[1] == {}
 
 
 def test_a_single_spike_is_flagged_and_does_not_latch():
@@ -49,8 +49,8 @@ def test_a_single_spike_is_flagged_and_does_not_latch():
     cond.condition(_frame(0))
     _, faults = cond.condition(_frame(1, (OMEGA + 60.0, OMEGA, OMEGA, OMEGA)))  # 6000 rad/s²
     assert "jump of +60.0 rad/s in 10 ms" in faults["E107"][1]
-    cond.condition(_frame(2))  # the jump back is flagged once more ...
-    assert cond.condition(_frame(3))[1] == {}  # ... and then it is over
+    # back: judged against the last plausible reading (not the spike), nothing to flag
+    assert cond.condition(_frame(2))[1] == {}
 
 
 @pytest.mark.parametrize("spinning", [(0,), (0, 1)], ids=["one wheel", "the front axle"])

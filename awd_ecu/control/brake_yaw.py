@@ -30,6 +30,7 @@ from pathlib import Path
 from .calibration import load_calibration
 from .estimation import Estimator, G, VehicleModel
 from .frame import SensorFrame
+from .plausibility import Faults, guard_faults
 from .strategy import BRAKE_PREFIX, ActuatorRange, require_calibration
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -98,11 +99,17 @@ class BrakeYawStrategy:
         self.moment = 0.0
         return {b.name: b.clamp(0.0) for b in self.brakes}
 
+    @property
+    def faults(self) -> Faults:
+        """What the estimator's guard found in the last step."""
+        return guard_faults(self.estimator)
+
     def step(self, frame: SensorFrame) -> dict[str, float]:
         c, h = self.calibration, self.period
         values = (frame.yaw_rate, frame.steering, frame.ax, frame.ay, *frame.wheel_speed)
         if not all(math.isfinite(v) for v in values):
             self.reset()
+            self.estimator.refuse("non-finite input")
             return self._released()
         est = self.estimator.update(frame)
         v = est.speed

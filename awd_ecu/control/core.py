@@ -5,6 +5,11 @@ The ROS node (awd_ecu.ros.node) and the bag regression both call :meth:`EcuCore.
 with the messages of one tick, the direct transport :meth:`EcuCore.answer_direct` with the
 plant's frame; both reach :meth:`EcuCore.decide`, so every transport computes the same
 commands. Registered as the ``awd.ecu`` plugin ``default``.
+
+A frame whose stamp is out of order (safety.py: backwards, repeated, from the future or not
+finite) is used for nothing — not conditioned, not stepped, its messages not kept as the
+topics' last ones — and answered with the last commands scaled by the monitor's ramping
+factor (E111).
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ class EcuCore:
         self.monitor = SafetyMonitor()
         self.conditioner = InputConditioner()
         self.last: dict[str, float] = {}
+        self._commands: dict[str, float] | None = None  # the strategy's last, unscaled
         self._last_msgs: dict[str, Any] = {}
         self._last_diagnostic = -math.inf
         self._diagnosed_faults: set[str] = set()
@@ -84,19 +90,37 @@ class EcuCore:
         strategy stepped, and its commands scaled by the monitor's factor and clamped to
         each actuator's range. ``stamp``: the time of the answer when it differs from the
         frame's own (that of its wheel-speed message, older while that topic is stale)."""
+        t = frame.stamp if stamp is None else stamp
+        if not self.monitor.accepts(t):
+            return self._rejected(t)
         clean, checks = self.conditioner.condition(frame)
-        factor = self.monitor.update(frame.stamp if stamp is None else stamp,
-                                     set(CODES) if fresh is None else fresh, checks)
-        commands = self.strategy.step(clean)
+        self._commands = self.strategy.step(clean)
+        # the strategy's own guards (estimator, thermal model), found in this step
+        checks.update(getattr(self.strategy, "faults", {}))
+        factor = self.monitor.update(t, set(CODES) if fresh is None else fresh, checks)
+        return self._scaled(factor)
+
+    def _scaled(self, factor: float) -> dict[str, float]:
+        """The strategy's last commands scaled by ``factor`` and clamped (also ``last``)."""
         self.last = {name: self.ranges[name].clamp(self.ranges[name].clamp(v) * factor)
-                     for name, v in commands.items()}
+                     for name, v in (self._commands or {}).items()}
         return dict(self.last)
+
+    def _rejected(self, stamp: float) -> dict[str, float]:
+        """The answer to an out-of-order frame: nothing of it used (E111), the last
+        commands at the ramping factor; the safe state before any command."""
+        factor = self.monitor.reject(stamp)
+        if self._commands is None:
+            return {n: r.clamp(0.0) for n, r in self.ranges.items()}
+        return self._scaled(factor)
 
     def answer_values(self, msgs: dict[str, Any], stamp: float) -> dict[str, float]:
         """{actuator: command} for one frame of messages at ``stamp`` (s). A topic missing
         from ``msgs`` is taken from its last message and ages: the safety monitor ramps the
         commands to the safe state while any input is stale. Any objects with the ROS
         messages' fields will do (rclpy messages, or rosbags' when replaying a bag)."""
+        if not self.monitor.accepts(stamp):
+            return self._rejected(stamp)
         self._last_msgs.update(msgs)
         if not all(k in self._last_msgs for k in REQUIRED):
             self.monitor.update(stamp, set(msgs))

@@ -35,6 +35,11 @@ From one sensor frame per control period h (frame.py: wheel-speed sensors, IMU, 
 * a friction estimate μ̂ = max(μ_min, used friction √(a_x² + a_y²)/g), decaying slowly
   towards μ_min when the car uses less (a lower bound of what the road gives);
 * dynamic axle loads F_z,f = m·g·l_r/L − m·a_x·h/L, F_z,r = m·g − F_z,f (N).
+
+Guarded (E112, WARN): a frame with a non-finite input leaves the estimate where it was (the
+strategies restart on it, :meth:`Estimator.refuse`); an estimate outside its physical range
+(v̂ in [0, ``speed_max``], |v̂_y| ≤ ``lateral_max``, μ̂ ≤ ``mu_max``) is clamped to it, so the
+next period starts from a physical state whatever the inputs were.
 """
 
 from __future__ import annotations
@@ -45,6 +50,12 @@ from dataclasses import dataclass
 from .frame import SensorFrame
 
 G = 9.81
+ESTIMATE_FAULT = "E112"
+
+
+def _clip(value: float, lo: float, hi: float) -> float:
+    """``value`` within [lo, hi]; NaN becomes lo."""
+    return lo if math.isnan(value) else min(max(value, lo), hi)
 
 
 @dataclass(frozen=True)
@@ -113,14 +124,47 @@ class Estimator:
     mu_min: float = 0.1
     mu_decay: float = 0.002  # per control period
     settle: int = 5  # periods after a (re)start in which v̂ is the wheel reference itself
+    # the physical range of the estimate (the guard clamps to it): 600 rad/s·0.3 m is 180 m/s
+    speed_max: float = 200.0  # m/s
+    lateral_max: float = 50.0  # m/s
+    mu_max: float = 3.0
     state: Estimate | None = None
+    fault: tuple[str, str] | None = None  # (code, description) of the last update's guard
     _age: int = 0
 
     def reset(self) -> None:
         self.state = None
+        self.fault = None
         self._age = 0
 
+    def refuse(self, why: str) -> None:
+        """A frame the estimate cannot use (a non-finite input): restart, flagged."""
+        self.reset()
+        self.fault = (ESTIMATE_FAULT, f"estimator: {why}: estimates restarted")
+
     def update(self, f: SensorFrame) -> Estimate:
+        """The estimate after frame ``f`` (module docstring), within its physical range."""
+        self.fault = None
+        inputs = (*f.wheel_speed, f.yaw_rate, f.ax, f.ay, f.steering, f.brake, f.throttle)
+        if not all(math.isfinite(v) for v in inputs):
+            self.fault = (ESTIMATE_FAULT, "estimator: non-finite input: estimate held")
+            return self.state if self.state is not None else Estimate(mu=self.mu_min)
+        self.state = self._estimate(f)
+        return self.state
+
+    def _clamped(self, speed: float, lateral: float, mu: float) -> tuple[float, float, float]:
+        """Speed, lateral speed and μ within their physical range; E112 when any was not."""
+        clamped = (_clip(speed, 0.0, self.speed_max),
+                   _clip(lateral, -self.lateral_max, self.lateral_max),
+                   _clip(mu, self.mu_min, self.mu_max))
+        if clamped != (speed, lateral, mu):  # NaN compares unequal: flagged too
+            self.fault = (ESTIMATE_FAULT, f"estimator: speed {speed:.3g} m/s, lateral speed "
+                                          f"{lateral:.3g} m/s, mu {mu:.3g}, expected "
+                                          f"[0, {self.speed_max:g}], ±{self.lateral_max:g}, "
+                                          f"[{self.mu_min:g}, {self.mu_max:g}]: clamped")
+        return clamped
+
+    def _estimate(self, f: SensorFrame) -> Estimate:
         car, h = self.car, self.period
         ax = f.ax / (1.0 + G * car.pitch_gradient)
         ay = f.ay / (1.0 + G * car.roll_gradient)
@@ -167,15 +211,15 @@ class Estimator:
                 lateral = 0.0
             used = math.hypot(ax, ay) / G
             mu = max(self.mu_min, used, prev.mu - self.mu_decay)
+        speed, lateral, mu = self._clamped(speed, lateral, mu)
         den = max(speed, self.v_min)
         front = 0.5 * (f.wheel_speed[0] + f.wheel_speed[1])
         rear = 0.5 * (f.wheel_speed[2] + f.wheel_speed[3])
         load_front = (car.mass * G * car.cg_to_rear / car.wheelbase
                       - car.mass * ax * car.cg_height / car.wheelbase)
         load_front = min(max(load_front, 0.0), car.mass * G)
-        self.state = Estimate(
+        return Estimate(
             speed=speed, lateral_speed=lateral,
             slip=tuple((g - speed) / den for g in ground),  # type: ignore[arg-type]
             axle_difference=front * cos_d - rear, mu=mu, load_front=load_front,
             load_rear=car.mass * G - load_front, ax=ax, ay=ay)
-        return self.state

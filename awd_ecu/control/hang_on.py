@@ -43,6 +43,7 @@ from .calibration import Map1D, Map2D, load_calibration
 from .clutch_pack import ClutchPack
 from .estimation import Estimator, VehicleModel
 from .frame import SensorFrame
+from .plausibility import Faults, guard_faults
 from .strategy import ActuatorRange, require_calibration, single_actuator
 from .thermal import ClutchThermal, ThermalParams
 
@@ -131,6 +132,11 @@ class HangOnStrategy:
                 "derating": self.thermal.factor(),
                 "coupling_torque_Nm": self.torque * self.derating}
 
+    @property
+    def faults(self) -> Faults:
+        """What the estimator's and the thermal model's guards found in the last step."""
+        return guard_faults(self.estimator, self.thermal)
+
     def step(self, frame: SensorFrame) -> dict[str, float]:
         c, h = self.calibration, self.period
         values = (*frame.wheel_speed, frame.throttle, frame.brake, frame.steering, frame.ax,
@@ -138,6 +144,8 @@ class HangOnStrategy:
         if not all(math.isfinite(v) for v in values):
             # implausible input: the safe state (coupling open), estimates restarted
             self.reset()
+            self.estimator.refuse("non-finite input")
+            self.thermal.fault = None
             return {self.actuator.name: self.actuator.clamp(0.0)}
         est = self.estimator.update(frame)
         front_primary = c.primary_front >= 0.5

@@ -24,11 +24,14 @@ Wheel speeds ω_i (rad/s). Wheel i is implausible when
   split-μ launch, and both front wheels spin together on ice).
 
 One implausible wheel is replaced by its axle partner (E107, WARN: degraded); two or more leave
-no trustworthy slip signal (E108, ERROR). ω_i,prev is the previous finite reading and h is
-measured between the frames' own stamps (those of the wheel-speed message), so a reading that
-returns after the topic was stale is judged against the time it was away, and a discontinuity
-is flagged once rather than latched. Limitation: a sensor that fails to a constant value while
-braking is flagged at the jump only (braking disables the drop-out check).
+no trustworthy slip signal (E108, ERROR) and each is replaced by its last *plausible* reading
+(never by an implausible one, however finite). ω_i,prev is that last plausible reading and h the
+time since it, measured between the frames' own stamps (those of the wheel-speed message): a
+reading that returns after the topic was stale, or after a spike, is judged against the time it
+was away, so an implausible reading never becomes the reference the next one is judged by, and
+a real step is accepted once the time since the last plausible reading allows it (flagged, not
+latched). Limitation: a sensor that fails to a constant value while braking is flagged at the
+jump only (braking disables the drop-out check).
 """
 
 from __future__ import annotations
@@ -90,21 +93,33 @@ class PlausibilityLimits:
 Faults = dict[str, tuple[int, str]]
 
 
+def guard_faults(*guards: object) -> Faults:
+    """The WARN faults a strategy's own guards (its estimator, its thermal model: each with a
+    ``fault`` of (code, description) or None) found in their last update."""
+    found: Faults = {}
+    for guard in guards:
+        fault: tuple[str, str] | None = getattr(guard, "fault", None)
+        if fault is not None:
+            found[fault[0]] = (WARN, fault[1])
+    return found
+
+
 @dataclass
 class InputConditioner:
     limits: PlausibilityLimits = field(default_factory=PlausibilityLimits)
     _held: dict[str, float] = field(default_factory=dict)  # field → last valid value
     _invalid_since: dict[str, float] = field(default_factory=dict)
-    _wheels: tuple[float, ...] | None = None
-    _stamp: float | None = None
+    # each wheel's last plausible reading (NaN: none yet) and the stamp it was read at
+    _wheels: list[float] = field(default_factory=lambda: [math.nan] * len(WHEELS))
+    _wheel_stamps: list[float] = field(default_factory=lambda: [math.nan] * len(WHEELS))
     _held_frame: SensorFrame | None = None  # the last frame with every value valid
 
     def reset(self) -> None:
         self._held_frame = None
         self._held.clear()
         self._invalid_since.clear()
-        self._wheels = None
-        self._stamp = None
+        self._wheels = [math.nan] * len(WHEELS)
+        self._wheel_stamps = [math.nan] * len(WHEELS)
 
     def condition(self, frame: SensorFrame) -> tuple[SensorFrame, Faults]:
         faults: Faults = {}
@@ -121,10 +136,9 @@ class InputConditioner:
                                               faults)
             clean = replace(frame, **changes)
         wheels, bad = self._wheel_speeds(clean)
-        previous = self._wheels or tuple(clean.wheel_speed)
-        self._wheels = tuple(w if math.isfinite(w) else p
-                             for w, p in zip(clean.wheel_speed, previous, strict=True))
-        self._stamp = frame.stamp
+        for i, w in enumerate(clean.wheel_speed):
+            if i not in bad:  # only a plausible reading becomes the reference
+                self._wheels[i], self._wheel_stamps[i] = w, frame.stamp
         if len(bad) == 1:
             (i, why), = bad.items()
             faults["E107"] = (WARN, f"implausible {WHEELS[i]} speed ({why}): "
@@ -161,14 +175,13 @@ class InputConditioner:
 
     def _wheel_speeds(self, f: SensorFrame) -> tuple[tuple[float, ...], dict[int, str]]:
         lim = self.limits
-        h = None if self._stamp is None else f.stamp - self._stamp
         bad: dict[int, str] = {}
         others = _others(f.wheel_speed) if f.brake < 0.05 else None
         for i, w in enumerate(f.wheel_speed):
+            h = f.stamp - self._wheel_stamps[i]  # NaN before the first plausible reading
             if not math.isfinite(w) or abs(w) > lim.wheel_speed_max:
                 bad[i] = f"{w!r} rad/s"
-            elif self._wheels is not None and h is not None and h > 0.0 and (
-                    abs(w - self._wheels[i]) > lim.wheel_accel_max * h):
+            elif h > 0.0 and abs(w - self._wheels[i]) > lim.wheel_accel_max * h:
                 bad[i] = f"jump of {w - self._wheels[i]:+.1f} rad/s in {h * 1e3:.0f} ms"
             elif others is not None and (ground := others[i] * lim.wheel_radius
                                          ) > lim.dropout_speed and (
@@ -179,7 +192,6 @@ class InputConditioner:
             (i, _), = bad.items()
             wheels[i] = f.wheel_speed[PARTNER[i]]
         elif bad:  # no substitute to trust: the safe-state ramp follows (E108)
-            previous = self._wheels or (0.0,) * 4
-            for i in bad:
-                wheels[i] = previous[i] if math.isfinite(previous[i]) else 0.0
+            for i in bad:  # the last plausible reading, 0 before there is one
+                wheels[i] = self._wheels[i] if math.isfinite(self._wheels[i]) else 0.0
         return tuple(wheels), bad

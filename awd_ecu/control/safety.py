@@ -6,15 +6,27 @@ conditioner (:mod:`awd_ecu.control.plausibility`) adds its own faults: WARN (deg
 value is in use) or ERROR. While any ERROR is active the command factor ramps linearly to 0 —
 the safe state: coupling open, zero actuator torque — over ``ramp`` seconds of sim time, and
 back to 1 over the same time once no ERROR remains.
+
+The frames' stamps are the monitor's only clock, so a frame whose stamp is not finite, not
+later than the last accepted one (going backwards or repeated) or more than ``max_step`` ahead
+of it (from the future) is out of order: :meth:`SafetyMonitor.accepts` says so and the ECU
+uses nothing of it (core.py). :meth:`SafetyMonitor.reject` raises E111 (ERROR) for it and
+ramps the factor by one nominal period (the last accepted step), as if the frame had come in
+time; the clock, the topics' ages and the stale checks stay where the accepted frames left
+them, so a stamp from the future cannot make every later frame look fresh and a stream of
+out-of-order frames alone ramps to the safe state. Limitation: a plant whose clock restarts
+needs its ECU restarted (its frames stay out of order, E111, the safe state).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
-from .plausibility import ERROR, WARN
+from .plausibility import ERROR, WARN, Faults
 
 CODES = {"wheel_speed_sensors": "E101", "imu_sensor": "E104", "bus": "E105", "driver": "E106"}
+OUT_OF_ORDER = "E111"
 MODES = {0: "normal", WARN: "degraded", ERROR: "safe"}
 
 
@@ -22,29 +34,53 @@ MODES = {0: "normal", WARN: "degraded", ERROR: "safe"}
 class SafetyMonitor:
     timeout: float = 0.05  # s of sim time
     ramp: float = 0.1  # s of sim time from full command to the safe state
+    max_step: float = 1.0  # s: a stamp further ahead of the last accepted one is out of order
     factor: float = 1.0
     last_fresh: dict[str, float] = field(default_factory=dict)
     faults: dict[str, str] = field(default_factory=dict)  # code → description
     level: int = 0  # the highest active severity: 0 OK, 1 WARN, 2 ERROR
     _last_stamp: float | None = None
+    _nominal: float = 0.0  # the last accepted step between stamps, s
+    _stale: Faults = field(default_factory=dict)  # the stale faults at the last accepted stamp
 
     @property
     def mode(self) -> str:
         return MODES[self.level]
 
-    def update(self, stamp: float, fresh: set[str],
-               checks: dict[str, tuple[int, str]] | None = None) -> float:
-        """Record which topics arrived for the frame at ``stamp`` and the conditioner's
-        faults for it; return the command factor [0, 1]."""
+    def accepts(self, stamp: float) -> bool:
+        """Whether a frame at ``stamp`` (s) is in order: finite, later than the last
+        accepted stamp and at most ``max_step`` ahead of it (any finite first stamp)."""
+        if not math.isfinite(stamp):
+            return False
+        last = self._last_stamp
+        return last is None or last < stamp <= last + self.max_step
+
+    def update(self, stamp: float, fresh: set[str], checks: Faults | None = None) -> float:
+        """Record which topics arrived for the frame at ``stamp`` (in order: see
+        :meth:`accepts`) and the conditioner's and strategy's faults for it; return the
+        command factor [0, 1]."""
         for topic in fresh:
             self.last_fresh[topic] = stamp
         h = 0.0 if self._last_stamp is None else max(stamp - self._last_stamp, 0.0)
         self._last_stamp = stamp
-        found = dict(checks or {})
+        self._nominal = h or self._nominal
+        self._stale = {}
         for topic, code in CODES.items():
             seen = self.last_fresh.get(topic)
             if seen is not None and stamp - seen > self.timeout:
-                found[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
+                self._stale[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
+        return self._settle({**(checks or {}), **self._stale}, h)
+
+    def reject(self, stamp: float) -> float:
+        """An out-of-order frame at ``stamp``: E111 with the stale faults still active; the
+        factor ramps by one nominal period. Returns the command factor [0, 1]."""
+        last = self._last_stamp
+        why = (f"input stamp out of order: {stamp!r} s after {last!r} s" if last is not None
+               else f"input stamp out of order: {stamp!r} s")
+        return self._settle({**self._stale, OUT_OF_ORDER: (ERROR, why)}, self._nominal)
+
+    def _settle(self, found: Faults, h: float) -> float:
+        """Set the active faults and level, and ramp the factor over h seconds."""
         self.faults = {code: why for code, (_, why) in sorted(found.items())}
         self.level = max((severity for severity, _ in found.values()), default=0)
         # the small excess makes a ramp of n equal periods land on exactly 0 (or 1) despite

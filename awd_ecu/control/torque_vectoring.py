@@ -28,6 +28,7 @@ from pathlib import Path
 from .calibration import load_calibration
 from .estimation import Estimator, G, VehicleModel
 from .frame import SensorFrame
+from .plausibility import Faults, guard_faults
 from .strategy import ActuatorRange, require_calibration, single_actuator
 
 
@@ -90,11 +91,17 @@ class TorqueVectoringStrategy:
     def status(self) -> dict[str, float]:
         return {"yaw_rate_reference": self.reference}
 
+    @property
+    def faults(self) -> Faults:
+        """What the estimator's guard found in the last step."""
+        return guard_faults(self.estimator)
+
     def step(self, frame: SensorFrame) -> dict[str, float]:
         c = self.calibration
         values = (frame.yaw_rate, frame.steering, frame.ax, frame.ay, *frame.wheel_speed)
         if not all(math.isfinite(v) for v in values):
             self.reset()
+            self.estimator.refuse("non-finite input")
             return {self.actuator.name: self.actuator.clamp(0.0)}
         est = self.estimator.update(frame)
         v = est.speed
