@@ -36,8 +36,11 @@ From one sensor frame per control period h (frame.py: wheel-speed sensors, IMU, 
   towards μ_min when the car uses less (a lower bound of what the road gives);
 * dynamic axle loads F_z,f = m·g·l_r/L − m·a_x·h/L, F_z,r = m·g − F_z,f (N).
 
-Guarded (E112, WARN): a frame with a non-finite input leaves the estimate where it was (the
-strategies restart on it, :meth:`Estimator.refuse`); an estimate outside its physical range
+Guarded (E112, WARN): a frame with a non-finite input, or one outside the plausibility
+checks' ranges (plausibility.py: |ω_i| ≤ 600 rad/s, the scalars' ranges), leaves the estimate
+where it was (a strategy given a non-finite input restarts, :meth:`Estimator.refuse`); the ECU
+core conditions every frame first, so this guards a strategy used on its own. An estimate
+outside its physical range
 (v̂ in [0, ``speed_max``], |v̂_y| ≤ ``lateral_max``, μ̂ ≤ ``mu_max``) is clamped to it, so the
 next period starts from a physical state whatever the inputs were.
 """
@@ -47,10 +50,26 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .frame import SensorFrame
+from .frame import WHEELS, SensorFrame
+from .plausibility import SCALAR_RANGES, PlausibilityLimits
 
 G = 9.81
 ESTIMATE_FAULT = "E112"
+ESTIMATOR_INPUTS = ("yaw_rate", "ax", "ay", "steering", "brake", "throttle")
+
+
+def _implausible(f: SensorFrame) -> str:
+    """The first input of ``f`` the estimate uses that is non-finite or out of the
+    plausibility checks' range, as ``name = value`` (empty when all are plausible)."""
+    top = PlausibilityLimits().wheel_speed_max
+    for name, w in zip(WHEELS, f.wheel_speed, strict=True):
+        if not (math.isfinite(w) and abs(w) <= top):
+            return f"{name} = {w!r}"
+    for name in ESTIMATOR_INPUTS:
+        value, (lo, hi) = getattr(f, name), SCALAR_RANGES[name]
+        if not (math.isfinite(value) and lo <= value <= hi):
+            return f"{name} = {value!r}"
+    return ""
 
 
 def _clip(value: float, lo: float, hi: float) -> float:
@@ -145,9 +164,9 @@ class Estimator:
     def update(self, f: SensorFrame) -> Estimate:
         """The estimate after frame ``f`` (module docstring), within its physical range."""
         self.fault = None
-        inputs = (*f.wheel_speed, f.yaw_rate, f.ax, f.ay, f.steering, f.brake, f.throttle)
-        if not all(math.isfinite(v) for v in inputs):
-            self.fault = (ESTIMATE_FAULT, "estimator: non-finite input: estimate held")
+        bad = _implausible(f)
+        if bad:
+            self.fault = (ESTIMATE_FAULT, f"estimator: implausible input {bad}: estimate held")
             return self.state if self.state is not None else Estimate(mu=self.mu_min)
         self.state = self._estimate(f)
         return self.state
