@@ -15,9 +15,12 @@ from awd_plant.runner.series import (
     RunSeries,
     kpi_summary,
     path_length,
+    roll_gradient,
     spin_time,
     step_steer_metrics,
+    turn_scrub,
     understeer_gradient,
+    yaw_peak_overshoot,
 )
 from awd_tools.cli import _change, _to_json
 
@@ -119,6 +122,7 @@ def test_step_steer_metrics_of_a_second_order_yaw_response():
     assert m["yaw_response_time_s"] == pytest.approx(hi, abs=DT)
     assert m["yaw_rate_gain_1ps"] == pytest.approx(r_ss / delta, rel=1e-3)
     assert m["lateral_accel_gain_mps2_per_rad"] == pytest.approx(ay_ss / delta, rel=1e-3)
+    assert {k: kpi_summary(s)[k] for k in m} == m  # the run's KPIs are these
     assert step_steer_metrics(series(t, np.full_like(t, 22.0), steer=0.04 * t)) is None  # ramp
 
 
@@ -133,6 +137,7 @@ def test_understeer_gradient_of_a_constant_radius_circle():
     ay = vx**2 * curvature
     s = series(t, vx, r=vx * curvature, ay=ay, steer=wheelbase / radius + k * ay)
     assert understeer_gradient(s) == pytest.approx(k_deg_g, rel=1e-3)
+    assert kpi_summary(s)["understeer_gradient_deg_per_g"] == pytest.approx(k_deg_g, rel=1e-3)
     right = series(t, vx, r=-vx * curvature, ay=-ay, steer=-(wheelbase / radius + k * ay))
     assert understeer_gradient(right) == pytest.approx(k_deg_g, rel=1e-3)
     straight = series(t, vx)
@@ -167,3 +172,49 @@ def test_the_yaw_error_against_the_cars_own_understeer_reference():
     neutral = v * steer / wheelbase
     assert kpis["yaw_rate_rms_error_rps"] == pytest.approx(
         float(np.sqrt(np.mean((neutral - r) ** 2))), rel=1e-3)
+
+
+def test_roll_gradient_of_a_constant_radius_circle():
+    """Roll φ = k·a_y on the circle of the understeer test: k is recovered in °/g, through
+    kpi_summary too."""
+    wheelbase, radius, k_deg_g = 3.0, 40.0, 4.5
+    t = np.arange(1, 6001) * DT
+    vx = 5.0 + 0.25 * t
+    ay = vx**2 / radius
+    s = series(t, vx, r=vx / radius, ay=ay, steer=np.full_like(t, wheelbase / radius))
+    s.roll = list(k_deg_g * math.pi / 180.0 / 9.81 * ay)
+    assert roll_gradient(s) == pytest.approx(k_deg_g, rel=1e-3)
+    assert kpi_summary(s)["roll_gradient_deg_per_g"] == pytest.approx(k_deg_g, rel=1e-3)
+    s.roll = s.roll[:-1]  # a series without a roll per frame has none
+    assert roll_gradient(s) is None
+
+
+def test_turn_scrub_is_the_mean_slip_of_the_steady_tight_turn():
+    """|κ| = 0.02 on every wheel while turning at full lock at a steady 2 m/s, 0.5 while
+    speeding up to it and 0 while straight: only the steady turn counts."""
+    t = np.arange(1, 1001) * DT
+    v = np.where(t < 2.0, t, 2.0)
+    steer = np.where(t > 1.0, 0.5, 0.0)
+    s = series(t, v, steer=steer)
+    scrub = np.where((steer > 0.2) & (v >= 1.8), 0.02, 0.0)
+    scrub = np.where((steer > 0.2) & (v < 1.8), 0.5, scrub)
+    s.slip = [[k, -k, k, -k] for k in scrub]
+    slip = np.array(s.slip)
+    assert turn_scrub(s, slip) == pytest.approx(0.02, abs=1e-9)
+    assert kpi_summary(s)["turn_scrub"] == pytest.approx(0.02, abs=1e-5)
+    assert turn_scrub(series(t, v), slip) is None
+
+
+def test_yaw_peak_overshoot_against_the_passive_reference():
+    """The yaw rate peaks 30 % above the reference's peak: 0.3, through kpi_summary too."""
+    wheelbase, k_us = 3.0, 0.0033
+    t = np.arange(1, 501) * DT
+    v = np.full_like(t, 22.0)
+    steer = np.where(t > 1.0, 0.04, 0.0)
+    reference = v * steer / (wheelbase + k_us * v * v)
+    r = reference * (1.0 + 0.3 * np.exp(-((t - 1.5) / 0.1) ** 2))
+    s = series(t, v, r=r, steer=steer)
+    s.wheelbase, s.understeer = wheelbase, k_us
+    assert yaw_peak_overshoot(s, k_us) == pytest.approx(0.3, abs=1e-3)
+    assert kpi_summary(s)["yaw_peak_overshoot_understeer"] == pytest.approx(0.3, abs=1e-3)
+    assert yaw_peak_overshoot(series(t, v, r=r), k_us) is None  # no steering
