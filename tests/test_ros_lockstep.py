@@ -3,9 +3,11 @@ lockstep over real DDS, against the direct transport."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import os
 
+import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
@@ -72,6 +74,66 @@ def test_lockstep_is_deterministic_and_equals_direct(runs):
                   "/ecu/haldex/pressure", "/driver/inputs"):
         assert lock1[topic] == lock2[topic], topic
         assert lock1[topic] == direct[topic], topic
+
+
+def _fields(value):
+    """A decoded message as nested tuples of its fields (arrays as tuples), to compare exactly;
+    empty arrays left out (the direct recorder writes the estimate's unused fields as zeros,
+    the ECU node leaves them empty: the same message to a reader)."""
+    if dataclasses.is_dataclass(value):
+        return tuple(f for f in (_fields(getattr(value, n.name))
+                                 for n in dataclasses.fields(value)) if f != ())
+    if isinstance(value, np.ndarray | list | tuple):
+        return tuple(_fields(v) for v in value)
+    return value
+
+
+def _frames(bag) -> dict[str, list[tuple]]:
+    """{topic: [(log time ns, every field)]} for every topic of the bag."""
+    out: dict[str, list[tuple]] = {}
+    with AnyReader([bag], default_typestore=TS) as reader:
+        for conn, t, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == "/diagnostics":  # the ECU's statuses; the plant's carry its
+                # transport's own keys (refused commands on the ROS path)
+                msg.status = [s for s in msg.status if s.hardware_id == "awd_ecu"]
+            elif conn.topic == "/ecu/estimate":
+                msg.velocity = msg.effort = np.array([])
+            out.setdefault(conn.topic, []).append((t, _fields(msg)))
+    return out
+
+
+def _commands(bag, topic: str) -> list[float]:
+    """The values (Pa or N·m) of the command messages on ``topic``, in order."""
+    with AnyReader([bag], default_typestore=TS) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        msgs = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(conns)]
+    return [m.fluid_pressure if hasattr(m, "fluid_pressure") else m.wrench.torque.z
+            for m in msgs]
+
+
+@pytest.mark.parametrize(("scenario", "layout", "ecu", "command"), [
+    # the coupling follows the turn and the slip; the actuator torque the yaw rate
+    ("tight_turn", "haldex", "haldex", "/ecu/haldex/pressure"),
+    ("step_steer", "tv_tc", "torque_vectoring", "/ecu/tv/torque"),
+])
+def test_lockstep_equals_direct_with_commands_that_depend_on_the_frames(
+        scenario, layout, ecu, command, tmp_path):
+    """Every message of every topic, decoded, is the same over lockstep and direct: sensors,
+    the ECU's commands and estimate, its statuses. A command lost, late or altered on the ROS
+    path changes the frames after it."""
+    lock = run_lockstep(scenario, layout=layout, ecu=ecu, duration=1.0, out=tmp_path / "lock")
+    live = run_direct(load_scenario(scenario), layout=layout, ecu=ecu, duration=1.0,
+                      recorder=BagRecorder(tmp_path / "direct"))
+    lockstep, direct = _frames(tmp_path / "lock"), _frames(tmp_path / "direct")
+    assert set(lockstep) == set(direct)
+    values = _commands(tmp_path / "lock", command)
+    assert len(values) == 100 and len(set(values)) > 20  # commands that follow the frames
+    assert values[0] != 0.0  # the very first command matters too
+    for topic in sorted(lockstep):
+        assert lockstep[topic] == direct[topic], topic
+    for key in ("distance_m", "peak_coupling_torque_Nm", "peak_yaw_rate_rps", "mean_abs_slip"):
+        assert lock[key] == live[key], key
 
 
 def test_ecu_that_stops_answering_times_out_with_a_clear_error(monkeypatch, tmp_path):
