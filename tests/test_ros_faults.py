@@ -112,8 +112,8 @@ def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
     """A 1 s lockstep mu_transition haldex run whose /sensors/wheel_speeds messages (what the
     ECU reads of the wheels) pass
     through ``tamper(t, msg)`` (it returns the message to publish, or None to drop it);
-    returns the pressure commands [(t, Pa)] and the ECU's statuses [(t, level, message,
-    values)] from the bag."""
+    returns the pressure commands [(t, Pa)], the ECU's statuses [(t, level, message,
+    values)] and the stamps (s) of the wheel-speed messages from the bag."""
     from awd_plant.ros.lockstep import run_lockstep  # noqa: PLC0415
 
     original = PlantNode._publish
@@ -127,29 +127,35 @@ def _haldex_run_with_wheel_states(tmp_path, monkeypatch, tamper):
     monkeypatch.setattr(PlantNode, "_publish", publish)
     run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.0,
                  out=tmp_path / "bag")
-    pressure, status = [], []
+    pressure, status, wheels = [], [], []
     with AnyReader([tmp_path / "bag"], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         for conn, t, raw in r.messages():
             msg = r.deserialize(raw, conn.msgtype)
-            if conn.topic == "/ecu/haldex/pressure":
+            if conn.topic == "/sensors/wheel_speeds":
+                wheels.append(t * 1e-9)
+            elif conn.topic == "/ecu/haldex/pressure":
                 pressure.append((t * 1e-9, msg.fluid_pressure))
             elif conn.topic == "/diagnostics":
                 status += [(t * 1e-9, s.level, s.message, {v.key: v.value for v in s.values})
                            for s in msg.status if s.hardware_id == "awd_ecu"]
-    return pressure, status
+    return pressure, status, wheels
 
 
 def test_stopped_wheel_states_ramp_the_command_to_safe_and_recover(tmp_path, monkeypatch):
-    """/sensors/wheel_speeds stops from t = 0.3 s to 0.6 s: the pressure reaches 0 within
-    200 ms of sim time, /diagnostics has an ERROR with code E101, and the command returns."""
-    pressure, status = _haldex_run_with_wheel_states(
+    """/sensors/wheel_speeds stops from t = 0.3 s to 0.6 s: /diagnostics has an ERROR with
+    code E101 at the 50 ms timeout after the last wheel-speed message (to within one control
+    period, on the ROS path), the pressure reaches 0 within 200 ms of sim time, and the
+    command returns."""
+    pressure, status, wheels = _haldex_run_with_wheel_states(
         tmp_path, monkeypatch, lambda t, msg: None if 0.3 < t < 0.6 else msg)
     errors = [(t, message) for t, level, message, _ in status if level == 2]
     before = [p for t, p in pressure if 0.2 <= t <= 0.3]
     assert min(before) > 1e5  # engaged on ice
     assert all(p == 0.0 for t, p in pressure if 0.5 <= t < 0.6)  # safe within 200 ms
     assert errors and errors[0][1].startswith("E101 stale wheel_speed_sensors")
-    assert 0.3 < errors[0][0] < 0.4
+    last = max(t for t in wheels if t < errors[0][0])
+    assert 0.29 <= last <= 0.31
+    assert 0.05 - 1e-6 <= errors[0][0] - last <= 0.06 + 1e-6
     assert max(p for t, p in pressure if t >= 0.8) > 1e5  # recovered
     from awd_tools.bags.analysis import analyze  # noqa: PLC0415
 
@@ -165,7 +171,7 @@ def test_a_failed_wheel_speed_sensor_runs_degraded_on_its_axle_partner(tmp_path,
             msg.velocity = [1e4, *list(msg.velocity)[1:]]
         return msg
 
-    pressure, status = _haldex_run_with_wheel_states(tmp_path, monkeypatch, failing)
+    pressure, status, _ = _haldex_run_with_wheel_states(tmp_path, monkeypatch, failing)
     assert all(level != 2 for _, level, _, _ in status)
     warn = [(t, msg, values) for t, level, msg, values in status if level == 1]
     assert warn and 0.3 < warn[0][0] < 0.32
