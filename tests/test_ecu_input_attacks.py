@@ -165,26 +165,30 @@ def test_each_stale_code_fires_at_the_configured_timeout(topic, through_messages
     assert set(core.monitor.faults) == {STALE[topic]}
 
 
-@pytest.mark.parametrize("stamp", [1e6, 0.0, 0.2, 0.5, math.inf, math.nan],
+@pytest.mark.parametrize(("stamp", "level"), [(1e6, 2), (0.0, 2), (0.2, 2), (0.5, 1),
+                                               (math.inf, 2), (math.nan, 2)],
                          ids=["future", "zero", "backwards", "repeated", "inf", "nan"])
-def test_a_stamp_out_of_order_is_a_fault_and_never_disables_the_stale_checks(stamp):
+def test_a_stamp_out_of_order_is_a_fault_and_never_disables_the_stale_checks(stamp, level):
     """One frame stamped t = 1e6 s used to make every later frame look fresh (E101–E106
-    disabled for good). Now any stamp out of order (from the future, backwards, repeated,
-    non-finite) is E111 at ERROR, nothing of its frame is used — its 1e30 rad/s wheel reading
-    is not kept as the topic's last message — and the stale check still fires at its pinned
-    time afterwards."""
+    disabled for good). Now any stamp out of order (from the future, backwards, non-finite)
+    is E111 at ERROR — a late duplicate of the last stamp at WARN — nothing of its frame is
+    used (its 1e30 rad/s wheel reading is not kept as the topic's last message) and the stale
+    check still fires at its pinned time afterwards."""
     core = _core()
     for k in range(50):
         t = PERIOD * (k + 1)
         core.answer_values(_messages(t), t)
     engaged = core.last["haldex"]
     answer = core.answer_values(_messages(stamp, (1e30,) * 4), stamp)
-    assert set(core.monitor.faults) == {OUT_OF_ORDER} and core.monitor.level == 2
+    assert set(core.monitor.faults) == {OUT_OF_ORDER} and core.monitor.level == level
     assert "input stamp out of order" in core.monitor.faults[OUT_OF_ORDER]
     diagnostic = core.diagnostic(0.5)  # reported at once: the faults changed
-    assert diagnostic is not None and diagnostic.level == 2
+    assert diagnostic is not None and diagnostic.level == level
     assert diagnostic.message.startswith(f"{OUT_OF_ORDER} input stamp out of order")
-    assert 0.0 < answer["haldex"] <= engaged  # the last command, ramping down
+    if level == 2:
+        assert 0.0 < answer["haldex"] < engaged  # the last command, ramping down
+    else:
+        assert answer["haldex"] == engaged  # a duplicate: the same answer again
     for k in range(50, 60):  # the stream resumes in order: E111 clears, the coupling resumes
         t = PERIOD * (k + 1)
         core.answer_values(_messages(t), t)

@@ -14,8 +14,10 @@ uses nothing of it (core.py). :meth:`SafetyMonitor.reject` raises E111 (ERROR) f
 ramps the factor by one nominal period (the last accepted step), as if the frame had come in
 time; the clock, the topics' ages and the stale checks stay where the accepted frames left
 them, so a stamp from the future cannot make every later frame look fresh and a stream of
-out-of-order frames alone ramps to the safe state. Limitation: a plant whose clock restarts
-needs its ECU restarted (its frames stay out of order, E111, the safe state).
+out-of-order frames alone ramps to the safe state. A frame at exactly the last accepted stamp
+(a late duplicate) is E111 at WARN only: nothing ramps, the last commands are repeated.
+Limitation: a plant whose clock restarts needs its ECU restarted (its frames stay out of order,
+E111, the safe state).
 """
 
 from __future__ import annotations
@@ -73,10 +75,13 @@ class SafetyMonitor:
 
     def reject(self, stamp: float) -> float:
         """An out-of-order frame at ``stamp``: E111 with the stale faults still active; the
-        factor ramps by one nominal period. Returns the command factor [0, 1]."""
+        factor ramps by one nominal period (a duplicate of the last stamp: WARN, no ramp).
+        Returns the command factor [0, 1]."""
         last = self._last_stamp
         why = (f"input stamp out of order: {stamp!r} s after {last!r} s" if last is not None
                else f"input stamp out of order: {stamp!r} s")
+        if stamp == last:
+            return self._settle({**self._stale, OUT_OF_ORDER: (WARN, why)}, 0.0)
         return self._settle({**self._stale, OUT_OF_ORDER: (ERROR, why)}, self._nominal)
 
     def _settle(self, found: Faults, h: float) -> float:
