@@ -23,9 +23,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from awd_plant.physics.yaml_io import load_yaml
+from awd_plant.physics.yaml_io import ConfigError, read_yaml
 
 from . import units as u
 from .elements import (
@@ -55,21 +53,7 @@ GROUND = "ground"
 _MISSING = object()
 
 
-class LayoutError(ValueError):
-    """A layout that cannot be used, with the file, element and field that are wrong."""
-
-    def __init__(self, source: str, message: str, element: str | None = None,
-                 field: str | None = None) -> None:
-        self.source = source
-        self.element = element
-        self.field = field
-        self.message = message
-        where = [source]
-        if element is not None:
-            where.append(f"element '{element}'")
-        if field is not None:
-            where.append(f"field '{field}'")
-        super().__init__(": ".join([*where, message]))
+LayoutError = ConfigError  # the one configuration error (yaml_io.py)
 
 
 class Fields:
@@ -115,23 +99,53 @@ class Fields:
             lo_txt = "-inf" if lo is None else f"{lo:g}"
             hi_txt = "inf" if hi is None else f"{hi:g}"
             raise self.error(key, f"expected a value in {bracket}{lo_txt}, {hi_txt}] {dim.si}, "
-                                  f"got {value!r}")
+                                  f"got {u.short(value)}")
         return x
 
     def integer(self, key: str, default: Any = _MISSING, *, lo: int) -> int:
         value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-            raise self.error(key, f"expected an integer ≥ {lo}, got {value!r}")
+            raise self.error(key, f"expected an integer ≥ {lo}, got {u.short(value)}")
         return value
 
     def text(self, key: str, default: Any = _MISSING, choices: tuple[str, ...] | None = None
              ) -> str:
         value = self.raw(key, default)
         if not isinstance(value, str):
-            raise self.error(key, f"expected a text value, got {_kind(value)} {value!r}")
+            raise self.error(key, f"expected a text value, got {_kind(value)} {u.short(value)}")
         if choices is not None and value not in choices:
-            raise self.error(key, f"expected one of {', '.join(choices)}, got {value!r}")
+            raise self.error(key, f"expected one of {', '.join(choices)}, got {u.short(value)}")
         return value
+
+    def flag(self, key: str, default: Any = _MISSING) -> bool:
+        """A yes/no field: YAML's true or false only (never a truthy string or number)."""
+        value = self.raw(key, default)
+        if not isinstance(value, bool):
+            raise self.error(key, f"expected true or false, got {_kind(value)} "
+                                  f"{u.short(value)}")
+        return value
+
+    def section(self, key: str, context: str, default: Any = None) -> Fields:
+        """The mapping under ``key`` (absent or empty: ``default``, or no fields) as Fields
+        named ``<element>.<key>``."""
+        value = self.raw(key, default)
+        element = key if self.element is None else f"{self.element}.{key}"
+        return Fields({} if value is None else value, self.source, element, context,
+                      self.shafts)
+
+    def names(self, key: str, context: str) -> dict[str, Any]:
+        """The mapping under ``key`` (absent: empty) whose keys are names: text values."""
+        value = self.raw(key, None)
+        if value is None:
+            return {}
+        if not isinstance(value, Mapping):
+            raise self.error(key, f"expected a mapping of {context}, got {_kind(value)} "
+                                  f"{u.short(value)}")
+        for name in value:
+            if not isinstance(name, str) or not name:
+                raise self.error(key, f"expected names (text) as the keys of {context}, got "
+                                      f"{u.short(name)}")
+        return dict(value)
 
     def shaft(self, key: str, *, ground: bool = False, default: Any = _MISSING) -> str | None:
         name = self.raw(key, default)
@@ -142,7 +156,8 @@ class Fields:
         if not isinstance(name, str) or name not in self.shafts:
             known = ", ".join(sorted(self.shafts))
             extra = f" or '{GROUND}'" if ground else ""
-            raise self.error(key, f"unknown shaft {name!r}: expected one of {known}{extra}")
+            raise self.error(key, f"unknown shaft {u.short(name)}: expected one of "
+                                  f"{known}{extra}")
         return name
 
     def finish(self) -> None:
@@ -360,9 +375,7 @@ def _expand_axles(top: Fields) -> tuple[dict, dict, dict]:
     ``wheel_<axle><l|r>``; ``driven: false`` gives the free-rolling wheel shafts alone. The
     expansion is data: the generated parts are ordinary elements.
     """
-    raw = top.raw("axles", {}) or {}
-    if not isinstance(raw, Mapping):
-        raise top.error("axles", "expected a mapping with the keys front and/or rear")
+    raw = top.names("axles", "axles (front and/or rear)")
     shafts: dict[str, dict] = {}
     elements: dict[str, dict] = {}
     ports: dict[str, str] = {}
@@ -376,7 +389,7 @@ def _expand_axles(top: Fields) -> tuple[dict, dict, dict]:
         shafts[left] = {"inertia": wheel_j}
         shafts[right] = {"inertia": wheel_j}
         ports[left], ports[right] = left, right
-        if f.raw("driven", True) is False:  # free-rolling wheels, no final drive
+        if not f.flag("driven", True):  # free-rolling wheels, no final drive
             f.finish()
             continue
         shafts[carrier] = {"inertia": f.raw("carrier_inertia", 0.05)}
@@ -415,16 +428,7 @@ def _merged(top: Fields, key: str, extra: dict) -> None:
 def load_layout(path: str | Path) -> Layout:
     """Read and validate a layout file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise LayoutError(str(path), f"cannot read: {exc.strerror}") from None
-    try:
-        data = load_yaml(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise LayoutError(str(path), f"not valid YAML{where}: {exc}") from None
+    data = read_yaml(path)
     return layout_from_dict(data, source=str(path), default_name=path.stem)
 
 
@@ -446,15 +450,15 @@ def layout_from_dict(data: object, source: str = "<dict>", default_name: str = "
     _check_references(top, elements, actuators)
     ports = _read_ports(top, shafts)
     modes = _read_modes(top, actuators)
-    default_mode = top.raw("default_mode", None)
+    default_mode = top.text("default_mode") if top.has("default_mode") else None
     if default_mode is not None and default_mode not in modes:
-        raise top.error("default_mode", f"unknown mode {default_mode!r}: expected one of "
-                                        f"{', '.join(modes) or '(no modes defined)'}")
-    meta = top.raw("meta", {})
+        raise top.error("default_mode", f"unknown mode {u.short(default_mode)}: expected one "
+                                        f"of {', '.join(modes) or '(no modes defined)'}")
+    meta = top.names("meta", "notes")
     layout = Layout(
-        name=str(top.raw("name", default_name)),
-        description=str(top.raw("description", "")),
-        reference=str(top.raw("source", "")),
+        name=top.text("name", default_name),
+        description=top.text("description", ""),
+        reference=top.text("source", ""),
         file=source,
         shafts=tuple(shafts.values()),
         elements=tuple(elements),
@@ -462,14 +466,15 @@ def layout_from_dict(data: object, source: str = "<dict>", default_name: str = "
         actuators=actuators,
         modes=modes,
         default_mode=default_mode,
-        meta=dict(meta) if isinstance(meta, Mapping) else {},
+        meta=meta,
     )
     return layout
 
 
 def _read_shafts(top: Fields) -> dict[str, Shaft]:
-    raw = top.raw("shafts")
-    if not isinstance(raw, Mapping) or not raw:
+    top.raw("shafts")  # required
+    raw = top.names("shafts", "shaft names to parameters")
+    if not raw:
         raise top.error("shafts", "expected a non-empty mapping of shaft names to parameters")
     shafts: dict[str, Shaft] = {}
     for name, spec in raw.items():
@@ -487,8 +492,9 @@ def _read_shafts(top: Fields) -> dict[str, Shaft]:
 
 
 def _read_elements(top: Fields, shafts: dict[str, Shaft]) -> list[Element]:
-    raw = top.raw("elements")
-    if not isinstance(raw, Mapping) or not raw:
+    top.raw("elements")  # required
+    raw = top.names("elements", "element names to parameters")
+    if not raw:
         raise top.error("elements", "expected a non-empty mapping of element names to parameters")
     elements: list[Element] = []
     for key, spec in raw.items():
@@ -504,9 +510,7 @@ def _read_elements(top: Fields, shafts: dict[str, Shaft]) -> list[Element]:
 
 
 def _read_actuators(top: Fields) -> dict[str, Actuator]:
-    raw = top.raw("actuators", {}) or {}
-    if not isinstance(raw, Mapping):
-        raise top.error("actuators", "expected a mapping of actuator names to parameters")
+    raw = top.names("actuators", "actuator names to parameters")
     out: dict[str, Actuator] = {}
     for name, spec in raw.items():
         f = Fields(spec, top.source, f"actuator {name}", "an actuator")
@@ -567,23 +571,17 @@ def _check_references(top: Fields, elements: list[Element],
 
 
 def _read_ports(top: Fields, shafts: dict[str, Shaft]) -> dict[str, str]:
-    raw = top.raw("ports", {}) or {}
-    if not isinstance(raw, Mapping):
-        raise top.error("ports", "expected a mapping of port names to shaft names")
-    for port, shaft in raw.items():
-        if shaft not in shafts:
-            raise top.error(f"ports.{port}", f"unknown shaft {shaft!r}: expected one of "
-                                             f"{', '.join(sorted(shafts))}")
-    return {str(k): str(v) for k, v in raw.items()}
+    ports = Fields(top.names("ports", "port names to shaft names"), top.source, "ports",
+                   "the ports", shafts)
+    out = {port: str(ports.shaft(port)) for port in ports.data}
+    ports.finish()
+    return out
 
 
 def _read_modes(top: Fields, actuators: dict[str, Actuator]) -> dict[str, dict[str, float]]:
-    raw = top.raw("modes", {}) or {}
-    if not isinstance(raw, Mapping):
-        raise top.error("modes", "expected a mapping of mode names to actuator commands")
     modes: dict[str, dict[str, float]] = {}
-    for mode, commands in raw.items():
-        f = Fields(commands or {}, top.source, f"mode {mode}", "a mode")
+    for mode, commands in top.names("modes", "mode names to actuator commands").items():
+        f = Fields({} if commands is None else commands, top.source, f"mode {mode}", "a mode")
         values: dict[str, float] = {}
         for act_name in list(f.data):
             act = actuators.get(act_name)
@@ -591,9 +589,9 @@ def _read_modes(top: Fields, actuators: dict[str, Actuator]) -> dict[str, dict[s
                 raise f.error(act_name, f"unknown actuator: expected one of "
                                         f"{', '.join(actuators) or '(none declared)'}")
             value = f.raw(act_name)
-            if value in ("on", True):
+            if value is True or value == "on":
                 values[act_name] = act.maximum
-            elif value in ("off", False):
+            elif value is False or value == "off":
                 values[act_name] = act.minimum
             else:
                 values[act_name] = f.number(act_name, _ACTUATOR_DIMS[act.kind], lo=act.minimum,
