@@ -9,12 +9,15 @@ import math
 import os
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
+from awd_plant.physics.driveline.elements import Actuator
 from awd_plant.physics.driveline.layout import LayoutError
 from awd_plant.physics.driveline.rig import RigResult, run_rig, sweep
 from awd_plant.physics.yaml_io import load_yaml
+from awd_plant.runner.build import command_problem, run_actuators
+from awd_plant.runner.config import MAX_DURATION
 from awd_plant.runner.paths import config_dir, find_layout, layout_names
 
 THESIS_LAYOUTS = ("open_ideal", "open_real", "open_real2", "lsd_zf_1", "lsd_zf_2", "lsd_zf_3",
@@ -25,27 +28,65 @@ class UsageError(Exception):
     """A command-line value that cannot be used; printed without a traceback, exit 2."""
 
 
-def _range(text: str) -> tuple[float, float, int]:
-    try:
-        a, b, n = text.split(":")
-        return float(a), float(b), int(n)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected A:B:N (start:stop:count), got {text!r}"
-                                         ) from None
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a usage error as one line on stderr (exit 2), as every other error."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} "
+                     "--help)\n")
+
+
+def _number(lo: float, hi: float, unit: str, *, lo_open: bool = False
+            ) -> Callable[[str], float]:
+    """An option's type: a finite number in [lo, hi] (``(lo, hi]`` with ``lo_open``)."""
+    bracket = "(" if lo_open else "["
+
+    def parse(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            x = math.nan
+        if not (math.isfinite(x) and (x > lo if lo_open else x >= lo) and x <= hi):
+            raise argparse.ArgumentTypeError(f"expected a finite number in {bracket}{lo:g}, "
+                                             f"{hi:g}] {unit}, got {text[:40]!r}")
+        return x
+
+    return parse
+
+
+MAX_SWEEP = 1000  # points of one rig sweep
+_TORQUE = _number(-1e5, 1e5, "N*m")
+_DW = _number(-1e4, 1e4, "rad/s")
+
+
+def _range(parse: Callable[[str], float]) -> Callable[[str], tuple[float, float, int]]:
+    """An option's type: A:B:N, N points from A to B, each read by ``parse``."""
+
+    def read(text: str) -> tuple[float, float, int]:
+        parts = text.split(":")
+        count = parts[2].strip() if len(parts) == 3 else ""
+        if not count.isdigit() or not 1 <= int(count) <= MAX_SWEEP:
+            raise argparse.ArgumentTypeError(f"expected A:B:N (start:stop:count, N in 1.."
+                                             f"{MAX_SWEEP}), got {text[:40]!r}")
+        return parse(parts[0]), parse(parts[1]), int(count)
+
+    return read
 
 
 def _assignment(text: str) -> tuple[str, float]:
+    """``NAME=VALUE``: the value a number (finite and in the actuator's range is checked
+    against the layout before the run)."""
     name, sep, value = text.partition("=")
     try:
-        if not sep:
+        if not sep or not name.strip():
             raise ValueError
-        return name, float(value)
+        return name.strip(), float(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text[:40]!r}") from None
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="awd", description="Virtual AWD driveline and ECU: layouts and scenarios, the "
                                 "differential test rig, scenario runs over ROS 2 or direct, and "
                                 "the bag tools (info, analyze, compare, regress, replay).")
@@ -68,14 +109,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the thesis's rig layouts at 200 N*m, 20 rad/s and print the "
                         "thesis's figures beside ours")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--input-torque", type=float, default=200.0, metavar="NM",
+    g.add_argument("--input-torque", type=_TORQUE, default=200.0, metavar="NM",
                    help="input torque in N*m (default 200)")
-    g.add_argument("--sweep-torque", type=_range, metavar="A:B:N",
+    g.add_argument("--sweep-torque", type=_range(_TORQUE), metavar="A:B:N",
                    help="sweep the input torque from A to B N*m in N steps")
     g2 = p.add_mutually_exclusive_group()
-    g2.add_argument("--dw", type=float, default=20.0, metavar="RAD_S",
+    g2.add_argument("--dw", type=_DW, default=20.0, metavar="RAD_S",
                     help="output speed difference w_front - w_rear in rad/s (default 20)")
-    g2.add_argument("--sweep-dw", type=_range, metavar="A:B:N",
+    g2.add_argument("--sweep-dw", type=_range(_DW), metavar="A:B:N",
                     help="sweep the speed difference from A to B rad/s in N steps")
     p.add_argument("--mode", help="a mode of the layout (e.g. AWD for chain_tc)")
     p.add_argument("--command", action="append", type=_assignment, default=[],
@@ -136,7 +177,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--calibration", metavar="FILE",
                    help="its calibration (default: the bag's, or config/ecu/<strategy>.yaml)")
     p.add_argument("--layout", help="the layout whose actuators to command (default: the bag's)")
-    p.add_argument("--tolerance", type=float, default=1e-6, metavar="X",
+    p.add_argument("--tolerance", type=_number(0.0, 1e12, "Pa or N*m"), default=1e-6,
+                   metavar="X",
                    help="largest allowed |difference| in actuator units, Pa or N·m "
                         "(default 1e-6)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -148,7 +190,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "at --rate times real time (as `ros2 bag play --clock` would), so "
                     "Foxglove, PlotJuggler or another node can consume them.")
     p.add_argument("bag", metavar="BAG", help="rosbag2 directory")
-    p.add_argument("--rate", type=float, default=1.0, metavar="X",
+    p.add_argument("--rate", type=_number(0.0, 1000.0, "x real time", lo_open=True),
+                   default=1.0, metavar="X",
                    help="playback speed, × real time (default 1)")
     p.add_argument("--topics", nargs="+", metavar="TOPIC",
                    help="only these recorded topics (default: all)")
@@ -177,9 +220,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "in-process without DDS (the lockstep numbers, faster)")
     p.add_argument("--processes", action="store_true",
                    help="run the ECU as a separate process over DDS on localhost")
-    p.add_argument("--timeout", type=float, default=5.0, metavar="S",
+    p.add_argument("--timeout", type=_number(0.0, 3600.0, "s", lo_open=True), default=5.0,
+                   metavar="S",
                    help="lockstep: wall seconds to wait for each ECU answer")
-    p.add_argument("--duration", type=float, metavar="S", help="override the duration (s)")
+    p.add_argument("--duration", type=_number(0.0, MAX_DURATION, "s", lo_open=True),
+                   metavar="S", help="override the duration (s, at most 3600; the same on "
+                                     "every transport)")
     p.add_argument("--out", metavar="DIR",
                    help="bag directory (default bags/<scenario>-<layout>-<ecu>-<time>); "
                         "never overwritten")
@@ -436,6 +482,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     layout = args.layout or scenario.layout
     if layout is not None:
         find_layout(layout)  # fail before the run on an unknown layout
+    _check_commands(args.command, run_actuators(scenario, args.layout, args.vehicle))
     if args.baseline is not None:
         try:
             find_layout(args.baseline[0])
@@ -511,6 +558,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     else:
         print(_kpi_table(kpis, base))
     return 0 if kpis.get("finite", True) else 1
+
+
+def _check_commands(commands: Sequence[tuple[str, float]], actuators: Mapping[str, Actuator],
+                    where: str = "") -> None:
+    """Every ``--command NAME=VALUE`` names an actuator of the run and is in its range (on
+    every transport, before anything runs)."""
+    for name, value in commands:
+        problem = command_problem(name, value, actuators)
+        if problem:
+            raise UsageError(f"--command {name}={value:g}: actuator {name!r}{where}: {problem}")
 
 
 def _baseline(text: str) -> tuple[str, str]:
@@ -610,10 +667,7 @@ def _rig_runs(args: argparse.Namespace) -> list[RigResult]:
         if args.mode and args.mode not in layout.modes:
             raise UsageError(f"layout {layout.name!r} has no mode {args.mode!r}: expected one of "
                              f"{', '.join(layout.modes) or '(none)'}")
-        for name in commands:
-            if name not in layout.actuators:
-                raise UsageError(f"layout {layout.name!r} has no actuator {name!r}: expected one "
-                                 f"of {', '.join(layout.actuators) or '(none)'}")
+        _check_commands(args.command, layout.actuators, f" of layout {layout.name!r}")
         for t_in in torques:
             for dw in speeds:
                 try:

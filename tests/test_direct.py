@@ -94,7 +94,7 @@ def test_run_json_and_scenarios_listing(tmp_path, capsys):
 
 
 @pytest.mark.parametrize(("text", "field", "words"), [
-    ("mass: -1000", "mass", "expected a value in (0"),
+    ("mass: -1000", "mass", "expected a value in [100, 50000] kg"),
     ("colour: red", "colour", "unknown key"),
     ("mass: heavy", "mass", "expected a mass"),
     ("layout: hyperdrive", "layout", "unknown layout"),

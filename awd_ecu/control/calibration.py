@@ -27,9 +27,7 @@ from itertools import pairwise
 from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
 
-import yaml
-
-from .clutch_pack import ClutchPack, ClutchPackError, read_clutch_pack
+from .clutch_pack import ClutchPack, ClutchPackError, read_clutch_pack, read_yaml
 
 T = TypeVar("T")
 
@@ -71,9 +69,13 @@ class Map2D:
 
 
 class CalibrationError(ValueError):
-    def __init__(self, source: str, field: str, message: str) -> None:
+    """A calibration that cannot be used: one line, ``<file>: field '<field>': <what was
+    expected>`` (the file's own problems, unreadable or not YAML, with no field)."""
+
+    def __init__(self, source: str, field: str | None, message: str) -> None:
         self.source, self.field = source, field
-        super().__init__(f"{source}: field '{field}': {message}")
+        where = f"{source}: field '{field}'" if field is not None else source
+        super().__init__(f"{where}: {' '.join(message.split())}")
 
 
 def load_calibration(cls: type[T], path: str | Path,
@@ -82,17 +84,16 @@ def load_calibration(cls: type[T], path: str | Path,
     required; ``ranges`` gives [min, max] per field."""
     path = Path(path)
     try:
-        data: Any = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise CalibrationError(str(path), "-", f"cannot read: {exc.strerror}") from None
-    except yaml.YAMLError:
-        raise CalibrationError(str(path), "-", "not valid YAML") from None
+        data: Any = read_yaml(path)
+    except ClutchPackError as exc:  # the file's own problem: its text names the file
+        raise CalibrationError(str(path), None, str(exc).removeprefix(f"{path}: ")) from None
     if not isinstance(data, dict):
-        raise CalibrationError(str(path), "-", "expected a mapping of calibration fields")
+        raise CalibrationError(str(path), None, "expected a mapping of calibration fields, "
+                                                f"got {repr(data)[:40]}")
     names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
     for key in data:
         if key not in names:
-            raise CalibrationError(str(path), str(key),
+            raise CalibrationError(str(path), str(key)[:40],
                                    f"unknown key: expected one of {', '.join(names)}")
     kinds = get_type_hints(cls)
     values: dict[str, object] = {}
@@ -125,7 +126,7 @@ class _Where:
     def number(self, value: object, part: str, bounded: bool = True) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(
                 value):
-            raise self.error(part, f"expected a finite number, got {value!r}")
+            raise self.error(part, f"expected a finite number, got {repr(value)[:40]}")
         lo, hi = self.bounds
         if bounded and not lo <= value <= hi:
             raise self.error(part, f"expected a value in [{lo:g}, {hi:g}], got {value!r}")
@@ -133,7 +134,7 @@ class _Where:
 
     def keys(self, value: object, wanted: tuple[str, ...]) -> dict[str, Any]:
         if not isinstance(value, dict) or set(value) != set(wanted):
-            got = sorted(value) if isinstance(value, dict) else type(value).__name__
+            got = sorted(map(str, value)) if isinstance(value, dict) else type(value).__name__
             raise self.error(self.field, f"expected a table with the keys {', '.join(wanted)}, "
                                          f"got {got}")
         return value
@@ -141,7 +142,8 @@ class _Where:
     def axis(self, value: object, name: str) -> tuple[float, ...]:
         part = f"{self.field}.{name}"
         if not isinstance(value, list) or len(value) < 2:
-            raise self.error(part, f"expected a list of at least 2 numbers, got {value!r}")
+            raise self.error(part, f"expected a list of at least 2 numbers, got "
+                                   f"{repr(value)[:40]}")
         axis = tuple(self.number(v, part, bounded=False) for v in value)
         if any(b <= a for a, b in pairwise(axis)):
             raise self.error(part, f"expected strictly increasing values, got {list(axis)}")
@@ -150,7 +152,7 @@ class _Where:
     def row(self, value: object, part: str, length: int) -> tuple[float, ...]:
         if not isinstance(value, list) or len(value) != length:
             raise self.error(part, f"expected a list of {length} numbers (one per axis "
-                                   f"point), got {value!r}")
+                                   f"point), got {repr(value)[:40]}")
         return tuple(self.number(v, part) for v in value)
 
 
@@ -174,6 +176,6 @@ def _map2d(value: object, where: _Where) -> Map2D:
     rows = table["z"]
     if not isinstance(rows, list) or len(rows) != len(x):
         raise where.error(f"{where.field}.z", f"expected {len(x)} rows (one per x point), "
-                                              f"got {rows!r}")
+                                              f"got {repr(rows)[:40]}")
     return Map2D(x, y, tuple(where.row(r, f"{where.field}.z[{i}]", len(y))
                              for i, r in enumerate(rows)))

@@ -16,6 +16,8 @@ element: <the clutch's name>}``; lengths (m, cm, mm), areas (m^2, cm^2, mm^2) an
 
 from __future__ import annotations
 
+import contextlib
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -62,48 +64,109 @@ class ClutchPackError(ValueError):
     pass
 
 
-def _quantity(value: Any, kind: str, where: str) -> float:
-    units = _UNITS[kind]
-    if isinstance(value, bool):
-        raise ClutchPackError(f"{where}: expected a {kind}, got {value!r}")
-    if isinstance(value, int | float):
-        return float(value)
-    number, _, unit = str(value).strip().partition(" ")
-    if unit.strip() not in units:
-        raise ClutchPackError(f"{where}: expected a {kind} in {', '.join(u for u in units if u)}"
-                              f", got {value!r}")
+MAX_BYTES = 1_000_000  # a calibration (or the layout it names) larger than this is not one
+
+
+MAX_NODES = 100_000  # YAML nodes once aliases are expanded
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """The safe subset, with aliases expanded to at most :data:`MAX_NODES` nodes (counted as
+    the document is composed, so an alias bomb is refused before anything walks it)."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.nodes = 0
+        self.sizes: dict[str, int] = {}  # anchor → nodes under it
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        event = self.peek_event()
+        start = self.nodes
+        self.nodes += self.sizes.get(event.anchor, 1) if isinstance(
+            event, yaml.AliasEvent) else 1
+        if self.nodes > MAX_NODES:
+            raise yaml.YAMLError(f"more than {MAX_NODES} nodes once its aliases are expanded "
+                                 "(an alias bomb?)")
+        node = super().compose_node(parent, index)
+        if not isinstance(event, yaml.AliasEvent) and getattr(event, "anchor", None):
+            self.sizes[event.anchor] = self.nodes - start
+        return node
+
+
+def read_yaml(path: Path) -> Any:
+    """The document in the file ``path``: safe subset, aliases bounded, UTF-8, at most
+    :data:`MAX_BYTES`; every failure a ValueError of one line naming the file."""
     try:
-        return float(number) * units[unit.strip()]
-    except ValueError:
-        raise ClutchPackError(f"{where}: expected a {kind}, got {value!r}") from None
+        raw = path.read_bytes() if path.stat().st_size <= MAX_BYTES else None
+    except OSError as exc:
+        raise ClutchPackError(f"{path}: cannot read: {exc.strerror}") from None
+    if raw is None:
+        raise ClutchPackError(f"{path}: expected a YAML file of at most {MAX_BYTES} bytes")
+    try:
+        return yaml.load(raw.decode("utf-8"), Loader=_BoundedLoader)
+    except UnicodeDecodeError as exc:
+        raise ClutchPackError(f"{path}: expected UTF-8 text, got byte 0x{raw[exc.start]:02x} "
+                              f"at offset {exc.start} (a binary file?)") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ClutchPackError(f"{path}: not valid YAML{where}: {problem}") from None
+    except RecursionError:
+        raise ClutchPackError(f"{path}: not a usable YAML file: nested too deeply") from None
+
+
+def _quantity(value: Any, kind: str, where: str, lo: float, hi: float,
+              lo_open: bool = False) -> float:
+    """A finite quantity in SI, in [lo, hi] (``(lo, hi]`` with ``lo_open``)."""
+    units = _UNITS[kind]
+    text = repr(value)[:40]
+    x = math.nan
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        x = float(value)
+    elif isinstance(value, str):
+        number, _, unit = value.strip().partition(" ")
+        if unit.strip() not in units:
+            raise ClutchPackError(f"{where}: expected a {kind} in "
+                                  f"{', '.join(u for u in units if u)}, got {text}")
+        with contextlib.suppress(ValueError):  # not a number: x stays NaN, refused below
+            x = float(number) * units[unit.strip()]
+    if not (math.isfinite(x) and (x > lo if lo_open else x >= lo) and x <= hi):
+        bracket = "(" if lo_open else "["
+        raise ClutchPackError(f"{where}: expected a finite {kind} in {bracket}{lo:g}, {hi:g}] "
+                              f"(SI), got {text}")
+    return x
 
 
 def read_clutch_pack(layout: Path, element: str) -> ClutchPack:
     """The pack of clutch ``element`` in the layout file ``layout``."""
-    try:
-        data = yaml.safe_load(layout.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ClutchPackError(f"{layout}: cannot read: {exc.strerror}") from None
-    spec = (data or {}).get("elements", {}).get(element) if isinstance(data, dict) else None
+    data = read_yaml(layout)
+    elements = data.get("elements") if isinstance(data, dict) else None
+    spec = elements.get(element) if isinstance(elements, dict) else None
     if not isinstance(spec, dict) or spec.get("type") != "clutch":
-        raise ClutchPackError(f"{layout}: no clutch element {element!r}")
+        raise ClutchPackError(f"{layout}: no clutch element {element[:40]!r}")
     where = f"{layout}: elements.{element}"
     if "outer_diameter" in spec or "inner_diameter" in spec:  # as the layout reader allows
-        ro = _quantity(spec.get("outer_diameter"), "length", f"{where}.outer_diameter") / 2.0
-        ri = _quantity(spec.get("inner_diameter"), "length", f"{where}.inner_diameter") / 2.0
+        ro = _quantity(spec.get("outer_diameter"), "length", f"{where}.outer_diameter",
+                       0.0, 2.0, lo_open=True) / 2.0
+        ri = _quantity(spec.get("inner_diameter"), "length", f"{where}.inner_diameter",
+                       0.0, 2.0) / 2.0
     else:
-        ro = _quantity(spec.get("outer_radius"), "length", f"{where}.outer_radius")
-        ri = _quantity(spec.get("inner_radius"), "length", f"{where}.inner_radius")
-    if not 0.0 <= ri < ro:
+        ro = _quantity(spec.get("outer_radius"), "length", f"{where}.outer_radius", 0.0, 1.0,
+                       lo_open=True)
+        ri = _quantity(spec.get("inner_radius"), "length", f"{where}.inner_radius", 0.0, 1.0)
+    if not ri < ro:
         raise ClutchPackError(f"{where}: expected 0 <= inner_radius < outer_radius")
-    derating = _quantity(spec.get("derating", 1.0), "number", f"{where}.derating")
+    derating = _quantity(spec.get("derating", 1.0), "number", f"{where}.derating", 0.0, 1.0,
+                         lo_open=True)
     return ClutchPack(
         # the worn-disc de-rating D scales the capacity as the plant's does
         mu_kinetic=derating * _quantity(spec.get("mu_kinetic"), "number",
-                                        f"{where}.mu_kinetic"),
-        surfaces=_quantity(spec.get("surfaces"), "number", f"{where}.surfaces"),
+                                        f"{where}.mu_kinetic", 0.0, 2.0, lo_open=True),
+        surfaces=_quantity(spec.get("surfaces"), "number", f"{where}.surfaces", 1.0, 1000.0),
         effective_radius=2.0 / 3.0 * (ro**3 - ri**3) / (ro**2 - ri**2),
-        piston_area=_quantity(spec.get("piston_area"), "area", f"{where}.piston_area"),
+        piston_area=_quantity(spec.get("piston_area"), "area", f"{where}.piston_area", 1e-6,
+                              1.0),
         kiss_pressure=_quantity(spec.get("threshold_pressure", 0.0), "pressure",
-                                f"{where}.threshold_pressure"),
+                                f"{where}.threshold_pressure", 0.0, 1e9),
         source=f"{layout}#{element}")

@@ -50,7 +50,9 @@ from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
-from .yaml_io import load_yaml
+from .driveline import units as u
+from .driveline.layout import Fields
+from .yaml_io import ConfigError, read_yaml
 
 
 @dataclass(frozen=True)
@@ -90,29 +92,38 @@ def load_surfaces(path: str | Path) -> dict[str, Surface]:
     """Read ``config/surfaces.yaml``; errors name the file, surface and field. Cached per
     file and modification time (the peaks take a few milliseconds to find)."""
     path = Path(path)
-    return dict(_load_surfaces(path, path.stat().st_mtime_ns))
+    try:
+        stamp = path.stat().st_mtime_ns
+    except OSError as exc:
+        raise ConfigError(str(path), f"cannot read: {exc.strerror}") from None
+    return dict(_load_surfaces(path, stamp))
+
+
+# the Magic Formula coefficients' physical ranges: (lowest, highest, lowest excluded)
+_COEFFICIENTS = {"B": (0.0, 50.0, True), "C": (0.0, 3.0, True), "D": (0.0, 2.0, True),
+                 "E": (0.0, 1.0, False)}
+
+
+# the Magic Formula coefficients' physical ranges: (lowest, highest, lowest excluded)
+_COEFFICIENTS = {"B": (0.0, 50.0, True), "C": (0.0, 3.0, True), "D": (0.0, 2.0, True),
+                 "E": (0.0, 1.0, False)}
 
 
 @cache
 def _load_surfaces(path: Path, mtime_ns: int) -> dict[str, Surface]:
-    data = load_yaml(path.read_text(encoding="utf-8"))
-    if not isinstance(data, dict) or not data:
-        raise ValueError(f"{path}: expected a mapping of surface names")
+    top = Fields({"surfaces": read_yaml(path)}, str(path), None, "the surfaces file")
+    names = top.names("surfaces", "surface names to {description, longitudinal}")
+    if not names:
+        raise ConfigError(str(path), "expected a mapping of surface names, got none")
     out = {}
-    for name, spec in data.items():
-        if not isinstance(spec, dict) or set(spec) - {"description", "longitudinal"}:
-            raise ValueError(f"{path}: surface '{name}': expected the keys description, "
-                             f"longitudinal")
-        coeffs = spec.get("longitudinal")
-        if not isinstance(coeffs, dict) or set(coeffs) != {"B", "C", "D", "E"}:
-            raise ValueError(f"{path}: surface '{name}': field 'longitudinal': expected "
-                             f"{{B, C, D, E}}, got {coeffs!r}")
-        for key, value in coeffs.items():
-            if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
-                raise ValueError(f"{path}: surface '{name}': field 'longitudinal.{key}': "
-                                 f"expected a non-negative number, got {value!r}")
-        law = MagicFormula(**{k: float(v) for k, v in coeffs.items()})
-        out[str(name)] = Surface(str(name), str(spec.get("description", "")), law)
+    for name, spec in names.items():
+        f = Fields(spec, str(path), name, "a surface")
+        law = f.section("longitudinal", "the Magic Formula coefficients {B, C, D, E}")
+        coeffs = {k: law.number(k, u.DIMENSIONLESS, lo=lo, hi=hi, lo_open=open_)
+                  for k, (lo, hi, open_) in _COEFFICIENTS.items()}
+        law.finish()
+        out[name] = Surface(name, f.text("description", ""), MagicFormula(**coeffs))
+        f.finish()
     return out
 
 

@@ -6,7 +6,8 @@ surfaces, traction control), the ECU's default calibration, and what a bag recor
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterable
+import math
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from awd_plant.physics.brakes import BrakeTractionControl
@@ -15,7 +16,7 @@ from awd_plant.physics.handling import understeer_gradient
 from awd_plant.physics.sensors import SensorSuite
 from awd_plant.physics.traction_control import TractionControl
 from awd_plant.physics.tyre import load_surfaces
-from awd_plant.physics.vehicle import Vehicle
+from awd_plant.physics.vehicle import Vehicle, brake_actuators
 
 from .config import ConfigError, Scenario, load_vehicle
 from .paths import config_dir, find_layout
@@ -29,6 +30,10 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
     lay = find_layout(layout or scenario.layout or cfg.layout)
     car = Vehicle(cfg.params, lay, scenario.road, load_surfaces(config_dir() / "surfaces.yaml"))
     car.source_files = cfg.files or (cfg.file,)
+    for name, value in scenario.commands.items():
+        problem = command_problem(name, value, car.actuators)
+        if problem:
+            raise ConfigError(scenario.file, f"{problem} (layout {lay.name})", "commands", name)
     if scenario.initial_speed > 0.0:
         car.set_speed(scenario.initial_speed)
     car.neutral = scenario.neutral
@@ -38,6 +43,30 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
     if scenario.edl is not None:
         car.edl = BrakeTractionControl(scenario.edl)
     return car
+
+
+def run_actuators(scenario: Scenario, layout: str | None = None,
+                  vehicle: str | None = None) -> dict[str, Actuator]:
+    """What a run of ``scenario`` may command (the layout's actuators and the wheel brakes),
+    from the files alone: for checking commands before the run starts."""
+    cfg = load_vehicle(vehicle or scenario.vehicle)
+    lay = find_layout(layout or scenario.layout or cfg.layout)
+    return {**lay.actuators, **brake_actuators(cfg.params)}
+
+
+_UNITS = {"pressure": "Pa", "force": "N", "torque": "N*m"}
+
+
+def command_problem(name: str, value: float, actuators: Mapping[str, Actuator]) -> str | None:
+    """Why ``name = value`` is no command for these actuators (an unknown name, a value
+    that is not finite or outside the actuator's range), or None."""
+    act = actuators.get(name)
+    if act is None:
+        return f"unknown actuator: expected one of {', '.join(actuators) or '(none)'}"
+    if not (math.isfinite(value) and act.minimum <= value <= act.maximum):
+        return (f"expected a value in [{act.minimum:g}, {act.maximum:g}] "
+                f"{_UNITS.get(act.kind, '')}, got {value!r}")
+    return None
 
 
 def build_sensors(car: Vehicle, scenario: Scenario, period: float,

@@ -12,13 +12,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from awd_plant.physics.brakes import EdlParams
 from awd_plant.physics.clutch_thermal import ClutchThermalParams
 from awd_plant.physics.compliance import ComplianceParams
 from awd_plant.physics.driveline import units as u
-from awd_plant.physics.driveline.layout import Fields, LayoutError
+from awd_plant.physics.driveline.layout import Fields
 from awd_plant.physics.engine import GenericEngine, TorqueConverter
 from awd_plant.physics.gearbox import GearboxParams
 from awd_plant.physics.road import Road, Segment
@@ -29,39 +27,9 @@ from awd_plant.physics.suspension import SuspensionParams, check_stable
 from awd_plant.physics.traction_control import TractionControlParams
 from awd_plant.physics.tyre import TyreParams, load_surfaces
 from awd_plant.physics.vehicle import VehicleParams
-from awd_plant.physics.yaml_io import load_yaml
+from awd_plant.physics.yaml_io import ConfigError, read_yaml
 
-from .paths import config_dir, layout_names
-
-ConfigError = LayoutError  # same message shape: file: section: field: what was expected
-
-
-def _read_yaml(path: Path) -> Any:
-    try:
-        return load_yaml(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(str(path), f"cannot read: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark else ""
-        raise ConfigError(str(path), f"not valid YAML{where}") from None
-
-
-def _section(f: Fields, key: str, context: str) -> Fields:
-    return Fields(f.raw(key, {}) or {}, f.source, key, context)
-
-
-def _named(path: str | Path, kind: str, folder: str) -> Path:
-    candidate = Path(path)
-    if candidate.suffix in (".yaml", ".yml") or candidate.is_file():
-        return candidate
-    found = config_dir() / folder / f"{path}.yaml"
-    if not found.is_file():
-        known = ", ".join(sorted(p.stem for p in (config_dir() / folder).glob("*.yaml")))
-        raise ConfigError(str(config_dir() / folder), f"unknown {kind} {path!r}: expected one "
-                          f"of {known} or a path to a .yaml file")
-    return found
-
+from .paths import config_dir, layout_names, named_file
 
 # --- vehicles --------------------------------------------------------------------------------
 
@@ -105,7 +73,7 @@ def _gearbox(g: Fields) -> tuple[float, float, GearboxParams | None]:
 
 def _compliance(c: Fields) -> ComplianceParams:
     d = ComplianceParams()
-    enabled = _switch(c, "enabled", True)
+    enabled = c.flag("enabled", True)
     params = ComplianceParams(
         half_shaft_stiffness=c.number("half_shaft_stiffness", u.ANGULAR_STIFFNESS,
                                       d.half_shaft_stiffness, lo=0.0, lo_open=True),
@@ -184,20 +152,21 @@ def _vehicle_data(path: Path, seen: tuple[Path, ...]) -> tuple[Any, tuple[Path, 
     """A vehicle file's fields, over those of the vehicle it names as ``base`` (sections
     merge key by key), so a variant states only what differs; and the files they came from.
     A ``base`` is a vehicle name or a path relative to the file that names it."""
-    data = _read_yaml(path)
+    data = read_yaml(path)
     if not isinstance(data, dict) or "base" not in data:
         return data, (path,)
-    base_name = data.pop("base")
+    base_name = Fields(data, str(path), None, "a vehicle").text("base")
+    data.pop("base")
     candidate = path.parent / str(base_name)
     try:
         base = candidate if candidate.suffix in (".yaml", ".yml") and candidate.is_file() \
-            else _named(str(base_name), "vehicle", "vehicles")
+            else named_file(str(base_name), "vehicle", "vehicles")
     except ConfigError as exc:
         raise ConfigError(str(path), str(exc), None, "base") from None
     if base.resolve() in {p.resolve() for p in (*seen, path)}:
         raise ConfigError(str(path), f"vehicle {base_name!r} is its own base", None, "base")
     merged, files = _vehicle_data(base, (*seen, path))
-    merged["name"] = data.pop("name", path.stem)
+    merged["name"] = data.pop("name", path.stem)  # a variant's own name, never its base's
     for key, value in data.items():
         old = merged.get(key)
         merged[key] = ({**old, **value} if isinstance(old, dict) and isinstance(value, dict)
@@ -206,14 +175,14 @@ def _vehicle_data(path: Path, seen: tuple[Path, ...]) -> tuple[Any, tuple[Path, 
 
 
 def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
-    path = _named(name_or_path, "vehicle", "vehicles")
+    path = named_file(name_or_path, "vehicle", "vehicles")
     data, files = _vehicle_data(path, ())
     f = Fields(data, str(path), None, "a vehicle")
     layout = f.text("layout", "open_ideal")
     if layout not in layout_names():
         raise f.error("layout", f"unknown layout {layout!r}: expected one of "
                                 f"{', '.join(layout_names())}")
-    t = _section(f, "tyre", "the tyre")
+    t = f.section("tyre", "the tyre")
     tyre = TyreParams(
         radius=t.number("radius", u.LENGTH, 0.3, lo=0.05, hi=2.0),
         nominal_load=t.number("nominal_load", u.FORCE, 2500.0, lo=0.0, lo_open=True),
@@ -224,15 +193,15 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
         law=t.text("law", "magic_formula", ("magic_formula", "arctan")),
         stiffness_peak_load=t.number("stiffness_peak_load", u.FORCE, 0.0, lo=0.0))
     t.finish()
-    suspension = _suspension(_section(f, "suspension", "the suspension"))
-    compliance = _compliance(_section(f, "compliance", "the driveline compliance"))
-    sensors = _sensors(_section(f, "sensors", "the production sensors"))
-    st = _section(f, "steering", "the steering")
+    suspension = _suspension(f.section("suspension", "the suspension"))
+    compliance = _compliance(f.section("compliance", "the driveline compliance"))
+    sensors = _sensors(f.section("sensors", "the production sensors"))
+    st = f.section("steering", "the steering")
     steering = SteeringCompliance(
         trail=st.number("trail", u.LENGTH, 0.0, lo=0.0, hi=0.2),
         stiffness=st.number("stiffness", u.ANGULAR_STIFFNESS, 0.0, lo=0.0))
     st.finish()
-    e = _section(f, "engine", "the engine")
+    e = f.section("engine", "the engine")
     engine = GenericEngine(
         max_power=e.number("max_power", u.POWER, 150e3, lo=0.0, lo_open=True),
         speed_at_max_power=e.number("speed_at_max_power", u.SPEED, "4500 rpm", lo=0.0,
@@ -245,9 +214,9 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
     e.finish()
     if engine.max_speed <= engine.speed_at_max_power:
         raise ConfigError(str(path), "must exceed speed_at_max_power", "engine", "max_speed")
-    converter = TorqueConverter() if f.raw("torque_converter", True) else None
-    overall, gear_eta, gearbox = _gearbox(_section(f, "gearbox", "the gearbox"))
-    th = _section(f, "clutch_thermal", "the clutch packs' thermal model")
+    converter = TorqueConverter() if f.flag("torque_converter", True) else None
+    overall, gear_eta, gearbox = _gearbox(f.section("gearbox", "the gearbox"))
+    th = f.section("clutch_thermal", "the clutch packs' thermal model")
     default = ClutchThermalParams()
     thermal = ClutchThermalParams(
         heat_capacity=th.number("heat_capacity", u.HEAT_CAPACITY, default.heat_capacity, lo=0.0,
@@ -261,28 +230,29 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
                              lo_open=True, hi=1.0),
         factor_max=th.number("factor_max", u.DIMENSIONLESS, default.factor_max, lo=1.0, hi=2.0))
     th.finish()
-    b = _section(f, "brakes", "the brakes")
+    b = f.section("brakes", "the brakes")
     brake_front = b.number("front", u.TORQUE, 1500.0, lo=0.0)
     brake_rear = b.number("rear", u.TORQUE, 800.0, lo=0.0)
     b.finish()
     params = VehicleParams(
-        name=str(f.raw("name", path.stem)),
-        mass=f.number("mass", u.MASS, lo=0.0, lo_open=True),
-        cg_to_front=f.number("cg_to_front", u.LENGTH, lo=0.0, lo_open=True),
-        cg_to_rear=f.number("cg_to_rear", u.LENGTH, lo=0.0, lo_open=True),
-        cg_height=f.number("cg_height", u.LENGTH, lo=0.0),
-        track=f.number("track", u.LENGTH, lo=0.0, lo_open=True),
-        yaw_inertia=f.number("yaw_inertia", u.INERTIA, lo=0.0, lo_open=True),
-        frontal_area=f.number("frontal_area", u.AREA, lo=0.0),
-        drag_coefficient=f.number("drag_coefficient", u.DIMENSIONLESS, lo=0.0),
-        air_density=f.number("air_density", u.DENSITY, 1.18, lo=0.0),
+        name=f.text("name", path.stem),
+        # the body's ranges: a car, from a city car to a heavy truck
+        mass=f.number("mass", u.MASS, lo=100.0, hi=50e3),
+        cg_to_front=f.number("cg_to_front", u.LENGTH, lo=0.1, hi=10.0),
+        cg_to_rear=f.number("cg_to_rear", u.LENGTH, lo=0.1, hi=10.0),
+        cg_height=f.number("cg_height", u.LENGTH, lo=0.0, hi=5.0),
+        track=f.number("track", u.LENGTH, lo=0.1, hi=5.0),
+        yaw_inertia=f.number("yaw_inertia", u.INERTIA, lo=10.0, hi=1e6),
+        frontal_area=f.number("frontal_area", u.AREA, lo=0.0, hi=20.0),
+        drag_coefficient=f.number("drag_coefficient", u.DIMENSIONLESS, lo=0.0, hi=3.0),
+        air_density=f.number("air_density", u.DENSITY, 1.18, lo=0.0, hi=5.0),
         rolling_resistance=f.number("rolling_resistance", u.DIMENSIONLESS, lo=0.0, hi=0.5),
         tyre=tyre, engine=engine, torque_converter=converter,
         initial_engine_speed=initial_speed, overall_ratio=overall,
         gearbox_efficiency=gear_eta, brake_torque_front=brake_front,
         brake_torque_rear=brake_rear, clutch_thermal=thermal, gearbox=gearbox,
         suspension=suspension, steering=steering, compliance=compliance, sensors=sensors)
-    f.raw("description", "")
+    f.text("description", "")
     f.finish()
     if gearbox is not None and max(gearbox.up_speed[1], gearbox.kickdown_speed) \
             > engine.max_speed:
@@ -351,13 +321,14 @@ def _table(f: Fields, key: str, dim: u.Dimension, default: Table | None,
     points = []
     for item in raw:
         if not isinstance(item, list) or len(item) != 2:
-            raise f.error(key, f"expected [time s, value] pairs, got {item!r}")
+            raise f.error(key, f"expected [time s, value] pairs, got {u.short(item)}")
         try:
             t, v = u.to_si(item[0], u.TIME), u.to_si(item[1], dim)
         except u.UnitError as exc:
             raise f.error(key, str(exc)) from None
         if (lo is not None and v < lo) or (hi is not None and v > hi):
-            raise f.error(key, f"expected values in [{lo:g}, {hi:g}] {dim.si}, got {item[1]!r}")
+            raise f.error(key, f"expected values in [{lo:g}, {hi:g}] {dim.si}, got "
+                               f"{u.short(item[1])}")
         if points and t <= points[-1][0]:
             raise f.error(key, "times must increase")
         points.append((t, v))
@@ -365,10 +336,13 @@ def _table(f: Fields, key: str, dim: u.Dimension, default: Table | None,
 
 
 def _road(f: Fields, surfaces: set[str]) -> Road:
-    r = _section(f, "road", "the road")
+    r = f.section("road", "the road")
     default = r.text("default", "dry")
     segments = []
-    for k, spec in enumerate(r.raw("segments", []) or []):
+    raw = r.raw("segments", [])
+    if not isinstance(raw, list):
+        raise r.error("segments", f"expected a list of segments, got {u.short(raw)}")
+    for k, spec in enumerate(raw):
         s = Fields(spec, f.source, f"road.segments[{k}]", "a road segment")
         side = s.text("side", "both", ("both", "left", "right"))
         def bound(key: str, default: float, s: Fields = s) -> float:
@@ -412,7 +386,7 @@ def _controller(d: Fields, key: str, context: str, cls: type, ranges: Ranges) ->
         return None
     if raw is True:
         return cls()
-    f = _section(d, key, context)
+    f = d.section(key, context)
     base = cls()
     params = cls(**{name: f.number(name, dim, getattr(base, name), lo=lo, hi=hi)
                     for name, (dim, lo, hi) in ranges.items()})
@@ -420,24 +394,27 @@ def _controller(d: Fields, key: str, context: str, cls: type, ranges: Ranges) ->
     return params
 
 
-def _switch(d: Fields, key: str, default: bool) -> bool:
-    value = d.raw(key, default)
-    if not isinstance(value, bool):
-        raise d.error(key, f"expected true or false, got {value!r}")
-    return value
+MAX_DURATION = 3600.0  # s: the longest run, on every transport (a scenario's or --duration)
+
+
+def _commands(f: Fields) -> dict[str, float]:
+    """A scenario's ``commands``: actuator names to finite numbers (Pa or N·m; checked
+    against the layout's actuators and their ranges when the run is built)."""
+    c = Fields(f.names("commands", "actuator names to values"), f.source, "commands",
+               "the fixed commands")
+    return {name: c.number(name, u.DIMENSIONLESS) for name in c.data}
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
-    path = _named(name_or_path, "scenario", "scenarios")
-    text = path.read_text(encoding="utf-8") if path.is_file() else ""
-    f = Fields(_read_yaml(path), str(path), None, "a scenario")
+    path = named_file(name_or_path, "scenario", "scenarios")
+    f = Fields(read_yaml(path), str(path), None, "a scenario")
     surfaces = set(load_surfaces(config_dir() / "surfaces.yaml"))
-    layout = f.raw("layout", None)
+    layout = f.text("layout") if f.has("layout") else None
     if layout is not None and layout not in layout_names():
         raise f.error("layout", f"unknown layout {layout!r}: expected one of "
                                 f"{', '.join(layout_names())}")
-    d = _section(f, "driver", "the driver")
-    p = _section(d, "path", "the path")
+    d = f.section("driver", "the driver")
+    p = d.section("path", "the path")
     path_spec = PathSpec(kind=p.text("type", "none", ("none", "straight", "circle",
                                                        "lane_change")),
                          radius=p.number("radius", u.LENGTH, 0.0, lo=0.0),
@@ -447,30 +424,30 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if path_spec.kind == "circle" and path_spec.radius <= 0.0:
         raise ConfigError(str(path), "a circle needs a radius > 0 m", "driver.path", "radius")
     scenario = Scenario(
-        name=str(f.raw("name", path.stem)),
-        description=str(f.raw("description", "")),
+        name=f.text("name", path.stem),
+        description=f.text("description", ""),
         file=str(path),
-        duration=f.number("duration", u.TIME, lo=0.0, lo_open=True),
+        duration=f.number("duration", u.TIME, lo=0.0, lo_open=True, hi=MAX_DURATION),
         vehicle=f.text("vehicle", "thesis"),
         layout=layout,
         road=_road(f, surfaces),
-        initial_speed=_section(f, "initial", "the initial state").number(
+        initial_speed=f.section("initial", "the initial state").number(
             "speed", u.VELOCITY, 0.0, lo=0.0),
         throttle=_table(d, "throttle", u.DIMENSIONLESS, ((0.0, 0.0),), 0.0, 1.0),
         brake=_table(d, "brake", u.DIMENSIONLESS, ((0.0, 0.0),), 0.0, 1.0),
         steer=_table(d, "steer", u.ANGLE, ((0.0, 0.0),), -0.7, 0.7),
         speed_target=_table(d, "speed", u.VELOCITY, None, 0.0, 80.0),
         path=path_spec,
-        neutral=bool(d.raw("neutral", False)),
+        neutral=d.flag("neutral", False),
         traction_control=_controller(d, "traction_control", "the engine's traction control",
                                      TractionControlParams, TCS_RANGES),
-        abs=_switch(d, "abs", True),
+        abs=d.flag("abs", True),
         edl=_controller(d, "edl", "the brake traction control", EdlParams, EDL_RANGES),
-        commands=dict(f.raw("commands", {}) or {}),
+        commands=_commands(f),
         sensors=f.text("sensors", None, SENSOR_MODES) if f.has("sensors") else None,
-        digest=hashlib.sha256(text.encode()).hexdigest()[:16],
+        digest=hashlib.sha256(path.read_bytes()).hexdigest()[:16],
     )
-    initial = _section(f, "initial", "the initial state")
+    initial = f.section("initial", "the initial state")
     initial.raw("speed", 0.0)
     initial.finish()
     d.finish()

@@ -6,7 +6,8 @@ import os
 from pathlib import Path
 
 from awd_plant.physics.driveline.elements import Layout
-from awd_plant.physics.driveline.layout import LayoutError, load_layout
+from awd_plant.physics.driveline.layout import load_layout
+from awd_plant.physics.yaml_io import ConfigError
 
 
 def config_dir() -> Path:
@@ -31,13 +32,26 @@ def layout_names() -> list[str]:
     return sorted(p.stem for p in layouts_dir().glob("*.yaml"))
 
 
+def named_file(name_or_path: str | Path, kind: str, folder: str) -> Path:
+    """The file a command names: a path (``.yaml``/``.yml``, or an existing file), else
+    ``config/<folder>/<name>.yaml``; an unknown name a ConfigError listing the known ones."""
+    if not isinstance(name_or_path, str | Path) or not str(name_or_path).strip():
+        raise ConfigError(str(config_dir() / folder), f"expected a {kind} name or a path to a "
+                          f".yaml file, got {name_or_path!r}")
+    candidate = Path(name_or_path)
+    try:
+        if candidate.suffix in (".yaml", ".yml") or candidate.is_file():
+            return candidate
+        found = config_dir() / folder / f"{name_or_path}.yaml"
+        if found.is_file():
+            return found
+    except (OSError, ValueError):  # a name too long, or with a NUL byte, for a path
+        pass
+    known = ", ".join(sorted(p.stem for p in (config_dir() / folder).glob("*.yaml")))
+    raise ConfigError(str(config_dir() / folder), f"unknown {kind} {str(name_or_path)[:80]!r}: "
+                      f"expected one of {known} or a path to a .yaml file")
+
+
 def find_layout(name_or_path: str) -> Layout:
     """Load a layout by name (``config/drivelines/NAME.yaml``) or by file path."""
-    path = Path(name_or_path)
-    if path.suffix in (".yaml", ".yml") or path.is_file():
-        return load_layout(path)
-    candidate = layouts_dir() / f"{name_or_path}.yaml"
-    if not candidate.is_file():
-        raise LayoutError(str(layouts_dir()), f"unknown layout {name_or_path!r}: expected one of "
-                          f"{', '.join(layout_names())} or a path to a .yaml file")
-    return load_layout(candidate)
+    return load_layout(named_file(name_or_path, "layout", "drivelines"))
