@@ -23,6 +23,11 @@ class Dimension:
     units: dict[str, float]
     limit: float = 1e9  # the largest magnitude in SI that is physical for any field of it
 
+    @property
+    def unit(self) -> str:
+        """The SI unit as it follows a number in a message: " m", or "" for a pure number."""
+        return "" if self.si == "-" else f" {self.si}"
+
     def describe(self) -> str:
         return f"{self.name} ({', '.join(self.units)})"
 
@@ -80,11 +85,11 @@ def to_si(value: object, dim: Dimension) -> float:
     except OverflowError:  # an integer beyond any float
         result = math.inf
     if not math.isfinite(result) or abs(result) > dim.limit:
-        raise UnitError(f"expected a finite {dim.name} of magnitude at most {dim.limit:g} "
-                        f"{dim.si}, got {short(value)}")
+        raise UnitError(f"expected a finite {dim.name} of magnitude at most "
+                        f"{dim.limit:g}{dim.unit}, got {short(value)}")
     if 0.0 < abs(result) < TINY:
-        raise UnitError(f"expected a {dim.name} of 0 or of magnitude at least {TINY:g} "
-                        f"{dim.si}, got {short(value)}")
+        raise UnitError(f"expected a {dim.name} of 0 or of magnitude at least "
+                        f"{TINY:g}{dim.unit}, got {short(value)}")
     return result
 
 
@@ -104,7 +109,7 @@ def _parse(text: str, dim: Dimension) -> float:
         raise UnitError(f"expected a {dim.describe()}, got {text!r}")
     number = float(match.group(1))
     unit = match.group(2).replace(" ", "")
-    units = {k.replace(" ", ""): v for k, v in dim.units.items()}
+    units = {"": 1.0, **{k.replace(" ", ""): v for k, v in dim.units.items()}}  # bare: SI
     if unit not in units:
         raise UnitError(
             f"unit {unit!r} is not a {dim.name}: expected one of {', '.join(dim.units)}"
