@@ -25,7 +25,7 @@ from awd_plant.physics.sensors import SensorParams
 from awd_plant.physics.steering import SteeringCompliance
 from awd_plant.physics.suspension import SuspensionParams, check_stable
 from awd_plant.physics.traction_control import TractionControlParams
-from awd_plant.physics.tyre import TyreParams, load_surfaces
+from awd_plant.physics.tyre import TyreParams, load_factor, load_surfaces
 from awd_plant.physics.vehicle import VehicleParams
 from awd_plant.physics.yaml_io import ConfigError, read_yaml
 
@@ -185,7 +185,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
     t = f.section("tyre", "the tyre")
     tyre = TyreParams(
         radius=t.number("radius", u.LENGTH, 0.3, lo=0.05, hi=2.0),
-        nominal_load=t.number("nominal_load", u.FORCE, 2500.0, lo=0.0, lo_open=True),
+        nominal_load=t.number("nominal_load", u.FORCE, 2500.0, lo=100.0, hi=1e5),
         load_sensitivity=t.number("load_sensitivity", u.DIMENSIONLESS, 0.0, lo=0.0, hi=1.0),
         relaxation_long=t.number("relaxation_long", u.LENGTH, 0.15, lo=0.01, hi=2.0),
         relaxation_lat=t.number("relaxation_lat", u.LENGTH, 0.4, lo=0.01, hi=5.0),
@@ -262,6 +262,11 @@ def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
                           f"{gearbox.up_speed[1] * rpm:.0f} rpm, kick-down "
                           f"{gearbox.kickdown_speed * rpm:.0f} rpm", "gearbox.upshift",
                           "full_throttle")
+    heaviest = max(params.static_loads().values())
+    if load_factor(heaviest, tyre) < 0.5:  # λ(F_z) of tyre.py
+        raise ConfigError(str(path), f"the tyres keep less than half their grip at the static "
+                          f"wheel load {heaviest:.0f} N: expected a nominal_load nearer it, or "
+                          f"a smaller load_sensitivity", "tyre", "nominal_load")
     unstable = check_stable(suspension, params.mass, params.cg_height, params.cg_to_front,
                             params.cg_to_rear)
     if unstable:

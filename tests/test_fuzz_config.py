@@ -1,0 +1,223 @@
+"""Fuzzing the boundary: broken configuration files of every kind and broken command lines.
+
+Each case starts from a real file in config/ and breaks it (keys dropped, wrong types,
+strings for numbers, NaN/inf/huge/tiny/negative numbers, lists and mappings where scalars go,
+unknown keys; or the text truncated, bytes spliced in, a binary file, an alias bomb), then runs
+``awd`` in-process on it. Every case must end in one of two ways: exit 2 with one line on
+stderr and no traceback, or exit 0 with finite results. The runs use a copy of config/
+(AWD_CONFIG_DIR) and write nothing else: the repository's config/ and bags/ are checked
+unchanged at the end. The default run is bounded (a few hundred cases, well under 25 s); the
+``slow`` profile generates ten times as many.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import io
+import json
+import math
+import os
+import shutil
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from awd_tools.cli import main
+from conftest import ROOT
+
+CONFIG = ROOT / "config"
+
+# what a kind of file is, and the run that reads it ({file}: the mutant's path)
+KINDS: dict[str, tuple[str, list[str]]] = {
+    "layout": ("drivelines/haldex.yaml",
+               ["run", "launch", "--layout", "{file}", "--ecu", "haldex"]),
+    "layout_rig": ("drivelines/lsd_zf_1.yaml", ["rig", "{file}", "--json"]),
+    "vehicle": ("vehicles/thesis.yaml", ["run", "launch", "--vehicle", "{file}"]),
+    "scenario": ("scenarios/mu_transition.yaml", ["run", "{file}", "--layout", "haldex"]),
+    "surfaces": ("surfaces.yaml", ["run", "mu_transition"]),
+    "calibration": ("ecu/haldex.yaml", ["run", "mu_transition", "--layout", "haldex",
+                                        "--ecu", "haldex", "--calibration", "{file}"]),
+}
+RUN = ["--transport", "direct", "--no-bag", "--duration", "0.05", "--json"]
+
+# values that have broken readers before: truthy strings, non-finite, huge, tiny, wrong shape
+SPECIAL: list[Any] = [None, True, False, "no", "yes", "", "1e308", "nan", ".inf", "-1e-300",
+                      math.nan, math.inf, -math.inf, 1e308, -1e308, 1e-300, 0, -1, 10**400,
+                      [None], ["x"], {"x": 1}, "5 Pa", "300 mm", "4500 rpm", "x" * 300]
+VALUES = st.one_of(
+    st.sampled_from(SPECIAL),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-(10**30), 10**30),
+    st.text(max_size=12),
+    st.lists(st.integers(-5, 5), max_size=3),
+    st.dictionaries(st.text(max_size=5), st.integers(-5, 5), max_size=2),
+)
+BOMB = "\n".join(["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+                 + [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]"
+                    for i in range(1, 12)])
+
+OUTCOMES: Counter[str] = Counter()  # per kind and outcome, reported by the last test
+
+
+def _nodes(data: Any, out: list[tuple[Any, Any]] | None = None) -> list[tuple[Any, Any]]:
+    """Every (container, key) of a parsed document, depth first."""
+    out = [] if out is None else out
+    items = (data.items() if isinstance(data, dict)
+             else enumerate(data) if isinstance(data, list) else ())
+    for key, value in items:
+        out.append((data, key))
+        _nodes(value, out)
+    return out
+
+
+@st.composite
+def structural(draw: st.DrawFn, data: Any) -> str:
+    """The document with one to three of its nodes dropped, replaced, scaled (numbers) or
+    given a stranger."""
+    data = copy.deepcopy(data)
+    for _ in range(draw(st.sampled_from((1, 1, 2, 3)))):
+        nodes = _nodes(data)
+        if not nodes:
+            break
+        container, key = draw(st.sampled_from(nodes))
+        action = draw(st.sampled_from(("drop", "replace", "unknown", "scale", "scale")))
+        value = container[key]
+        if action == "scale" and isinstance(value, int | float) and not isinstance(value, bool):
+            container[key] = value * draw(st.sampled_from((0.0, 0.5, 0.9, 1.1, 2.0, -1.0)))
+        elif action == "drop":
+            del container[key]
+        elif action == "replace":
+            container[key] = draw(VALUES)
+        elif isinstance(container, dict):
+            container[draw(st.sampled_from(("colour", "Mass", "x", "", "1")))] = draw(VALUES)
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+
+
+@st.composite
+def textual(draw: st.DrawFn, text: str) -> bytes:
+    """The file's bytes cut, spliced with random bytes, replaced by binary, or a bomb."""
+    raw = text.encode()
+    action = draw(st.sampled_from(("cut", "splice", "binary", "bomb", "alias")))
+    if action == "cut":
+        return raw[:draw(st.integers(0, len(raw)))]
+    if action == "splice":
+        at = draw(st.integers(0, len(raw)))
+        return raw[:at] + draw(st.binary(min_size=1, max_size=8)) + raw[at:]
+    if action == "binary":
+        return draw(st.binary(max_size=64))
+    if action == "bomb":
+        return BOMB.encode()
+    return (text + "\nextra: &e {a: 1}\nmore: *e\n").encode()  # a stray alias: unknown keys
+
+
+def mutants(kind: str) -> st.SearchStrategy[bytes]:
+    text = (CONFIG / KINDS[kind][0]).read_text(encoding="utf-8")
+    data = yaml.safe_load(text)
+    return st.one_of(structural(data).map(str.encode), structural(data).map(str.encode),
+                     textual(text))
+
+
+def run_awd(argv: list[str]) -> tuple[int, str, str]:
+    """``awd argv`` in-process: (exit code, stdout, stderr); an exception escaping main (a
+    traceback) fails the test."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(argv)
+        except SystemExit as exc:  # argparse's usage errors
+            code = int(exc.code or 0)
+    return code, out.getvalue(), err.getvalue()
+
+
+def check(kind: str, argv: list[str]) -> None:
+    """The boundary's promise for one case (module docstring)."""
+    code, out, err = run_awd(argv)
+    assert "Traceback" not in err, (argv, err)
+    if code == 2:
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and "error" in lines[0], (argv, err)
+        OUTCOMES[f"{kind}: refused"] += 1
+        return
+    assert code == 0, (argv, code, err)
+    if out.lstrip().startswith(("{", "[")):
+        result = json.loads(out)
+        for item in result if isinstance(result, list) else [result]:
+            assert item.get("finite", True) is True, (argv, item)
+    OUTCOMES[f"{kind}: ran"] += 1
+
+
+@pytest.fixture(scope="module")
+def config_copy(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """A copy of config/ as AWD_CONFIG_DIR, for the whole module."""
+    folder = tmp_path_factory.mktemp("fuzz") / "config"
+    shutil.copytree(CONFIG, folder)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("AWD_CONFIG_DIR", str(folder))
+        mp.chdir(folder.parent)  # anything relative lands in the temp dir
+        yield folder
+
+
+def _snapshot() -> dict[str, tuple[int, int]]:
+    return {str(p.relative_to(ROOT)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for folder in (ROOT / "config", ROOT / "bags") for p in sorted(folder.rglob("*"))}
+
+
+BEFORE = _snapshot()
+_serial = iter(range(10**9))
+
+
+def fuzz_file(config_copy: Path, kind: str, content: bytes) -> None:
+    """Write the mutant where its kind is read from and run the command that reads it."""
+    relative, argv = KINDS[kind]
+    if kind == "surfaces":  # read from the config directory itself
+        path = config_copy / relative
+        path.write_bytes(content)
+        stamp = next(_serial)
+        os.utime(path, ns=(stamp, stamp))  # a new modification time: not the cached file
+    else:
+        path = config_copy.parent / f"mutant_{next(_serial)}.yaml"
+        path.write_bytes(content)
+        if kind == "calibration":  # its pack is named relative to the file
+            path = config_copy / "ecu" / path.name
+            path.write_bytes(content)
+    try:
+        args = [a.replace("{file}", str(path)) for a in argv]
+        check(kind, args if args[0] == "rig" else [*args, *RUN])
+    finally:
+        if kind == "surfaces":
+            shutil.copy(CONFIG / relative, path)
+
+
+FILE_CASES = st.sampled_from(sorted(KINDS)).flatmap(
+    lambda kind: st.tuples(st.just(kind), mutants(kind)))
+BOUNDED = {"deadline": None, "database": None,
+           "suppress_health_check": [HealthCheck.function_scoped_fixture, HealthCheck.too_slow]}
+
+
+@settings(max_examples=240, **BOUNDED)
+@given(case=FILE_CASES)
+def test_fuzzed_config_files_are_refused_in_one_line_or_run_finite(config_copy, case):
+    fuzz_file(config_copy, *case)
+
+
+@pytest.mark.slow
+@settings(max_examples=2400, **BOUNDED)
+@given(case=FILE_CASES)
+def test_fuzzed_config_files_long_profile(config_copy, case):
+    fuzz_file(config_copy, *case)
+
+
+def test_the_fuzzing_wrote_nothing_outside_its_temp_dir_and_reached_both_outcomes():
+    """Last in the module: the repository's config/ and bags/ as they were; and every kind
+    was both refused and run (a fuzzer that only ever broke the YAML would test little)."""
+    assert _snapshot() == BEFORE
+    print("fuzzed cases:", dict(sorted(OUTCOMES.items())))
+    if OUTCOMES:  # the file cases ran in this session (not deselected)
+        for kind in KINDS:
+            assert OUTCOMES[f"{kind}: refused"] > 0 and OUTCOMES[f"{kind}: ran"] > 0, kind
