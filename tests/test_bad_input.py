@@ -3,14 +3,22 @@
 from __future__ import annotations
 
 import copy
+import math
+import shutil
 import subprocess
 import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 import yaml
 
+from awd_ecu.control.calibration import load_calibration
 from awd_plant.physics.driveline import LayoutError, Network, layout_from_dict, load_layout
 from conftest import LAYOUTS, ROOT
+
+NAN = math.nan
 
 
 def _base():
@@ -130,3 +138,111 @@ def test_set_command_checks_range_and_name():
         net.set_command("haldex", float("nan"))
     with pytest.raises(KeyError, match="unknown actuator"):
         net.set_command("nope", 1.0)
+
+
+# --- every file kind at the boundary (issue 13): one line naming file, element, field ------
+
+BOMB = "\n".join(["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+                 + [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]"
+                    for i in range(1, 12)])  # 9^12 nodes once expanded
+
+
+def _readers(config: Path) -> dict[str, Callable[[Path], object]]:
+    """Every configuration file kind and its reader (surfaces from ``config``'s copy)."""
+    from awd_ecu.control.hang_on import RANGES, HangOnCalibration  # noqa: PLC0415
+    from awd_plant.physics.tyre import load_surfaces  # noqa: PLC0415
+    from awd_plant.runner.config import load_scenario, load_vehicle  # noqa: PLC0415
+
+    return {"layout": load_layout, "vehicle": load_vehicle, "scenario": load_scenario,
+            "surfaces": load_surfaces,
+            "calibration": lambda p: load_calibration(HangOnCalibration, p, RANGES)}
+
+
+@pytest.mark.parametrize("kind", ["layout", "vehicle", "scenario", "surfaces", "calibration"])
+@pytest.mark.parametrize(("content", "words"), [
+    (BOMB.encode(), "alias"), (b"\x89PNG\r\n\x1a\n\x00\xff\xfe", "expected UTF-8 text"),
+    (b"name: [unclosed\n", "not valid YAML at line"), (b"- 1\n- 2\n", "mapping"),
+])
+def test_every_file_kind_refuses_bombs_binary_and_malformed_files_in_one_line(
+        tmp_path, kind, content, words):
+    path = tmp_path / "broken.yaml"
+    path.write_bytes(content)
+    start = time.perf_counter()
+    with pytest.raises(ValueError) as info:
+        _readers(tmp_path)[kind](path)
+    assert time.perf_counter() - start < 1.0  # refused, not expanded
+    text = str(info.value)
+    assert text.startswith(str(path)) and "\n" not in text and words in text, text
+
+
+def _edited(tmp_path, relative: str, edit: Callable[[dict], None]) -> Path:
+    data = yaml.safe_load((ROOT / "config" / relative).read_text())
+    edit(data)
+    return _write(tmp_path, data, Path(relative).name)
+
+
+@pytest.mark.parametrize(("kind", "relative", "edit", "where"), [
+    ("vehicle", "vehicles/thesis.yaml", lambda d: d.update(torque_converter="no"),
+     "field 'torque_converter': expected true or false, got str 'no'"),
+    ("vehicle", "vehicles/thesis.yaml", lambda d: d.update(mass=1e308), "field 'mass'"),
+    ("vehicle", "vehicles/thesis.yaml", lambda d: d.update(mass=1e-300), "field 'mass'"),
+    ("vehicle", "vehicles/thesis.yaml", lambda d: d["tyre"].update(nominal_load=1),
+     "element 'tyre': field 'nominal_load'"),
+    ("layout", "drivelines/haldex.yaml", lambda d: d["ports"].update(input=["x"]),
+     "element 'ports': field 'input': unknown shaft ['x']"),
+    ("layout", "drivelines/chain_tc.yaml", lambda d: d.update(default_mode=["a"]),
+     "field 'default_mode': expected a text value"),
+    ("layout", "drivelines/chain_tc.yaml", lambda d: d["modes"]["AWD"].update(CL="yes"),
+     "element 'mode AWD': field 'CL'"),
+    ("scenario", "scenarios/mu_transition.yaml", lambda d: d["road"].update(segments=5),
+     "element 'road': field 'segments': expected a list"),
+    ("scenario", "scenarios/mu_transition.yaml", lambda d: d.update(commands=5),
+     "field 'commands': expected a mapping"),
+    ("scenario", "scenarios/mu_transition.yaml", lambda d: d.update(commands={"haldex": NAN}),
+     "element 'commands': field 'haldex': expected a finite number"),
+    ("scenario", "scenarios/mu_transition.yaml", lambda d: d.update(duration=1e308),
+     "field 'duration'"),
+    ("scenario", "scenarios/mu_transition.yaml", lambda d: d.update(duration=3601),
+     "field 'duration': expected a value in (0, 3600] s"),
+    ("scenario", "scenarios/mu_transition.yaml", lambda d: d["driver"].update(neutral="yes"),
+     "element 'driver': field 'neutral': expected true or false"),
+    ("surfaces", "surfaces.yaml", lambda d: d["dry"]["longitudinal"].update(B=NAN),
+     "element 'dry.longitudinal': field 'B': expected a finite number"),
+    ("surfaces", "surfaces.yaml", lambda d: d["ice"]["longitudinal"].update(D=math.inf),
+     "element 'ice.longitudinal': field 'D'"),
+    ("calibration", "ecu/haldex.yaml", lambda d: d.update(kp=NAN),
+     "field 'kp': expected a finite number"),
+])
+def test_strict_types_finite_physical_numbers_and_known_names(tmp_path, kind, relative, edit,
+                                                              where):
+    path = _edited(tmp_path, relative, edit)
+    if kind == "calibration":  # its clutch pack is named relative to the file
+        shutil.copytree(ROOT / "config" / "drivelines", tmp_path.parent / "drivelines",
+                        dirs_exist_ok=True)
+    with pytest.raises(ValueError) as info:
+        _readers(tmp_path)[kind](path)
+    text = str(info.value)
+    assert text.startswith(f"{path}: ") and where in text and "\n" not in text, text
+
+
+def test_scenario_commands_are_checked_against_the_layouts_actuators(tmp_path):
+    from awd_plant.runner.build import build_vehicle  # noqa: PLC0415
+    from awd_plant.runner.config import ConfigError, load_scenario  # noqa: PLC0415
+
+    for commands, words in (({"warp": 1.0}, "field 'warp': unknown actuator: expected one of "
+                                            "haldex"),
+                            ({"haldex": 5e6}, "field 'haldex': expected a value in [0, 3e+06] "
+                                              "Pa, got 5000000.0 (layout haldex)")):
+        path = _edited(tmp_path, "scenarios/mu_transition.yaml",
+                       lambda d, c=commands: d.update(commands=c))
+        with pytest.raises(ConfigError) as info:
+            build_vehicle(load_scenario(path), "haldex")
+        assert str(info.value).startswith(f"{path}: element 'commands': ")
+        assert words in str(info.value)
+
+
+def test_a_mode_value_of_1_is_one_unit_not_on(tmp_path):
+    """``1 == True`` in Python: a mode's ``CL: 1`` was read as "on" (the maximum)."""
+    path = _edited(tmp_path, "drivelines/chain_tc.yaml",
+                   lambda d: d["modes"]["AWD"].update(CL=1))
+    assert load_layout(path).modes["AWD"]["CL"] == 1.0

@@ -138,3 +138,53 @@ def test_a_custom_vehicle_file_and_its_base_are_in_the_run_hash(tmp_path):
     assert meta["config_hash"] != stock["config_hash"]
     assert str(child) in car.source_files and any(f.endswith("thesis.yaml")
                                                  for f in car.source_files)
+
+
+def _refused(capsys, argv: list[str]) -> str:
+    """``awd argv`` exits 2 with one line on stderr (argparse's own errors included)."""
+    try:
+        code = main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    return err
+
+
+@pytest.mark.parametrize("transport", ["direct", "lockstep", "realtime"])
+@pytest.mark.parametrize("value", ["0", "inf", "nan", "1e308", "-1", "3601", "soon"])
+def test_duration_means_the_same_on_every_transport(capsys, transport, value):
+    err = _refused(capsys, ["run", "launch", "--transport", transport, "--no-bag",
+                            "--duration", value])
+    assert "--duration: expected a finite number in (0, 3600] s" in err
+
+
+@pytest.mark.parametrize("transport", ["direct", "lockstep", "realtime"])
+@pytest.mark.parametrize(("command", "words"), [
+    ("warp=1", "--command warp=1: actuator 'warp': unknown actuator: expected one of haldex"),
+    ("haldex=nan", "--command haldex=nan: actuator 'haldex': expected a value in [0, 3e+06] Pa, "
+                   "got nan"),
+    ("haldex=4e6", "expected a value in [0, 3e+06] Pa"),
+    ("brake_fl=-1", "actuator 'brake_fl': expected a value in [0, "),
+])
+def test_commands_are_checked_before_the_run_on_every_transport(capsys, transport, command,
+                                                                words):
+    err = _refused(capsys, ["run", "mu_transition", "--layout", "haldex", "--ecu", "fixed",
+                            "--transport", transport, "--no-bag", "--duration", "0.05",
+                            "--command", command])
+    assert words in err
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["rig", "open_real", "--input-torque", "inf"], "--input-torque: expected a finite number"),
+    (["rig", "open_real", "--dw", "nan"], "--dw: expected a finite number"),
+    (["rig", "open_real", "--sweep-dw", "0:1:100000"], "N in 1..1000"),
+    (["rig", "open_real", "--sweep-torque", "0:inf:3"], "--sweep-torque: expected a finite"),
+    (["rig", "haldex", "--command", "haldex=nan"], "actuator 'haldex' of layout 'haldex': "
+                                                   "expected a value in [0, 3e+06] Pa"),
+    (["replay", "bag", "--rate", "0"], "--rate: expected a finite number in (0, 1000]"),
+    (["regress", "bag", "--tolerance", "nan"], "--tolerance: expected a finite number"),
+    (["run", "launch", "--timeout", "-1"], "--timeout: expected a finite number in (0, 3600]"),
+])
+def test_numeric_options_are_finite_and_in_range(capsys, argv, words):
+    assert words in _refused(capsys, argv)

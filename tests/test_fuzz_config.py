@@ -149,6 +149,7 @@ def check(kind: str, argv: list[str]) -> None:
         result = json.loads(out)
         for item in result if isinstance(result, list) else [result]:
             assert item.get("finite", True) is True, (argv, item)
+            assert all(item.get(k, 0.0) is not None for k in ("torque_front", "torque_rear"))
     OUTCOMES[f"{kind}: ran"] += 1
 
 
@@ -211,6 +212,79 @@ def test_fuzzed_config_files_are_refused_in_one_line_or_run_finite(config_copy, 
 @given(case=FILE_CASES)
 def test_fuzzed_config_files_long_profile(config_copy, case):
     fuzz_file(config_copy, *case)
+
+
+
+# --- command lines -----------------------------------------------------------------------
+
+BAD_NUMBERS = ("0", "-1", "inf", "-inf", "nan", "1e308", "-1e308", "1e-300", "", "x", "1,5",
+               "0x10", "3601", "1e400", " 5", "5 s", "--", "-0")
+NUMBERS = st.one_of(st.sampled_from(BAD_NUMBERS), st.floats().map(repr),
+                    st.integers(-(10**6), 10**6).map(str), st.text(max_size=6))
+DURATIONS = st.sampled_from((*BAD_NUMBERS, "0.02", "0.05", "1e-3", ".03"))  # valid: short
+LAYOUTS = ("open_real", "haldex", "chain_tc", "tv_tc", "fwd", "nope", "", "../x", "a\x00b")
+NAMES = ("haldex", "warp", "brake_fl", "CL", "tv_left", "", "=", "haldex ", "x" * 200)
+COMMANDS = st.builds(lambda n, v: f"{n}={v}", st.sampled_from(NAMES), NUMBERS) | st.text(
+    max_size=10)
+
+
+def _options(pairs: dict[str, st.SearchStrategy[str]]) -> st.SearchStrategy[list[str]]:
+    """Some of these options, each with a drawn value, in a drawn order."""
+    option = st.sampled_from(sorted(pairs)).flatmap(
+        lambda name: pairs[name].map(lambda value: [name, value]))
+    return st.lists(option, max_size=4).map(lambda xs: [a for x in xs for a in x])
+
+
+RUN_ARGS = st.tuples(
+    st.sampled_from(("launch", "mu_transition", "tip_in", "nope", "", "../x", "x.yaml")),
+    _options({"--duration": DURATIONS, "--command": COMMANDS,
+              "--layout": st.sampled_from(LAYOUTS),
+              "--vehicle": st.sampled_from(("thesis", "thesis_one_gear", "nope", "")),
+              "--ecu": st.sampled_from(("passive", "fixed", "haldex", "torque_vectoring",
+                                        "nope")),
+              "--sensors": st.sampled_from(("production", "ideal", "perfect")),
+              "--timeout": NUMBERS, "--baseline": st.sampled_from(("fwd", "nope:x", ":"))}),
+).map(lambda t: ["run", t[0], "--transport", "direct", "--no-bag", "--json",
+                 "--duration", "0.05", *t[1]])
+SWEEPS = st.builds(lambda a, b, n: f"{a}:{b}:{n}", NUMBERS, NUMBERS,
+                   st.sampled_from(("0", "1", "3", "-2", "1001", "x", "2.5", "")))
+RIG_ARGS = st.tuples(
+    st.lists(st.sampled_from(LAYOUTS), max_size=2),
+    _options({"--input-torque": NUMBERS, "--dw": NUMBERS, "--sweep-torque": SWEEPS,
+              "--sweep-dw": SWEEPS, "--mode": st.sampled_from(("AWD", "2WD", "nope")),
+              "--command": COMMANDS}),
+).map(lambda t: ["rig", *t[0], *t[1], "--json"])
+TOOL_ARGS = st.tuples(
+    st.sampled_from(("info", "analyze", "regress", "compare")),
+    st.sampled_from(("nope", "", "{garbage}", "{folder}")),
+    _options({"--tolerance": NUMBERS, "--json": st.just("--json")}),
+).map(lambda t: [t[0], t[1], *t[2]] if t[0] == "regress" else [t[0], t[1]])
+JUNK_ARGS = st.lists(st.sampled_from(("run", "rig", "info", "layouts", "scenarios", "--json",
+                                      "--duration", "--command", "-x", "--", "launch")) |
+                     st.text(max_size=8), max_size=5)
+CLI_CASES = st.one_of(RUN_ARGS, RIG_ARGS, TOOL_ARGS, JUNK_ARGS)
+
+
+def fuzz_cli(config_copy: Path, argv: list[str]) -> None:
+    garbage = config_copy.parent / "garbage.mcap"
+    garbage.write_bytes(b"\x89MCAP0\r\n" + bytes(range(256)))
+    (config_copy.parent / "folder").mkdir(exist_ok=True)
+    args = [a.replace("{garbage}", str(garbage)).replace(
+        "{folder}", str(config_copy.parent / "folder")) for a in argv]
+    check(args[0] if args and args[0] in ("run", "rig") else "other command", args)
+
+
+@settings(max_examples=160, **BOUNDED)
+@given(argv=CLI_CASES)
+def test_fuzzed_command_lines_are_refused_in_one_line_or_run_finite(config_copy, argv):
+    fuzz_cli(config_copy, argv)
+
+
+@pytest.mark.slow
+@settings(max_examples=1600, **BOUNDED)
+@given(argv=CLI_CASES)
+def test_fuzzed_command_lines_long_profile(config_copy, argv):
+    fuzz_cli(config_copy, argv)
 
 
 def test_the_fuzzing_wrote_nothing_outside_its_temp_dir_and_reached_both_outcomes():
