@@ -15,7 +15,7 @@ from pathlib import Path
 from awd_plant.physics.driveline.elements import Actuator
 from awd_plant.physics.driveline.layout import LayoutError
 from awd_plant.physics.driveline.rig import RigResult, run_rig, sweep
-from awd_plant.physics.yaml_io import load_yaml
+from awd_plant.physics.yaml_io import read_yaml
 from awd_plant.runner.build import command_problem, run_actuators
 from awd_plant.runner.config import MAX_DURATION
 from awd_plant.runner.paths import config_dir, find_layout, layout_names
@@ -705,8 +705,7 @@ def _jsonable(d: dict) -> dict:
 
 
 def _reference() -> dict[str, dict[str, float]]:
-    path = config_dir() / "rig_reference.yaml"
-    return load_yaml(path.read_text(encoding="utf-8")) or {}
+    return read_yaml(config_dir() / "rig_reference.yaml") or {}
 
 
 def _fmt(x: float | None, spec: str) -> str:

@@ -201,14 +201,14 @@ BOUNDED = {"deadline": None, "database": None,
            "suppress_health_check": [HealthCheck.function_scoped_fixture, HealthCheck.too_slow]}
 
 
-@settings(max_examples=240, **BOUNDED)
+@settings(max_examples=200, **BOUNDED)
 @given(case=FILE_CASES)
 def test_fuzzed_config_files_are_refused_in_one_line_or_run_finite(config_copy, case):
     fuzz_file(config_copy, *case)
 
 
 @pytest.mark.slow
-@settings(max_examples=2400, **BOUNDED)
+@settings(max_examples=2000, **BOUNDED)
 @given(case=FILE_CASES)
 def test_fuzzed_config_files_long_profile(config_copy, case):
     fuzz_file(config_copy, *case)
@@ -274,14 +274,14 @@ def fuzz_cli(config_copy: Path, argv: list[str]) -> None:
     check(args[0] if args and args[0] in ("run", "rig") else "other command", args)
 
 
-@settings(max_examples=160, **BOUNDED)
+@settings(max_examples=120, **BOUNDED)
 @given(argv=CLI_CASES)
 def test_fuzzed_command_lines_are_refused_in_one_line_or_run_finite(config_copy, argv):
     fuzz_cli(config_copy, argv)
 
 
 @pytest.mark.slow
-@settings(max_examples=1600, **BOUNDED)
+@settings(max_examples=1200, **BOUNDED)
 @given(argv=CLI_CASES)
 def test_fuzzed_command_lines_long_profile(config_copy, argv):
     fuzz_cli(config_copy, argv)

@@ -1,7 +1,11 @@
 """Reading vehicles (``config/vehicles/*.yaml``) and scenarios (``config/scenarios/*.yaml``).
 
-Both use the layout reader's field checks, so every error names the file, the section and
-the field, and says what was expected — before anything runs.
+Both use the layout reader's field checks (one mechanism for every file kind: Fields, with
+yaml_io's bounded reader), so every error is one line naming the file, the section and the
+field, and saying what was expected — before anything runs. Types are strict (a flag is true
+or false, a name is text, a list is a list), every number is finite, within its dimension's
+physical magnitude (units.py) and its field's range, and every name is checked against what
+exists (layouts, surfaces; a scenario's commands against the run's actuators when it is built).
 """
 
 from __future__ import annotations
