@@ -264,11 +264,14 @@ def _join_negative_values(argv: list[str]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(_join_negative_values(argv))
+    try:
+        args = build_parser().parse_args(_join_negative_values(argv))
+    except SystemExit as exc:  # a usage error (2, one line on stderr: _Parser), or --help
+        return exc.code if isinstance(exc.code, int) else 2
     try:
         return int(args.func(args) or 0)
     except (LayoutError, UsageError, FileExistsError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)  # one line
         return 2
     except KeyboardInterrupt:
         print("interrupted: the bag so far is closed and readable", file=sys.stderr)

@@ -255,5 +255,4 @@ def test_the_cli_switches_the_sensors_and_the_bag_says_which(tmp_path, capsys):
     assert main(["run", "step_steer", "--duration", "0.2", "--sensors", "ideal", "--out",
                  str(out), "--json"]) == 0
     assert read_info(out).metadata["sensors"] == "ideal"
-    with pytest.raises(SystemExit):
-        main(["run", "step_steer", "--sensors", "perfect"])
+    assert main(["run", "step_steer", "--sensors", "perfect"]) == 2  # a usage error
