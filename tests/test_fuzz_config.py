@@ -33,16 +33,22 @@ from conftest import ROOT
 
 CONFIG = ROOT / "config"
 
-# what a kind of file is, and the run that reads it ({file}: the mutant's path)
-KINDS: dict[str, tuple[str, list[str]]] = {
-    "layout": ("drivelines/haldex.yaml",
+# the real files a kind of mutant starts from, and the run that reads it ({file}: the mutant)
+KINDS: dict[str, tuple[tuple[str, ...], list[str]]] = {
+    "layout": (("drivelines/haldex.yaml",),
                ["run", "launch", "--layout", "{file}", "--ecu", "haldex"]),
-    "layout_rig": ("drivelines/lsd_zf_1.yaml", ["rig", "{file}", "--json"]),
-    "vehicle": ("vehicles/thesis.yaml", ["run", "launch", "--vehicle", "{file}"]),
-    "scenario": ("scenarios/mu_transition.yaml", ["run", "{file}", "--layout", "haldex"]),
-    "surfaces": ("surfaces.yaml", ["run", "mu_transition"]),
-    "calibration": ("ecu/haldex.yaml", ["run", "mu_transition", "--layout", "haldex",
-                                        "--ecu", "haldex", "--calibration", "{file}"]),
+    "layout_rig": (tuple(sorted(f"drivelines/{p.name}"
+                                for p in (CONFIG / "drivelines").glob("*.yaml"))),
+                   ["rig", "{file}", "--json"]),
+    "vehicle": (("vehicles/thesis.yaml", "vehicles/thesis_one_gear.yaml"),
+                ["run", "launch", "--vehicle", "{file}"]),
+    "scenario": (tuple(sorted(f"scenarios/{p.name}"
+                              for p in (CONFIG / "scenarios").glob("*.yaml"))),
+                 ["run", "{file}", "--layout", "haldex"]),
+    "surfaces": (("surfaces.yaml",), ["run", "mu_transition"]),
+    "calibration": (("ecu/haldex.yaml", "ecu/active_torque_bias.yaml"),
+                    ["run", "mu_transition", "--layout", "{calibration_layout}", "--ecu",
+                     "{calibration_ecu}", "--calibration", "{file}"]),
 }
 RUN = ["--transport", "direct", "--no-bag", "--duration", "0.05", "--json"]
 
@@ -116,11 +122,17 @@ def textual(draw: st.DrawFn, text: str) -> bytes:
     return (text + "\nextra: &e {a: 1}\nmore: *e\n").encode()  # a stray alias: unknown keys
 
 
-def mutants(kind: str) -> st.SearchStrategy[bytes]:
-    text = (CONFIG / KINDS[kind][0]).read_text(encoding="utf-8")
+def _mutants_of(relative: str) -> st.SearchStrategy[tuple[str, bytes]]:
+    text = (CONFIG / relative).read_text(encoding="utf-8")
     data = yaml.safe_load(text)
-    return st.one_of(structural(data).map(str.encode), structural(data).map(str.encode),
-                     textual(text))
+    broken = st.one_of(structural(data).map(str.encode), structural(data).map(str.encode),
+                       textual(text))
+    return st.tuples(st.just(relative), broken)
+
+
+def mutants(kind: str) -> st.SearchStrategy[tuple[str, bytes]]:
+    """(the real file it started from, a broken version of it) of this kind."""
+    return st.sampled_from(KINDS[kind][0]).flatmap(_mutants_of)
 
 
 def run_awd(argv: list[str]) -> tuple[int, str, str]:
@@ -173,9 +185,10 @@ BEFORE = _snapshot()
 _serial = iter(range(10**9))
 
 
-def fuzz_file(config_copy: Path, kind: str, content: bytes) -> None:
+def fuzz_file(config_copy: Path, kind: str, mutant: tuple[str, bytes]) -> None:
     """Write the mutant where its kind is read from and run the command that reads it."""
-    relative, argv = KINDS[kind]
+    relative, content = mutant
+    argv = KINDS[kind][1]
     if kind == "surfaces":  # read from the config directory itself
         path = config_copy / relative
         path.write_bytes(content)
@@ -188,31 +201,32 @@ def fuzz_file(config_copy: Path, kind: str, content: bytes) -> None:
             path = config_copy / "ecu" / path.name
             path.write_bytes(content)
     try:
-        args = [a.replace("{file}", str(path)) for a in argv]
+        ecu = Path(relative).stem  # a calibration's strategy, on its own layout
+        args = [a.replace("{file}", str(path)).replace("{calibration_layout}", ecu).replace(
+            "{calibration_ecu}", ecu) for a in argv]
         check(kind, args if args[0] == "rig" else [*args, *RUN])
     finally:
         if kind == "surfaces":
             shutil.copy(CONFIG / relative, path)
 
 
-FILE_CASES = st.sampled_from(sorted(KINDS)).flatmap(
-    lambda kind: st.tuples(st.just(kind), mutants(kind)))
-BOUNDED = {"deadline": None, "database": None,
+BOUNDED = {"deadline": None, "database": None, "derandomize": True,  # the same cases each run
            "suppress_health_check": [HealthCheck.function_scoped_fixture, HealthCheck.too_slow]}
 
 
-@settings(max_examples=200, **BOUNDED)
-@given(case=FILE_CASES)
-def test_fuzzed_config_files_are_refused_in_one_line_or_run_finite(config_copy, case):
-    fuzz_file(config_copy, *case)
+@pytest.mark.parametrize("kind", sorted(KINDS))
+@settings(max_examples=35, **BOUNDED)
+@given(data=st.data())
+def test_fuzzed_config_files_are_refused_in_one_line_or_run_finite(config_copy, kind, data):
+    fuzz_file(config_copy, kind, data.draw(mutants(kind)))
 
 
 @pytest.mark.slow
-@settings(max_examples=2000, **BOUNDED)
-@given(case=FILE_CASES)
-def test_fuzzed_config_files_long_profile(config_copy, case):
-    fuzz_file(config_copy, *case)
-
+@pytest.mark.parametrize("kind", sorted(KINDS))
+@settings(max_examples=350, **{**BOUNDED, "derandomize": False})
+@given(data=st.data())
+def test_fuzzed_config_files_long_profile(config_copy, kind, data):
+    fuzz_file(config_copy, kind, data.draw(mutants(kind)))
 
 
 # --- command lines -----------------------------------------------------------------------
@@ -281,7 +295,7 @@ def test_fuzzed_command_lines_are_refused_in_one_line_or_run_finite(config_copy,
 
 
 @pytest.mark.slow
-@settings(max_examples=1200, **BOUNDED)
+@settings(max_examples=1200, **{**BOUNDED, "derandomize": False})
 @given(argv=CLI_CASES)
 def test_fuzzed_command_lines_long_profile(config_copy, argv):
     fuzz_cli(config_copy, argv)
