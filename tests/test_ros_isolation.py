@@ -152,3 +152,40 @@ def test_a_foreign_publishers_commands_are_refused_reported_and_change_nothing(
                       for c, _, raw in reader.messages(connections=conns)]
         assert all(math.isfinite(v) and v != FORGED for v in values)
         assert kpis["frames"] == 150
+
+
+def test_a_sensor_message_late_for_an_answered_frame_is_dropped_by_the_ecu(monkeypatch):
+    """The wheel speeds of the frame at 0.30 s arrive after the next frame's: that frame was
+    answered without them (stale_wait), so the ECU drops the late message (counted) instead of
+    answering the old stamp a second time — which the plant would refuse as foreign."""
+    from rclpy.serialization import deserialize_message  # noqa: PLC0415
+    from sensor_msgs.msg import JointState  # noqa: PLC0415
+
+    from awd_ecu.ros.node import EcuNode  # noqa: PLC0415
+    from awd_plant.ros.node import PlantNode  # noqa: PLC0415
+
+    original, held, ecus = PlantNode._publish, [], []
+
+    def publish(self, key, msg):
+        if key == "wheel_speed_sensors":
+            stamp = deserialize_message(msg, JointState).header.stamp
+            if (stamp.sec, stamp.nanosec) == (0, 300_000_000):
+                held.append(msg)
+                return
+            original(self, key, msg)
+            while held:  # after the next frame's
+                original(self, key, held.pop())
+            return
+        original(self, key, msg)
+
+    init = EcuNode.__init__
+
+    def keep(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        ecus.append(self)
+
+    monkeypatch.setattr(PlantNode, "_publish", publish)
+    monkeypatch.setattr(EcuNode, "__init__", keep)
+    kpis = run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=0.5)
+    assert ecus[0].late == 1
+    assert kpis["foreign_messages"] == 0 and kpis["frames"] == 50

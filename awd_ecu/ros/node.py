@@ -27,6 +27,7 @@ import signal
 import sys
 import threading
 import time
+from collections import deque
 from typing import Any
 
 import rclpy
@@ -124,6 +125,10 @@ class EcuNode(Node):
             self.create_subscription(msg_type, topic, lambda m, k=key: self._on_sensor(k, m),
                                      QOS)
         self.answered = 0
+        # the frames answered last: a message stamped with one of them is late and dropped
+        # (counted), never a frame of its own (stamps out of order are the core's: E111)
+        self._done: deque[int] = deque(maxlen=64)
+        self.late = 0
         self.diagnostics_sent = 0
         self._latest: dict[str, Any] | None = None
         self._timer = self.create_timer(period, self._on_timer) if period > 0.0 else None
@@ -152,6 +157,9 @@ class EcuNode(Node):
 
     def _on_sensor(self, key: str, msg: Any) -> None:
         stamp_ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        if stamp_ns in self._done:  # a topic late for a frame answered without it
+            self.late += 1
+            return
         if stamp_ns not in self.frames:
             self.first_seen[stamp_ns] = time.monotonic()
         frame = self.frames.setdefault(stamp_ns, {})
@@ -172,6 +180,7 @@ class EcuNode(Node):
                 self._complete(stamp_ns)
 
     def _complete(self, stamp_ns: int) -> None:
+        self._done.append(stamp_ns)
         frame = self.frames.pop(stamp_ns)
         self.first_seen.pop(stamp_ns, None)
         for old in [s for s in self.frames if s < stamp_ns]:  # incomplete, superseded
