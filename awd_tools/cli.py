@@ -11,11 +11,14 @@ import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from awd_plant.physics.driveline.layout import LayoutError
 from awd_plant.physics.driveline.rig import RigResult, run_rig, sweep
 from awd_plant.physics.yaml_io import load_yaml
 from awd_plant.runner.paths import config_dir, find_layout, layout_names
+
+from .outputs import OutputError, check_directory, check_new_files, safe_name
 
 THESIS_LAYOUTS = ("open_ideal", "open_real", "open_real2", "lsd_zf_1", "lsd_zf_2", "lsd_zf_3",
                   "torsen_1", "torsen_2", "torsen_3", "torsen")
@@ -221,7 +224,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_join_negative_values(argv))
     try:
         return int(args.func(args) or 0)
-    except (LayoutError, UsageError, FileExistsError) as exc:
+    except (LayoutError, UsageError, FileExistsError, OutputError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -261,40 +264,50 @@ def cmd_info(args: argparse.Namespace) -> int:
     except BagError as exc:
         raise UsageError(str(exc)) from None
     print(_to_json(info.as_dict(), indent=2) if args.json else format_info(info))
-    if info.warning:
-        print(f"warning: {args.bag}: {info.warning}", file=sys.stderr)
+    _warn(args.bag, info.warning)
     return 0
 
 
+def _warn(bag: str, warning: str | None) -> None:
+    """The one warning line of a damaged or unfinished bag (awd_tools.bags.reading)."""
+    from .bags.reading import one_line  # noqa: PLC0415
+
+    if warning:
+        print(f"warning: {one_line(bag)}: {warning}", file=sys.stderr)
+
+
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from .bags.analysis import analyze, write_csv  # noqa: PLC0415
+    from .bags.analysis import analyze, csv_path, write_csv  # noqa: PLC0415
     from .bags.info import BagError  # noqa: PLC0415
 
+    # the outputs are checked before the work; the figure set's names depend on the bag
+    if args.csv:
+        check_new_files([csv_path(args.csv)], "--csv")
+    if args.plots:
+        check_directory(args.plots, "--plots")
     try:
         result = analyze(args.bag)
     except BagError as exc:
         raise UsageError(str(exc)) from None
     kpis = dict(result.kpis)
+    paths = []
+    if args.plots:
+        from .plots.analysis import figure_paths  # noqa: PLC0415 - matplotlib when plotting
+
+        paths = check_new_files([Path(args.plots) / "summary.png",
+                                 *figure_paths(args.plots, result.columns)], "--plots")
     if args.csv:
         kpis["csv"] = str(write_csv(result, args.csv))
     if args.plots:
-        # matplotlib only when plotting
-        from .plots.analysis import figure_paths, plot_analysis  # noqa: PLC0415
+        from .plots.analysis import plot_analysis  # noqa: PLC0415
         from .plots.run import plot_run  # noqa: PLC0415
 
-        plot = Path(args.plots) / "summary.png"
-        paths = [plot, *figure_paths(args.plots, result.columns)]
-        taken = [str(p) for p in paths if p.exists()]
-        if taken:
-            raise UsageError(f"{', '.join(taken)} exist(s): refusing to overwrite")
-        Path(args.plots).mkdir(parents=True, exist_ok=True)
         title = " — ".join(result.metadata.get(k, "?") for k in ("scenario", "layout", "ecu"))
-        plot_run(result.series, plot, title)
+        plot_run(result.series, paths[0], title)
         plot_analysis(result.columns, args.plots, title)
         kpis["plots"] = [str(p) for p in paths]
     print(_to_json(kpis, indent=2) if args.json else _kpi_table(kpis, None))
-    if result.warning:
-        print(f"warning: {args.bag}: {result.warning}", file=sys.stderr)
+    _warn(args.bag, result.warning)
     return 0
 
 
@@ -302,6 +315,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from .bags.analysis import analyze  # noqa: PLC0415
     from .bags.info import BagError  # noqa: PLC0415
 
+    plots = []
+    if args.plots:
+        plots = check_new_files([Path(args.plots) / name for name in
+                                 ("compare.png", "compare_driveline.png")], "--plots")
     try:
         results = [analyze(bag) for bag in args.bags]
     except BagError as exc:
@@ -312,11 +329,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
         from .plots.analysis import plot_compare_driveline  # noqa: PLC0415
         from .plots.run import plot_compare  # noqa: PLC0415
 
-        plots = [Path(args.plots) / name for name in ("compare.png", "compare_driveline.png")]
-        taken = [str(p) for p in plots if p.exists()]
-        if taken:
-            raise UsageError(f"{', '.join(taken)} exist(s): refusing to overwrite")
-        Path(args.plots).mkdir(parents=True, exist_ok=True)
         plot_compare([r.series for r in results], labels, plots[0])
         plot_compare_driveline([r.columns for r in results], labels, plots[1])
     if args.json:
@@ -325,8 +337,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     else:
         print(_compare_table(labels, [r.kpis for r in results]))
     for bag, r in zip(args.bags, results, strict=True):
-        if r.warning:
-            print(f"warning: {bag}: {r.warning}", file=sys.stderr)
+        _warn(bag, r.warning)
     return 0
 
 
@@ -366,6 +377,7 @@ def cmd_regress(args: argparse.Namespace) -> int:
         raise UsageError(_message(exc)) from None
     if not args.json and sys.stderr.isatty():
         print(file=sys.stderr)
+    _warn(args.bag, result.warning)
     ok = result.within(args.tolerance)
     if args.json:
         print(_to_json({"bag": str(result.bag), "ecu": result.ecu,
@@ -382,6 +394,8 @@ def cmd_regress(args: argparse.Namespace) -> int:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
+    """Replay a bag; on this machine only unless ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise
+    (as ``awd run``); SIGINT/SIGTERM end it within 0.05 s, exit 130."""
     import rclpy  # noqa: PLC0415
     from rclpy.signals import SignalHandlerOptions  # noqa: PLC0415
 
@@ -394,12 +408,18 @@ def cmd_replay(args: argparse.Namespace) -> int:
         if sys.stderr.isatty():
             print(f"\rreplay: {t:7.2f} / {total:.2f} s", end="", file=sys.stderr, flush=True)
 
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     previous = catch_signals()
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     try:
-        sent = replay(args.bag, rate=args.rate, topics=args.topics, progress=progress)
+        sent = replay(args.bag, rate=args.rate, topics=args.topics, progress=progress,
+                      warning=lambda text: _warn(args.bag, text))
     except (BagError, ValueError) as exc:
         raise UsageError(str(exc)) from None
+    except KeyboardInterrupt:
+        print("\ninterrupted: replay stopped" if sys.stderr.isatty()
+              else "interrupted: replay stopped", file=sys.stderr)
+        return 130
     finally:
         rclpy.shutdown()
         for sig, handler in previous.items():
@@ -421,11 +441,7 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    import time  # noqa: PLC0415
-    from pathlib import Path  # noqa: PLC0415
-
     from awd_plant.runner.config import load_scenario  # noqa: PLC0415
-    from awd_plant.runner.direct import run_direct  # noqa: PLC0415
 
     def on_sigterm(signum: int, frame: object) -> None:
         raise KeyboardInterrupt  # unwinds through the recorder's close() (direct transport;
@@ -441,13 +457,48 @@ def cmd_run(args: argparse.Namespace) -> int:
             find_layout(args.baseline[0])
         except LayoutError as exc:
             raise UsageError(f"--baseline: {exc}") from None
-    out = None
-    if not args.no_bag:
+    out = None if args.no_bag else _claim_bag(args, scenario.name, layout)
+    try:
+        return _run(args, scenario, layout, out)
+    finally:
+        if out is not None:
+            from awd_plant.ros.recorder import release_claim  # noqa: PLC0415
+
+            release_claim(out)  # nothing recorded: no empty directory left behind
+
+
+def _claim_bag(args: argparse.Namespace, scenario: str, layout: str | None) -> Path:
+    """The run's bag directory, created now (before the run): ``--out``, refused if it exists
+    or cannot be created; else ``bags/<scenario>-<layout>-<ecu>-<time>``, its parts made safe
+    (outputs.safe_name) and suffixed -2, -3 ... if taken (by a run started in the same second).
+    """
+    import time  # noqa: PLC0415
+
+    from awd_plant.ros.recorder import claim_bag  # noqa: PLC0415 - rosbags
+
+    if args.out:
+        out, option = Path(args.out), "--out"
+    else:
         stamp = time.strftime("%Y%m%d-%H%M%S")
-        name = f"{scenario.name}-{layout or 'default'}-{args.ecu}-{stamp}"
-        out = Path(args.out) if args.out else config_dir().parent / "bags" / name
-        if out.exists():
-            raise UsageError(f"{out} exists: refusing to overwrite a recording")
+        parts = (scenario, layout or "default", args.ecu, stamp)
+        out, option = config_dir().parent / "bags" / "-".join(map(safe_name, parts)), "bag"
+    if args.out and (out.exists() or out.is_symlink()):
+        raise UsageError(f"--out {out} exists: refusing to overwrite a recording")
+    check_directory(out.parent, option, out)
+    try:
+        return claim_bag(out, unique=not args.out)
+    except FileExistsError as exc:
+        raise UsageError(f"{option} {out}: {exc.strerror or 'exists'}: refusing to overwrite"
+                         ) from None
+    except OSError as exc:
+        raise UsageError(f"{option} {out}: cannot create the bag directory "
+                         f"({exc.strerror or type(exc).__name__})") from None
+
+
+def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
+         out: Path | None) -> int:
+    """The run of ``cmd_run``, recorded to ``out`` (claimed) unless None."""
+    from awd_plant.runner.direct import run_direct  # noqa: PLC0415
 
     def progress(t: float, total: float) -> None:
         if not args.json and sys.stderr.isatty():
@@ -495,7 +546,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if out is not None:
         from .plots.run import plot_run  # noqa: PLC0415 - matplotlib only when recording
 
-        plot = out.with_suffix(".png")
+        plot = out / "summary.png"  # inside the bag's own directory: nothing else touched
         plot_run(series, plot, f"{scenario.name} — {kpis['layout']} — {args.ecu}")
         kpis["plot"] = str(plot)
     base = None
@@ -628,6 +679,8 @@ def _rig_runs(args: argparse.Namespace) -> list[RigResult]:
 
 
 def cmd_rig(args: argparse.Namespace) -> int:
+    if args.plot:
+        check_new_files([args.plot], "--plot")
     results = _rig_runs(args)
     if args.json:
         out = [_jsonable(r.as_dict()) for r in results]

@@ -1,11 +1,12 @@
 """Bag analysis: a recorded run back to its time series and KPIs.
 
-The bag's MCAP is read with ``mcap`` + ``mcap-ros2-support`` (the messages decoded from the
-schemas the file carries, so any rosbag2/MCAP with our topics will do), the sensor topics
-aligned on the stamps of ``/vehicle/wheel_states``, and the KPIs computed by the same numpy code
-as a live run (:func:`awd_plant.runner.series.kpi_summary`), so a bag gives the KPIs its run
-printed, from any transport. A file cut short (a recording killed mid-run) is read up to its last
-complete chunk, with a warning saying where it ends.
+The bag is read by :mod:`.reading` (every chunk checked; a damaged or unfinished bag up to its
+last good chunk, with the warning saying where it ends), its messages decoded with
+``mcap-ros2-support`` from the schemas the file carries (so any rosbag2/MCAP with our topics
+will do), the sensor topics aligned on the stamps of ``/vehicle/wheel_states``, and the KPIs
+computed by the same numpy code as a live run (:func:`awd_plant.runner.series.kpi_summary`),
+so a bag gives the KPIs its run printed, from any transport. A message that is not what its
+topic should carry (a foreign bag) is a :class:`BagError`, never a traceback.
 
 CSV columns (SI units, REP-103; one row per frame): ``t`` s; ``vx``, ``vy`` m/s (body);
 ``x``, ``y`` m; ``roll``, ``pitch``, ``yaw`` rad (roll > 0 right side down, pitch > 0 nose
@@ -30,19 +31,22 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import io
 import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
 from awd_plant.runner.frame import ENGINE
 from awd_plant.runner.series import RunSeries, kpi_summary
+from awd_tools.outputs import create_new
 
-from .info import BagError, mcap_file, read_info
+from .info import info_of
+from .reading import BagError, messages, one_line, survey
 
 WHEELS = ("fl", "fr", "rl", "rr")
 TEMPERATURE_KEY = "clutch_temperature_C"  # the ECU's /diagnostics key (awd_ecu strategies)
@@ -69,11 +73,11 @@ class Analysis:
 
 def analyze(bag: str | Path) -> Analysis:
     """The time series and KPIs of the run recorded in ``bag``."""
-    from mcap.reader import NonSeekingReader  # noqa: PLC0415
     from mcap_ros2.decoder import DecoderFactory  # noqa: PLC0415
 
     bag = Path(bag)
-    info = read_info(bag)  # clear errors for what is not a bag
+    found = survey(bag)  # clear errors for what is not a bag
+    info = info_of(found)
     rows: dict[str, dict[int, object]] = {key: {} for key in SENSORS.values()}
     commands: dict[str, dict[int, float]] = {}
     levels = [0, 0, 0, 0]  # /diagnostics statuses per level: OK, WARN, ERROR, STALE
@@ -81,35 +85,42 @@ def analyze(bag: str | Path) -> Analysis:
     packs: dict[str, dict[int, float]] = {}  # the plant's pack temperatures, °C, by clutch
     codes: set[str] = set()  # the fault codes the ECU reported
     estimates: dict[int, dict[str, float]] = {}  # the ECU's /ecu/estimate, by stamp
-    with mcap_file(bag).open("rb") as stream:
-        reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
+    decoders: dict[int, Callable[[bytes], Any]] = {}
+    factory = DecoderFactory()
+    for schema, channel, message in messages(found):
+        topic = channel.topic
+        if not _wanted(topic):
+            continue
         try:
-            for _, channel, _, msg in reader.iter_decoded_messages(log_time_order=False):
-                topic = channel.topic
-                if topic in SENSORS:
-                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-                    rows[SENSORS[topic]][stamp] = msg
-                elif topic == "/diagnostics":
-                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-                    for status in msg.status:
-                        level = (int.from_bytes(status.level, "little")
-                                 if isinstance(status.level, bytes) else int(status.level))
-                        levels[level] += 1
-                        _read_status(status, level, stamp, temperatures, codes)
-                elif topic.startswith(PACK_PREFIX) and topic.endswith(PACK_SUFFIX):
-                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-                    name = topic[len(PACK_PREFIX):-len(PACK_SUFFIX)]
-                    packs.setdefault(name, {})[stamp] = float(msg.temperature)
-                elif topic == ESTIMATE:
-                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-                    estimates[stamp] = dict(zip(msg.name, msg.position, strict=False))
-                elif topic.startswith("/ecu/") and topic != "/ecu/ack":
-                    stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-                    value = (msg.wrench.torque.z if hasattr(msg, "wrench")
-                             else msg.fluid_pressure)
-                    commands.setdefault(topic.split("/")[2], {})[stamp] = value
-        except Exception:  # a cut file ends here; read_info has said where
-            pass
+            decoder = decoders.get(channel.id)
+            if decoder is None:
+                decoder = factory.decoder_for(channel.message_encoding, schema)
+                if decoder is None:
+                    raise ValueError(f"no decoder for {channel.message_encoding!r}")
+                decoders[channel.id] = decoder
+            msg = decoder(message.data)
+            if topic in SENSORS:
+                rows[SENSORS[topic]][_stamp(msg)] = msg
+            elif topic == "/diagnostics":
+                for status in msg.status:
+                    level = (int.from_bytes(status.level, "little")
+                             if isinstance(status.level, bytes) else int(status.level))
+                    levels[min(max(level, 0), 3)] += 1
+                    _read_status(status, level, _stamp(msg), temperatures, codes)
+            elif topic.startswith(PACK_PREFIX):
+                name = topic[len(PACK_PREFIX):-len(PACK_SUFFIX)]
+                packs.setdefault(name, {})[_stamp(msg)] = float(msg.temperature)
+            elif topic == ESTIMATE:
+                estimates[_stamp(msg)] = dict(zip(msg.name, msg.position, strict=False))
+            else:
+                value = (msg.wrench.torque.z if hasattr(msg, "wrench")
+                         else msg.fluid_pressure)
+                commands.setdefault(topic.split("/")[2], {})[_stamp(msg)] = float(value)
+        except Exception as exc:  # a foreign message fails in many ways
+            schema_name = schema.name if schema is not None else "no schema"
+            raise BagError(f"{one_line(bag)}: {one_line(topic)}: not the message this topic "
+                           f"carries ({one_line(schema_name)}: "
+                           f"{one_line(exc)[:80] or type(exc).__name__})") from None
     stamps = sorted(s for s in rows["wheels"] if all(s in rows[k] for k in
                                                      ("slip", "odom", "imu", "driver")))
     if not stamps:
@@ -137,6 +148,18 @@ def analyze(bag: str | Path) -> Analysis:
     kpis["fault_count"] = len(codes)
     kpis["frames"] = len(stamps)
     return Analysis(series, columns, kpis, info.metadata, info.warning)
+
+
+def _wanted(topic: str) -> bool:
+    """A topic the analysis reads."""
+    return (topic in SENSORS or topic in ("/diagnostics", ESTIMATE)
+            or (topic.startswith(PACK_PREFIX) and topic.endswith(PACK_SUFFIX))
+            or (topic.startswith("/ecu/") and topic != "/ecu/ack" and topic.count("/") == 3))
+
+
+def _stamp(msg: Any) -> int:
+    """A message's header stamp, ns."""
+    return int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
 
 
 def _estimate_columns(estimates: dict[int, dict[str, float]], stamps: list[int]
@@ -359,18 +382,23 @@ def _series(c: dict[str, np.ndarray], metadata: dict[str, str]) -> RunSeries:
     return s
 
 
-def write_csv(analysis: Analysis, directory: str | Path) -> Path:
-    """``<directory>/series.csv``; refuses to overwrite."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / "series.csv"
-    if path.exists():
-        raise FileExistsError(f"{path} exists: refusing to overwrite it")
+def write_csv(analysis: Analysis, directory: str | Path, option: str = "--csv") -> Path:
+    """``<directory>/series.csv``, a new file (OutputError if it exists or cannot be
+    written)."""
     names = list(analysis.columns)
     data = np.column_stack([analysis.columns[n] for n in names])
-    with path.open("w", newline="") as f:
+
+    def write(raw: IO[bytes]) -> None:
+        f = io.TextIOWrapper(raw, newline="", encoding="utf-8")
         out = csv.writer(f)
         out.writerow(names)
         for row in data:
             out.writerow(["" if math.isnan(v) else repr(float(v)) for v in row])
-    return path
+        f.flush()
+        f.detach()  # the caller closes the file
+
+    return create_new(csv_path(directory), write, option)
+
+
+def csv_path(directory: str | Path) -> Path:
+    return Path(directory) / "series.csv"

@@ -6,7 +6,8 @@ answers each frame through the same message path as the ECU node (``answer_value
 unchanged strategy and calibration reproduce a recording from any transport exactly: the
 recorded commands are stamped with the frame they answer. For each actuator the result is the
 largest and the RMS difference over the frames with a recorded command (actuator units: Pa or
-N·m) and the number of frames compared.
+N·m) and the number of frames compared. A damaged or unfinished bag is compared up to its last
+good chunk (awd_tools.bags.reading), with its warning in :attr:`Regression.warning`.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from awd_plant.runner.config import load_scenario
 from awd_plant.runner.paths import find_layout
 from awd_plant.runner.plugins import load_ecu_class
 
-from .info import BagError, read_info
+from .info import info_of
+from .reading import BagError, messages, one_line, survey
 
 
 @dataclass(frozen=True)
@@ -49,6 +51,7 @@ class Regression:
     ecu: str
     calibration: str | None
     differences: list[ActuatorDifference]
+    warning: str | None = None  # the bag's (reading.survey), when damaged or unfinished
 
     def within(self, tolerance: float) -> bool:
         return all(d.max_abs <= tolerance for d in self.differences)
@@ -70,17 +73,17 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
             progress: Callable[[int, int], None] | None = None) -> Regression:
     """Replay ``bag``'s sensor frames into ``ecu`` (default: the bag's own ECU, calibration
     and layout from its metadata) and compare the commands with the recorded ones."""
-    from rosbags.highlevel import AnyReader  # noqa: PLC0415
+    from rosbags.typesys import Stores, get_typestore  # noqa: PLC0415
 
-    info = read_info(bag)
-    if info.warning:
-        raise BagError(f"{bag}: {info.warning}: regress needs a complete recording")
+    found = survey(bag)
+    info = info_of(found)
     meta = info.metadata
     ecu = ecu or meta.get("ecu")
     layout_name = layout or meta.get("layout")
     if not ecu or not layout_name:
-        raise BagError(f"{bag}: the bag does not say which ECU and layout recorded it: "
-                       "give --ecu and --layout")
+        why = f" ({info.warning})" if info.warning else ""
+        raise BagError(f"{one_line(bag)}: the bag does not say which ECU and layout recorded "
+                       f"it{why}: give --ecu and --layout")
     if calibration is None and ecu == meta.get("ecu"):
         calibration = meta.get("calibration") or None
     if calibration is None:
@@ -98,20 +101,29 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
                       for name, (kind, _, _) in acts.items()}
     frames: dict[int, dict[str, Any]] = {}
     recorded: dict[str, dict[int, float]] = {name: {} for name in acts}
-    with AnyReader([Path(bag)]) as reader:
-        wanted = [c for c in reader.connections
-                  if c.topic in sensors or c.topic in command_topics]
-        for conn, _, raw in reader.messages(connections=wanted):
-            msg = reader.deserialize(raw, conn.msgtype)
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    for schema, channel, message in messages(found, set(sensors) | set(command_topics)):
+        try:
+            msg = typestore.deserialize_cdr(message.data, schema.name)
             stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-            if conn.topic in sensors:
-                frames.setdefault(stamp, {})[sensors[conn.topic]] = msg
+            if channel.topic in sensors:
+                frames.setdefault(stamp, {})[sensors[channel.topic]] = msg
             else:
-                name = command_topics[conn.topic]
+                name = command_topics[channel.topic]
                 recorded[name][stamp] = (msg.wrench.torque.z if hasattr(msg, "wrench")
                                          else msg.fluid_pressure)
+        except Exception as exc:  # a foreign message fails in many ways
+            raise BagError(f"{one_line(bag)}: {one_line(channel.topic)}: not the message this "
+                           f"topic carries ({one_line(exc)[:80] or type(exc).__name__})"
+                           ) from None
     sums = {name: [0, 0.0, 0.0] for name in acts}  # frames, max |Δ|, Σ Δ²
     stamps = sorted(frames)
+    if not stamps:
+        raise BagError(f"{one_line(bag)}: no sensor frames (expected the topics "
+                       f"{', '.join(sorted(sensors))})")
+    whole = max(len(f) for f in frames.values())
+    while info.warning and len(frames[stamps[-1]]) < whole:  # a damaged bag's last frame
+        stamps.pop()
     for k, stamp in enumerate(stamps):
         answer = core.answer_values(frames[stamp], stamp * 1e-9)
         for name, value in answer.items():
@@ -127,4 +139,4 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
     differences = [ActuatorDifference(name, int(n), mx, math.sqrt(sq / n) if n else 0.0)
                    for name, (n, mx, sq) in sums.items()
                    if recorded[name] or not name.startswith("brake_")]
-    return Regression(Path(bag), ecu, calibration, differences)
+    return Regression(Path(bag), ecu, calibration, differences, info.warning)

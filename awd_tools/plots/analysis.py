@@ -27,6 +27,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
+from . import save_new
+
 FIGURES = ("powertrain.png", "axles.png", "slips.png", "vehicle.png", "clutches.png")
 RPM_PER_RAD_S = 30.0 / np.pi
 
@@ -52,8 +54,7 @@ def plot_analysis(columns: dict[str, np.ndarray], directory: str | Path,
         axes[-1].set(xlabel="t [s]")
         fig.suptitle(title)
         fig.tight_layout()
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
+        save_new(fig, path, dpi=100)
     return paths
 
 
@@ -143,8 +144,7 @@ def plot_compare_driveline(runs: list[dict[str, np.ndarray]], labels: list[str],
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_new(fig, path, dpi=100)
 
 
 _DRAW = {"powertrain.png": _powertrain, "axles.png": _axles, "slips.png": _slips,

@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt
 
 from awd_plant.physics.driveline.rig import RigResult
 
+from . import save_new
+
 
 def plot_rig(results: list[RigResult], path: str | Path, by: str) -> None:
     """``by``: "torque" → b and TBR vs input torque; "dw" → ΔT vs Δω; "split" → bars."""
@@ -52,5 +54,4 @@ def plot_rig(results: list[RigResult], path: str | Path, by: str) -> None:
         ax.tick_params(axis="x", rotation=45)
         ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_new(fig, path, dpi=110)

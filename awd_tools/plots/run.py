@@ -13,6 +13,8 @@ from matplotlib.axes import Axes
 
 from awd_plant.runner.series import RunSeries
 
+from . import save_new
+
 # the smallest y span each panel shows, in its own unit: a straight run's yaw rate of 1e-14
 # rad/s is drawn as the zero it is, not magnified into rounding noise
 MIN_SPAN = {"speed": 2.0, "accel": 0.5, "yaw_rate": 0.05, "slip": 0.02, "torque": 10.0}
@@ -47,8 +49,7 @@ def plot_run(series: RunSeries, path: str | Path, title: str) -> None:
             physical_scale(ax, quantity)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_new(fig, path, dpi=100)
 
 
 def plot_compare(runs: list[RunSeries], labels: list[str], path: str | Path) -> None:
@@ -72,5 +73,4 @@ def plot_compare(runs: list[RunSeries], labels: list[str], path: str | Path) -> 
     axes[0, 0].legend(fontsize=8)
     axes[0, 1].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_new(fig, path, dpi=100)
