@@ -54,7 +54,7 @@ def test_a_changed_gain_shows_on_the_actuator_and_fails(bags, capsys, tmp_path):
     assert code == 0
 
 
-def test_a_foreign_or_cut_bag_is_a_clear_error(bags, capsys, tmp_path):
+def test_a_foreign_bag_is_a_clear_error(bags, capsys, tmp_path):
     foreign = tmp_path / "foreign"
     shutil.copytree(bags["direct"], foreign)
     meta = yaml.safe_load((foreign / "metadata.yaml").read_text())
@@ -64,6 +64,36 @@ def test_a_foreign_or_cut_bag_is_a_clear_error(bags, capsys, tmp_path):
     assert "give --ecu and --layout" in capsys.readouterr().err
     code, out = _regress(capsys, foreign, "--ecu", "haldex", "--layout", "haldex")
     assert code == 0 and out["actuators"][0]["max_abs"] == 0.0
-    (foreign / "metadata.yaml").unlink()  # as a killed recording leaves it
-    assert main(["regress", str(foreign)]) == 2
-    assert "needs a complete recording" in capsys.readouterr().err
+
+
+def test_a_bag_without_metadata_yaml_uses_the_mcap_record(bags, capsys, tmp_path):
+    """metadata.yaml gone: the run's metadata is read from the MCAP's rosbag2 record, the whole
+    recording compared, with the warning."""
+    bag = tmp_path / "bag"
+    shutil.copytree(bags["direct"], bag)
+    (bag / "metadata.yaml").unlink()
+    code, out = _regress(capsys, bag)
+    assert code == 0 and out["actuators"][0]["frames"] == 100
+    assert out["actuators"][0]["max_abs"] == 0.0
+    assert main(["regress", str(bag)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no metadata.yaml" in err
+
+
+def test_a_cut_bag_is_compared_up_to_its_last_good_chunk(capsys, tmp_path):
+    """A recording killed mid-run (no metadata.yaml, the MCAP cut in its third chunk):
+    compared exactly up to the damage, one warning line naming where it ends, exit 0."""
+    bag = record(tmp_path / "cut", duration=4.5)  # three chunks
+    (bag / "metadata.yaml").unlink()
+    (mcap,) = bag.glob("*.mcap")
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: int(len(data) * 0.8)])
+    assert main(["regress", str(bag)]) == 2  # the metadata went with the file's end
+    assert "give --ecu and --layout" in capsys.readouterr().err
+    code, out = _regress(capsys, bag, "--ecu", "haldex", "--layout", "haldex")
+    (act,) = out["actuators"]
+    assert code == 0 and 0 < act["frames"] < 450 and act["max_abs"] == 0.0
+    assert main(["regress", str(bag), "--ecu", "haldex", "--layout", "haldex"]) == 0
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith(f"warning: {bag}: no metadata.yaml") and "chunk 3" in line
+    assert "readable up to t = " in line

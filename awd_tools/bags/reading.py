@@ -17,6 +17,7 @@ record rosbags writes into the MCAP at close (a recording killed mid-run has nei
 
 from __future__ import annotations
 
+import contextlib
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -53,6 +54,7 @@ class Survey:
     chunks: int = 0  # readable chunks
     loose: int = 0  # readable messages outside chunks (an unchunked MCAP)
     metadata: dict[str, str] = field(default_factory=dict)  # custom data, all keys
+    metadata_yaml: bool = False  # the metadata is metadata.yaml's (else the MCAP's record)
     warning: str | None = None
 
     @property
@@ -82,6 +84,7 @@ def survey(path: str | Path) -> Survey:
     if path.is_dir():
         try:
             found.metadata, expected = _metadata_yaml(path / "metadata.yaml")
+            found.metadata_yaml = True
         except FileNotFoundError:
             metadata_problem = "no metadata.yaml: the recording did not finish"
         except (OSError, ValueError, yaml.YAMLError) as exc:
@@ -129,14 +132,17 @@ def messages(found: Survey, topics: set[str] | None = None) -> Iterator[tuple[An
 # --- the pass over the records ---------------------------------------------------------------
 
 
-def _records(file: Path) -> Iterator[Any]:
+def _records(file: Path, stream: Any = None) -> Iterator[Any]:
     """The top-level records of an MCAP file, chunks not unpacked (no record may claim more
     bytes than the file has)."""
     from mcap.stream_reader import StreamReader  # noqa: PLC0415
 
-    with file.open("rb") as stream:
-        size = file.stat().st_size
-        yield from StreamReader(stream, emit_chunks=True, record_size_limit=max(size, 1)).records
+    limit = max(file.stat().st_size, 1)
+    if stream is not None:
+        yield from StreamReader(stream, emit_chunks=True, record_size_limit=limit).records
+        return
+    with file.open("rb") as own:
+        yield from StreamReader(own, emit_chunks=True, record_size_limit=limit).records
 
 
 def _unpack(chunk: Any) -> list[Any]:
@@ -148,37 +154,44 @@ def _unpack(chunk: Any) -> list[Any]:
 
 def _scan(file: Path, found: Survey) -> str | None:
     """Add the file's readable records to ``found``; return what stopped the reading (None:
-    the whole file read)."""
+    the whole data section read), as ``chunk <k>, <reason>``: the chunk that is damaged, or
+    that a damaged record before it kept from being read."""
     from mcap.records import Channel, Chunk, DataEnd, Message, Metadata, Schema  # noqa: PLC0415
 
-    records = _records(file)
-    data_end = False
-    while True:
-        try:
-            record = next(records)
-        except StopIteration:
-            return None
-        except Exception as exc:  # a damaged file fails in many ways
-            if data_end:  # the data is whole; only the summary after it is damaged
+    size = file.stat().st_size
+    with file.open("rb") as stream:
+        records = _records(file, stream)
+        data_end = False
+        while True:
+            try:
+                record = next(records)
+            except StopIteration:
                 return None
-            return _where(found, _reason(exc))
-        if isinstance(record, Chunk):
-            try:
-                inner = _unpack(record)
-                _take(found, inner, Channel, Schema, Message)
-            except Exception as exc:
-                return _where(found, _reason(exc), chunk=True)
-            found.chunks += 1
-        elif isinstance(record, Schema | Channel | Message):
-            try:
-                _take(found, [record], Channel, Schema, Message)
-            except ValueError as exc:
-                return _where(found, str(exc))
-            found.loose += isinstance(record, Message)
-        elif isinstance(record, Metadata) and record.name == "rosbag2" and not found.metadata:
-            found.metadata = _custom_data(record.metadata.get("serialized_metadata", ""))[0]
-        elif isinstance(record, DataEnd):
-            data_end = True
+            except Exception as exc:  # a damaged file fails in many ways
+                if data_end:  # the data is whole; only the summary after it is damaged
+                    return None
+                cut = stream.tell() >= size
+                return _where(found, "cut short" if cut else _reason(exc))
+            if isinstance(record, Chunk):
+                try:
+                    inner = _unpack(record)
+                    _take(found, inner, Channel, Schema, Message)
+                except Exception as exc:  # a damaged chunk fails in many ways
+                    return _where(found, _reason(exc))
+                found.chunks += 1
+            elif isinstance(record, Schema | Channel | Message):
+                try:
+                    _take(found, [record], Channel, Schema, Message)
+                except ValueError as exc:
+                    return _where(found, str(exc))
+                found.loose += isinstance(record, Message)
+            elif (isinstance(record, Metadata) and record.name == "rosbag2"
+                  and not found.metadata_yaml):
+                with contextlib.suppress(ValueError, yaml.YAMLError):  # else none, as if killed
+                    found.metadata = _custom_data(
+                        record.metadata.get("serialized_metadata", ""))[0]
+            elif isinstance(record, DataEnd):
+                data_end = True
 
 
 def _take(found: Survey, records: list[Any], channel_type: type, schema_type: type,
@@ -214,11 +227,9 @@ def _reason(exc: Exception) -> str:
     return one_line(f"unreadable: {str(exc) or type(exc).__name__}")[:120]
 
 
-def _where(found: Survey, reason: str, chunk: bool = False) -> str:
-    """The damage, with the chunk it is in or after."""
-    if chunk:
-        return f"chunk {found.chunks + 1}, {reason}"
-    return f"after chunk {found.chunks}, {reason}" if found.chunks else reason
+def _where(found: Survey, reason: str) -> str:
+    """The damage: the chunk it is in (the first one not read)."""
+    return f"chunk {found.chunks + 1}, {reason}"
 
 
 # --- what the bag should hold --------------------------------------------------------------
