@@ -3,8 +3,13 @@ rate 1 and 10; a synthetic /clock when /clock is not among the replayed topics."
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 import rclpy
@@ -17,6 +22,8 @@ from awd_tools.bags.info import read_info
 from awd_tools.bags.replay import message_class, replay
 from awd_tools.cli import main
 from conftest import record
+
+BIN = Path(sys.executable).parent
 
 
 @pytest.fixture(scope="module")
@@ -91,3 +98,51 @@ def test_replay_errors(bag, capsys):
     assert "no topic /nope" in capsys.readouterr().err
     assert main(["replay", str(bag), "--rate", "0"]) == 2
     assert "--rate" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_replay_ends_within_a_second_of_a_signal_even_while_sleeping(bag, sig):
+    """At --rate 0.05 the 10 ms between frames are 0.2 s of sleep, and a second between
+    /diagnostics 20 s: the signal ends the replay within 1 s (exit 130, one line), measured
+    from the signal."""
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
+    proc = subprocess.Popen([str(BIN / "awd"), "replay", str(bag), "--rate", "0.05"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)  # started and sleeping between messages
+    assert proc.poll() is None
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=10)
+    elapsed = time.monotonic() - sent
+    assert proc.returncode == 130 and elapsed < 1.0, (elapsed, err)
+    assert err.strip().splitlines() == ["interrupted: replay stopped"]
+
+
+def test_replay_stays_on_this_machine_unless_told_otherwise(bag, monkeypatch, capsys):
+    """`awd replay` confines DDS discovery to localhost by default (as `awd run`), and keeps
+    the user's own choice."""
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))  # nobody else's
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock"]) == 0
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock"]) == 0
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "OFF"
+    assert "/clock" in capsys.readouterr().out
+
+
+def test_a_damaged_bag_is_replayed_up_to_its_last_good_chunk(tmp_path, capsys):
+    """A bag with a chunk's bytes flipped: replayed up to the chunk before it, with the one
+    warning line naming the chunk; nothing after it goes out."""
+    bag = record(tmp_path / "bag", duration=4.5)  # three chunks
+    (mcap,) = bag.glob("*.mcap")
+    data = bytearray(mcap.read_bytes())
+    data[len(data) // 2] ^= 0xFF  # in the second chunk's compressed data
+    mcap.write_bytes(bytes(data))
+    capsys.readouterr()
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/vehicle/wheel_states"]) == 0
+    captured = capsys.readouterr()
+    (line,) = captured.err.splitlines()
+    assert line.startswith(f"warning: {bag}: damaged after t = ") and "chunk 2 of 3" in line
+    sent = dict(row.split() for row in captured.out.splitlines())
+    assert 100 < int(sent["/vehicle/wheel_states"]) < 450
