@@ -189,7 +189,7 @@ def _scan(file: Path, found: Survey) -> str | None:
                   and not found.metadata_yaml):
                 with contextlib.suppress(ValueError, yaml.YAMLError):  # else none, as if killed
                     found.metadata = _custom_data(
-                        record.metadata.get("serialized_metadata", ""))[0]
+                        record.metadata.get("serialized_metadata", ""), inner=True)[0]
             elif isinstance(record, DataEnd):
                 data_end = True
 
@@ -273,14 +273,14 @@ class _NoAliases(yaml.SafeLoader):
         return super().compose_node(parent, index)
 
 
-def _custom_data(text: str) -> tuple[dict[str, str], _Expected]:
+def _custom_data(text: str, inner: bool = False) -> tuple[dict[str, str], _Expected]:
     """rosbag2's ``custom_data`` (bag format version ≥ 6) and the recording's extent from the
-    text of a metadata.yaml (its ``rosbag2_bagfile_information``, or that mapping itself, as
-    the MCAP's metadata record holds it)."""
-    data = yaml.load(text, Loader=_NoAliases) or {}  # a safe loader
+    text of a metadata.yaml (its ``rosbag2_bagfile_information`` mapping; ``inner``: that
+    mapping itself, as the MCAP's metadata record holds it)."""
+    data = yaml.load(text, Loader=_NoAliases)  # a safe loader
     if not isinstance(data, dict):
         raise ValueError("expected a mapping")
-    info = data.get("rosbag2_bagfile_information", data)
+    info = data.get("rosbag2_bagfile_information", data if inner else None)
     if not isinstance(info, dict):
         raise ValueError("rosbag2_bagfile_information: expected a mapping")
     custom = info.get("custom_data") or {}
