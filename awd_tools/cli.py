@@ -85,8 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
                    metavar="ACTUATOR=VALUE", help="set an actuator (Pa or N*m); repeatable")
     p.add_argument("--json", action="store_true", help="print JSON: one object, or a list")
     p.add_argument("--plot", metavar="FILE.png",
-                   help="write the figure: b and TBR vs input torque (torque sweep), "
-                        "dT vs dw (speed sweep), or the split bars")
+                   help="write the figure (a new file, never overwritten): b and TBR vs input "
+                        "torque (torque sweep), dT vs dw (speed sweep), or the split bars")
     p.set_defaults(func=cmd_rig)
 
     p = sub.add_parser("scenarios", help="list the scenarios, one line each",
@@ -113,7 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", metavar="DIR", help="write DIR/series.csv (never overwritten)")
     p.add_argument("--plots", metavar="DIR",
                    help="write DIR/summary.png and the figure set (powertrain, axles, slips, "
-                        "vehicle, clutches .png)")
+                        "vehicle, clutches .png); refused if any of them exists")
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser(
@@ -184,8 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="lockstep: wall seconds to wait for each ECU answer")
     p.add_argument("--duration", type=float, metavar="S", help="override the duration (s)")
     p.add_argument("--out", metavar="DIR",
-                   help="bag directory (default bags/<scenario>-<layout>-<ecu>-<time>); "
-                        "never overwritten")
+                   help="bag directory, created before the run and refused if it exists "
+                        "(default bags/<scenario>-<layout>-<ecu>-<time>[-N], the first free "
+                        "name); the summary plot goes inside it, DIR/summary.png")
     p.add_argument("--no-bag", action="store_true", help="run without recording")
     p.add_argument("--sensors", choices=("production", "ideal"),
                    help="the ECU's sensors: production (tooth wheels, IMU bias and noise, "

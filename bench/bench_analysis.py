@@ -23,7 +23,8 @@ from awd_plant.ros.recorder import BagRecorder  # noqa: E402
 from awd_plant.runner.config import load_scenario  # noqa: E402
 from awd_plant.runner.direct import run_direct  # noqa: E402
 from awd_tools.bags.analysis import analyze  # noqa: E402
-from awd_tools.bags.info import mcap_file, read_info  # noqa: E402
+from awd_tools.bags.info import read_info  # noqa: E402
+from awd_tools.bags.reading import bag_files  # noqa: E402
 from bench.runs import interleaved, parse_rounds  # noqa: E402
 
 DURATION = 60.0
@@ -33,7 +34,7 @@ def decode_only(bag: Path) -> None:
     from mcap.reader import NonSeekingReader  # noqa: PLC0415
     from mcap_ros2.decoder import DecoderFactory  # noqa: PLC0415
 
-    with mcap_file(bag).open("rb") as stream:
+    with bag_files(bag)[0].open("rb") as stream:
         for _ in NonSeekingReader(stream, decoder_factories=[DecoderFactory()]
                                   ).iter_decoded_messages(log_time_order=False):
             pass
