@@ -215,7 +215,8 @@ def _take(found: Survey, records: list[Any], channel_type: type, schema_type: ty
 
 
 def _reason(exc: Exception) -> str:
-    from mcap.exceptions import EndOfFile, InvalidMagic  # noqa: PLC0415
+    """Why a record could not be read, in a few words."""
+    from mcap.exceptions import EndOfFile, InvalidMagic, RecordLengthLimitExceeded  # noqa: PLC0415
     from mcap.stream_reader import CRCValidationError  # noqa: PLC0415
 
     if isinstance(exc, CRCValidationError):
@@ -224,7 +225,11 @@ def _reason(exc: Exception) -> str:
         return "cut short"
     if isinstance(exc, InvalidMagic):
         return "not an MCAP file"
-    return one_line(f"unreadable: {str(exc) or type(exc).__name__}")[:120]
+    if isinstance(exc, RecordLengthLimitExceeded):
+        return "a record longer than the file"
+    if "zstd" in type(exc).__name__.lower() or "lz4" in type(exc).__module__.lower():
+        return "corrupt compressed data"
+    return one_line(f"malformed record: {str(exc) or type(exc).__name__}")[:120]
 
 
 def _where(found: Survey, reason: str) -> str:
