@@ -7,7 +7,7 @@ with finite KPIs — and then, unless the KPIs are exactly the intact recording'
 outside the temporary directory.
 
 The default run keeps a bounded profile (about 40 generated cases); ``pytest -m slow`` runs
-the long one. ``CASES`` counts the cases run (printed with ``-s``).
+the long one. ``CASES`` counts the tool runs (printed after the module).
 """
 
 from __future__ import annotations
@@ -38,6 +38,15 @@ def _settings(examples: int):
     return settings(max_examples=examples, deadline=None, database=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
+
+
+@pytest.fixture(scope="module", autouse=True)
+def report(request):
+    """After the module: how many cases the tools ran (shown with -s)."""
+    yield
+    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        reporter.write_line(f"bag fuzz: {sum(CASES.values())} tool runs {dict(CASES)}")
 
 
 @pytest.fixture(scope="module")
@@ -237,9 +246,3 @@ def test_foreign_and_empty(tmp_path, source, tool, make):
         assert code == 0 and err.startswith(f"warning: {path}: no metadata.yaml")
     else:
         assert code == 2 and err.startswith("error: ") and err.count("\n") == 1, err
-
-
-def test_report_the_cases(capsys):
-    """Not a check: prints how many cases the tools ran in this session (run with -s)."""
-    with capsys.disabled():
-        print(f"\nbag fuzz cases: {sum(CASES.values())} ({dict(CASES)})")

@@ -91,6 +91,8 @@ def survey(path: str | Path) -> Survey:
             metadata_problem = f"metadata.yaml is unreadable ({one_line(exc)})"
     damage = None
     for file in found.files:
+        if file.stat().st_size == 0:
+            raise BagError(f"{one_line(file)}: an empty file, not a bag")
         summary = _summary(file)
         if summary is not None:
             expected.add_summary(summary)
@@ -234,6 +236,8 @@ def _reason(exc: Exception) -> str:
 
 def _where(found: Survey, reason: str) -> str:
     """The damage: the chunk it is in (the first one not read)."""
+    if reason == "not an MCAP file":
+        return reason
     return f"chunk {found.chunks + 1}, {reason}"
 
 
