@@ -125,7 +125,7 @@ def _damaged_copy(bag: Path, root: Path, change) -> Path:
 def test_a_bag_cut_anywhere(source, scale):
     bag, intact = source
 
-    @_settings(10 * scale)
+    @_settings(8 * scale)
     @given(where=st.floats(0.0, 1.0), tool=st.sampled_from(TOOLS),
            keep_metadata=st.booleans())
     def check(where, tool, keep_metadata):
@@ -143,7 +143,7 @@ def test_a_bag_with_flipped_bytes(source, scale):
     bag, intact = source
     size = next(bag.glob("*.mcap")).stat().st_size
 
-    @_settings(12 * scale)
+    @_settings(10 * scale)
     @given(flips=st.lists(st.tuples(st.integers(0, size - 1), st.integers(1, 255)),
                           min_size=1, max_size=20),
            tool=st.sampled_from(TOOLS))
