@@ -101,10 +101,30 @@ def test_replay_errors(bag, capsys):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_replay_ends_within_a_second_of_a_signal_even_while_sleeping(bag, sig):
+def test_the_wait_between_messages_ends_at_a_signal(sig):
+    """The replay's sleep (20 s here) ends within 0.1 s of SIGINT or SIGTERM."""
+    from awd_plant.ros.executor import catch_signals  # noqa: PLC0415
+    from awd_tools.bags.replay import sleep_interruptibly  # noqa: PLC0415
+
+    previous = catch_signals()
+    try:
+        timer = threading.Timer(0.2, os.kill, (os.getpid(), sig))
+        timer.start()
+        start = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            sleep_interruptibly(20.0)
+        assert time.monotonic() - start < 0.2 + 0.1
+        timer.join()
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+def test_replay_ends_within_a_second_of_ctrl_c_even_while_sleeping(bag):
     """At --rate 0.05 the 10 ms between frames are 0.2 s of sleep, and a second between
-    /diagnostics 20 s: the signal ends the replay within 1 s (exit 130, one line), measured
-    from the signal."""
+    /diagnostics 20 s: SIGINT ends the replay within 1 s (exit 130, one line), measured from
+    the signal (SIGTERM takes the same path: the test above)."""
+    sig = signal.SIGINT
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
     proc = subprocess.Popen([str(BIN / "awd"), "replay", str(bag), "--rate", "0.05"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
