@@ -36,8 +36,10 @@ class BagError(ValueError):
 
 
 def one_line(text: object) -> str:
-    """``text`` with control characters (newlines included) escaped: fit for one line."""
-    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", str(text))
+    """``text`` fit for one line: line breaks and tabs as single spaces, other control
+    characters escaped (``\\x1b``)."""
+    flat = re.sub(r"[\t\n\r\v\f]+\s*", " ", str(text)).strip()
+    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", flat)
 
 
 @dataclass
@@ -88,11 +90,13 @@ def survey(path: str | Path) -> Survey:
         except FileNotFoundError:
             metadata_problem = "no metadata.yaml: the recording did not finish"
         except (OSError, ValueError, yaml.YAMLError) as exc:
-            metadata_problem = f"metadata.yaml is unreadable ({one_line(exc)})"
+            metadata_problem = f"metadata.yaml is unreadable ({one_line(exc)[:100]})"
     damage = None
     for file in found.files:
-        if file.stat().st_size == 0:
-            raise BagError(f"{one_line(file)}: an empty file, not a bag")
+        if file.stat().st_size == 0:  # (a device or a FIFO too: never opened)
+            empty = f"{one_line(file.name)} is empty"
+            damage = _where(found, empty) if found.messages else empty
+            break
         summary = _summary(file)
         if summary is not None:
             expected.add_summary(summary)
