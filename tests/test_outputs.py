@@ -89,6 +89,18 @@ def test_a_hostile_scenario_name_keeps_the_default_bag_in_bags(tmp_path, monkeyp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bags"]
 
 
+def test_concurrent_claims_of_one_name_get_distinct_bags(tmp_path):
+    """Eight runs of one scenario in one second (threads racing on one name): eight bags."""
+    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+
+    base = tmp_path / "bags" / "mu_transition-haldex-haldex-20260101-000000"
+    with ThreadPoolExecutor(8) as pool:
+        paths = list(pool.map(lambda _: claim_bag(base, unique=True), range(8)))
+    assert len(set(paths)) == 8
+    assert sorted(p.name for p in paths) == sorted(
+        [base.name, *(f"{base.name}-{k}" for k in range(2, 9))])
+
+
 def test_an_existing_or_concurrently_created_bag_is_never_written_into(tmp_path):
     """The directory is the claim: of two writers of one path, the second is refused."""
     path = tmp_path / "bag"
