@@ -22,7 +22,7 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from awd_tools.cli import main
@@ -174,6 +174,9 @@ def test_a_broken_metadata_yaml(source, scale):
                           st.just(bomb), st.just("- a list\n- not a mapping\n"),
                           st.just("rosbag2_bagfile_information: 5\n")),
            tool=st.sampled_from(TOOLS))
+    # found by the long profile: a metadata.yaml cut to a valid but incomplete mapping
+    @example(body="rosbag2_bagfile_information:\n  compression_format: ''\n  c:",
+             tool="analyze")
     def check(body, tool):
         with tempfile.TemporaryDirectory() as tmp:
             copy = Path(tmp) / "bag"

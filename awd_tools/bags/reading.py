@@ -57,6 +57,7 @@ class Survey:
     loose: int = 0  # readable messages outside chunks (an unchunked MCAP)
     metadata: dict[str, str] = field(default_factory=dict)  # custom data, all keys
     metadata_yaml: bool = False  # the metadata is metadata.yaml's (else the MCAP's record)
+    mcap_metadata: dict[str, str] | None = None  # the MCAP's copy (rosbags writes it at close)
     warning: str | None = None
 
     @property
@@ -106,6 +107,12 @@ def survey(path: str | Path) -> Survey:
     if not found.messages:
         reason = damage or "no messages"
         raise BagError(f"{one_line(path)}: not a readable bag ({reason})")
+    if found.mcap_metadata is not None:
+        if not found.metadata_yaml:
+            found.metadata = found.mcap_metadata
+        elif found.mcap_metadata != found.metadata:  # one of them changed since the recording
+            metadata_problem = ("metadata.yaml's custom data differs from the MCAP's copy "
+                                "(using metadata.yaml's)")
     found.warning = _warning(found, damage, expected, metadata_problem)
     return found
 
@@ -191,10 +198,9 @@ def _scan(file: Path, found: Survey) -> str | None:
                 except ValueError as exc:
                     return _where(found, str(exc))
                 found.loose += isinstance(record, Message)
-            elif (isinstance(record, Metadata) and record.name == "rosbag2"
-                  and not found.metadata_yaml):
+            elif isinstance(record, Metadata) and record.name == "rosbag2":
                 with contextlib.suppress(ValueError, yaml.YAMLError):  # else none, as if killed
-                    found.metadata = _custom_data(
+                    found.mcap_metadata = _custom_data(
                         record.metadata.get("serialized_metadata", ""), inner=True)[0]
             elif isinstance(record, DataEnd):
                 data_end = True
