@@ -3,8 +3,13 @@ rate 1 and 10; a synthetic /clock when /clock is not among the replayed topics."
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 import rclpy
@@ -17,6 +22,8 @@ from awd_tools.bags.info import read_info
 from awd_tools.bags.replay import message_class, replay
 from awd_tools.cli import main
 from conftest import record
+
+BIN = Path(sys.executable).parent
 
 
 @pytest.fixture(scope="module")
@@ -91,3 +98,71 @@ def test_replay_errors(bag, capsys):
     assert "no topic /nope" in capsys.readouterr().err
     assert main(["replay", str(bag), "--rate", "0"]) == 2
     assert "--rate" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_the_wait_between_messages_ends_at_a_signal(sig):
+    """The replay's sleep (20 s here) ends within 0.1 s of SIGINT or SIGTERM."""
+    from awd_plant.ros.executor import catch_signals  # noqa: PLC0415
+    from awd_tools.bags.replay import sleep_interruptibly  # noqa: PLC0415
+
+    previous = catch_signals()
+    try:
+        timer = threading.Timer(0.2, os.kill, (os.getpid(), sig))
+        timer.start()
+        start = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            sleep_interruptibly(20.0)
+        assert time.monotonic() - start < 0.2 + 0.1
+        timer.join()
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+def test_replay_ends_within_a_second_of_ctrl_c_even_while_sleeping(bag):
+    """At --rate 0.05 the 10 ms between frames are 0.2 s of sleep, and a second between
+    /diagnostics 20 s: SIGINT ends the replay within 1 s (exit 130, one line), measured from
+    the signal (SIGTERM takes the same path: the test above)."""
+    sig = signal.SIGINT
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
+    proc = subprocess.Popen([str(BIN / "awd"), "replay", str(bag), "--rate", "0.05"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)  # started and sleeping between messages
+    assert proc.poll() is None
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=10)
+    elapsed = time.monotonic() - sent
+    assert proc.returncode == 130 and elapsed < 1.0, (elapsed, err)
+    assert err.strip().splitlines() == ["interrupted: replay stopped"]
+
+
+def test_replay_stays_on_this_machine_unless_told_otherwise(bag, monkeypatch, capsys):
+    """`awd replay` confines DDS discovery to localhost by default (as `awd run`), and keeps
+    the user's own choice."""
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))  # nobody else's
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock"]) == 0
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock"]) == 0
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "OFF"
+    assert "/clock" in capsys.readouterr().out
+
+
+def test_a_damaged_bag_is_replayed_up_to_its_last_good_chunk(tmp_path, capsys):
+    """A bag with a chunk's bytes flipped: replayed up to the chunk before it, with the one
+    warning line naming the chunk; nothing after it goes out."""
+    bag = record(tmp_path / "bag", duration=4.5)  # three chunks
+    (mcap,) = bag.glob("*.mcap")
+    data = bytearray(mcap.read_bytes())
+    data[len(data) // 2] ^= 0xFF  # in the second chunk's compressed data
+    mcap.write_bytes(bytes(data))
+    capsys.readouterr()
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/vehicle/wheel_states"]) == 0
+    captured = capsys.readouterr()
+    (line,) = captured.err.splitlines()
+    assert line.startswith(f"warning: {bag}: damaged after t = ") and "chunk 2 of 3" in line
+    sent = dict(row.split() for row in captured.out.splitlines())
+    assert 100 < int(sent["/vehicle/wheel_states"]) < 450
