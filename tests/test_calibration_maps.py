@@ -47,6 +47,8 @@ def _with(tmp_path, **changes):
     ({"x": [0.0, 30.0, 20.0], "y": [1.0, 0.5, 0.1]}, "speed_factor.x", "strictly increasing"),
     ({"x": [0.0, 30.0], "y": [1.0, 0.5, 0.1]}, "speed_factor.y", "a list of 2 numbers"),
     ({"x": [0.0, 30.0], "y": [1.0, float("nan")]}, "speed_factor.y", "a finite number"),
+    # an integer too large for a float (found by the long fuzz profile: OverflowError)
+    ({"x": [0.0, 30.0], "y": [1.0, 10**400]}, "speed_factor.y", "a finite number"),
     ({"x": [0.0, 30.0], "y": [1.0, 1.5]}, "speed_factor.y", r"in \[0, 1\]"),
     ({"x": [0.0], "y": [1.0]}, "speed_factor.x", "at least 2"),
     ({"x": [0.0, 30.0]}, "speed_factor", "the keys x, y"),

@@ -112,6 +112,18 @@ def load_calibration(cls: type[T], path: str | Path,
     return cls(**values)
 
 
+def _finite(value: object) -> float | None:
+    """``value`` as a finite float, or None (not a number, a flag, NaN, ±inf, or an integer
+    too large for a float)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    try:
+        x = float(value)
+    except OverflowError:
+        return None
+    return x if math.isfinite(x) else None
+
+
 @dataclass(frozen=True)
 class _Where:
     """A field being read: its file, its name and the range of its values."""
@@ -124,13 +136,13 @@ class _Where:
         return CalibrationError(self.source, part, message)
 
     def number(self, value: object, part: str, bounded: bool = True) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(
-                value):
+        x = _finite(value)
+        if x is None:
             raise self.error(part, f"expected a finite number, got {repr(value)[:40]}")
         lo, hi = self.bounds
-        if bounded and not lo <= value <= hi:
-            raise self.error(part, f"expected a value in [{lo:g}, {hi:g}], got {value!r}")
-        return float(value)
+        if bounded and not lo <= x <= hi:
+            raise self.error(part, f"expected a value in [{lo:g}, {hi:g}], got {x!r}")
+        return x
 
     def keys(self, value: object, wanted: tuple[str, ...]) -> dict[str, Any]:
         if not isinstance(value, dict) or set(value) != set(wanted):

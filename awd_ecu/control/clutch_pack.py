@@ -123,7 +123,8 @@ def _quantity(value: Any, kind: str, where: str, lo: float, hi: float,
     text = repr(value)[:40]
     x = math.nan
     if isinstance(value, int | float) and not isinstance(value, bool):
-        x = float(value)
+        with contextlib.suppress(OverflowError):  # an int too large for a float: refused
+            x = float(value)
     elif isinstance(value, str):
         number, _, unit = value.strip().partition(" ")
         if unit.strip() not in units:
