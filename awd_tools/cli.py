@@ -18,7 +18,7 @@ from awd_plant.physics.driveline.layout import LayoutError
 from awd_plant.physics.driveline.rig import RigResult, run_rig, sweep
 from awd_plant.physics.yaml_io import read_yaml
 from awd_plant.runner.build import command_problem, run_actuators
-from awd_plant.runner.config import MAX_DURATION
+from awd_plant.runner.config import MAX_DURATION, MIN_DURATION
 from awd_plant.runner.paths import config_dir, find_layout, layout_names
 
 from .outputs import OutputError, check_directory, check_new_files, safe_name
@@ -193,7 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "at --rate times real time (as `ros2 bag play --clock` would), so "
                     "Foxglove, PlotJuggler or another node can consume them.")
     p.add_argument("bag", metavar="BAG", help="rosbag2 directory")
-    p.add_argument("--rate", type=_number(0.0, 1000.0, "x real time", lo_open=True),
+    p.add_argument("--rate", type=_number(1e-3, 1000.0, "x real time"),
                    default=1.0, metavar="X",
                    help="playback speed, × real time (default 1)")
     p.add_argument("--topics", nargs="+", metavar="TOPIC",
@@ -227,10 +227,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="ROS transports: run on this ROS domain, to watch the run with other "
                         "nodes (default: a free domain reserved for this run, so concurrent "
                         "runs never see each other)")
-    p.add_argument("--timeout", type=_number(0.0, 3600.0, "s", lo_open=True), default=5.0,
+    p.add_argument("--timeout", type=_number(0.01, 600.0, "s"), default=5.0,
                    metavar="S",
                    help="lockstep: wall seconds to wait for each ECU answer")
-    p.add_argument("--duration", type=_number(0.0, MAX_DURATION, "s", lo_open=True),
+    p.add_argument("--duration", type=_number(MIN_DURATION, MAX_DURATION, "s"),
                    metavar="S", help="override the duration (s, at most 3600; the same on "
                                      "every transport)")
     p.add_argument("--out", metavar="DIR",
@@ -280,6 +280,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except (LayoutError, UsageError, FileExistsError, OutputError) as exc:
         print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)  # one line
+        return 2
+    except OSError as exc:  # the machine's: disk full, a name too long, stdout on /dev/full
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        print(f"error: {exc.strerror or type(exc).__name__}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted: the bag so far is closed and readable", file=sys.stderr)
@@ -501,7 +505,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise KeyboardInterrupt  # unwinds through the recorder's close() (direct transport;
         # the ROS transports install their own flag-setting handlers while they run)
 
-    signal.signal(signal.SIGTERM, on_sigterm)
+    for sig in (signal.SIGTERM, signal.SIGINT):  # SIGINT too: a background job ignores it
+        signal.signal(sig, on_sigterm)
+    _check_run_options(args)
     scenario = load_scenario(args.scenario)
     layout = args.layout or scenario.layout
     if layout is not None:
@@ -520,6 +526,23 @@ def cmd_run(args: argparse.Namespace) -> int:
             from awd_plant.ros.recorder import release_claim  # noqa: PLC0415
 
             release_claim(out)  # nothing recorded: no empty directory left behind
+
+
+def _check_run_options(args: argparse.Namespace) -> None:
+    """What the options of ``awd run`` say together: one meaning each, or refused."""
+    if args.no_bag and args.out is not None:
+        raise UsageError("--out and --no-bag contradict each other: give one")
+    if args.out is not None and (not args.out.strip() or any(
+            ord(c) < 32 or ord(c) == 127 for c in args.out)):
+        raise UsageError(f"--out {args.out!r}: expected a folder name without control "
+                         f"characters")
+    names = [name for name, _ in args.command]
+    if args.command and args.ecu != "fixed":
+        raise UsageError(f"--command is what the fixed ECU commands: give --ecu fixed "
+                         f"(the {args.ecu} ECU decides its own commands)")
+    if len(set(names)) < len(names):
+        twice = sorted({n for n in names if names.count(n) > 1})
+        raise UsageError(f"--command {', '.join(twice)}: given more than once")
 
 
 def _claim_bag(args: argparse.Namespace, scenario: str, layout: str | None) -> Path:

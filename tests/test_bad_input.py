@@ -203,7 +203,7 @@ def _edited(tmp_path, relative: str, edit: Callable[[dict], None]) -> Path:
     ("scenario", "scenarios/mu_transition.yaml", lambda d: d.update(duration=1e308),
      "field 'duration'"),
     ("scenario", "scenarios/mu_transition.yaml", lambda d: d.update(duration=3601),
-     "field 'duration': expected a value in (0, 3600] s"),
+     "field 'duration': expected a value in [0.01, 3600] s"),
     ("scenario", "scenarios/mu_transition.yaml", lambda d: d["driver"].update(neutral="yes"),
      "element 'driver': field 'neutral': expected true or false"),
     ("surfaces", "surfaces.yaml", lambda d: d["dry"]["longitudinal"].update(B=NAN),
@@ -246,3 +246,29 @@ def test_a_mode_value_of_1_is_one_unit_not_on(tmp_path):
     path = _edited(tmp_path, "drivelines/chain_tc.yaml",
                    lambda d: d["modes"]["AWD"].update(CL=1))
     assert load_layout(path).modes["AWD"]["CL"] == 1.0
+
+
+@pytest.mark.parametrize("reader", ["plant", "ecu"])
+def test_an_endless_file_and_a_repeated_key_are_refused_in_one_line(tmp_path, reader):
+    """/dev/zero has no size to check first: the readers read at most their limit + 1 byte
+    (before: all 24 GB of memory); a key given twice is refused (PyYAML keeps the last one
+    silently: a second `dry:` in surfaces.yaml ran "dry" on the wet coefficients)."""
+    from awd_ecu.control.clutch_pack import ClutchPackError  # noqa: PLC0415
+    from awd_ecu.control.clutch_pack import read_yaml as ecu_read_yaml  # noqa: PLC0415
+    from awd_plant.physics.yaml_io import ConfigError, read_yaml  # noqa: PLC0415
+
+    read, error = (read_yaml, ConfigError) if reader == "plant" else (ecu_read_yaml,
+                                                                      ClutchPackError)
+    with pytest.raises(error, match="expected a YAML file of at most 1000000 bytes"):
+        read(Path("/dev/zero"))
+    twice = tmp_path / "twice.yaml"
+    twice.write_text("dry: {mu: 1.0}\nwet: {mu: 0.7, nested: {a: 1, a: 2}}\n")
+    with pytest.raises(error, match=r"line 2, column \d+: the key 'a' is repeated"):
+        read(twice)
+    twice.write_text("dry: 1\ndry: 2\n")
+    with pytest.raises(error, match="the key 'dry' is repeated") as info:
+        read(twice)
+    assert len(str(info.value).splitlines()) == 1
+    merged = tmp_path / "merge.yaml"  # merge keys are not repeats
+    merged.write_text("a: &x {p: 1}\nb: {<<: *x, q: 2}\n")
+    assert read(merged) == {"a": {"p": 1}, "b": {"p": 1, "q": 2}}

@@ -152,11 +152,11 @@ def _refused(capsys, argv: list[str]) -> str:
 
 
 @pytest.mark.parametrize("transport", ["direct", "lockstep", "realtime"])
-@pytest.mark.parametrize("value", ["0", "inf", "nan", "1e308", "-1", "3601", "soon"])
+@pytest.mark.parametrize("value", ["0", "0.005", "inf", "nan", "1e308", "-1", "3601", "soon"])
 def test_duration_means_the_same_on_every_transport(capsys, transport, value):
     err = _refused(capsys, ["run", "launch", "--transport", transport, "--no-bag",
                             "--duration", value])
-    assert "--duration: expected a finite number in (0, 3600] s" in err
+    assert "--duration: expected a finite number in [0.01, 3600] s" in err
 
 
 @pytest.mark.parametrize("transport", ["direct", "lockstep", "realtime"])
@@ -182,9 +182,28 @@ def test_commands_are_checked_before_the_run_on_every_transport(capsys, transpor
     (["rig", "open_real", "--sweep-torque", "0:inf:3"], "--sweep-torque: expected a finite"),
     (["rig", "haldex", "--command", "haldex=nan"], "actuator 'haldex' of layout 'haldex': "
                                                    "expected a value in [0, 3e+06] Pa"),
-    (["replay", "bag", "--rate", "0"], "--rate: expected a finite number in (0, 1000]"),
+    (["replay", "bag", "--rate", "0"], "--rate: expected a finite number in [0.001, 1000]"),
+    (["replay", "bag", "--rate", "1e-300"], "--rate: expected a finite number in [0.001, 1000]"),
     (["regress", "bag", "--tolerance", "nan"], "--tolerance: expected a finite number"),
-    (["run", "launch", "--timeout", "-1"], "--timeout: expected a finite number in (0, 3600]"),
+    (["run", "launch", "--timeout", "-1"], "--timeout: expected a finite number in [0.01, 600]"),
+    (["run", "launch", "--timeout", "1000"], "--timeout: expected a finite number in [0.01, 600]"),
+    (["run", "launch", "--duration", "1e-9"], "--duration: expected a finite number in [0.01, "),
 ])
 def test_numeric_options_are_finite_and_in_range(capsys, argv, words):
     assert words in _refused(capsys, argv)
+
+
+@pytest.mark.parametrize(("options", "words"), [
+    (["--no-bag", "--out", "x"], "--out and --no-bag contradict each other"),
+    (["--out", ""], "--out '': expected a folder name without control characters"),
+    (["--out", "bad\nname"], "expected a folder name without control characters"),
+    (["--ecu", "passive", "--command", "haldex=1e5"], "--command is what the fixed ECU commands"),
+    (["--ecu", "fixed", "--command", "haldex=1e5", "--command", "haldex=2e5"],
+     "--command haldex: given more than once"),
+])
+def test_run_options_that_contradict_each_other_are_refused(capsys, tmp_path, monkeypatch,
+                                                            options, words):
+    monkeypatch.chdir(tmp_path)
+    assert words in _refused(capsys, ["run", "launch", "--layout", "haldex", "--transport",
+                                      "direct", "--duration", "0.05", *options])
+    assert list(tmp_path.iterdir()) == []  # nothing written

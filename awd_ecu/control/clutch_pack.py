@@ -92,15 +92,28 @@ class _BoundedLoader(yaml.SafeLoader):
             self.sizes[event.anchor] = self.nodes - start
         return node
 
+    def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+        """A mapping; a repeated key is refused (YAML forbids it; PyYAML keeps the last)."""
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            if key is not None and key != "<<":
+                if key in seen:
+                    raise yaml.MarkedYAMLError(problem=f"the key {key!r} is repeated",
+                                               problem_mark=key_node.start_mark)
+                seen.add(key)
+        return super().construct_mapping(node, deep)
+
 
 def read_yaml(path: Path) -> Any:
     """The document in the file ``path``: safe subset, aliases bounded, UTF-8, at most
     :data:`MAX_BYTES`; every failure a ValueError of one line naming the file."""
     try:
-        raw = path.read_bytes() if path.stat().st_size <= MAX_BYTES else None
+        with path.open("rb") as f:  # never more than the limit: /dev/zero has no size
+            raw = f.read(MAX_BYTES + 1)
     except OSError as exc:
         raise ClutchPackError(f"{path}: cannot read: {exc.strerror}") from None
-    if raw is None:
+    if len(raw) > MAX_BYTES:
         raise ClutchPackError(f"{path}: expected a YAML file of at most {MAX_BYTES} bytes")
     try:
         return yaml.load(raw.decode("utf-8"), Loader=_BoundedLoader)

@@ -44,9 +44,12 @@ class YamlLimitError(yaml.YAMLError):
 
 def expanded_size(text: str, limit: int = MAX_NODES) -> int:
     """The number of nodes ``text`` holds with every alias expanded (from the parser's
-    events, without building anything); YamlLimitError once it passes ``limit``."""
+    events, without building anything); YamlLimitError once it passes ``limit``, and
+    yaml.YAMLError for a mapping that repeats a key (YAML forbids it; PyYAML would keep the
+    last one silently)."""
     sizes: dict[str, int] = {}  # anchor → the size of its node
-    stack: list[list[Any]] = []  # open collections: [anchor, size so far]
+    # open collections: [anchor, size so far, the keys seen (None: a sequence), next is a key]
+    stack: list[list[Any]] = []
     total = 0
 
     def add(size: int, anchor: str | None) -> None:
@@ -55,20 +58,28 @@ def expanded_size(text: str, limit: int = MAX_NODES) -> int:
             sizes[anchor] = size
         if stack:
             stack[-1][1] += size
+            if stack[-1][2] is not None:
+                stack[-1][3] = not stack[-1][3]  # a key is followed by its value
         else:
             total += size
-        if total + sum(s for _, s in stack) > limit:
+        if total + sum(s[1] for s in stack) > limit:
             raise YamlLimitError(f"more than {limit} nodes once its aliases are expanded")
 
     for event in yaml.parse(text, Loader=_LOADER):
         if isinstance(event, yaml.AliasEvent):
             add(sizes.get(event.anchor, 1), None)
         elif isinstance(event, yaml.ScalarEvent):
+            if stack and stack[-1][2] is not None and stack[-1][3] and event.value != "<<":
+                if event.value in stack[-1][2]:
+                    raise yaml.MarkedYAMLError(problem=f"the key {event.value!r} is repeated",
+                                               problem_mark=event.start_mark)
+                stack[-1][2].add(event.value)
             add(1, event.anchor)
         elif isinstance(event, yaml.MappingStartEvent | yaml.SequenceStartEvent):
-            stack.append([event.anchor, 1])
+            keys = set() if isinstance(event, yaml.MappingStartEvent) else None
+            stack.append([event.anchor, 1, keys, True])
         elif isinstance(event, yaml.MappingEndEvent | yaml.SequenceEndEvent):
-            anchor, size = stack.pop()
+            anchor, size, _, _ = stack.pop()
             add(size, anchor)
     return total
 
@@ -84,12 +95,12 @@ def read_yaml(path: str | Path) -> Any:
     not YAML, an alias bomb) a one-line :class:`ConfigError` naming the file."""
     path = Path(path)
     try:
-        if path.stat().st_size > MAX_BYTES:
-            raise ConfigError(str(path), f"expected a YAML file of at most {MAX_BYTES} bytes, "
-                                         f"got {path.stat().st_size}")
-        raw = path.read_bytes()
+        with path.open("rb") as f:  # never more than the limit: /dev/zero has no size
+            raw = f.read(MAX_BYTES + 1)
     except OSError as exc:
         raise ConfigError(str(path), f"cannot read: {exc.strerror}") from None
+    if len(raw) > MAX_BYTES:
+        raise ConfigError(str(path), f"expected a YAML file of at most {MAX_BYTES} bytes")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

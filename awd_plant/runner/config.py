@@ -404,6 +404,7 @@ def _controller(d: Fields, key: str, context: str, cls: type, ranges: Ranges) ->
 
 
 MAX_DURATION = 3600.0  # s: the longest run, on every transport (a scenario's or --duration)
+MIN_DURATION = 0.01  # s: the shortest, one control period (a run that records a frame)
 
 
 def _commands(f: Fields) -> dict[str, float]:
@@ -436,7 +437,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         name=f.text("name", path.stem),
         description=f.text("description", ""),
         file=str(path),
-        duration=f.number("duration", u.TIME, lo=0.0, lo_open=True, hi=MAX_DURATION),
+        duration=f.number("duration", u.TIME, lo=MIN_DURATION, hi=MAX_DURATION),
         vehicle=f.text("vehicle", "thesis"),
         layout=layout,
         road=_road(f, surfaces),
