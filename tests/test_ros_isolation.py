@@ -125,12 +125,13 @@ def test_a_foreign_publishers_commands_are_refused_reported_and_change_nothing(
     Each refusal is on /diagnostics and counted in the run summary."""
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # another participant
     with reserved_domain() as domain:
-        attacker = _Attacker(domain)
-        try:
-            kpis = run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.5,
-                                out=tmp_path / "attacked", transport=transport, domain=domain)
-        finally:
-            attacker.close()
+        pass  # a free domain, which the run reserves again (the intruder takes no lock)
+    attacker = _Attacker(domain)
+    try:
+        kpis = run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.5,
+                            out=tmp_path / "attacked", transport=transport, domain=domain)
+    finally:
+        attacker.close()
     assert attacker.sent > 0
     assert kpis["foreign_messages"] > 0
     assert kpis["refused_commands"] == kpis["foreign_messages"]  # the ECU's were all in range
@@ -189,3 +190,13 @@ def test_a_sensor_message_late_for_an_answered_frame_is_dropped_by_the_ecu(monke
     kpis = run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=0.5)
     assert ecus[0].late == 1
     assert kpis["foreign_messages"] == 0 and kpis["frames"] == 50
+
+
+def test_a_domain_held_by_a_run_is_refused_to_a_second_one():
+    """``--domain N`` on purpose: while one run holds N, another run asking for N is refused
+    (before: both ran on it and the first's bag held the second's frames)."""
+    with reserved_domain() as domain, pytest.raises(ValueError, match=(
+            f"domain {domain}: another awd run holds it now")):
+        run_lockstep("coast_down", duration=0.1, domain=domain)
+    kpis = run_lockstep("coast_down", duration=0.1, domain=domain)  # released: free again
+    assert kpis["domain"] == domain and kpis["frames"] == 10

@@ -95,6 +95,9 @@ def test_plant_times_out_when_the_ecu_dies_mid_run(env):
             "    actuator_max: [4.0e+6]\n    fixed_values: [1.0e+12]\n",
      "ecu: parameter 'fixed_values': haldex = 1000000000000.0: expected NaN (none) or a value "
      "in [0, 4e+06]"),
+    ("ecu", "ecu:\n  ros__parameters:\n    strategy: fixed\n    fixed_values: [1.0e+12]\n",
+     "ecu: parameter 'fixed_values': expected one entry per actuator_names entry (NaN: none), "
+     "got 1 for 0"),
 ])
 def test_a_bad_parameter_file_stops_the_node_with_one_line(env, tmp_path, node, text,
                                                           expected):

@@ -98,6 +98,10 @@ class EcuNode(Node):
                 raise EcuParameterError(f"actuator '{name}': expected kind pressure|torque and "
                                         f"finite min < max within ±{_LIMIT:g}, got {kind!r} "
                                         f"[{a}, {b}]")
+        if strategy == "fixed" and len(fixed) != len(names) and (names or list(fixed) != [0.0]):
+            raise EcuParameterError(f"parameter 'fixed_values': expected one entry per "
+                                    f"actuator_names entry (NaN: none), got {len(fixed)} for "
+                                    f"{len(names)}")
         actuators = {n: (k, float(a), float(b)) for n, k, a, b in zip(names, kinds, lo, hi,
                                                                        strict=False)}
         commands = ({n: v for n, v in zip(names, fixed, strict=False) if not math.isnan(v)}

@@ -8,7 +8,8 @@ ends, however it ends (no stale reservations after a SIGKILL). The ids are tried
 to 1 (101 is the highest id whose Fast DDS ports stay below Linux's ephemeral port range), so
 the low ids that people pick by hand are taken last, and the environment's ``ROS_DOMAIN_ID``
 (the user's own nodes) is never taken. A user who wants to watch a run with their own tools
-names the domain (``awd run --domain N``): then nothing is reserved.
+names the domain (``awd run --domain N``): it is reserved the same way, so a second run on it
+is refused rather than mixed into the first.
 """
 
 from __future__ import annotations
@@ -37,31 +38,40 @@ def lock_dir() -> Path:
 
 @contextlib.contextmanager
 def reserved_domain(explicit: int | None = None) -> Iterator[int]:
-    """Yield a domain id that no other ``awd run`` on this machine holds while the block runs;
-    ``explicit``: use that id as it is (the user chose to share it)."""
-    if explicit is not None:
-        if not 0 <= explicit <= 232:
-            raise ValueError(f"domain {explicit}: expected a ROS domain id in [0, 232]")
-        yield explicit
-        return
+    """Yield a domain id that no other ``awd run`` on this machine holds while the block runs:
+    the first free one, or ``explicit`` (the user's choice, to watch the run with their own
+    nodes — refused while another run holds it, so two runs never share a domain)."""
+    if explicit is not None and not 0 <= explicit <= 232:
+        raise ValueError(f"domain {explicit}: expected a ROS domain id in [0, 232]")
     taken = os.environ.get("ROS_DOMAIN_ID", "0").strip()
     folder = lock_dir()
-    for domain in range(HIGHEST, 0, -1):
-        if str(domain) == taken:
-            continue
-        try:
-            fd = os.open(folder / f"{domain}.lock", os.O_RDWR | os.O_CREAT, 0o666)
-        except OSError:
-            continue  # another user's lock file we may not open: that id is theirs
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
+    candidates = [explicit] if explicit is not None else [
+        d for d in range(HIGHEST, 0, -1) if str(d) != taken]
+    for domain in candidates:
+        fd = _lock(folder / f"{domain}.lock")
+        if fd is None:
             continue
         try:
             yield domain
         finally:
             os.close(fd)  # releases the lock
         return
+    if explicit is not None:
+        raise ValueError(f"domain {explicit}: another awd run holds it now (locks in {folder})")
     raise RuntimeError(f"no free ROS domain: ids 1…{HIGHEST} are all held by other runs "
                        f"(locks in {folder})")
+
+
+def _lock(path: Path) -> int | None:
+    """An open descriptor holding the exclusive lock on ``path``, or None: held elsewhere
+    (or another user's file we may not open)."""
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return None
+    return fd

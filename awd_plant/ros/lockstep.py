@@ -65,6 +65,9 @@ def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float],
                 for a in acts] or [0.0])]
 
 
+_REAP_WAIT = 0.2  # s a terminated ECU process is given before it is killed
+
+
 def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | None = None,
                  ecu: str = "passive", commands: dict[str, float] | None = None,
                  duration: float | None = None, out: Path | None = None,
@@ -162,7 +165,7 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
             else:
                 drive_realtime(executor, plant, progress)
         except (LockstepTimeoutError, KeyboardInterrupt):
-            _flush(executor, 0.3)  # let the recorder take the last frames and the diagnostic
+            _flush(executor, 0.1)  # let the recorder take the last frames and the diagnostic
             raise
         plant.closed = True  # the summary counts what came during the run, all recorded
         if recorder is not None:
@@ -180,6 +183,8 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
                 "bag": str(out) if out is not None else None,
                 "energy": plant.car.energy().summary()}
     finally:
+        if ecu_process is not None:
+            ecu_process.terminate()  # first: its shutdown overlaps ours
         if recorder is not None:
             recorder.close()
         for node in nodes:
@@ -188,8 +193,16 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         if ecu_process is not None:
-            ecu_process.terminate()
-            ecu_process.wait(timeout=30)
+            _reap(ecu_process)
+
+
+def _reap(process: subprocess.Popen) -> None:
+    """Wait briefly for a terminated child, then kill it: an exit stays within a second."""
+    try:
+        process.wait(timeout=_REAP_WAIT)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
 
 
 def _flush(executor: Executor, seconds: float) -> None:
