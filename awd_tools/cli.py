@@ -467,8 +467,13 @@ def cmd_replay(args: argparse.Namespace) -> int:
             print(f"\rreplay: {t:7.2f} / {total:.2f} s", end="", file=sys.stderr, flush=True)
 
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    try:
+        rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # rclpy's RCLError: e.g. ROS_DOMAIN_ID=abc
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        raise UsageError(f"ROS 2 could not start (check ROS_DOMAIN_ID and the ROS_* "
+                         f"environment): {lines[0] if lines else type(exc).__name__}") from None
     previous = catch_signals()
-    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     try:
         sent = replay(args.bag, rate=args.rate, topics=args.topics, progress=progress,
                       warning=lambda text: _warn(args.bag, text))

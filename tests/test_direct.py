@@ -122,7 +122,7 @@ def test_missing_vehicle_field(tmp_path):
 
 @pytest.mark.parametrize(("change", "field", "words"), [
     ({"road": {"default": "lava"}}, "default", "unknown surface 'lava'"),
-    ({"duration": -1}, "duration", "expected a value in (0"),
+    ({"duration": -1}, "duration", "expected a value in [0.01, 3600] s"),
     ({"layout": "nope"}, "layout", "unknown layout"),
     ({"colour": "red"}, "colour", "unknown key"),
     ({"driver": {"throttle": 2.0}}, "throttle", "expected values in [0, 1]"),
