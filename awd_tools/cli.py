@@ -281,21 +281,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (LayoutError, UsageError, FileExistsError, OutputError) as exc:
         print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)  # one line
         return 2
+    except BrokenPipeError:  # the reader went away (`awd scenarios | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as exc:  # the machine's: disk full, a name too long, stdout on /dev/full
         where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
         print(f"error: {exc.strerror or type(exc).__name__}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("interrupted: the bag so far is closed and readable", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # the reader went away (`awd scenarios | head`): stop quietly
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
+        return _interrupted(args)
     except Exception as exc:
         if type(exc).__name__ == "ExternalShutdownException":  # rclpy on SIGINT/SIGTERM
-            print("interrupted: the bag so far is closed and readable", file=sys.stderr)
-            return 130
+            return _interrupted(args)
         raise
+
+
+def _interrupted(args: argparse.Namespace) -> int:
+    recording = args.func is cmd_run and not args.no_bag
+    print("interrupted" + (": the bag so far is closed and readable" if recording else ""),
+          file=sys.stderr)
+    return 130
 
 
 def cmd_layouts(args: argparse.Namespace) -> int:

@@ -207,3 +207,19 @@ def test_run_options_that_contradict_each_other_are_refused(capsys, tmp_path, mo
     assert words in _refused(capsys, ["run", "launch", "--layout", "haldex", "--transport",
                                       "direct", "--duration", "0.05", *options])
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_a_reader_that_goes_away_ends_the_listing_quietly():
+    """`awd rig ... --json | head -c 1` (80 kB, more than the pipe holds): the broken pipe is
+    no error (a BrokenPipeError is an OSError: the machine-error line must not catch it
+    first)."""
+    import subprocess  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    awd = Path(sys.executable).parent / "awd"
+    proc = subprocess.run(f"'{awd}' rig open_real --sweep-torque 1:400:200 --json | "
+                          "head -c 1 > /dev/null; "
+                          "echo ${PIPESTATUS[0]}", shell=True, executable="/bin/bash",
+                          capture_output=True, text=True, timeout=60, check=False)
+    assert proc.stdout.strip() == "0" and proc.stderr == "", proc.stderr
