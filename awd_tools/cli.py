@@ -462,7 +462,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     import rclpy  # noqa: PLC0415
     from rclpy.signals import SignalHandlerOptions  # noqa: PLC0415
 
-    from awd_plant.ros.executor import catch_signals  # noqa: PLC0415
+    from awd_plant.ros.executor import catch_signals, init_error  # noqa: PLC0415
 
     from .bags.info import BagError  # noqa: PLC0415
     from .bags.replay import replay  # noqa: PLC0415
@@ -475,9 +475,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     try:
         rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # rclpy's RCLError: e.g. ROS_DOMAIN_ID=abc
-        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
         raise UsageError(f"ROS 2 could not start (check ROS_DOMAIN_ID and the ROS_* "
-                         f"environment): {lines[0] if lines else type(exc).__name__}") from None
+                         f"environment): {init_error(exc)}") from None
     previous = catch_signals()
     try:
         sent = replay(args.bag, rate=args.rate, topics=args.topics, progress=progress,

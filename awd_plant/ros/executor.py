@@ -50,6 +50,13 @@ def events_executor(context: Context | None = None) -> EventsExecutor:
         sys.stderr = saved
 
 
+def init_error(exc: Exception) -> str:
+    """The first line of rclpy's start-up error (an RCLError quoting a malformed --ros-args,
+    params file or ROS_* variable over several lines), for a one-line refusal."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    return lines[0] if lines else type(exc).__name__
+
+
 class LockstepTimeoutError(RuntimeError):
     """The ECU did not answer a frame in time."""
 

@@ -66,6 +66,7 @@ from .executor import (
     check_interrupted,
     drive_lockstep,
     events_executor,
+    init_error,
 )
 from .messages import command_value, plant_diagnostics
 from .topics import MESSAGE_TYPES, QOS
@@ -313,8 +314,7 @@ def main(argv: list[str] | None = None) -> int:
         rclpy.init(args=sys.argv if argv is None else argv,
                    signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # a malformed --ros-args or params file: rclpy's RCLError
-        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
-        print(f"plant: the ROS arguments or parameter file: {lines[0] if lines else exc!r}",
+        print(f"plant: the ROS arguments or parameter file: {init_error(exc)}",
               file=sys.stderr)
         return 2
     catch_signals()
