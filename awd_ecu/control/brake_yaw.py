@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 from .calibration import load_calibration
 from .estimation import Estimator, G, VehicleModel
@@ -67,6 +68,7 @@ class BrakeYawStrategy:
     car: VehicleModel = field(default_factory=VehicleModel)
     period: float = 0.01
     name: str = "brake_yaw"
+    ranges: ClassVar = RANGES
 
     def __post_init__(self) -> None:
         missing = [w for w in WHEELS if f"{BRAKE_PREFIX}{w}" not in self.actuators]

@@ -16,13 +16,18 @@ and within the field's range. A bad table fails naming the file, the table and t
 A field may also be a :class:`~awd_ecu.control.clutch_pack.ClutchPack`, written
 ``{layout: <driveline file, relative to the calibration>, element: <clutch>}``: the ECU's
 model of the pack it commands is read from the plant's own layout file.
+
+The scalar fields of a loaded calibration may be changed at run time (the ECU node's
+``calibration.<field>`` parameters): :func:`scalar_fields` lists them with their ranges,
+:func:`retuned` gives a new calibration with some of them changed, each checked by the same
+rule as the file's fields. Tables and packs are changed by editing the file only.
 """
 
 from __future__ import annotations
 
 import math
 from bisect import bisect_right
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from itertools import pairwise
 from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
@@ -73,7 +78,7 @@ class CalibrationError(ValueError):
     expected>`` (the file's own problems, unreadable or not YAML, with no field)."""
 
     def __init__(self, source: str, field: str | None, message: str) -> None:
-        self.source, self.field = source, field
+        self.source, self.field, self.detail = source, field, " ".join(message.split())
         where = f"{source}: field '{field}'" if field is not None else source
         super().__init__(f"{where}: {' '.join(message.split())}")
 
@@ -110,6 +115,29 @@ def load_calibration(cls: type[T], path: str | Path,
         else:
             values[name] = where.number(value, name)
     return cls(**values)
+
+
+def scalar_fields(calibration: Any, ranges: dict[str, tuple[float, float]]
+                  ) -> dict[str, tuple[float, float, float]]:
+    """{field: (value, min, max)} for each number of ``calibration`` (a loaded dataclass),
+    in field order; tables and packs are left out."""
+    kinds = get_type_hints(type(calibration))
+    return {f.name: (getattr(calibration, f.name), *ranges[f.name])
+            for f in fields(calibration) if kinds[f.name] is float}
+
+
+def retuned(calibration: T, ranges: dict[str, tuple[float, float]], changes: dict[str, object],
+            source: str) -> T:
+    """``calibration`` with the scalar fields ``changes`` names set, each checked as a field
+    of the file is (a CalibrationError names ``source`` and the field)."""
+    known = scalar_fields(calibration, ranges)
+    values = {}
+    for name, value in changes.items():
+        if name not in known:
+            raise CalibrationError(source, name, f"unknown or not a number: expected one of "
+                                                 f"{', '.join(known)}")
+        values[name] = _Where(source, name, ranges[name]).number(value, name)
+    return replace(calibration, **values)  # type: ignore[type-var]
 
 
 def _finite(value: object) -> float | None:

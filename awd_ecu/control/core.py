@@ -10,6 +10,16 @@ A frame whose stamp is out of order (safety.py: backwards, repeated, from the fu
 finite) is used for nothing — not conditioned, not stepped, its messages not kept as the
 topics' last ones — and answered with the last commands scaled by the monitor's ramping
 factor (E111).
+
+A frame stamped more than :data:`RESTART_JUMP` before the last accepted one is a restart of
+the plant's clock (a new run, a bag replayed again), not a late frame: the core starts again
+as new — estimates, controller states, filters, the safety monitor, the diagnostic timing and
+the fault log — keeping its calibration (and the clutch packs' temperatures unless
+``reset_thermal``), so a replayed run is answered exactly as the first time.
+
+The scalar calibration fields and the fixed strategy's commands can be changed while it runs
+(:meth:`EcuCore.retune`): checked at once by the calibration's own rules, applied from the
+next frame, and recorded (:meth:`EcuCore.take_retunes`) with the sim time they apply from.
 """
 
 from __future__ import annotations
@@ -18,11 +28,41 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from .calibration import CalibrationError, retuned, scalar_fields
+from .fault_log import FaultLog
 from .frame import REQUIRED, SensorFrame, frame_from_messages
 from .plausibility import InputConditioner
 from .registry import make_strategy
 from .safety import CODES, SafetyMonitor
-from .strategy import ActuatorRange, Strategy
+from .strategy import ActuatorRange, FixedStrategy, Strategy
+
+# s: a stamp this far behind the last accepted one is a restarted clock (chosen: as far back
+# as the monitor's max_step looks ahead, longer than any late message the node passes on —
+# it drops those of the last 64 frames it answered, 0.64 s at 10 ms)
+RESTART_JUMP = 1.0
+CALIBRATION, FIXED = "calibration.", "fixed_values."
+
+
+@dataclass(frozen=True)
+class Tunable:
+    """A number of the ECU's configuration by its parameter name: its value and range;
+    ``live``: it may change while the ECU runs (else it describes the hardware)."""
+
+    value: float
+    minimum: float
+    maximum: float
+    live: bool = True
+
+
+@dataclass(frozen=True)
+class Retune:
+    """An accepted change of ``name`` from ``old`` to ``new``, applied from the frame at
+    ``stamp`` (s of sim time)."""
+
+    name: str
+    old: float
+    new: float
+    stamp: float
 
 
 @dataclass(frozen=True)
@@ -39,17 +79,140 @@ class EcuCore:
 
     def __init__(self, strategy: str, actuators: dict[str, tuple[str, float, float]],
                  commands: dict[str, float] | None = None,
-                 calibration: str | None = None) -> None:
+                 calibration: str | None = None, reset_thermal: bool = False) -> None:
         self.ranges = {name: ActuatorRange(name, kind, lo, hi)
                        for name, (kind, lo, hi) in actuators.items()}
         self.strategy: Strategy = make_strategy(strategy, self.ranges, commands, calibration)
+        self.reset_thermal = reset_thermal
         self.monitor = SafetyMonitor()
         self.conditioner = InputConditioner()
+        self.restarts = 0
+        self._pending: dict[str, Any] = {}  # accepted changes for the next frame
+        self._retunes: list[Retune] = []  # applied, not yet taken
+        self._notes: list[tuple[int, str]] = []  # log lines not yet taken (notices)
+        self._start()
+
+    def _start(self) -> None:
+        """The state of a new run (at construction and on a restarted clock)."""
         self.last: dict[str, float] = {}
         self._commands: dict[str, float] | None = None  # the strategy's last, unscaled
         self._last_msgs: dict[str, Any] = {}
         self._last_diagnostic = -math.inf
         self._diagnosed_faults: set[str] = set()
+        self._fault_log = FaultLog()
+
+    def restart(self, stamp: float) -> None:
+        """Start again as new before the frame at ``stamp`` (module docstring)."""
+        last = self.monitor.last_stamp
+        self.strategy.reset()
+        thermal = getattr(self.strategy, "thermal", None)
+        if self.reset_thermal and thermal is not None:
+            thermal.reset()
+        m = self.monitor
+        self.monitor = SafetyMonitor(timeout=m.timeout, ramp=m.ramp, max_step=m.max_step)
+        self.conditioner.reset()
+        self._start()
+        self.restarts += 1
+        kept = "reset" if self.reset_thermal or thermal is None else "kept"
+        self._notes.append((1, f"sim time jumped back from {last:.3f} s to {stamp:.3f} s: the "
+                               f"plant restarted; the ECU starts again (clutch temperatures "
+                               f"{kept})"))
+
+    def _restarted(self, stamp: float) -> bool:
+        last = self.monitor.last_stamp
+        return last is not None and math.isfinite(stamp) and stamp < last - RESTART_JUMP
+
+    # --- run-time changes ----------------------------------------------------------------
+
+    def tunables(self) -> dict[str, Tunable]:
+        """What :meth:`retune` takes, by parameter name: ``calibration.<field>`` for each
+        number of the strategy's calibration, ``fixed_values.<actuator>`` for the fixed
+        strategy's commands (NaN: none)."""
+        found: dict[str, Tunable] = {}
+        strategy: Any = self.strategy
+        if hasattr(strategy, "calibration") and hasattr(strategy, "ranges"):
+            fixed = getattr(strategy, "fixed_fields", ())
+            for name, (value, lo, hi) in scalar_fields(strategy.calibration,
+                                                       strategy.ranges).items():
+                found[CALIBRATION + name] = Tunable(value, lo, hi, name not in fixed)
+        if isinstance(strategy, FixedStrategy):
+            for name, r in self.ranges.items():
+                found[FIXED + name] = Tunable(strategy.commands.get(name, math.nan),
+                                              r.minimum, r.maximum)
+        return found
+
+    def retune(self, changes: dict[str, float]) -> None:
+        """Accept ``changes`` {parameter name: value} for the next frame, all or none:
+        ValueError naming the parameter, what it expects and what it got."""
+        tunables = self.tunables()
+        pending = {**self._pending}
+        calibration = pending.get("calibration", getattr(self.strategy, "calibration", None))
+        fields = {}
+        for name, value in changes.items():
+            tunable = tunables.get(name)
+            if tunable is None or not tunable.live:
+                live = ", ".join(n for n, t in tunables.items() if t.live) or "none"
+                raise ValueError(f"parameter '{name}': cannot change while the ECU runs "
+                                 f"(expected one of {live})")
+            if name.startswith(FIXED):
+                x = float(value)
+                if not (math.isnan(x) or tunable.minimum <= x <= tunable.maximum):
+                    raise ValueError(f"parameter 'fixed_values': {name.removeprefix(FIXED)} = "
+                                     f"{x!r}: expected NaN (none) or a value in "
+                                     f"[{tunable.minimum:g}, {tunable.maximum:g}]")
+                pending.setdefault("fixed", {})[name.removeprefix(FIXED)] = x
+            else:
+                fields[name.removeprefix(CALIBRATION)] = value
+        if fields:
+            strategy: Any = self.strategy
+            try:
+                calibration = retuned(calibration, strategy.ranges, fields, "calibration")
+            except CalibrationError as exc:
+                raise ValueError(f"parameter '{CALIBRATION}{exc.field}': {exc.detail}"
+                                 ) from None
+            if hasattr(strategy, "check"):
+                strategy.check(calibration)
+            pending["calibration"] = calibration
+        self._pending = pending
+
+    def _apply_pending(self, t: float) -> None:
+        if not self._pending:
+            return
+        before = {n: x.value for n, x in self.tunables().items()}
+        strategy: Any = self.strategy
+        if "calibration" in self._pending:
+            new = self._pending["calibration"]
+            if hasattr(strategy, "recalibrate"):
+                strategy.recalibrate(new)
+            else:
+                strategy.calibration = new
+        if "fixed" in self._pending:
+            values = {n: v for n, v in strategy.commands.items()}
+            values.update(self._pending["fixed"])
+            strategy.set_commands({n: v for n, v in values.items() if not math.isnan(v)})
+        self._pending = {}
+        for name, x in self.tunables().items():
+            old = before[name]
+            if x.value != old and not (math.isnan(x.value) and math.isnan(old)):
+                self._retunes.append(Retune(name, old, x.value, t))
+                self._notes.append((0, f"parameter {name}: {old:g} -> {x.value:g} from "
+                                       f"t = {t:.3f} s"))
+
+    def take_retunes(self) -> list[Retune]:
+        """The changes applied since the last call, in order."""
+        taken, self._retunes = self._retunes, []
+        return taken
+
+    def notices(self, t: float) -> list[tuple[int, str]]:
+        """The log lines due after the answer at ``t`` (s): [(severity 0 info, 1 warn,
+        2 error, line)] — a restart, applied changes, and the faults and mode that changed,
+        rate-limited per code (fault_log.py)."""
+        states = {code: (self.monitor.severities.get(code, 0), f"{code} {why}")
+                  for code, why in self.monitor.faults.items()}
+        states["mode"] = (self.monitor.level, f"mode {self.mode}")
+        lines = [*self._notes, *self._fault_log.update(t, states)]
+        self._notes = []
+        return lines
 
     @property
     def status(self) -> dict[str, float]:
@@ -91,8 +254,11 @@ class EcuCore:
         each actuator's range. ``stamp``: the time of the answer when it differs from the
         frame's own (that of its wheel-speed message, older while that topic is stale)."""
         t = frame.stamp if stamp is None else stamp
+        if self._restarted(t):
+            self.restart(t)
         if not self.monitor.accepts(t):
             return self._rejected(t)
+        self._apply_pending(t)
         clean, checks = self.conditioner.condition(frame)
         self._commands = self.strategy.step(clean)
         # the strategy's own guards (estimator, thermal model), found in this step
@@ -119,6 +285,8 @@ class EcuCore:
         from ``msgs`` is taken from its last message and ages: the safety monitor ramps the
         commands to the safe state while any input is stale. Any objects with the ROS
         messages' fields will do (rclpy messages, or rosbags' when replaying a bag)."""
+        if self._restarted(stamp):
+            self.restart(stamp)
         if not self.monitor.accepts(stamp):
             return self._rejected(stamp)
         self._last_msgs.update(msgs)

@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 from .calibration import Map1D, Map2D, load_calibration
 from .clutch_pack import ClutchPack
@@ -87,6 +88,16 @@ RANGES = {
 }
 
 
+def _thermal_params(c: HangOnCalibration) -> ThermalParams:
+    """The pack's thermal model of calibration ``c`` (its three temperatures in order)."""
+    if not c.recover_temperature < c.derate_temperature < c.cutoff_temperature:
+        raise ValueError("calibration: expected recover_temperature < derate_temperature < "
+                         f"cutoff_temperature, got {c.recover_temperature:g}, "
+                         f"{c.derate_temperature:g}, {c.cutoff_temperature:g}")
+    return ThermalParams(c.thermal_capacity, c.thermal_resistance, c.ambient_temperature,
+                         c.derate_temperature, c.cutoff_temperature, c.recover_temperature)
+
+
 @dataclass
 class HangOnStrategy:
     actuators: dict[str, ActuatorRange]
@@ -94,19 +105,25 @@ class HangOnStrategy:
     car: VehicleModel = field(default_factory=VehicleModel)
     period: float = 0.01
     name: str = "haldex"
+    ranges: ClassVar = RANGES
+    # what the hardware is, not a tuning: which axle is driven and the coupling's gearing
+    fixed_fields: ClassVar = ("primary_front", "torque_ratio")
 
     def __post_init__(self) -> None:
         self.actuator = single_actuator(self.actuators, "pressure", self.name)
         self.estimator = Estimator(self.car, self.period)
-        c = self.calibration
-        if not c.recover_temperature < c.derate_temperature < c.cutoff_temperature:
-            raise ValueError("calibration: expected recover_temperature < derate_temperature < "
-                             f"cutoff_temperature, got {c.recover_temperature:g}, "
-                             f"{c.derate_temperature:g}, {c.cutoff_temperature:g}")
-        self.thermal = ClutchThermal(ThermalParams(
-            c.thermal_capacity, c.thermal_resistance, c.ambient_temperature,
-            c.derate_temperature, c.cutoff_temperature, c.recover_temperature))
+        self.thermal = ClutchThermal(_thermal_params(self.calibration))
         self.reset()
+
+    def recalibrate(self, calibration: HangOnCalibration) -> None:
+        """Use ``calibration`` from the next step on (checked first); the estimates, the
+        controller's state and the pack's temperature are kept."""
+        self.thermal.params = _thermal_params(calibration)
+        self.calibration = calibration
+
+    def check(self, calibration: HangOnCalibration) -> None:
+        """Raise ValueError unless ``calibration``'s fields agree with each other."""
+        _thermal_params(calibration)
 
     @classmethod
     def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path,

@@ -16,8 +16,8 @@ time; the clock, the topics' ages and the stale checks stay where the accepted f
 them, so a stamp from the future cannot make every later frame look fresh and a stream of
 out-of-order frames alone ramps to the safe state. A frame at exactly the last accepted stamp
 (a late duplicate) is E111 at WARN only: nothing ramps, the last commands are repeated.
-Limitation: a plant whose clock restarts needs its ECU restarted (its frames stay out of order,
-E111, the safe state).
+A stamp more than :data:`awd_ecu.control.core.RESTART_JUMP` before the last accepted one is
+no late frame but a restarted plant: the core starts again from scratch (core.py).
 """
 
 from __future__ import annotations
@@ -41,6 +41,7 @@ class SafetyMonitor:
     last_fresh: dict[str, float] = field(default_factory=dict)
     faults: dict[str, str] = field(default_factory=dict)  # code → description
     level: int = 0  # the highest active severity: 0 OK, 1 WARN, 2 ERROR
+    severities: dict[str, int] = field(default_factory=dict)  # code → its severity
     _last_stamp: float | None = None
     _nominal: float = 0.0  # the last accepted step between stamps, s
     _stale: Faults = field(default_factory=dict)  # the stale faults at the last accepted stamp
@@ -48,6 +49,11 @@ class SafetyMonitor:
     @property
     def mode(self) -> str:
         return MODES[self.level]
+
+    @property
+    def last_stamp(self) -> float | None:
+        """The stamp of the last accepted frame (s); None before the first."""
+        return self._last_stamp
 
     def accepts(self, stamp: float) -> bool:
         """Whether a frame at ``stamp`` (s) is in order: finite, later than the last
@@ -87,6 +93,7 @@ class SafetyMonitor:
     def _settle(self, found: Faults, h: float) -> float:
         """Set the active faults and level, and ramp the factor over h seconds."""
         self.faults = {code: why for code, (_, why) in sorted(found.items())}
+        self.severities = {code: severity for code, (severity, _) in sorted(found.items())}
         self.level = max((severity for severity, _ in found.values()), default=0)
         # the small excess makes a ramp of n equal periods land on exactly 0 (or 1) despite
         # rounding in the stamps: the safe state is a command of exactly zero

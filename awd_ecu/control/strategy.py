@@ -93,7 +93,12 @@ class FixedStrategy:
             raise ValueError(f"fixed strategy: unknown actuator {unknown[0]!r}: expected one "
                              f"of {', '.join(actuators) or '(none)'}")
         self.actuators = actuators
-        self.commands = {name: actuators[name].clamp(float(v)) for name, v in commands.items()}
+        self.set_commands(commands)
+
+    def set_commands(self, commands: dict[str, float]) -> None:
+        """Command these values from the next step on (an actuator left out: none)."""
+        self.commands = {name: self.actuators[name].clamp(float(v))
+                         for name, v in commands.items()}
 
     @classmethod
     def create(cls, name: str, actuators: dict[str, ActuatorRange],

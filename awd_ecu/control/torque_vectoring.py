@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 from .calibration import load_calibration
 from .estimation import Estimator, G, VehicleModel
@@ -65,6 +66,7 @@ class TorqueVectoringStrategy:
     car: VehicleModel = field(default_factory=VehicleModel)
     period: float = 0.01
     name: str = "torque_vectoring"
+    ranges: ClassVar = RANGES
 
     def __post_init__(self) -> None:
         self.actuator = single_actuator(self.actuators, "torque", self.name)

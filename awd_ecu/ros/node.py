@@ -4,7 +4,20 @@ Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descr
     strategy (one of the installed ``awd.strategies``, awd_ecu.control.registry), calibration
     (its YAML; '' = the strategy needs none), actuator_names / actuator_kinds (pressure | torque) /
     actuator_min / actuator_max (parallel arrays: what this ECU commands and the ranges),
-    fixed_values (the fixed strategy's commands, parallel to actuator_names; NaN: none).
+    fixed_values (the fixed strategy's commands, parallel to actuator_names; NaN: none),
+    reset_thermal_on_time_jump (bool), and ``calibration.<field>`` for each number of the
+    strategy's calibration (EcuCore.tunables, initialised from the file).
+A double parameter takes an integer too (``-p period:=1``, ``[0, 3000000]``), at start-up and
+when set. The calibration's numbers and ``fixed_values`` (fixed strategy) can be set while it
+runs (``ros2 param set``): checked by the calibration's own rules (a refusal names the range),
+applied from the next frame, and each change published on ``/diagnostics`` (status
+``awd_ecu/parameters``: parameter, old, new, applies_from) — there, not only on
+``/parameter_events``, because the bag records /diagnostics, stamped with sim time and the
+frame the change applies from, whereas a parameter event is stamped with the node's wall
+clock when it is set. Every other parameter is read-only: ``set`` is refused by rclpy
+("Trying to set a read-only parameter: strategy."). Fault, mode and restart changes are
+logged (so on /rosout): WARN faults warn, ERROR error, cleared info, at most one line per code
+per second of sim time (fault_log.py).
 It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
 same stamp and ``frame_id`` = "<strategy>:<number of commands>" (before it, the strategy's
@@ -33,16 +46,17 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
-from awd_ecu.control.core import EcuCore
+from awd_ecu.control.core import FIXED, EcuCore
 from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
 
@@ -79,7 +93,7 @@ class EcuNode(Node):
         lo = list(p("actuator_min", [0.0], "lower limits (Pa or N·m), per actuator"))
         hi = list(p("actuator_max", [0.0], "upper limits, per actuator"))
         fixed = list(p("fixed_values", [0.0], "the fixed strategy's commands, per actuator "
-                                              "(NaN: none)"))
+                                              "(NaN: none)", read_only=strategy != "fixed"))
         period = _in_range("period", p("period", 0.0, "0: answer each frame as it completes "
                                                       "(lockstep); > 0: answer the latest frame "
                                                       "on a wall-clock timer of this period in "
@@ -111,10 +125,16 @@ class EcuNode(Node):
             if not a <= value <= b:
                 raise EcuParameterError(f"parameter 'fixed_values': {name} = {value!r}: "
                                         f"expected NaN (none) or a value in [{a:g}, {b:g}]")
+        reset_thermal = p("reset_thermal_on_time_jump", False, "on a restart of the plant's "
+                                                               "clock, also the clutch "
+                                                               "temperatures")
         try:
-            self.core = EcuCore(strategy, actuators, commands, calibration or None)
+            self.core = EcuCore(strategy, actuators, commands, calibration or None,
+                                reset_thermal=reset_thermal)
         except ValueError as exc:
             raise EcuParameterError(f"parameter 'strategy': {exc}") from None
+        self._fixed_names = names if strategy == "fixed" else []
+        self._declare_tunables()
         self.pub = {n: self.create_publisher(
             WrenchStamped if k == "torque" else FluidPressure,
             f"/ecu/{n}/{'torque' if k == 'torque' else 'pressure'}", QOS)
@@ -137,21 +157,76 @@ class EcuNode(Node):
         self._latest: dict[str, Any] | None = None
         self._timer = self.create_timer(period, self._on_timer) if period > 0.0 else None
         self._watch = self.create_timer(0.005, self._on_watch)
+        self.add_pre_set_parameters_callback(self._as_declared)
+        self.add_on_set_parameters_callback(self._on_set)
 
-    def _param(self, name: str, default: Any, doc: str) -> Any:
-        """The parameter, of the default's type (a params file's wrong type or a malformed
-        value is refused naming it)."""
+    def _param(self, name: str, default: Any, doc: str, *, read_only: bool = True,
+               limits: tuple[float, float] | None = None) -> Any:
+        """The parameter, of the default's type (an integer for a double is taken as that
+        double; a params file's wrong type or a malformed value is refused naming it)."""
+        descriptor = ParameterDescriptor(description=doc, read_only=read_only)
+        if limits is not None:
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=limits[0], to_value=limits[1], step=0.0)]
         try:
-            value = self.declare_parameter(name, default,
-                                           ParameterDescriptor(description=doc)).value
-        except Exception as exc:  # rclpy raises its own types for a wrong type
+            # rclpy refuses an integer for a double: read the override untyped, convert it,
+            # and declare the typed parameter with the converted value
+            given = self.declare_parameter(name, default,
+                                           ParameterDescriptor(dynamic_typing=True)).value
+            self.undeclare_parameter(name)
+            value = self.declare_parameter(name, _numbers(given, default), descriptor,
+                                           ignore_override=True).value
+        except Exception as exc:  # rclpy raises its own types for a wrong type or range
             raise EcuParameterError(f"parameter '{name}': expected a {_kind(default)} "
-                                    f"({doc}): {exc}") from None
-        if isinstance(default, list) and any(isinstance(v, float) for v in default) and not (
-                isinstance(value, list | tuple) or hasattr(value, "tolist")):
-            raise EcuParameterError(f"parameter '{name}': expected a {_kind(default)}, "
-                                    f"got {value!r}")
+                                    f"({doc}): {_first_line(exc)}") from None
+        if Parameter.Type.from_parameter_value(_numbers(value, default)) != (
+                Parameter.Type.from_parameter_value(default)):
+            raise EcuParameterError(f"parameter '{name}': expected a {_kind(default)} "
+                                    f"({doc}), got {value!r}")
         return value
+
+    def _declare_tunables(self) -> None:
+        """``calibration.<field>`` per number of the calibration, read-only if it describes
+        the hardware (``fixed_values`` is declared with the others: settable with the fixed
+        strategy only)."""
+        given = {}
+        for name, tunable in self.core.tunables().items():
+            if not name.startswith(FIXED):
+                value = self._param(name, tunable.value, "the calibration file's value at "
+                                    "start-up", read_only=not tunable.live,
+                                    limits=(tunable.minimum, tunable.maximum))
+                if value != tunable.value:
+                    given[name] = value
+        try:  # -p calibration.kp:=80 at start-up: from the first frame, and recorded
+            self.core.retune(given)
+        except ValueError as exc:
+            raise EcuParameterError(str(exc)) from None
+
+    def _as_declared(self, parameters: list[Parameter]) -> list[Parameter]:
+        """A set's integers for double parameters, as doubles (before rclpy's type check)."""
+        return [Parameter(p.name, value=_numbers(p.value, self.get_parameter(p.name).value))
+                if self.has_parameter(p.name) else p for p in parameters]
+
+    def _on_set(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Check a set of the calibration's numbers or ``fixed_values`` with the core's own
+        rules; the core applies it from the next frame (read-only ones never get here)."""
+        changes: dict[str, float] = {}
+        for p in parameters:
+            if p.name == "fixed_values":
+                values = list(p.value)
+                if len(values) != len(self._fixed_names):
+                    return SetParametersResult(successful=False, reason=(
+                        f"parameter 'fixed_values': expected one entry per actuator_names "
+                        f"entry (NaN: none), got {len(values)} for {len(self._fixed_names)}"))
+                changes.update({FIXED + n: v for n, v in zip(self._fixed_names, values,
+                                                              strict=True)})
+            else:
+                changes[p.name] = p.value
+        try:
+            self.core.retune(changes)
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
 
     def _tag(self, topic: str, stamp: Any, payload: str) -> str:
         if not self._key:
@@ -218,7 +293,26 @@ class EcuNode(Node):
         tag = self._tag("/ecu/ack", stamp, count)
         self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
         self.answered += 1
-        diagnostic = self.core.diagnostic(seconds(stamp))
+        self._report(stamp)
+
+    def _report(self, stamp: Any) -> None:
+        """/diagnostics after an answer (the status due, the changes applied) and the log."""
+        t = seconds(stamp)
+        retunes = self.core.take_retunes()
+        if retunes:
+            self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[
+                DiagnosticStatus(level=bytes([0]), name="awd_ecu/parameters",
+                                 hardware_id="awd_ecu",
+                                 message=f"parameter {r.name} set to {r.new:g}",
+                                 values=[KeyValue(key=k, value=v) for k, v in (
+                                     ("parameter", r.name), ("old", f"{r.old!r}"),
+                                     ("new", f"{r.new!r}"),
+                                     ("applies_from", f"{r.stamp!r}"))])
+                for r in retunes]))
+        log = self.get_logger()
+        for severity, line in self.core.notices(t):
+            (log.error if severity >= 2 else log.warning if severity else log.info)(line)
+        diagnostic = self.core.diagnostic(t)
         if diagnostic is not None:
             status = DiagnosticStatus(level=bytes([diagnostic.level]), name="awd_ecu",
                                       hardware_id="awd_ecu", message=diagnostic.message,
@@ -233,6 +327,19 @@ def _in_range(name: str, value: float, lo: float, hi: float) -> float:
         raise EcuParameterError(f"parameter '{name}': expected a number in [{lo:g}, {hi:g}], "
                                 f"got {value!r}")
     return float(value)
+
+
+def _numbers(value: Any, default: Any) -> Any:
+    """``value`` with integers turned into floats where ``default`` is a float or a list of
+    floats (a list as a list); anything else as it is."""
+    if hasattr(value, "tolist"):  # rclpy gives arrays as array.array
+        value = value.tolist()
+    if isinstance(default, float) and type(value) is int:
+        return float(value)
+    if (isinstance(default, list) and default and isinstance(default[0], float)
+            and isinstance(value, list) and value and all(type(v) is int for v in value)):
+        return [float(v) for v in value]
+    return value
 
 
 def _kind(default: Any) -> str:
