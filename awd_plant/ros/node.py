@@ -9,6 +9,10 @@ and what is allowed:
     0 = the scenario's), control_period (s), physics_dt (s), lockstep_timeout (s),
     sensors (production | ideal, '' = the scenario's or vehicle's)
 
+All are read-only (they shape the run: ``ros2 param set`` is refused); a number may be given
+as an integer (``-p duration:=20``). Refused commands and lockstep timeouts are also logged
+(to /rosout), at most once a second per kind.
+
 Each :meth:`tick` advances one control period (``control_period / physics_dt`` physics steps),
 then publishes ``/clock`` and the sensor frame stamped with the new sim time (topic contract,
 ``config/contract.yaml``). ECU commands arrive on ``/ecu/<actuator>/pressure|torque`` (the
@@ -78,10 +82,16 @@ class ParameterError(ValueError):
 
 def _float_param(node: Node, name: str, default: float, lo: float, hi: float,
                  doc: str) -> float:
-    descriptor = ParameterDescriptor(description=doc, floating_point_range=[
+    """A read-only double that also takes an integer (``-p duration:=20``: rclpy alone
+    refuses an integer for a double, so the override is read untyped first)."""
+    descriptor = ParameterDescriptor(description=doc, read_only=True, floating_point_range=[
         FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
     try:
-        value = node.declare_parameter(name, default, descriptor).value
+        given = node.declare_parameter(name, default,
+                                       ParameterDescriptor(dynamic_typing=True)).value
+        node.undeclare_parameter(name)
+        given = float(given) if type(given) is int else given
+        value = node.declare_parameter(name, given, descriptor, ignore_override=True).value
     except Exception as exc:  # rclpy raises its own types for type and range errors
         raise ParameterError(f"parameter '{name}': expected a number in [{lo:g}, {hi:g}] "
                              f"({doc}): {exc}") from None
@@ -93,7 +103,8 @@ def _float_param(node: Node, name: str, default: float, lo: float, hi: float,
 
 def _string_param(node: Node, name: str, default: str, doc: str) -> str:
     try:
-        value = node.declare_parameter(name, default, ParameterDescriptor(description=doc)).value
+        value = node.declare_parameter(name, default, ParameterDescriptor(
+            description=doc, read_only=True)).value
     except Exception as exc:  # a params file's wrong type: rclpy's own exception
         raise ParameterError(f"parameter '{name}': expected a string ({doc}): {exc}") from None
     return value
@@ -109,6 +120,7 @@ def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: 
 
 _STARTUP_WAIT = 15.0  # s: the least time ``main`` waits for the ECU to appear
 _FRAMES_KEPT = 200  # the frames a real-time ECU may still answer (2 s at 10 ms)
+_LOG_EVERY = 1.0  # wall s between two log lines of one kind (chosen: a flood stays readable)
 
 
 class PlantNode(Node):
@@ -213,9 +225,10 @@ class PlantNode(Node):
         act = self.commandable[actuator]
         if not math.isfinite(value) or not act.minimum <= value <= act.maximum:
             self.refused += 1
-            self._publish("diagnostics", plant_diagnostics(
-                self.car.time, 1, f"refused command {actuator} = {value!r}: expected a "
-                f"finite value in [{act.minimum:g}, {act.maximum:g}] {act.unit}"))
+            text = (f"refused command {actuator} = {value!r}: expected a finite value in "
+                    f"[{act.minimum:g}, {act.maximum:g}] {act.unit}")
+            self.get_logger().warning(text, throttle_duration_sec=_LOG_EVERY)
+            self._publish("diagnostics", plant_diagnostics(self.car.time, 1, text))
             return
         self.pending[actuator] = value
 
@@ -252,9 +265,10 @@ class PlantNode(Node):
             return tick
         self.refused += 1
         self.foreign += 1
+        text = f"refused a foreign message on {topic_name}: {reason}"
+        self.get_logger().error(text, throttle_duration_sec=_LOG_EVERY)
         self._publish("diagnostics", plant_diagnostics(
-            self.car.time, 2, f"refused a foreign message on {topic_name}: {reason}",
-            {"foreign_messages": str(self.foreign)}))
+            self.car.time, 2, text, {"foreign_messages": str(self.foreign)}))
         return None
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
@@ -267,8 +281,9 @@ class PlantNode(Node):
         return expected is not None and self.received.get(tick, 0) >= expected
 
     def report_timeout(self, stamp: float) -> None:
-        self._publish("diagnostics", plant_diagnostics(
-            stamp, 2, f"lockstep timeout: no ECU answer for the frame at t = {stamp:.3f} s"))
+        text = f"lockstep timeout: no ECU answer for the frame at t = {stamp:.3f} s"
+        self.get_logger().error(text, throttle_duration_sec=_LOG_EVERY)
+        self._publish("diagnostics", plant_diagnostics(stamp, 2, text))
 
     def apply_pending(self) -> None:
         for name, value in self.pending.items():
