@@ -47,9 +47,9 @@ def test_the_same_frames_twice_are_answered_bit_identically(frames, reset_therma
     first, first_diag = _pass(core, frames)
     heated = core.strategy.thermal.temperature
     second, second_diag = _pass(core, frames)
-    assert core.restarts == 1
     assert max(a["haldex"] for a in first) > 1e5  # the coupling did engage
     assert second == first  # every command, bit for bit
+    assert core.restarts == 1
     assert [t for t, _ in second_diag] == [t for t, _ in first_diag]
     assert [d.message for _, d in second_diag] == [d.message for _, d in first_diag]
     if reset_thermal:  # then even the temperatures reported are the first pass's

@@ -311,7 +311,13 @@ class EcuNode(Node):
                 for r in retunes]))
         log = self.get_logger()
         for severity, line in self.core.notices(t):
-            (log.error if severity >= 2 else log.warning if severity else log.info)(line)
+            # one call per severity: rclpy refuses a second severity from one call site
+            if severity >= 2:
+                log.error(line)
+            elif severity:
+                log.warning(line)
+            else:
+                log.info(line)
         diagnostic = self.core.diagnostic(t)
         if diagnostic is not None:
             status = DiagnosticStatus(level=bytes([diagnostic.level]), name="awd_ecu",
