@@ -15,7 +15,8 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Imu, JointState
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
 from awd_ecu.ros.node import EcuNode
@@ -24,6 +25,9 @@ from awd_plant.ros.node import PlantNode
 from awd_plant.ros.topics import QOS
 from conftest import ROOT
 
+# as rcl publishes /rosout (transient local: a line logged before the match still arrives)
+ROSOUT = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
 HALDEX = str(ROOT / "config" / "ecu" / "haldex.yaml")
 # integers where the parameters are doubles, as users write them
 ACTUATOR = [Parameter("actuator_names", value=["haldex"]),
@@ -217,7 +221,7 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
         ("wheels", "/sensors/wheel_speeds", JointState), ("imu", "/sensors/imu", Imu),
         ("bus", "/sensors/bus", JointState), ("driver", "/driver/inputs", JointState)]}
     lines: list[Log] = []
-    sender.create_subscription(Log, "/rosout", lines.append, QOS)
+    rosout = sender.create_subscription(Log, "/rosout", lines.append, ROSOUT)
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(ecu)
     executor.add_node(sender)
@@ -228,7 +232,8 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
             assert time.monotonic() < deadline, "timed out"
             executor.spin_once(timeout_sec=0.01)
 
-    spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()))
+    spin_until(lambda: all(p.get_subscription_count() for p in pubs.values())
+               and rosout.get_publisher_count() >= 2)  # the ecu's and the sender's own
     for k in range(101):
         header = Header(stamp=_stamp(0.01 * (k + 1)))
         fl = 1e30 if k % 2 else 30.0
@@ -251,4 +256,40 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
     assert e107[0].level == Log.WARN and "implausible wheel_fl speed" in e107[0].msg
     print("rosout lines of the ecu:", [(m.level, m.msg) for m in lines if m.name == "ecu"])
     ecu.destroy_node()
+    sender.destroy_node()
+
+
+def test_the_plants_refusals_are_logged_once_a_second_of_sim_time(ctx):
+    """150 frames each answered with 9 GPa (out of range, refused): two WARN lines on
+    /rosout from node 'plant', one second of sim time apart, the second naming the 99 left
+    out."""
+    plant = PlantNode(context=ctx, parameter_overrides=[
+        Parameter("scenario", value="coast_down"), Parameter("layout", value="haldex")])
+    sender = Node("sender", context=ctx)
+    pub = sender.create_publisher(FluidPressure, "/ecu/haldex/pressure", QOS)
+    lines: list[Log] = []
+    rosout = sender.create_subscription(Log, "/rosout", lines.append, ROSOUT)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(plant)
+    executor.add_node(sender)
+    deadline = time.monotonic() + 20
+    while pub.get_subscription_count() == 0 or rosout.get_publisher_count() < 2:
+        assert time.monotonic() < deadline
+        executor.spin_once(timeout_sec=0.01)
+    for k in range(150):
+        plant.tick()
+        pub.publish(FluidPressure(header=Header(stamp=_stamp(plant.car.time)),
+                                  fluid_pressure=9e9))
+        while plant.refused < k + 1:
+            assert time.monotonic() < deadline + 60
+            executor.spin_once(timeout_sec=0.01)
+    while sum(m.name == "plant" for m in lines) < 2 and time.monotonic() < deadline + 60:
+        executor.spin_once(timeout_sec=0.01)
+    for _ in range(20):
+        executor.spin_once(timeout_sec=0.01)
+    refused = [(m.level, m.msg) for m in lines if m.name == "plant"]
+    text = "refused command haldex = 9000000000.0: expected a finite value in [0, 3e+06] Pa"
+    assert refused == [(Log.WARN, text), (Log.WARN, f"{text} (99 more since the last line)")]
+    assert plant.refused == 150
+    plant.destroy_node()
     sender.destroy_node()

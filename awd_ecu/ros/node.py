@@ -278,7 +278,10 @@ class EcuNode(Node):
 
     def _answer(self, frame: dict[str, Any]) -> None:
         stamp = frame.pop("_stamp")
+        restarts = self.core.restarts
         answer = self.core.answer_values(frame, seconds(stamp))
+        if self.core.restarts != restarts:  # a new run: the old one's stamps are not late
+            self._done = deque([stamp.sec * 10**9 + stamp.nanosec], maxlen=64)
         for name, value in answer.items():
             pub = self.pub[name]
             msg = command_message(self.core.ranges[name].kind, stamp, value)

@@ -11,7 +11,7 @@ and what is allowed:
 
 All are read-only (they shape the run: ``ros2 param set`` is refused); a number may be given
 as an integer (``-p duration:=20``). Refused commands and lockstep timeouts are also logged
-(to /rosout), at most once a second per kind.
+(to /rosout), at most once a second of sim time per kind.
 
 Each :meth:`tick` advances one control period (``control_period / physics_dt`` physics steps),
 then publishes ``/clock`` and the sensor frame stamped with the new sim time (topic contract,
@@ -120,7 +120,7 @@ def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: 
 
 _STARTUP_WAIT = 15.0  # s: the least time ``main`` waits for the ECU to appear
 _FRAMES_KEPT = 200  # the frames a real-time ECU may still answer (2 s at 10 ms)
-_LOG_EVERY = 1.0  # wall s between two log lines of one kind (chosen: a flood stays readable)
+_LOG_EVERY = 1.0  # s of sim time between two log lines of one kind (chosen: the 1 Hz report)
 
 
 class PlantNode(Node):
@@ -193,6 +193,7 @@ class PlantNode(Node):
         self.series = RunSeries(wheelbase=self.car.params.wheelbase,
                                 understeer=reference_understeer(self.car))
         self._last_diag = -math.inf
+        self._log_state: dict[str, tuple[float, int]] = {}  # kind → (sim time, left out)
         for act in self.commandable.values():
             msg_type = WrenchStamped if act.kind == "torque" else FluidPressure
             self.create_subscription(msg_type, self.command_topic(act.name),
@@ -227,7 +228,7 @@ class PlantNode(Node):
             self.refused += 1
             text = (f"refused command {actuator} = {value!r}: expected a finite value in "
                     f"[{act.minimum:g}, {act.maximum:g}] {act.unit}")
-            self.get_logger().warning(text, throttle_duration_sec=_LOG_EVERY)
+            self._log(1, "refused", text)
             self._publish("diagnostics", plant_diagnostics(self.car.time, 1, text))
             return
         self.pending[actuator] = value
@@ -266,7 +267,7 @@ class PlantNode(Node):
         self.refused += 1
         self.foreign += 1
         text = f"refused a foreign message on {topic_name}: {reason}"
-        self.get_logger().error(text, throttle_duration_sec=_LOG_EVERY)
+        self._log(2, "foreign", text)
         self._publish("diagnostics", plant_diagnostics(
             self.car.time, 2, text, {"foreign_messages": str(self.foreign)}))
         return None
@@ -282,13 +283,28 @@ class PlantNode(Node):
 
     def report_timeout(self, stamp: float) -> None:
         text = f"lockstep timeout: no ECU answer for the frame at t = {stamp:.3f} s"
-        self.get_logger().error(text, throttle_duration_sec=_LOG_EVERY)
+        self._log(2, "timeout", text)
         self._publish("diagnostics", plant_diagnostics(stamp, 2, text))
 
     def apply_pending(self) -> None:
         for name, value in self.pending.items():
             self.car.command(name, value)
         self.pending.clear()
+
+    def _log(self, severity: int, kind: str, text: str) -> None:
+        """Log ``text`` (WARN 1, ERROR 2), at most one line per ``kind`` per second of sim
+        time, naming how many were left out since: a flood of refusals stays readable. (Sim
+        time, not rclpy's wall-clock throttle: in lockstep the count depends on the run only.)"""
+        last, skipped = self._log_state.get(kind, (-math.inf, 0))
+        if self.car.time - last < _LOG_EVERY - 1e-9:
+            self._log_state[kind] = (last, skipped + 1)
+            return
+        self._log_state[kind] = (self.car.time, 0)
+        line = f"{text} ({skipped} more since the last line)" if skipped else text
+        if severity >= 2:
+            self.get_logger().error(line)
+        else:
+            self.get_logger().warning(line)
 
     # --- the tick -----------------------------------------------------------------------
 
