@@ -104,7 +104,7 @@ def test_fixed_values_set_through_the_service_apply_from_the_next_frame_and_are_
     loop = Loop(ctx, [Parameter("strategy", value="fixed"),
                       Parameter("fixed_values", value=[200000])])
     assert [loop.frame() for _ in range(5)] == [2e5] * 5
-    (result,) = loop.set(fixed_values=[100000.0])
+    (result,) = loop.set(fixed_values=[100000])  # integers, as users write them
     assert result.successful, result.reason
     assert [loop.frame() for _ in range(5)] == [1e5] * 5  # from the very next frame
     loop.spin_until(lambda: loop.ecu_statuses("awd_ecu/parameters"))

@@ -187,8 +187,7 @@ class EcuCore:
             else:
                 strategy.calibration = new
         if "fixed" in self._pending:
-            values = {n: v for n, v in strategy.commands.items()}
-            values.update(self._pending["fixed"])
+            values = {**strategy.commands, **self._pending["fixed"]}
             strategy.set_commands({n: v for n, v in values.items() if not math.isnan(v)})
         self._pending = {}
         for name, x in self.tunables().items():

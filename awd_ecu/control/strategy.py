@@ -5,6 +5,12 @@ commands (Pa or N·m, by actuator name) that apply from tick k + 1. ``reset()`` 
 its initial state. Every command is finite and within the actuator's range [min, max], which
 the strategy is given at construction. Each strategy class is built by the registry
 (registry.py) through its ``create(name, actuators, commands, calibration)``.
+
+A calibrated strategy may offer its calibration for changes at run time (core.py
+``EcuCore.retune``): its ``calibration`` (a dataclass read by calibration.py) and ``ranges``
+(that file's ranges), ``fixed_fields`` (the numbers that describe the hardware: never changed
+while it runs), ``check(calibration)`` (raise ValueError unless the fields agree with each
+other) and ``recalibrate(calibration)`` (use it from the next step; default: assigned).
 """
 
 from __future__ import annotations

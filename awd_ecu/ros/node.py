@@ -341,8 +341,8 @@ def _in_range(name: str, value: float, lo: float, hi: float) -> float:
 def _numbers(value: Any, default: Any) -> Any:
     """``value`` with integers turned into floats where ``default`` is a float or a list of
     floats (a list as a list); anything else as it is."""
-    if hasattr(value, "tolist"):  # rclpy gives arrays as array.array
-        value = value.tolist()
+    value, default = (x.tolist() if hasattr(x, "tolist") else x  # rclpy's array.array
+                      for x in (value, default))
     if isinstance(default, float) and type(value) is int:
         return float(value)
     if (isinstance(default, list) and default and isinstance(default[0], float)
