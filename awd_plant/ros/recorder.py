@@ -12,6 +12,15 @@ so of two runs into one ``--out`` the second is refused (:class:`BagExistsError`
 ``close()`` (also on an exception or Ctrl-C, through the context manager) finishes the bag with
 its metadata.yaml.
 
+The bag says what ``ros2 bag record`` on Jazzy would say (rosbag2 metadata version 9,
+rosbag2_storage_mcap): ``ros_distro: jazzy``; per topic the ``offered_qos_profiles`` (a YAML list
+in metadata.yaml, its YAML text in the MCAP channel's ``offered_qos_profiles``, policy names
+spelled as rmw spells them: ``keep_last``, ``reliable``, ``volatile``, ``automatic``) and the
+``type_description_hash`` (``RIHS01_`` + 64 hex, rosbags' typestore hash; in the channel's
+``topic_type_hash``). rosbags writes the QoS and the hash in metadata.yaml; the channel's hash and
+the distro are added here (rosbags 0.11.9 writes ``ros_distro: rosbags`` and no
+``topic_type_hash``). rosbag2_storage_mcap puts no hash in the MCAP schema, nor does this.
+
 :class:`BagRecorder` records the direct transport (awd_plant.runner.direct.FrameRecorder);
 the lockstep transport's recorder node (lockstep.py) opens its bag with :func:`open_bag` too.
 No rclpy here.
@@ -20,13 +29,26 @@ No rclpy here.
 from __future__ import annotations
 
 import math
+import os
 import zlib
+from io import BytesIO
 from pathlib import Path
 from typing import Any, ClassVar
 
+import yaml
+from rosbags.interfaces import (
+    Connection,
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
-from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.rosbag2.storage_mcap import Channel, McapWriter, write_channel, write_string
 from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.store import Typestore
 
 from awd_plant.runner.frame import Frame
 
@@ -42,11 +64,93 @@ class BagExistsError(FileExistsError):
                          "--out)")
 
 
+ROS_DISTRO = "jazzy"  # the distro whose rclpy, messages and rosbag2 format the bags are of
+# rmw's RMW_DURATION_INFINITE (INT64_MAX ns) as rmw_time_t {sec, nsec}: what the DDS graph
+# reports, and rosbag2 records, for a deadline, lifespan or lease the publisher left unset
+INFINITE = QosTime(9223372036, 854775807)
+# The profile every publisher of the contract offers (the plant's awd_plant.ros.topics.QOS and
+# the ECU's awd_ecu.ros.node.QOS: reliable, keep-last 1000, volatile; the rest rmw's defaults as
+# the graph reports them). The direct transport has no DDS: its bags carry the profile the ROS
+# transports' publishers offer, so that ``ros2 bag play`` offers the same contract either way.
+# tests/test_bag_metadata.py checks it against the graph's report of live publishers.
+CONTRACT_QOS = Qos(QosHistory.KEEP_LAST, 1000, QosReliability.RELIABLE, QosDurability.VOLATILE,
+                   INFINITE, INFINITE, QosLiveliness.AUTOMATIC, INFINITE, False)
+
+
+def add_topic(writer: Writer, name: str, msgtype: str, typestore: Typestore) -> Connection:
+    """A topic of the bag, offered with :data:`CONTRACT_QOS` (one profile: every publisher of a
+    contract topic offers it, and ``ros2 bag play`` offers a topic's recorded profile when all
+    of them agree), its RIHS01 hash from the typestore."""
+    return writer.add_connection(name, msgtype, typestore=typestore,
+                                 offered_qos_profiles=[CONTRACT_QOS])
+
+
+# rosbag2's key order (rosbag2_storage yaml.hpp, qos.cpp), which rosbags' sorted dump loses:
+# the same mappings, laid out as a Jazzy bag's are, for a reader comparing the two by eye
+_ORDER = {"info": ("version", "storage_identifier", "duration", "starting_time", "message_count",
+                   "topics_with_message_count", "compression_format", "compression_mode",
+                   "relative_file_paths", "files", "custom_data", "ros_distro"),
+          "topic": ("topic_metadata", "message_count"),
+          "meta": ("name", "type", "serialization_format", "offered_qos_profiles",
+                   "type_description_hash"),
+          "qos": ("history", "depth", "reliability", "durability", "deadline", "lifespan",
+                  "liveliness", "liveliness_lease_duration", "avoid_ros_namespace_conventions"),
+          "time": ("sec", "nsec")}
+
+
+def _ordered(mapping: dict[str, Any], kind: str) -> dict[str, Any]:
+    keys = _ORDER[kind]  # rosbag2's keys first, in its order; any other after them
+    return ({k: mapping[k] for k in keys if k in mapping}
+            | {k: v for k, v in mapping.items() if k not in keys})
+
+
+def _qos_list(profiles: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [_ordered({k: _ordered(v, "time") if isinstance(v, dict) else v
+                      for k, v in p.items()}, "qos") for p in profiles]
+
+
+def _dump(data: Any) -> str:
+    return yaml.safe_dump(data, default_flow_style=False, sort_keys=False)
+
+
+def _with_distro(text: str, inner: bool) -> str:
+    """The metadata YAML ``text`` with ``ros_distro`` set to :data:`ROS_DISTRO`, in rosbag2's
+    key order (``inner``: the ``rosbag2_bagfile_information`` mapping itself, as the MCAP's
+    metadata record has it)."""
+    data = yaml.safe_load(text)
+    info = _ordered({**(data if inner else data["rosbag2_bagfile_information"]),
+                     "ros_distro": ROS_DISTRO}, "info")
+    info["topics_with_message_count"] = [
+        _ordered({**t, "topic_metadata": _ordered(
+            {**t["topic_metadata"],
+             "offered_qos_profiles": _qos_list(t["topic_metadata"]["offered_qos_profiles"])},
+            "meta")}, "topic")
+        for t in info["topics_with_message_count"]]
+    return _dump(info).strip() if inner else _dump({"rosbag2_bagfile_information": info})
+
+
 _CRC_OFFSET = 1 + 8 + 8 + 8 + 8  # a chunk record: opcode, length, start, end, size, then CRC
 
 
 class _CrcMcapWriter(McapWriter):
-    """rosbags' MCAP storage, with each chunk's CRC-32 written into its header."""
+    """rosbags' MCAP storage, with each chunk's CRC-32 written into its header, each channel's
+    type hash in its metadata and the distro in the bag's metadata record."""
+
+    def add_connection(self, connection: Connection, offered_qos_profiles: str) -> None:
+        # rosbags' own, plus rosbag2_storage_mcap's second channel key, topic_type_hash
+        metadata = BytesIO()
+        qos = _dump(_qos_list(yaml.safe_load(offered_qos_profiles) or [])).strip()
+        for key, value in (("offered_qos_profiles", qos),
+                           ("topic_type_hash", connection.digest)):
+            write_string(metadata, key)
+            write_string(metadata, value)
+        self.channels.append(Channel(connection.id, connection.msgtype, connection.topic,
+                                     connection.ext.serialization_format, metadata.getvalue()))
+        self.channel_stats[connection.id] = 0
+        write_channel(self.chunk.bio, self.channels[-1], self.schemas)
+
+    def close(self, version: int, metadata: str) -> None:
+        super().close(version, _with_distro(metadata, inner=True))
 
     def close_chunk(self) -> None:
         crc = zlib.crc32(self.chunk.bio.getvalue())
@@ -60,6 +164,15 @@ class _CrcMcapWriter(McapWriter):
 
 class _CrcWriter(Writer):
     STORAGE_PLUGINS: ClassVar = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _CrcMcapWriter}
+
+    def close(self) -> None:
+        """rosbags' close, then metadata.yaml's ``ros_distro`` (rosbags writes "rosbags") set
+        to :data:`ROS_DISTRO`, replaced as rosbags writes it: a new file renamed over the old,
+        so a reader sees one whole metadata.yaml or the other."""
+        super().close()
+        tmp = self.metapath.with_suffix(".yaml.tmp")
+        tmp.write_text(_with_distro(self.metapath.read_text("utf-8"), inner=False), "utf-8")
+        os.replace(tmp, self.metapath)
 
 
 class _ClaimedWriter(_CrcWriter):
@@ -158,13 +271,12 @@ class BagRecorder:
         self.writer = open_bag(self.path, metadata)
         self.conn = {}
         for key, spec in self.contract["topics"].items():
-            self.conn[key] = self.writer.add_connection(spec["name"], spec["type"],
-                                                        typestore=self.ts)
+            self.conn[key] = add_topic(self.writer, spec["name"], spec["type"], self.ts)
         self.actuators = actuators
         for act, kind in actuators.items():
             spec = self.contract["commands"][kind]
-            self.conn[f"cmd:{act}"] = self.writer.add_connection(
-                spec["name"].format(actuator=act), spec["type"], typestore=self.ts)
+            self.conn[f"cmd:{act}"] = add_topic(self.writer, spec["name"].format(actuator=act),
+                                                spec["type"], self.ts)
 
     # --- messages -----------------------------------------------------------------------
 
@@ -184,7 +296,7 @@ class BagRecorder:
     def _write_raw(self, key: str, data: bytes, t: float) -> None:
         if key not in self.conn:  # a per-clutch topic, on the first frame
             name, msgtype = topic(self.contract, key)
-            self.conn[key] = self.writer.add_connection(name, msgtype, typestore=self.ts)
+            self.conn[key] = add_topic(self.writer, name, msgtype, self.ts)
         self.writer.write(self.conn[key], round(t * 1e9), data)
         self.counts[key] = self.counts.get(key, 0) + 1
 

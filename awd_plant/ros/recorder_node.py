@@ -1,6 +1,8 @@
 """The recorder of the ROS transports: a node with raw (serialized) subscriptions on the
 run's topics, writing them as they arrive to a rosbag2 MCAP directory (recorder.open_bag), as
-``ros2 bag record`` would with the log time taken from each message's stamp.
+``ros2 bag record`` would with the log time taken from each message's stamp. Each topic is
+recorded with the profile its publishers offer (recorder.CONTRACT_QOS, the same profile as the
+:data:`.topics.QOS` this node subscribes with) and its type hash.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rosbags.typesys import Stores, get_typestore
 
-from .recorder import open_bag
+from .recorder import add_topic, open_bag
 from .topics import MESSAGE_TYPES, QOS
 
 
@@ -32,11 +34,11 @@ class RecorderNode(Node):
         self.counts: dict[str, int] = dict.fromkeys([*topics, *(pushed or {})], 0)
         self._conn = {}
         for topic, type_name in topics.items():
-            self._conn[topic] = self.writer.add_connection(topic, type_name, typestore=ts)
+            self._conn[topic] = add_topic(self.writer, topic, type_name, ts)
             self.create_subscription(MESSAGE_TYPES[type_name], topic,
                                      lambda raw, t=topic: self._on(t, raw), QOS, raw=True)
         for topic, type_name in (pushed or {}).items():
-            self._conn[topic] = self.writer.add_connection(topic, type_name, typestore=ts)
+            self._conn[topic] = add_topic(self.writer, topic, type_name, ts)
         self._closed = False
 
     def push(self, topic: str, msg: Any) -> None:
