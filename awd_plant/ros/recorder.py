@@ -72,15 +72,18 @@ INFINITE = QosTime(9223372036, 854775807)
 # the ECU's awd_ecu.ros.node.QOS: reliable, keep-last 1000, volatile; the rest rmw's defaults as
 # the graph reports them). The direct transport has no DDS: its bags carry the profile the ROS
 # transports' publishers offer, so that ``ros2 bag play`` offers the same contract either way.
-# tests/test_bag_metadata.py checks it against the graph's report of live publishers.
+# History and depth are the publishers' own: ``ros2 bag record`` writes "unknown", 0 for them
+# (DDS discovery does not carry them); ``ros2 bag play`` replaces them by its default anyway.
+# tests/test_bag_metadata.py checks the rest against the graph's report of live publishers.
 CONTRACT_QOS = Qos(QosHistory.KEEP_LAST, 1000, QosReliability.RELIABLE, QosDurability.VOLATILE,
                    INFINITE, INFINITE, QosLiveliness.AUTOMATIC, INFINITE, False)
 
 
 def add_topic(writer: Writer, name: str, msgtype: str, typestore: Typestore) -> Connection:
-    """A topic of the bag, offered with :data:`CONTRACT_QOS` (one profile: every publisher of a
-    contract topic offers it, and ``ros2 bag play`` offers a topic's recorded profile when all
-    of them agree), its RIHS01 hash from the typestore."""
+    """A topic of the bag, offered with :data:`CONTRACT_QOS`, its RIHS01 hash from the
+    typestore. One profile where ``ros2 bag record`` lists one per publisher found (two on
+    /diagnostics): every publisher of the contract offers this one, and ``ros2 bag play``
+    offers a topic's recorded profile when all of them agree."""
     return writer.add_connection(name, msgtype, typestore=typestore,
                                  offered_qos_profiles=[CONTRACT_QOS])
 
@@ -110,7 +113,7 @@ def _qos_list(profiles: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def _dump(data: Any) -> str:
-    return yaml.safe_dump(data, default_flow_style=False, sort_keys=False)
+    return yaml.safe_dump(data, default_flow_style=False, sort_keys=False, allow_unicode=True)
 
 
 def _with_distro(text: str, inner: bool) -> str:
@@ -120,12 +123,13 @@ def _with_distro(text: str, inner: bool) -> str:
     data = yaml.safe_load(text)
     info = _ordered({**(data if inner else data["rosbag2_bagfile_information"]),
                      "ros_distro": ROS_DISTRO}, "info")
-    info["topics_with_message_count"] = [
-        _ordered({**t, "topic_metadata": _ordered(
-            {**t["topic_metadata"],
-             "offered_qos_profiles": _qos_list(t["topic_metadata"]["offered_qos_profiles"])},
-            "meta")}, "topic")
-        for t in info["topics_with_message_count"]]
+    topics = []
+    for entry in info["topics_with_message_count"]:
+        meta = entry["topic_metadata"]
+        meta = _ordered({**meta, "offered_qos_profiles": _qos_list(meta["offered_qos_profiles"])},
+                        "meta")
+        topics.append(_ordered({**entry, "topic_metadata": meta}, "topic"))
+    info["topics_with_message_count"] = topics
     return _dump(info).strip() if inner else _dump({"rosbag2_bagfile_information": info})
 
 
