@@ -17,7 +17,10 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- numba and rosbags have no rosdep keys: pip install them (pyproject.toml) -->
+  <!-- Not here, for want of a rosdep key that resolves on Ubuntu 24.04 (ros/rosdistro
+       rosdep/python.yaml): numba (python3-numba has rules for Debian and Ubuntu bionic and focal
+       only, so rosdep would stop on noble) and rosbags (no key, no -pip key). pip installs them,
+       pinned, from the repository's pyproject.toml. -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

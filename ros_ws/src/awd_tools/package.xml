@@ -14,7 +14,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- rosbags and mcap have no rosdep keys: pip install them (pyproject.toml) -->
+  <!-- Not here, for want of a rosdep key (ros/rosdistro rosdep/python.yaml has neither a
+       python3- nor a -pip key for them): rosbags, mcap and mcap-ros2-support. pip installs them,
+       pinned, from the repository's pyproject.toml. -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>
