@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from importlib.metadata import distribution
@@ -20,17 +21,73 @@ PACKAGES = ("awd_plant", "awd_ecu", "awd_tools")
 EXECUTABLES = {"awd_plant": "plant", "awd_ecu": "ecu", "awd_tools": "awd"}
 
 
+def colcon_build(workspace: Path, *base_paths: Path) -> subprocess.CompletedProcess:
+    """`colcon build` run in ``workspace`` (its build/, install/ and log/ there), over
+    ``base_paths`` or, as a user would type it, the workspace itself."""
+    paths = ["--base-paths", *map(str, base_paths)] if base_paths else []
+    return subprocess.run([str(BIN / "colcon"), "build", *paths], cwd=workspace,
+                          capture_output=True, text=True, timeout=600, check=False)
+
+
 @pytest.fixture(scope="module")
 def colcon(tmp_path_factory) -> Path:
     """The install base of a colcon build of ros_ws."""
     base = tmp_path_factory.mktemp("colcon")
-    build = subprocess.run(
-        [str(BIN / "colcon"), "--log-base", str(base / "log"), "build",
-         "--base-paths", str(ROOT / "ros_ws" / "src"), "--build-base", str(base / "build"),
-         "--install-base", str(base / "install")],
-        cwd=base, capture_output=True, text=True, timeout=600, check=False)
+    build = colcon_build(base, ROOT / "ros_ws" / "src")
     assert build.returncode == 0, build.stdout + build.stderr
     return base / "install"
+
+
+def checkout_files() -> list[str]:
+    """The repository's files as a clone has them (tracked, or new and not ignored)."""
+    return subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"],
+                          cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+
+
+def test_colcon_builds_the_repository_cloned_into_another_workspace(tmp_path):
+    """The README's way to use ros_ws from another workspace: the repository cloned into its
+    src/; colcon finds the three packages under ros_ws/src (the top-level pyproject.toml is no
+    colcon package) and the relative symlinks resolve inside the clone."""
+    clone = tmp_path / "ws" / "src" / "awd_ecu_repo"
+    for name in checkout_files():
+        source = ROOT / name
+        if source.is_symlink() or source.is_file():  # a deleted but still tracked file is skipped
+            (clone / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, clone / name, follow_symlinks=False)
+    build = colcon_build(tmp_path / "ws")
+    assert build.returncode == 0, build.stdout + build.stderr
+    install = tmp_path / "ws" / "install"
+    assert sorted(p.name for p in install.iterdir() if p.is_dir()) == sorted(PACKAGES)
+    for pkg, exe in EXECUTABLES.items():
+        assert (install / pkg / "lib" / pkg / exe).is_file()
+    config = clone / "config"
+    share = install / "awd_plant" / "share" / "awd_plant" / "config"
+    assert sorted(p.relative_to(config) for p in config.rglob("*.yaml")) == sorted(
+        p.relative_to(share) for p in share.rglob("*.yaml"))
+    run = subprocess.run([str(install / "awd_tools" / "lib" / "awd_tools" / "awd"), "layouts"],
+                         env=colcon_env(install, 180), capture_output=True, text=True,
+                         timeout=120, check=False, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert [line.split()[0] for line in run.stdout.splitlines()] == sorted(
+        p.stem for p in (config / "drivelines").glob("*.yaml"))
+
+
+@pytest.mark.parametrize(("follow", "expected"), [
+    (False, "{ws}/src/awd_ecu/awd_ecu: expected the repository's awd_ecu/ at {top}/awd_ecu, "
+            "got a dangling symlink"),
+    (True, "{ws}/src/awd_ecu/setup.py: expected the repository's pyproject.toml at "
+           "{top}/pyproject.toml, got no such file"),
+], ids=["symlinks-copied", "symlinks-followed"])
+def test_ros_ws_copied_alone_fails_with_one_line_saying_what_to_do(tmp_path, follow, expected):
+    ws = tmp_path / "ros_ws"
+    shutil.copytree(ROOT / "ros_ws", ws, symlinks=not follow,
+                    ignore=shutil.ignore_patterns("build", "install", "log", "__pycache__"))
+    build = colcon_build(ws)
+    assert build.returncode != 0
+    line = next((ln for ln in build.stderr.splitlines() if ln.startswith("error: ")), "")
+    assert line == ("error: " + expected.format(ws=ws, top=tmp_path) + "; ros_ws/ builds only "
+                    "inside a checkout of the awd-ecu repository (its sources are symlinks into "
+                    "it): clone the whole repository into your workspace's src/"), build.stderr
 
 
 def site_packages(install: Path) -> list[str]:

@@ -100,3 +100,13 @@ def test_every_python_dependency_has_its_rosdep_decision():
     wheels = {requirement_name(r) for r in PYPROJECT["dependencies"]}
     libraries = {dist for dist, _ in LIBRARIES.values()}
     assert {w for w in wheels if not w.startswith("ros-jazzy-")} == libraries
+
+
+def test_ros_ws_readme_pip_installs_the_pinned_unkeyed_libraries():
+    """ros_ws/README.md's pip line installs exactly the libraries rosdep cannot bring, at the
+    versions pyproject.toml pins."""
+    lines = [ln for ln in (ROOT / "ros_ws" / "README.md").read_text().splitlines()
+             if ln.startswith("pip install ")]
+    unkeyed = {dist for dist, key in LIBRARIES.values() if key is None}
+    pinned = {r for r in PYPROJECT["dependencies"] if requirement_name(r) in unkeyed}
+    assert [set(ln.split()[2:]) for ln in lines] == [pinned]
