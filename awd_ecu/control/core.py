@@ -20,6 +20,14 @@ the fault log — keeping its calibration (and the clutch packs' temperatures un
 The scalar calibration fields and the fixed strategy's commands can be changed while it runs
 (:meth:`EcuCore.retune`): checked at once by the calibration's own rules, applied from the
 next frame, and recorded (:meth:`EcuCore.take_retunes`) with the sim time they apply from.
+
+A sensor message that is malformed (joints.py: a joint missing, unknown or repeated, an array
+of the wrong length or empty where the ECU needs it) is refused: E114 WARN naming the topic and
+the fault, for as long as that topic's messages stay malformed. Its topic is not fresh, so the
+ECU goes on with the topic's last valid message, which ages as a topic that stopped does: stale
+after the monitor's timeout (E101/E105/E106, ERROR, the ramp to the safe state). A malformed
+message is never read as zeros, and before every topic has had a valid message the ECU commands
+the safe state and reports it (safety.py: "no valid ... message yet", ERROR).
 """
 
 from __future__ import annotations
@@ -30,8 +38,17 @@ from typing import Any
 
 from .calibration import CalibrationError, retuned, scalar_fields
 from .fault_log import FaultLog
-from .frame import REQUIRED, SensorFrame, frame_from_messages
-from .plausibility import InputConditioner
+from .frame import (
+    MALFORMED,
+    REQUIRED,
+    TOPICS,
+    SensorFrame,
+    frame_from_readings,
+    read_topic,
+    seconds,
+)
+from .joints import JointStateError
+from .plausibility import WARN, Faults, InputConditioner
 from .registry import make_strategy
 from .safety import CODES, SafetyMonitor
 from .strategy import ActuatorRange, FixedStrategy, Strategy
@@ -96,7 +113,9 @@ class EcuCore:
         """The state of a new run (at construction and on a restarted clock)."""
         self.last: dict[str, float] = {}
         self._commands: dict[str, float] | None = None  # the strategy's last, unscaled
-        self._last_msgs: dict[str, Any] = {}
+        self._readings: dict[str, Any] = {}  # topic key → its last valid message, read
+        self._wheel_stamp = math.nan  # s: the stamp of the last valid wheel-speed message
+        self._malformed: dict[str, str] = {}  # topic key → why its last message was refused
         self._last_diagnostic = -math.inf
         self._diagnosed_faults: set[str] = set()
         self._fault_log = FaultLog()
@@ -246,12 +265,13 @@ class EcuCore:
         return Diagnostic(self.monitor.level, message, values)
 
     def decide(self, frame: SensorFrame, fresh: set[str] | None = None,
-               stamp: float | None = None) -> dict[str, float]:
+               stamp: float | None = None, found: Faults | None = None) -> dict[str, float]:
         """{actuator: command} for one frame: the frame is conditioned (plausibility), the
         safety monitor told which topics in it are fresh (all when ``fresh`` is None), the
         strategy stepped, and its commands scaled by the monitor's factor and clamped to
         each actuator's range. ``stamp``: the time of the answer when it differs from the
-        frame's own (that of its wheel-speed message, older while that topic is stale)."""
+        frame's own (that of its wheel-speed message, older while that topic is stale);
+        ``found``: faults found before the frame was built (refused messages)."""
         t = frame.stamp if stamp is None else stamp
         if self._restarted(t):
             self.restart(t)
@@ -262,6 +282,7 @@ class EcuCore:
         self._commands = self.strategy.step(clean)
         # the strategy's own guards (estimator, thermal model), found in this step
         checks.update(getattr(self.strategy, "faults", {}))
+        checks.update(found or {})
         factor = self.monitor.update(t, set(CODES) if fresh is None else fresh, checks)
         return self._scaled(factor)
 
@@ -283,16 +304,33 @@ class EcuCore:
         """{actuator: command} for one frame of messages at ``stamp`` (s). A topic missing
         from ``msgs`` is taken from its last message and ages: the safety monitor ramps the
         commands to the safe state while any input is stale. Any objects with the ROS
-        messages' fields will do (rclpy messages, or rosbags' when replaying a bag)."""
+        messages' fields will do (rclpy messages, or rosbags' when replaying a bag). A
+        malformed message is refused (E114): its topic is not fresh and keeps its last valid
+        message."""
         if self._restarted(stamp):
             self.restart(stamp)
         if not self.monitor.accepts(stamp):
             return self._rejected(stamp)
-        self._last_msgs.update(msgs)
-        if not all(k in self._last_msgs for k in REQUIRED):
-            self.monitor.update(stamp, set(msgs))
+        fresh = set()
+        for key, msg in msgs.items():
+            try:
+                reading = read_topic(key, msg)
+            except JointStateError as exc:
+                self._malformed[key] = f"malformed {TOPICS[key][0]}: {exc}"
+                continue
+            self._malformed.pop(key, None)
+            self._readings[key] = reading
+            fresh.add(key)
+            if key == "wheel_speed_sensors":
+                self._wheel_stamp = seconds(msg.header.stamp)
+        found: Faults = {}
+        if self._malformed:
+            found[MALFORMED] = (WARN, "; ".join(v for _, v in sorted(self._malformed.items())))
+        if not all(k in self._readings for k in REQUIRED):
+            self.monitor.update(stamp, fresh, found)
             return {n: r.clamp(0.0) for n, r in self.ranges.items()}  # never seen: safe
-        return self.decide(frame_from_messages(self._last_msgs), set(msgs), stamp)
+        return self.decide(frame_from_readings(self._readings, self._wheel_stamp), fresh,
+                           stamp, found)
 
     def answer_direct(self, frame: Any) -> dict[str, float]:
         """{actuator: command} for the plant's own frame object (the direct transport): its

@@ -5,9 +5,11 @@ A series AWD ECU has no access to the vehicle's true speed, slips or side-slip: 
 wheel-speed sensors, the IMU, the steering-angle sensor and the powertrain's and brake
 system's bus signals (``/sensors/*``, made by awd_plant's sensor models), and the pedals
 (``/driver/inputs``). Everything else it estimates (estimation.py). The ECU node collects the
-topics of ``TOPICS`` that carry the same stamp; :func:`frame_from_messages` reads their fields
-by joint name (no message classes imported, so rclpy's messages and rosbags' decoded ones both
-do). The strategies are pure functions of these frames.
+topics of ``TOPICS`` that carry the same stamp; :func:`read_topic` reads each JointState's
+joints by name and refuses a malformed one (joints.py: ``JOINTS`` says which joints and arrays
+the ECU needs of each topic; the core raises E114 and keeps the topic's last valid message), and
+:func:`frame_from_readings` builds the frame (no message classes imported, so rclpy's messages
+and rosbags' decoded ones both do). The strategies are pure functions of these frames.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Any
+
+from .joints import FIELDS, Joints, JointSpec, JointStateError
 
 WHEELS = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
 # the topics an ECU reads (contract keys → names and types): nothing else of the vehicle
@@ -24,6 +28,15 @@ TOPICS = {"wheel_speed_sensors": ("/sensors/wheel_speeds", "sensor_msgs/msg/Join
           "driver": ("/driver/inputs", "sensor_msgs/msg/JointState")}
 # without any of them no frame is built
 REQUIRED = tuple(TOPICS)
+# the powertrain's and brake system's bus signals (awd_plant's sensors.py, config/contract.yaml)
+BUS_JOINTS = ("steering", "engine", "engine_request", "gear", "abs")
+# what the ECU reads of each JointState topic, by name: the joints it needs, those it accepts
+# besides (the driver's steering: the ECU reads the steering-angle sensor's, on the bus) and
+# the arrays it needs filled. Anything else is malformed (E114)
+JOINTS = {"wheel_speed_sensors": JointSpec(WHEELS, need=("velocity",)),
+          "bus": JointSpec(BUS_JOINTS, need=FIELDS),
+          "driver": JointSpec(("throttle", "brake"), allowed=("steering",))}
+MALFORMED = "E114"  # a sensor message refused by its form (core.py)
 
 
 @dataclass(frozen=True)
@@ -49,25 +62,39 @@ def seconds(time: Any) -> float:
     return time.sec + time.nanosec * 1e-9
 
 
-def _joints(msg: Any, field: str) -> dict[str, float]:
-    return dict(zip(msg.name, (float(x) for x in getattr(msg, field)), strict=False))
+def read_topic(key: str, msg: Any) -> Any:
+    """What the frame reads of topic ``key``'s message: a JointState's :class:`Joints` by name
+    (:class:`~awd_ecu.control.joints.JointStateError` if malformed), any other message as
+    it is."""
+    spec = JOINTS.get(key)
+    if spec is None:
+        return msg
+    joints = spec.read(msg)
+    # the gear is a number the frame rounds: one that is none cannot be held as a value
+    if key == "bus" and not math.isfinite(gear := joints.position["gear"]):
+        raise JointStateError(f"gear = {gear!r}: expected a gear number")
+    return joints
+
+
+def frame_from_readings(readings: dict[str, Any], stamp: float) -> SensorFrame:
+    """The frame at ``stamp`` (s: that of its wheel-speed message) from one reading per topic
+    key (:func:`read_topic`). Every joint is there: the reader refused a message without one."""
+    speeds: Joints = readings["wheel_speed_sensors"]
+    bus: Joints = readings["bus"]
+    inputs: Joints = readings["driver"]
+    imu = readings["imu_sensor"]
+    return SensorFrame(
+        stamp=stamp, wheel_speed=tuple(speeds.velocity[w] for w in WHEELS),  # type: ignore[arg-type]
+        yaw_rate=float(imu.angular_velocity.z),
+        ax=float(imu.linear_acceleration.x), ay=float(imu.linear_acceleration.y),
+        throttle=inputs.position["throttle"], brake=inputs.position["brake"],
+        steering=bus.position["steering"], engine_speed=bus.velocity["engine"],
+        engine_torque=bus.effort["engine"], engine_request=bus.effort["engine_request"],
+        gear=round(bus.position["gear"]), abs_active=bus.position["abs"] > 0.5)
 
 
 def frame_from_messages(msgs: dict[str, Any]) -> SensorFrame:
-    """The frame from one message per topic key (all with the same stamp). Wheels and bus
-    signals are read by joint name; a wheel missing from the message reads NaN (the
-    plausibility checks flag it)."""
-    ws, imu, bus, drv = (msgs[k] for k in REQUIRED)
-    speeds = _joints(ws, "velocity")
-    inputs = _joints(drv, "position")
-    position, velocity, effort = (_joints(bus, f) for f in ("position", "velocity", "effort"))
-    return SensorFrame(
-        stamp=seconds(ws.header.stamp),
-        wheel_speed=tuple(speeds.get(w, math.nan) for w in WHEELS),  # type: ignore[arg-type]
-        yaw_rate=float(imu.angular_velocity.z),
-        ax=float(imu.linear_acceleration.x), ay=float(imu.linear_acceleration.y),
-        throttle=inputs.get("throttle", 0.0), brake=inputs.get("brake", 0.0),
-        steering=position.get("steering", 0.0), engine_speed=velocity.get("engine", 0.0),
-        engine_torque=effort.get("engine", 0.0),
-        engine_request=effort.get("engine_request", 0.0), gear=round(position.get("gear", 1.0)),
-        abs_active=position.get("abs", 0.0) > 0.5)
+    """The frame from one message per topic key (all with the same stamp), read by joint
+    name; :class:`~awd_ecu.control.joints.JointStateError` for a malformed one."""
+    readings = {k: read_topic(k, msgs[k]) for k in REQUIRED}
+    return frame_from_readings(readings, seconds(msgs["wheel_speed_sensors"].header.stamp))

@@ -7,7 +7,8 @@ the commands to the safe state).
 
 Scalar inputs (accelerations, yaw rate, pedals, steering, engine speed and torque): a
 non-finite value or one outside its physical range (``SCALAR_RANGES``) is rejected and the last
-valid value held — E109, WARN; held longer than ``hold_max`` it is stale — E110, ERROR.
+valid value held — E109, WARN; held longer than ``hold_max`` it is stale — E110, ERROR, as it
+is at once when there has been no valid value yet (nothing to hold).
 
 Wheel speeds ω_i (rad/s). Wheel i is implausible when
 
@@ -166,7 +167,9 @@ class InputConditioner:
             self._invalid_since.pop(key, None)
             return value
         since = self._invalid_since.setdefault(key, stamp)
-        if stamp - since > self.limits.hold_max:
+        if key not in self._held:  # no valid value yet: nothing to hold, never a made-up one
+            faults["E110"] = (ERROR, f"invalid {key} = {value!r} and no valid value yet")
+        elif stamp - since > self.limits.hold_max:
             faults["E110"] = (ERROR, f"invalid {key} for {stamp - since:.3f} s")
         else:
             faults.setdefault("E109", (WARN, f"invalid {key} = {value!r}, expected "

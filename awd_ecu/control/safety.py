@@ -1,7 +1,8 @@
 """The safety monitor around every strategy (pure).
 
 Each sensor topic's age is the frame's stamp minus the stamp at which the topic last arrived
-fresh. A topic older than ``timeout`` is a fault (its code below, severity ERROR). The input
+fresh. A topic older than ``timeout`` is a fault (its code below, severity ERROR), and so is
+a topic that has not yet arrived fresh at all (a frame before the first complete one). The input
 conditioner (:mod:`awd_ecu.control.plausibility`) adds its own faults: WARN (degraded, a substitute
 value is in use) or ERROR. While any ERROR is active the command factor ramps linearly to 0 —
 the safe state: coupling open, zero actuator torque — over ``ramp`` seconds of sim time, and
@@ -75,7 +76,9 @@ class SafetyMonitor:
         self._stale = {}
         for topic, code in CODES.items():
             seen = self.last_fresh.get(topic)
-            if seen is not None and stamp - seen > self.timeout:
+            if seen is None:  # nothing valid to act on yet: the safe state, and said so
+                self._stale[code] = (ERROR, f"no valid {topic} message yet")
+            elif stamp - seen > self.timeout:
                 self._stale[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
         return self._settle({**(checks or {}), **self._stale}, h)
 
