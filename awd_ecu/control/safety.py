@@ -70,7 +70,8 @@ class SafetyMonitor:
         command factor [0, 1]."""
         for topic in fresh:
             self.last_fresh[topic] = stamp
-        h = 0.0 if self._last_stamp is None else max(stamp - self._last_stamp, 0.0)
+        first = self._last_stamp is None
+        h = 0.0 if first else max(stamp - self._last_stamp, 0.0)
         self._last_stamp = stamp
         self._nominal = h or self._nominal
         self._stale = {}
@@ -80,7 +81,9 @@ class SafetyMonitor:
                 self._stale[code] = (ERROR, f"no valid {topic} message yet")
             elif stamp - seen > self.timeout:
                 self._stale[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
-        return self._settle({**(checks or {}), **self._stale}, h)
+        # an ERROR at the first frame is the safe state at once: there is no command to ramp
+        # down from (an unbounded step; a first frame without faults keeps the factor at 1)
+        return self._settle({**(checks or {}), **self._stale}, math.inf if first else h)
 
     def reject(self, stamp: float) -> float:
         """An out-of-order frame at ``stamp``: E111 with the stale faults still active; the

@@ -6,7 +6,11 @@ last good chunk, with the warning saying where it ends), its messages decoded wi
 will do), the sensor topics aligned on the stamps of ``/vehicle/wheel_states``, and the KPIs
 computed by the same numpy code as a live run (:func:`awd_plant.runner.series.kpi_summary`),
 so a bag gives the KPIs its run printed, from any transport. A message that is not what its
-topic should carry (a foreign bag) is a :class:`BagError`, never a traceback.
+topic should carry (a foreign bag) is a :class:`BagError`, never a traceback. The JointState
+topics are read by joint name with the ECU's reader (awd_ecu.control.joints, ``JOINTS`` below):
+their joints may come in any order; a message with a joint missing, unknown or repeated, or an
+array of the wrong length, is a :class:`BagError` naming the bag, the topic, the message's time
+and the joint.
 
 CSV columns (SI units, REP-103; one row per frame): ``t`` s; ``vx``, ``vy`` m/s (body);
 ``x``, ``y`` m; ``roll``, ``pitch``, ``yaw`` rad (roll > 0 right side down, pitch > 0 nose
@@ -41,12 +45,13 @@ from typing import IO, Any
 
 import numpy as np
 
+from awd_ecu.control.joints import JointSpec, JointStateError
 from awd_plant.runner.frame import ENGINE
 from awd_plant.runner.series import RunSeries, kpi_summary
 from awd_tools.outputs import create_new
 
 from .info import info_of
-from .reading import BagError, messages, one_line, survey
+from .reading import BagError, malformed, messages, one_line, survey
 
 WHEELS = ("fl", "fr", "rl", "rr")
 TEMPERATURE_KEY = "clutch_temperature_C"  # the ECU's /diagnostics key (awd_ecu strategies)
@@ -57,6 +62,15 @@ ESTIMATE = "/ecu/estimate"  # the ECU's state estimate (config/contract.yaml ecu
 # the estimated signals against the plant's truth: estimate joint → the truth's column
 TRUTH = {"speed": "vx", "lateral_speed": "vy", "side_slip": "side_slip", "mu": "road_mu",
          **{f"slip_{w}": f"slip_{w}" for w in WHEELS}}
+WHEEL_JOINTS = tuple(f"wheel_{w}" for w in WHEELS)
+# what the analysis reads of each JointState topic, by joint name (the contract's names;
+# the driveline's, the brakes' and the estimate's joints are the run's: any name)
+JOINTS = {"/vehicle/wheel_states": JointSpec(WHEEL_JOINTS, need=("velocity", "effort")),
+          "/vehicle/wheel_slip": JointSpec(WHEEL_JOINTS),
+          "/driver/inputs": JointSpec(("throttle", "brake", "steering")),
+          "/vehicle/driveline": JointSpec((), allowed=None, need=("velocity", "effort")),
+          "/vehicle/brakes": JointSpec((), allowed=None),
+          ESTIMATE: JointSpec((), allowed=None)}
 SENSORS = {"/vehicle/wheel_states": "wheels", "/vehicle/wheel_slip": "slip",
            "/vehicle/odometry": "odom", "/vehicle/imu": "imu", "/driver/inputs": "driver",
            "/vehicle/driveline": "driveline", "/vehicle/brakes": "brakes"}
@@ -99,8 +113,9 @@ def analyze(bag: str | Path) -> Analysis:
                     raise ValueError(f"no decoder for {channel.message_encoding!r}")
                 decoders[channel.id] = decoder
             msg = decoder(message.data)
+            joints = JOINTS[topic].read(msg) if topic in JOINTS else None
             if topic in SENSORS:
-                rows[SENSORS[topic]][_stamp(msg)] = msg
+                rows[SENSORS[topic]][_stamp(msg)] = msg if joints is None else joints
             elif topic == "/diagnostics":
                 for status in msg.status:
                     level = (int.from_bytes(status.level, "little")
@@ -111,11 +126,13 @@ def analyze(bag: str | Path) -> Analysis:
                 name = topic[len(PACK_PREFIX):-len(PACK_SUFFIX)]
                 packs.setdefault(name, {})[_stamp(msg)] = float(msg.temperature)
             elif topic == ESTIMATE:
-                estimates[_stamp(msg)] = dict(zip(msg.name, msg.position, strict=False))
+                estimates[_stamp(msg)] = joints.position
             else:
                 value = (msg.wrench.torque.z if hasattr(msg, "wrench")
                          else msg.fluid_pressure)
                 commands.setdefault(topic.split("/")[2], {})[_stamp(msg)] = float(value)
+        except JointStateError as exc:
+            raise malformed(bag, topic, message.log_time, exc) from None
         except Exception as exc:  # a foreign message fails in many ways
             schema_name = schema.name if schema is not None else "no schema"
             raise BagError(f"{one_line(bag)}: {one_line(topic)}: not the message this topic "
@@ -228,21 +245,22 @@ def _read_status(status: Any, level: int, stamp: int, temperatures: list[tuple[i
 
 def _driveline(rows: dict[str, dict[int, object]], stamps: list[int],
                metadata: dict[str, str]) -> dict[str, np.ndarray]:
-    """The engine's and each clutch's columns from /vehicle/driveline (NaN where a frame
-    lacks the topic or the entry). The clutches are the recorded run's (metadata
+    """The engine's and each clutch's columns from /vehicle/driveline, by joint name (NaN
+    where a frame lacks the topic or the entry). The clutches are the recorded run's (metadata
     ``clutches``); for a foreign bag, every entry but the engine that ever carries torque."""
     frames = rows["driveline"]
     names: list[str] = []
     for s in stamps:
         if s in frames:
-            names = list(frames[s].name)
+            names = list(frames[s].velocity)
             break
     speed = np.full((len(stamps), len(names)), math.nan)
     torque = np.full((len(stamps), len(names)), math.nan)
     for k, s in enumerate(stamps):
-        msg = frames.get(s)
-        if msg is not None and list(msg.name) == names:
-            speed[k], torque[k] = msg.velocity, msg.effort
+        joints = frames.get(s)
+        if joints is not None:
+            speed[k] = [joints.velocity.get(n, math.nan) for n in names]
+            torque[k] = [joints.effort.get(n, math.nan) for n in names]
     index = {n: i for i, n in enumerate(names)}
     if "clutches" in metadata:
         clutches = [n for n in metadata["clutches"].split(",") if n in index]
@@ -268,11 +286,12 @@ def _brakes(frames: dict[int, Any], stamps: list[int]) -> dict[str, np.ndarray]:
         return {}
     cols: dict[str, np.ndarray] = {}
     for k, s in enumerate(stamps):
-        msg = frames.get(s)
-        if msg is None:
+        joints = frames.get(s)
+        if joints is None:
             continue
-        for name, position, effort in zip(msg.name, msg.position, msg.effort, strict=False):
-            keys = ((f"{name}_pressure", position), (f"{name}_torque", effort)) if \
+        for name, position in joints.position.items():
+            keys = ((f"{name}_pressure", position),
+                    (f"{name}_torque", joints.effort.get(name, math.nan))) if \
                 name.startswith("brake_") else ((name, position),)
             for key, value in keys:
                 cols.setdefault(key, np.full(len(stamps), math.nan))[k] = value
@@ -306,12 +325,12 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
     def arr(key: str, get: Callable[[Any], Any]) -> np.ndarray:
         return np.array([get(rows[key][s]) for s in stamps], dtype=float)
 
-    wheels = arr("wheels", lambda m: list(m.velocity)).reshape(-1, 4)
-    hub = arr("wheels", lambda m: list(m.effort)).reshape(-1, 4)
-    slip = arr("slip", lambda m: list(m.position)).reshape(-1, 4)
-    road_mu = arr("slip", lambda m: list(m.effort) or [math.nan] * 4).reshape(-1, 4)
-    driver = [dict(zip(rows["driver"][s].name, rows["driver"][s].position, strict=False))
-              for s in stamps]
+    # by joint name (JOINTS): the message's order is no wheel's
+    wheels = arr("wheels", lambda j: [j.velocity[n] for n in WHEEL_JOINTS])
+    hub = arr("wheels", lambda j: [j.effort[n] for n in WHEEL_JOINTS])
+    slip = arr("slip", lambda j: [j.position[n] for n in WHEEL_JOINTS])
+    road_mu = arr("slip", lambda j: [j.effort.get(n, math.nan) for n in WHEEL_JOINTS])
+    driver = [rows["driver"][s].position for s in stamps]
     cols = {
         "t": np.array(stamps, dtype=float) * 1e-9,
         "vx": arr("odom", lambda m: m.twist.twist.linear.x),
@@ -323,9 +342,9 @@ def _columns(rows: dict[str, dict[int, object]], commands: dict[str, dict[int, f
         "ax": arr("imu", lambda m: m.linear_acceleration.x),
         "ay": arr("imu", lambda m: m.linear_acceleration.y),
         "yaw_rate": arr("imu", lambda m: m.angular_velocity.z),
-        "steering": np.array([d.get("steering", 0.0) for d in driver]),
-        "throttle": np.array([d.get("throttle", 0.0) for d in driver]),
-        "brake": np.array([d.get("brake", 0.0) for d in driver]),
+        "steering": np.array([d["steering"] for d in driver]),
+        "throttle": np.array([d["throttle"] for d in driver]),
+        "brake": np.array([d["brake"] for d in driver]),
         **{f"omega_{w}": wheels[:, i] for i, w in enumerate(WHEELS)},
         **{f"torque_{w}": hub[:, i] for i, w in enumerate(WHEELS)},
         **{f"slip_{w}": slip[:, i] for i, w in enumerate(WHEELS)},

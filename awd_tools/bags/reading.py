@@ -42,6 +42,13 @@ def one_line(text: object) -> str:
     return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", flat)
 
 
+def malformed(bag: object, topic: str, log_time: int, why: object) -> BagError:
+    """The error for a malformed message (a JointState without a joint the tool reads ...):
+    one line naming the bag, the topic, the message's log time (s) and what is wrong."""
+    return BagError(f"{one_line(bag)}: {one_line(topic)}: the message at t = "
+                    f"{log_time * NS:.3f} s: {one_line(why)}")
+
+
 @dataclass
 class Survey:
     """What a pass over the bag found (times in ns of log time)."""

@@ -7,7 +7,10 @@ unchanged strategy and calibration reproduce a recording from any transport exac
 recorded commands are stamped with the frame they answer. For each actuator the result is the
 largest and the RMS difference over the frames with a recorded command (actuator units: Pa or
 N·m) and the number of frames compared. A damaged or unfinished bag is compared up to its last
-good chunk (awd_tools.bags.reading), with its warning in :attr:`Regression.warning`.
+good chunk (awd_tools.bags.reading), with its warning in :attr:`Regression.warning`. The
+ECU's JointState inputs are read by joint name (awd_ecu.control.frame.JOINTS, the ECU's own
+reader): a message with a joint missing, unknown or repeated, or an array of the wrong length,
+is a :class:`BagError` naming the bag, the topic, the message's time and the joint.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from awd_ecu.control.frame import JOINTS
+from awd_ecu.control.joints import JointStateError
 from awd_plant.ros.contract import load_contract
 from awd_plant.runner.build import (
     actuator_ranges,
@@ -30,7 +35,7 @@ from awd_plant.runner.paths import find_layout
 from awd_plant.runner.plugins import load_ecu_class
 
 from .info import info_of
-from .reading import BagError, messages, one_line, survey
+from .reading import BagError, malformed, messages, one_line, survey
 
 
 @dataclass(frozen=True)
@@ -107,11 +112,16 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
             msg = typestore.deserialize_cdr(message.data, schema.name)
             stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
             if channel.topic in sensors:
-                frames.setdefault(stamp, {})[sensors[channel.topic]] = msg
+                key = sensors[channel.topic]
+                if key in JOINTS:
+                    JOINTS[key].read(msg)
+                frames.setdefault(stamp, {})[key] = msg
             else:
                 name = command_topics[channel.topic]
                 recorded[name][stamp] = (msg.wrench.torque.z if hasattr(msg, "wrench")
                                          else msg.fluid_pressure)
+        except JointStateError as exc:
+            raise malformed(bag, channel.topic, message.log_time, exc) from None
         except Exception as exc:  # a foreign message fails in many ways
             raise BagError(f"{one_line(bag)}: {one_line(channel.topic)}: not the message this "
                            f"topic carries ({one_line(exc)[:80] or type(exc).__name__})"
