@@ -354,8 +354,8 @@ def test_a_bag_with_a_missing_joint_is_one_line_naming_bag_topic_and_joint(
 
 # --- through the EcuNode, with the plant's rclpy publishers ---------------------------------
 
-def _lockstep(tmp_path, monkeypatch, name, tamper) -> Path:
-    """A 1 s lockstep haldex run of mu_transition (on a domain reserved for it) whose
+def _lockstep(tmp_path, monkeypatch, name, tamper, scenario="mu_transition") -> Path:
+    """A 1 s lockstep haldex run of ``scenario`` (on a domain reserved for it) whose
     JointState messages pass through ``tamper(key, t, msg)`` on their way out of the plant."""
     from rclpy.serialization import deserialize_message, serialize_message  # noqa: PLC0415
     from sensor_msgs.msg import JointState  # noqa: PLC0415
@@ -374,8 +374,7 @@ def _lockstep(tmp_path, monkeypatch, name, tamper) -> Path:
         original(self, key, msg)
 
     monkeypatch.setattr(PlantNode, "_publish", publish)
-    run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.0,
-                 out=tmp_path / name)
+    run_lockstep(scenario, layout="haldex", ecu="haldex", duration=1.0, out=tmp_path / name)
     monkeypatch.setattr(PlantNode, "_publish", original)
     return tmp_path / name
 
@@ -404,12 +403,13 @@ def _commands_and_statuses(bag: Path):
 
 def test_the_ecu_node_gives_the_same_closed_loop_run_with_shuffled_joints(tmp_path,
                                                                           monkeypatch):
-    """Lockstep through the EcuNode, every JointState the plant publishes reversed (name and
-    arrays alike): the ECU's 100 commands are bit-identical to the plain run's, so is the whole
-    closed loop, and the bags give the same KPIs."""
-    plain = _lockstep(tmp_path, monkeypatch, "plain", lambda key, t, msg: msg)
+    """Lockstep through the EcuNode on tight_turn, every JointState the plant publishes
+    reversed (name and arrays alike): the ECU's 100 commands (they follow the turn) are
+    bit-identical to the plain run's, so is the whole closed loop, and the bags give the same
+    KPIs."""
+    plain = _lockstep(tmp_path, monkeypatch, "plain", lambda key, t, msg: msg, "tight_turn")
     shuffled = _lockstep(tmp_path, monkeypatch, "shuffled", lambda key, t, msg: _rclpy_permuted(
-        msg, list(range(len(msg.name)))[::-1]))
+        msg, list(range(len(msg.name)))[::-1]), "tight_turn")
     (a, a_status), (b, b_status) = (_commands_and_statuses(bag) for bag in (plain, shuffled))
     assert len(a) == 100 and len({p for _, p in a}) > 20
     assert a == b and a_status == b_status
