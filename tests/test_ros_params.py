@@ -241,9 +241,12 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
                                                                 "wheel_rl", "wheel_rr"],
                                           velocity=[fl, 30.0, 30.0, 30.0]))
         pubs["imu"].publish(Imu(header=header))
-        pubs["bus"].publish(JointState(header=header, name=["steering", "engine", "gear"],
-                                       position=[0.0, 0.0, 3.0], velocity=[0.0, 300.0, 0.0],
-                                       effort=[0.0, 100.0, 0.0]))
+        # every bus joint the ECU reads (frame.JOINTS): one missing is a malformed message
+        pubs["bus"].publish(JointState(header=header, name=["steering", "engine",
+                                                             "engine_request", "gear", "abs"],
+                                       position=[0.0, 0.0, 0.0, 3.0, 0.0],
+                                       velocity=[0.0, 300.0, 0.0, 0.0, 0.0],
+                                       effort=[0.0, 100.0, 100.0, 0.0, 0.0]))
         pubs["driver"].publish(JointState(header=header, name=["throttle", "brake",
                                                                 "steering"],
                                           position=[0.3, 0.0, 0.0]))
