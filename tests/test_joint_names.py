@@ -428,11 +428,11 @@ def test_the_ecu_node_refuses_three_wheel_joints_and_stays_out_of_ok(tmp_path, m
         return msg
 
     pressure, statuses = _commands_and_statuses(_lockstep(tmp_path, monkeypatch, "bag", three))
-    during = [s for s in statuses if 0.3 < s[0] < 0.6]
+    during = [s for s in statuses if 0.295 < s[0] < 0.595]  # the stamps of 0.30 ... 0.59 s
     assert during and during[0][1] == 1 and during[0][3]["mode"] == "degraded"
     assert during[0][2].startswith("E114 malformed /sensors/wheel_speeds: missing joints "
                                    "['wheel_rr']")
-    assert 0.3 < during[0][0] < 0.32
+    assert during[0][0] == pytest.approx(0.30)  # the first malformed frame's answer
     assert all(level > 0 and "E114" in message for _, level, message, _ in during)
     assert any(level == 2 and "E101 stale wheel_speed_sensors" in message
                for _, level, message, _ in during)
