@@ -19,7 +19,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import rclpy
@@ -45,6 +45,7 @@ from .executor import (
     events_executor,
 )
 from .node import PlantNode
+from .recorder import MessageSink
 from .recorder_node import RecorderNode
 
 
@@ -75,7 +76,8 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                  progress: Callable[[float, float], None] | None = None,
                  series: RunSeries | None = None,
                  calibration: str | None = None,
-                 sensors: str | None = None, domain: int | None = None) -> dict[str, object]:
+                 sensors: str | None = None, domain: int | None = None,
+                 sinks: Sequence[MessageSink] = ()) -> dict[str, object]:
     """Run a scenario over ROS 2 and record it to ``out`` when given (``series``, when given,
     receives the per-tick time series).
 
@@ -88,6 +90,7 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
     run, so concurrent runs never see each other; ``domain``: this one, shared on purpose),
     discovered on localhost unless ``ROS_AUTOMATIC_DISCOVERY_RANGE`` says otherwise, and the
     plant takes only its ECU's commands (authentication.py: a fresh session key per run).
+    ``sinks`` get a copy of what the bag records (recorder.MessageSink).
     """
     if transport not in ("lockstep", "realtime"):
         raise ValueError(f"unknown transport {transport!r}: expected lockstep or realtime")
@@ -99,14 +102,15 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
         return _run(scenario, domain_id, layout=layout, vehicle=vehicle, ecu=ecu,
                     commands=commands, duration=duration, out=out, timeout=timeout,
                     transport=transport, processes=processes, progress=progress,
-                    series=series, calibration=calibration, sensors=sensors)
+                    series=series, calibration=calibration, sensors=sensors, sinks=sinks)
 
 
 def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None, ecu: str,
          commands: dict[str, float] | None, duration: float | None, out: Path | None,
          timeout: float, transport: str, processes: bool,
          progress: Callable[[float, float], None] | None, series: RunSeries | None,
-         calibration: str | None, sensors: str | None) -> dict[str, object]:
+         calibration: str | None, sensors: str | None,
+         sinks: Sequence[MessageSink] = ()) -> dict[str, object]:
     key = new_key()
     ctx = Context()
     # signals are ours: a flag the loops check, so nothing is raised inside rclpy's C++ calls
@@ -151,7 +155,8 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
             meta = run_metadata(plant.scenario, car, ecu, transport,
                                 calibration or default_calibration(ecu),
                                 processes=str(processes), sensors=plant.sensors.params.mode)
-            recorder = RecorderNode(out, topics, meta, pushed=commands, context=ctx)
+            recorder = RecorderNode(out, topics, meta, pushed=commands, sinks=sinks,
+                                    context=ctx)
             plant.record_command = recorder.push
             nodes.append(recorder)
         executor = events_executor(ctx)

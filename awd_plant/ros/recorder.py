@@ -31,9 +31,10 @@ from __future__ import annotations
 import math
 import os
 import zlib
+from collections.abc import Iterable
 from io import BytesIO
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Protocol
 
 import yaml
 from rosbags.interfaces import (
@@ -166,8 +167,31 @@ class _CrcMcapWriter(McapWriter):
         self.bio.seek(end)
 
 
+class MessageSink(Protocol):
+    """A copy of a recording as the bag takes it (awd_tools.live: the Foxglove view): each
+    topic as the bag adds it (its ROS 2 type and the ``.msg`` definition the MCAP's schema
+    holds), then each message as written (CDR bytes, log time = the stamp, ns)."""
+
+    def add_topic(self, topic: str, msgtype: str, msgdef: str) -> None: ...
+
+    def write(self, topic: str, data: bytes, log_time: int) -> None: ...
+
+
 class _CrcWriter(Writer):
     STORAGE_PLUGINS: ClassVar = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _CrcMcapWriter}
+    # every transport's recorder writes through here: its sinks see exactly the bag's messages
+    sinks: tuple[MessageSink, ...] = ()
+
+    def add_connection(self, *args: Any, **kwargs: Any) -> Any:
+        conn = super().add_connection(*args, **kwargs)
+        for sink in self.sinks:
+            sink.add_topic(conn.topic, conn.msgtype, conn.msgdef.data)
+        return conn
+
+    def write(self, connection: Any, timestamp: int, data: bytes | memoryview) -> None:
+        super().write(connection, timestamp, data)
+        for sink in self.sinks:
+            sink.write(connection.topic, bytes(data), timestamp)
 
     def close(self) -> None:
         """rosbags' close, then metadata.yaml's ``ros_distro`` (rosbags writes "rosbags") set
@@ -230,17 +254,19 @@ def _take_claim(path: Path) -> bool:
     return True
 
 
-def open_bag(path: Path, metadata: dict[str, str]) -> Writer:
+def open_bag(path: Path, metadata: dict[str, str],
+             sinks: Iterable[MessageSink] = ()) -> Writer:
     """A new rosbag2 MCAP directory at ``path`` — created now, or claimed before by
     :func:`claim_bag` — with the run's metadata as ``awd.*`` custom data;
     :class:`BagExistsError` if it exists otherwise, even if another process created it a moment
-    before this one."""
+    before this one. ``sinks`` get every topic and message the bag gets, after the bag."""
     path = Path(path)
     try:
         if _take_claim(path):
-            writer: Writer = _ClaimedWriter(path)
+            writer: _CrcWriter = _ClaimedWriter(path)
         else:
             writer = _CrcWriter(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        writer.sinks = tuple(sinks)
         writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         writer.open()  # mkdir (unclaimed): atomic
     except WriterError:
@@ -256,8 +282,10 @@ class BagRecorder:
     construction when the metadata is given)."""
 
     def __init__(self, path: str | Path, metadata: dict[str, str] | None = None,
-                 actuators: dict[str, str] | None = None) -> None:
+                 actuators: dict[str, str] | None = None,
+                 sinks: Iterable[MessageSink] = ()) -> None:
         self.path = Path(path)
+        self.sinks = tuple(sinks)  # copies of the recording (open_bag)
         if self.path.exists() and not (self.path / CLAIM).exists():
             raise BagExistsError(self.path)
         self.contract = load_contract()
@@ -272,7 +300,7 @@ class BagRecorder:
     def open(self, metadata: dict[str, str], actuators: dict[str, str]) -> None:
         """Create the bag with the run's metadata and one command topic per actuator
         ({name: "pressure" | "torque"})."""
-        self.writer = open_bag(self.path, metadata)
+        self.writer = open_bag(self.path, metadata, self.sinks)
         self.conn = {}
         for key, spec in self.contract["topics"].items():
             self.conn[key] = add_topic(self.writer, spec["name"], spec["type"], self.ts)

@@ -8,6 +8,7 @@ recorded with the profile its publishers offer (recorder.CONTRACT_QOS, the same 
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,7 @@ from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rosbags.typesys import Stores, get_typestore
 
-from .recorder import add_topic, open_bag
+from .recorder import MessageSink, add_topic, open_bag
 from .topics import MESSAGE_TYPES, QOS
 
 
@@ -27,10 +28,11 @@ class RecorderNode(Node):
     publisher's commands never enter the bag."""
 
     def __init__(self, path: Path, topics: dict[str, str], metadata: dict[str, str],
-                 pushed: dict[str, str] | None = None, **kwargs: Any) -> None:
+                 pushed: dict[str, str] | None = None, sinks: Iterable[MessageSink] = (),
+                 **kwargs: Any) -> None:
         super().__init__("recorder", **kwargs)
         ts = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = open_bag(path, metadata)
+        self.writer = open_bag(path, metadata, sinks)  # sinks: copies of what it records
         self.counts: dict[str, int] = dict.fromkeys([*topics, *(pushed or {})], 0)
         self._conn = {}
         for topic, type_name in topics.items():
