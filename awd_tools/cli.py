@@ -246,6 +246,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also run the scenario on this layout and ECU (default passive) over "
                         "the direct transport, unrecorded, and print the KPIs side by side "
                         "with the change in %% (e.g. --baseline fwd)")
+    p.add_argument("--foxglove", nargs="?", const=("127.0.0.1", 8765), type=_endpoint,
+                   metavar="[HOST:]PORT",
+                   help="serve the run's recorded topics live over the Foxglove WebSocket "
+                        "protocol on HOST:PORT (default 127.0.0.1:8765): the run waits for a "
+                        "viewer to subscribe, goes at --rate times real time, and the server "
+                        "stays up after it until Ctrl-C")
+    p.add_argument("--rate", type=_number(1e-3, 1000.0, "x real time"), metavar="X",
+                   help="with --foxglove: the run's pace, × real time (default 1)")
     p.add_argument("--json", action="store_true", help="print the KPI summary as one object")
     p.set_defaults(func=cmd_run)
     return parser
@@ -527,20 +535,83 @@ def cmd_run(args: argparse.Namespace) -> int:
             find_layout(args.baseline[0])
         except LayoutError as exc:
             raise UsageError(f"--baseline: {exc}") from None
-    out = None if args.no_bag else _claim_bag(args, scenario.name, layout)
+    view = _start_view(args) if args.foxglove else None
     try:
-        return _run(args, scenario, layout, out)
-    finally:
-        if out is not None:
-            from awd_plant.ros.recorder import release_claim  # noqa: PLC0415
+        out = None if args.no_bag else _claim_bag(args, scenario.name, layout)
+        try:
+            code = _run(args, scenario, layout, out, view)
+            if view is not None:
+                _serve_on(view)
+            return code
+        finally:
+            if out is not None:
+                from awd_plant.ros.recorder import release_claim  # noqa: PLC0415
 
-            release_claim(out)  # nothing recorded: no empty directory left behind
+                release_claim(out)  # nothing recorded: no empty directory left behind
+    finally:
+        if view is not None:
+            view.close()
+
+
+def _endpoint(text: str) -> tuple[str, int]:
+    """``[HOST:]PORT`` of ``--foxglove`` (HOST default 127.0.0.1: this machine only)."""
+    host, _, port = text.rpartition(":")
+    if not port.isdigit() or not 1 <= int(port) <= 65535 or (_ and not host):
+        raise argparse.ArgumentTypeError(f"expected [HOST:]PORT, PORT in 1..65535, got "
+                                         f"{text[:40]!r}")
+    return host or "127.0.0.1", int(port)
+
+
+def _start_view(args: argparse.Namespace) -> Any:
+    """The ``--foxglove`` server, with the contract's topics advertised, once a viewer has
+    subscribed (foxglove-sdk imported only here: the other commands start without it)."""
+    from awd_plant.ros.contract import load_contract  # noqa: PLC0415
+
+    from .live.foxglove_server import FoxgloveView, PortInUseError  # noqa: PLC0415
+
+    host, port = args.foxglove
+    try:
+        view = FoxgloveView(host, port, rate=None if args.transport == "realtime"
+                            else args.rate or 1.0)
+    except PortInUseError as exc:
+        raise UsageError(f"--foxglove: {exc}") from None
+    except RuntimeError as exc:  # the SDK's: an address that cannot be bound
+        raise UsageError(f"--foxglove {host}:{port}: {' '.join(str(exc).split())}") from None
+    try:
+        contract = load_contract()
+        view.advertise({spec["name"]: spec["type"] for spec in contract["topics"].values()})
+        print(f"foxglove: {view.url} (open it in Foxglove: Open connection → Foxglove "
+              f"WebSocket; layout: {config_dir() / 'foxglove' / 'awd_layout.json'}); waiting "
+              f"for a viewer to subscribe", file=sys.stderr, flush=True)
+        view.wait_for_viewer()
+    except BaseException:
+        view.close()
+        raise
+    return view
+
+
+def _serve_on(view: Any) -> None:
+    """After the run: the view stays up (the viewer keeps its plots) until Ctrl-C."""
+    import time  # noqa: PLC0415
+
+    try:  # from the line on: a Ctrl-C right after it ends the serving, not the run
+        print("foxglove: the run is over; serving until Ctrl-C", file=sys.stderr, flush=True)
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        pass
 
 
 def _check_run_options(args: argparse.Namespace) -> None:
     """What the options of ``awd run`` say together: one meaning each, or refused."""
     if args.no_bag and args.out is not None:
         raise UsageError("--out and --no-bag contradict each other: give one")
+    if args.foxglove and args.no_bag:
+        raise UsageError("--foxglove serves what the bag records: drop --no-bag")
+    if args.rate is not None and not args.foxglove:
+        raise UsageError("--rate paces the --foxglove live view: give --foxglove")
+    if args.rate is not None and args.transport == "realtime":
+        raise UsageError("--rate: the realtime transport runs at 1 × real time")
     if args.out is not None and (not args.out.strip() or any(
             ord(c) < 32 or ord(c) == 127 for c in args.out)):
         raise UsageError(f"--out {args.out!r}: expected a folder name without control "
@@ -583,8 +654,10 @@ def _claim_bag(args: argparse.Namespace, scenario: str, layout: str | None) -> P
 
 
 def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
-         out: Path | None) -> int:
-    """The run of ``cmd_run``, recorded to ``out`` (claimed) unless None."""
+         out: Path | None, view: Any = None) -> int:
+    """The run of ``cmd_run``, recorded to ``out`` (claimed) unless None, and served live to
+    ``view`` (a recorder sink) when given."""
+    sinks = [] if view is None else [view]
     from awd_plant.runner.direct import run_direct  # noqa: PLC0415
 
     def progress(t: float, total: float) -> None:
@@ -608,7 +681,8 @@ def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
 
             kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
                               duration=args.duration,
-                              recorder=BagRecorder(out) if out is not None else None,
+                              recorder=(BagRecorder(out, sinks=sinks) if out is not None
+                                        else None),
                               ecu=args.ecu, commands=dict(args.command), progress=progress,
                               series=series, calibration=args.calibration,
                               sensors=args.sensors)
@@ -624,7 +698,7 @@ def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
                                     commands=dict(args.command), timeout=args.timeout,
                                     progress=progress, series=series,
                                     calibration=args.calibration, sensors=args.sensors,
-                                    domain=args.domain)
+                                    domain=args.domain, sinks=sinks)
             except LockstepTimeoutError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 1
