@@ -570,16 +570,15 @@ def _start_view(args: argparse.Namespace) -> Any:
     from .live.foxglove_server import FoxgloveView, PortInUseError  # noqa: PLC0415
 
     host, port = args.foxglove
+    topics = {spec["name"]: spec["type"] for spec in load_contract()["topics"].values()}
     try:
         view = FoxgloveView(host, port, rate=None if args.transport == "realtime"
-                            else args.rate or 1.0)
+                            else args.rate or 1.0, topics=topics)
     except PortInUseError as exc:
         raise UsageError(f"--foxglove: {exc}") from None
     except RuntimeError as exc:  # the SDK's: an address that cannot be bound
         raise UsageError(f"--foxglove {host}:{port}: {' '.join(str(exc).split())}") from None
     try:
-        contract = load_contract()
-        view.advertise({spec["name"]: spec["type"] for spec in contract["topics"].values()})
         print(f"foxglove: {view.url} (open it in Foxglove: Open connection → Foxglove "
               f"WebSocket; layout: {config_dir() / 'foxglove' / 'awd_layout.json'}); waiting "
               f"for a viewer to subscribe", file=sys.stderr, flush=True)

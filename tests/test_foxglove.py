@@ -103,8 +103,9 @@ async def connect(port: int, process: subprocess.Popen) -> websockets.ClientConn
 
 async def watch(port: int, process: subprocess.Popen, topic: str, count: int
                 ) -> tuple[dict, dict[str, dict], list[tuple[int, bytes]]]:
-    """serverInfo, the channels advertised (by topic) and the first ``count`` messages of
-    ``topic`` (log time, payload) after subscribing to it."""
+    """serverInfo, the channels advertised (by topic; the contract's before the run, those
+    the run adds as it opens its bag) and the first ``count`` messages of ``topic`` (log
+    time, payload) after subscribing to it."""
     ws = await connect(port, process)
     async with ws:
         assert ws.subprotocol == SUBPROTOCOL
@@ -118,9 +119,14 @@ async def watch(port: int, process: subprocess.Popen, topic: str, count: int
         await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
             {"id": 7, "channelId": channels[topic]["id"]}]}))
         messages: list[tuple[int, bytes]] = []
-        while len(messages) < count:
+        late = {"/ecu/haldex/pressure", "/vehicle/clutch/coupling/temperature"}
+        while len(messages) < count or not late <= set(channels):  # those the run adds
             frame = await asyncio.wait_for(ws.recv(), 60)
-            if isinstance(frame, bytes) and frame[0] == MESSAGE_DATA:
+            if isinstance(frame, str):
+                op = json.loads(frame)
+                if op["op"] == "advertise":
+                    channels.update({c["topic"]: c for c in op["channels"]})
+            elif frame[0] == MESSAGE_DATA:
                 sub, log_time = struct.unpack_from("<IQ", frame, 1)
                 assert sub == 7
                 messages.append((log_time, frame[13:]))
@@ -155,11 +161,13 @@ def test_awd_run_foxglove_serves_the_runs_topics_to_a_websocket_client(tmp_path)
     assert info["op"] == "serverInfo" and "time" in info["capabilities"]
     recorded, schemas = bag_messages(out)
     contract = load_contract()
-    for spec in contract["topics"].values():
-        channel = channels[spec["name"]]
+    with AnyReader([out]) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+    assert set(channels) == set(types)  # every topic of the bag, and only those
+    for topic, channel in channels.items():
         assert (channel["encoding"], channel["schemaEncoding"]) == ("cdr", "ros2msg")
-        assert channel["schemaName"] == spec["type"]
-        assert channel["schema"] == schemas[spec["name"]]
+        assert channel["schemaName"] == types[topic]
+        assert channel["schema"] == schemas[topic]
     # every message the bag holds on the topic, as the bag holds it, and none besides
     assert messages == recorded["/vehicle/wheel_states"]
     for log_time, payload in messages:

@@ -55,10 +55,18 @@ class FoxgloveView:
     channel of the process reaches it); a :class:`awd_plant.ros.recorder.MessageSink`."""
 
     def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
-                 rate: float | None = 1.0) -> None:
+                 rate: float | None = 1.0, topics: Mapping[str, str] | None = None) -> None:
+        """``topics`` ({name: ROS 2 type}): channels advertised from the start, so a viewer
+        can subscribe before the run adds them. They are made before the server starts: a
+        client connecting while the server takes a new channel may be told of it before the
+        server knows it (the SDK then refuses the subscription as to an unknown channel)."""
         self.rate = rate
         self._context = foxglove.Context()
         self._listener = _Subscriptions()
+        self._channels: dict[str, foxglove.Channel] = {}
+        ts = get_typestore(Stores.ROS2_JAZZY)
+        for name, msgtype in (topics or {}).items():
+            self.add_topic(name, msgtype, ts.generate_msgdef(msgtype, ros_version=2)[0])
         try:
             self._server = foxglove.start_server(
                 name="awd", host=host, port=port, context=self._context,
@@ -68,20 +76,12 @@ class FoxgloveView:
                 raise PortInUseError(f"port {port} is in use") from None
             raise
         self.host, self.port = host, self._server.port
-        self._channels: dict[str, foxglove.Channel] = {}
         self._start: tuple[int, float] | None = None  # (first log time ns, its wall time s)
         self._now = -1  # the last sim time broadcast, ns
 
     @property
     def url(self) -> str:
         return f"ws://{self.host}:{self.port}"
-
-    def advertise(self, topics: Mapping[str, str]) -> None:
-        """Channels for these topics ({name: ROS 2 type}) now, before the run adds them, so a
-        viewer can subscribe before the first message."""
-        ts = get_typestore(Stores.ROS2_JAZZY)
-        for name, msgtype in topics.items():
-            self.add_topic(name, msgtype, ts.generate_msgdef(msgtype, ros_version=2)[0])
 
     def add_topic(self, topic: str, msgtype: str, msgdef: str) -> None:
         if topic not in self._channels:
