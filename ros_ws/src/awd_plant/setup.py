@@ -13,7 +13,8 @@ HERE = Path(__file__).resolve().parent
 
 def config_files() -> list[tuple[str, list[str]]]:
     out: dict[str, list[str]] = {}
-    for path in sorted((HERE / "config").rglob("*.yaml")):
+    # the YAML data and the Foxglove layout (config/foxglove/*.json), as pyproject's data-files
+    for path in sorted([*(HERE / "config").rglob("*.yaml"), *(HERE / "config").rglob("*.json")]):
         rel = path.relative_to(HERE)
         out.setdefault(f"share/awd_plant/{rel.parent}", []).append(str(rel))
     return sorted(out.items())
