@@ -22,7 +22,7 @@ PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
 
 # imported module -> (its distribution in pyproject.toml, its rosdep key in ros/rosdistro
 # rosdep/python.yaml, or None where no key resolves on Ubuntu noble: python3-numba has rules
-# for bionic and focal only; rosbags, mcap and mcap-ros2-support have no key at all)
+# for bionic and focal only; rosbags, mcap, mcap-ros2-support and foxglove-sdk have no key)
 LIBRARIES = {
     "numpy": ("numpy", "python3-numpy"),
     "yaml": ("PyYAML", "python3-yaml"),
@@ -31,6 +31,7 @@ LIBRARIES = {
     "rosbags": ("rosbags", None),
     "mcap": ("mcap", None),
     "mcap_ros2": ("mcap-ros2-support", None),
+    "foxglove": ("foxglove-sdk", None),
 }
 # the ROS 2 Python packages come from the ros-jazzy-* wheels; their rosdep key is their name
 ROS = {"rclpy", "builtin_interfaces", "rcl_interfaces"}
