@@ -305,7 +305,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _interrupted(args: argparse.Namespace) -> int:
-    recording = args.func is cmd_run and not args.no_bag
+    # not while `--foxglove` waits for its viewer: no bag is claimed before
+    recording = args.func is cmd_run and not args.no_bag and not getattr(args, "waiting", False)
     print("interrupted" + (": the bag so far is closed and readable" if recording else ""),
           file=sys.stderr)
     return 130
@@ -579,10 +580,12 @@ def _start_view(args: argparse.Namespace) -> Any:
     except RuntimeError as exc:  # the SDK's: an address that cannot be bound
         raise UsageError(f"--foxglove {host}:{port}: {' '.join(str(exc).split())}") from None
     try:
+        args.waiting = True  # before the line: a Ctrl-C right after it finds no bag
         print(f"foxglove: {view.url} (open it in Foxglove: Open connection → Foxglove "
               f"WebSocket; layout: {config_dir() / 'foxglove' / 'awd_layout.json'}); waiting "
               f"for a viewer to subscribe", file=sys.stderr, flush=True)
         view.wait_for_viewer()
+        args.waiting = False
     except BaseException:
         view.close()
         raise

@@ -176,6 +176,22 @@ def test_awd_run_foxglove_serves_the_runs_topics_to_a_websocket_client(tmp_path)
         assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == log_time
 
 
+def test_ctrl_c_while_waiting_for_a_viewer_stops_before_any_bag(tmp_path):
+    out = tmp_path / "bag"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "awd_tools.cli", "run", "coast_down", "--transport", "direct",
+         "--foxglove", str(free_port()), "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"}, cwd=ROOT)
+    try:
+        assert "waiting for a viewer to subscribe" in process.stderr.readline()
+    finally:
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+    assert (process.returncode, stderr) == (130, "interrupted\n")
+    assert not out.exists()
+
+
 def test_a_taken_port_is_refused_in_one_line_before_anything_runs(tmp_path, capsys):
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
