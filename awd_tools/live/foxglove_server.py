@@ -36,18 +36,13 @@ class PortInUseError(OSError):
 
 
 class _Subscriptions:
-    """The server's listener: counts the viewers' subscriptions (foxglove ServerListener)."""
+    """The server's listener (foxglove ServerListener): set once a viewer subscribes."""
 
     def __init__(self) -> None:
-        self.count = 0
         self.any = threading.Event()
 
     def on_subscribe(self, client: Any, channel: Any) -> None:
-        self.count += 1
         self.any.set()
-
-    def on_unsubscribe(self, client: Any, channel: Any) -> None:
-        self.count -= 1
 
 
 class FoxgloveView:
