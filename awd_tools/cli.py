@@ -558,8 +558,11 @@ def _endpoint(text: str) -> tuple[str, int]:
     """``[HOST:]PORT`` of ``--foxglove`` (HOST default 127.0.0.1: this machine only)."""
     host, _, port = text.rpartition(":")
     if not port.isdigit() or not 1 <= int(port) <= 65535 or (_ and not host):
+        # `awd run --foxglove SCENARIO` hands the scenario to the option: say how to mean it
+        hint = ("" if any(c.isdigit() for c in text) else
+                " (a scenario? put --foxglove after it, or give the port)")
         raise argparse.ArgumentTypeError(f"expected [HOST:]PORT, PORT in 1..65535, got "
-                                         f"{text[:40]!r}")
+                                         f"{text[:40]!r}{hint}")
     return host or "127.0.0.1", int(port)
 
 

@@ -209,6 +209,7 @@ def test_a_taken_port_is_refused_in_one_line_before_anything_runs(tmp_path, caps
     (["--foxglove", "65536"], "got '65536'"),
     (["--foxglove", "localhost:"], "got 'localhost:'"),
     (["--foxglove", ":8765"], "got ':8765'"),
+    (["--foxglove", "mu_transition"], "(a scenario? put --foxglove after it, or give the port)"),
     (["--rate", "2"], "--rate paces the --foxglove live view: give --foxglove"),
     (["--foxglove", "--no-bag"], "--foxglove serves what the bag records: drop --no-bag"),
     (["--foxglove", "--rate", "2", "--transport", "realtime"],
