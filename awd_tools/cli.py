@@ -17,6 +17,7 @@ from awd_plant.physics.driveline.elements import Actuator
 from awd_plant.physics.driveline.layout import LayoutError
 from awd_plant.physics.driveline.rig import RigResult, run_rig, sweep
 from awd_plant.physics.yaml_io import read_yaml
+from awd_plant.ros.domain import ros_namespace
 from awd_plant.runner.build import command_problem, run_actuators
 from awd_plant.runner.config import MAX_DURATION, MIN_DURATION
 from awd_plant.runner.paths import config_dir, find_layout, layout_names
@@ -227,6 +228,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="ROS transports: run on this ROS domain, to watch the run with other "
                         "nodes (default: a free domain reserved for this run, so concurrent "
                         "runs never see each other)")
+    p.add_argument("--namespace", type=_namespace, metavar="NAME",
+                   help="ROS transports: run the plant, ECU and recorder in this ROS namespace "
+                        "(car1 → /car1/vehicle/wheel_states, /car1/clock ...), so that cars in "
+                        "other namespaces can share the --domain; the bag keeps the root "
+                        "names and records the namespace")
     p.add_argument("--timeout", type=_number(0.01, 600.0, "s"), default=5.0,
                    metavar="S",
                    help="lockstep: wall seconds to wait for each ECU answer")
@@ -679,9 +685,13 @@ def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
     series = RunSeries()
     try:
         if args.transport == "direct":
-            if args.processes or args.domain is not None:
-                raise UsageError(f"{'--processes' if args.processes else '--domain'} needs a "
-                                 f"ROS transport (lockstep or realtime)")
+            ros_only = [name for name, given in (("--processes", args.processes),
+                                                 ("--domain", args.domain is not None),
+                                                 ("--namespace", args.namespace is not None))
+                        if given]
+            if ros_only:
+                raise UsageError(f"{ros_only[0]} needs a ROS transport (lockstep or realtime), "
+                                 f"got --transport direct")
             from awd_plant.ros.recorder import BagRecorder  # noqa: PLC0415 - rosbags
 
             kpis = run_direct(scenario, layout=args.layout, vehicle=args.vehicle,
@@ -703,7 +713,8 @@ def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
                                     commands=dict(args.command), timeout=args.timeout,
                                     progress=progress, series=series,
                                     calibration=args.calibration, sensors=args.sensors,
-                                    domain=args.domain, sinks=sinks)
+                                    domain=args.domain, sinks=sinks,
+                                    namespace=args.namespace or "/")
             except LockstepTimeoutError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 1
@@ -732,6 +743,13 @@ def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
     return 0 if kpis.get("finite", True) else 1
 
 
+def _namespace(text: str) -> str:
+    try:
+        return ros_namespace(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _domain(text: str) -> int:
     if not text.isdigit() or not 0 <= int(text) <= 232:
         raise argparse.ArgumentTypeError(f"expected a ROS domain id, an integer in [0, 232], "
@@ -757,7 +775,7 @@ def _baseline(text: str) -> tuple[str, str]:
 
 
 _RUN_ONLY = ("wall_time", "real_time_factor", "bag", "plot", "refused_commands", "transport",
-             "processes", "frames", "published", "recorded", "energy")
+             "processes", "namespace", "frames", "published", "recorded", "energy")
 
 
 def _message(exc: Exception) -> str:

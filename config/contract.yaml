@@ -38,7 +38,12 @@ frames: {odom: odom, base_link: base_link, imu: imu_link}
 # Authentic commands (awd_plant/ros/authentication.py, awd_ecu/ros/node.py): header.frame_id of
 # every command and the ack's third field are the first `hex_digits` of HMAC-<digest>(key,
 # message), the key being the run's (`key_env`); payload = the value's float.hex() for a
-# command, "<strategy>:<n>" for the ack.
+# command, "<strategy>:<n>" for the ack; topic = the resolved name (in the namespace /car1:
+# /car1/ecu/ack; at the root the name above).
+#
+# Names: as they are at the root namespace, and as bags record them; every node creates them
+# relative (without the leading /), so a namespace (-r __ns:=/car1) moves the whole car,
+# /clock and /diagnostics included: /car1/clock, /car1/vehicle/wheel_states ...
 authentication:
   message: "{topic}|{sec}|{nanosec}|{payload}"
   digest: sha256

@@ -18,7 +18,9 @@ clock when it is set. Every other parameter is read-only: ``set`` is refused by 
 ("Trying to set a read-only parameter: strategy."). Fault, mode and restart changes are
 logged (so on /rosout): WARN faults warn, ERROR error, cleared info, at most one line per code
 per second of sim time (fault_log.py).
-It collects the sensor topics of one frame (the same stamp), runs the strategy, publishes one
+Topic names are relative to the node's namespace (``-r __ns:=/car1``: ``/car1/sensors/imu``,
+``/car1/ecu/ack``, ``/car1/diagnostics``; at the root the contract's). It collects the sensor
+topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
 same stamp and ``frame_id`` = "<strategy>:<number of commands>" (before it, the strategy's
 state estimate on ``/ecu/estimate``, sensor_msgs/JointState: one joint per signal): the
@@ -26,7 +28,8 @@ lockstep plant waits for the ack and that many commands. With a session key (the
 in process or as ``$AWD_SESSION_KEY``; never a ROS parameter, which any node may read) every
 command's ``frame_id`` and the ack's third field carry its tag, so that the plant knows them
 for this ECU's (the contract's ``authentication`` section: HMAC-SHA256 of
-"<topic>|<sec>|<nanosec>|<payload>", 16 hex digits). ``/diagnostics`` reports the
+"<topic>|<sec>|<nanosec>|<payload>", 16 hex digits; <topic>: the resolved name, /car1/ecu/ack
+under the namespace /car1). ``/diagnostics`` reports the
 strategy at 1 Hz of sim time, and at once when the set of faults changes (EcuCore.diagnostic).
 """
 
@@ -135,19 +138,21 @@ class EcuNode(Node):
             raise EcuParameterError(f"parameter 'strategy': {exc}") from None
         self._fixed_names = names if strategy == "fixed" else []
         self._declare_tunables()
+        # relative names: under a namespace (/car1) they resolve to /car1/ecu/... (its
+        # diagnostics too, so that another car's plant does not count them)
         self.pub = {n: self.create_publisher(
             WrenchStamped if k == "torque" else FluidPressure,
-            f"/ecu/{n}/{'torque' if k == 'torque' else 'pressure'}", QOS)
+            f"ecu/{n}/{'torque' if k == 'torque' else 'pressure'}", QOS)
             for n, (k, _, _) in actuators.items()}
-        self.ack = self.create_publisher(Header, "/ecu/ack", QOS)
-        self.estimate = self.create_publisher(JointState, "/ecu/estimate", QOS)
-        self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", QOS)
+        self.ack = self.create_publisher(Header, "ecu/ack", QOS)
+        self.estimate = self.create_publisher(JointState, "ecu/estimate", QOS)
+        self.diag = self.create_publisher(DiagnosticArray, "diagnostics", QOS)
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
         self.missing: set[str] = set()  # topics absent from the last answered frame
         for key, (topic, msg_type) in SENSORS.items():
-            self.create_subscription(msg_type, topic, lambda m, k=key: self._on_sensor(k, m),
-                                     QOS)
+            self.create_subscription(msg_type, topic.lstrip("/"),
+                                     lambda m, k=key: self._on_sensor(k, m), QOS)
         self.answered = 0
         # the frames answered last: a message stamped with one of them is late and dropped
         # (counted), never a frame of its own (stamps out of order are the core's: E111)
@@ -293,7 +298,7 @@ class EcuNode(Node):
                                              position=list(estimate.values())))
         # topics are not ordered among themselves: the ack says how many commands to expect
         count = f"{self.core.strategy.name}:{len(answer)}"
-        tag = self._tag("/ecu/ack", stamp, count)
+        tag = self._tag(self.ack.topic_name, stamp, count)  # resolved, as the commands'
         self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
         self.answered += 1
         self._report(stamp)

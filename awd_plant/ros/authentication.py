@@ -9,7 +9,8 @@ sides follow):
   newer than the actuator's last command. A command stamped 0, or replayed from another run,
   is refused.
 * **the tag**, when the run has a session key: ``header.frame_id`` is the first 16 hex digits
-  of HMAC-SHA256(key, "<topic>|<sec>|<nanosec>|<payload>"), the payload being the command
+  of HMAC-SHA256(key, "<topic>|<sec>|<nanosec>|<payload>") (<topic>: the name as resolved
+  in the nodes' namespace, ``/car1/ecu/ack`` under ``/car1``), the payload being the command
   value's ``float.hex()`` or the ack's "<strategy>:<n>". ``awd run`` draws a fresh key per run
   (``secrets``) and hands it to the ECU in process, or through the environment variable
   ``AWD_SESSION_KEY`` to an ECU process (never as a ROS parameter, which any node of the

@@ -35,7 +35,7 @@ from awd_plant.runner.series import RunSeries, kpi_summary
 
 from .authentication import KEY_ENV, new_key
 from .contract import topic
-from .domain import reserved_domain
+from .domain import ROOT, reserved_domain, ros_namespace
 from .executor import (
     LockstepTimeoutError,
     catch_signals,
@@ -77,7 +77,8 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
                  series: RunSeries | None = None,
                  calibration: str | None = None,
                  sensors: str | None = None, domain: int | None = None,
-                 sinks: Sequence[MessageSink] = ()) -> dict[str, object]:
+                 sinks: Sequence[MessageSink] = (),
+                 namespace: str = ROOT) -> dict[str, object]:
     """Run a scenario over ROS 2 and record it to ``out`` when given (``series``, when given,
     receives the per-tick time series).
 
@@ -91,6 +92,12 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
     discovered on localhost unless ``ROS_AUTOMATIC_DISCOVERY_RANGE`` says otherwise, and the
     plant takes only its ECU's commands (authentication.py: a fresh session key per run).
     ``sinks`` get a copy of what the bag records (recorder.MessageSink).
+
+    ``namespace`` (``car1`` or ``/car1``; default the root): the plant, ECU and recorder nodes
+    run in it, so every topic is ``/car1/...`` (``/car1/clock`` too) and another car in another
+    namespace may share the domain (domain.py reserves it per namespace). The bag records the
+    names relative to it (the contract's, as at the root) and the namespace in its metadata
+    (``namespace``; recorder_node.py says why).
     """
     if transport not in ("lockstep", "realtime"):
         raise ValueError(f"unknown transport {transport!r}: expected lockstep or realtime")
@@ -98,11 +105,13 @@ def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | Non
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     if processes and os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "OFF":
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # OFF reaches no process
-    with reserved_domain(domain) as domain_id:
+    namespace = ros_namespace(namespace)
+    with reserved_domain(domain, namespace) as domain_id:
         return _run(scenario, domain_id, layout=layout, vehicle=vehicle, ecu=ecu,
                     commands=commands, duration=duration, out=out, timeout=timeout,
                     transport=transport, processes=processes, progress=progress,
-                    series=series, calibration=calibration, sensors=sensors, sinks=sinks)
+                    series=series, calibration=calibration, sensors=sensors, sinks=sinks,
+                    namespace=namespace)
 
 
 def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None, ecu: str,
@@ -110,7 +119,7 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
          timeout: float, transport: str, processes: bool,
          progress: Callable[[float, float], None] | None, series: RunSeries | None,
          calibration: str | None, sensors: str | None,
-         sinks: Sequence[MessageSink] = ()) -> dict[str, object]:
+         sinks: Sequence[MessageSink] = (), namespace: str = ROOT) -> dict[str, object]:
     key = new_key()
     ctx = Context()
     # signals are ours: a flag the loops check, so nothing is raised inside rclpy's C++ calls
@@ -129,7 +138,7 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
         if duration is not None:
             overrides.append(Parameter("duration", value=float(duration)))
         plant = PlantNode(context=ctx, parameter_overrides=overrides, session_key=key,
-                          realtime=transport == "realtime")
+                          realtime=transport == "realtime", namespace=namespace)
         if series is not None:  # the caller's, with the car's yardsticks the KPIs need
             series.wheelbase, series.understeer = plant.series.wheelbase, plant.series.understeer
             plant.series = series
@@ -140,10 +149,10 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
             ecu_params.append(Parameter("period", value=plant.control_period))
         nodes = [plant]
         if processes:
-            ecu_process = _spawn_ecu(ecu_params, domain, key)
+            ecu_process = _spawn_ecu(ecu_params, domain, key, namespace)
         else:
             nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params,
-                                               session_key=key))
+                                               session_key=key, namespace=namespace))
         if out is not None:
             topics = dict(topic(plant.contract, key) for key in [*plant.topic_keys,
                                                                  *plant.contract["ecu_outputs"]])
@@ -152,11 +161,13 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
                 kind = "torque" if act.kind == "torque" else "pressure"
                 commands[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
+            # the namespace only when there is one: a root run's metadata stays as it was
             meta = run_metadata(plant.scenario, car, ecu, transport,
                                 calibration or default_calibration(ecu),
-                                processes=str(processes), sensors=plant.sensors.params.mode)
+                                processes=str(processes), sensors=plant.sensors.params.mode,
+                                **({"namespace": namespace} if namespace != ROOT else {}))
             recorder = RecorderNode(out, topics, meta, pushed=commands, sinks=sinks,
-                                    context=ctx)
+                                    context=ctx, namespace=namespace)
             plant.record_command = recorder.push
             nodes.append(recorder)
         executor = events_executor(ctx)
@@ -182,7 +193,7 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
                 "wall_time": round(wall, 3),
                 "real_time_factor": round(plant.car.time / wall, 2) if wall > 0 else None,
                 "frames": plant.tick_count, "refused_commands": plant.refused,
-                "foreign_messages": plant.foreign, "domain": domain,
+                "foreign_messages": plant.foreign, "domain": domain, "namespace": namespace,
                 "published": dict(plant.published),
                 "recorded": dict(recorder.counts) if recorder else None,
                 "bag": str(out) if out is not None else None,
@@ -219,16 +230,18 @@ def _flush(executor: Executor, seconds: float) -> None:
             return
 
 
-def _spawn_ecu(params: list[Parameter], domain: int, key: str) -> subprocess.Popen:
+def _spawn_ecu(params: list[Parameter], domain: int, key: str,
+               namespace: str) -> subprocess.Popen:
     """The installed ``ecu`` executable with these parameters (``-p name:=value``) on the
-    run's domain, given the session key through its environment (a ROS parameter would be
-    readable by any node of the domain) and told to die with this process
-    (``AWD_PARENT_PID``: the ECU asks the kernel for SIGTERM when its parent dies)."""
+    run's domain and in its namespace (``-r __ns:=/car1``), given the session key through its
+    environment (a ROS parameter would be readable by any node of the domain) and told to die
+    with this process (``AWD_PARENT_PID``: the ECU asks the kernel for SIGTERM when its
+    parent dies)."""
     exe = Path(sys.executable).parent / "ecu"
     if not exe.is_file():
         raise FileNotFoundError(f"--processes needs the installed 'ecu' executable, not found "
                                 f"at {exe}")
-    args = [str(exe), "--ros-args"]
+    args = [str(exe), "--ros-args", "-r", f"__ns:={namespace}"]
     for p in params:
         value = p.value
         text = ("[" + ",".join(_ros_value(v) for v in value) + "]"
@@ -254,17 +267,18 @@ def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderN
     before its subscriber matched is lost (no sleeping: spin and check)."""
     recording = 1 if recorder is not None else 0
     inputs = set(plant.contract["ecu_inputs"])
-    commands = [plant.command_topic(a) for a in plant.actuators]
+    commands = [plant.command_subscriptions[a] for a in plant.actuators]
     deadline = time.monotonic() + timeout
     while True:
         ok = all(plant.pub[k].get_subscription_count() >= recording + (k in inputs)
                  for k in plant.topic_keys)
-        ok = ok and plant.count_publishers("/ecu/ack") >= 1
-        ok = ok and all(plant.count_publishers(t) >= 1 for t in commands)
+        ok = ok and plant.ack_subscription.get_publisher_count() >= 1
+        ok = ok and all(sub.get_publisher_count() >= 1 for sub in commands)
         if ok:
             return
         if time.monotonic() > deadline:
-            raise LockstepTimeoutError("lockstep: the plant found no ECU (on /ecu/ack) within "
+            raise LockstepTimeoutError(f"lockstep: the plant found no ECU (on "
+                                       f"{plant.ack_subscription.topic_name}) within "
                                        f"{timeout:g} s")
         executor.spin_once(timeout_sec=0.01)
         check_interrupted()

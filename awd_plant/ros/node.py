@@ -7,7 +7,12 @@ and what is allowed:
     scenario (string), layout (string, '' = the scenario's), vehicle (string, ''),
     ecu (string: an installed strategy, the command source named in the bag), duration (s,
     0 = the scenario's), control_period (s), physics_dt (s), lockstep_timeout (s),
-    sensors (production | ideal, '' = the scenario's or vehicle's)
+    sensors (production | ideal, '' = the scenario's or vehicle's), transport (lockstep |
+    realtime, read-only: how ``main`` ticks)
+
+Topic names are created relative (topics.relative): under a namespace (``-r __ns:=/car1``,
+``Node(namespace=...)``) every topic, ``/clock`` and ``/diagnostics`` included, moves with the
+car (``/car1/clock``); at the root they are the contract's.
 
 All are read-only (they shape the run: ``ros2 param set`` is refused); a number may be given
 as an integer (``-p duration:=20``). Refused commands and lockstep timeouts are also logged
@@ -69,11 +74,12 @@ from .executor import (
     catch_signals,
     check_interrupted,
     drive_lockstep,
+    drive_realtime,
     events_executor,
     init_error,
 )
 from .messages import command_value, plant_diagnostics
-from .topics import MESSAGE_TYPES, QOS
+from .topics import MESSAGE_TYPES, QOS, relative
 
 
 class ParameterError(ValueError):
@@ -118,6 +124,7 @@ def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: 
     return value
 
 
+TRANSPORTS = ("lockstep", "realtime")  # indexed by ``realtime``
 _STARTUP_WAIT = 15.0  # s: the least time ``main`` waits for the ECU to appear
 _FRAMES_KEPT = 200  # the frames a real-time ECU may still answer (2 s at 10 ms)
 _LOG_EVERY = 1.0  # s of sim time between two log lines of one kind (chosen: the 1 Hz report)
@@ -132,7 +139,11 @@ class PlantNode(Node):
                  **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)
         self._key = session_key_bytes(session_key)
-        self.realtime = realtime
+        # read-only: the tick loop and which frames a command may answer are set at start-up
+        self.transport = _choice_param(self, "transport", TRANSPORTS[realtime], list(TRANSPORTS),
+                                       "lockstep: wait for each ECU answer; realtime: tick on "
+                                       "the wall clock, the ECU on its own timer")
+        self.realtime = self.transport == "realtime"
         self.contract = load_contract()
         scenario = _string_param(self, "scenario", "mu_transition",
                                  "scenario name (config/scenarios) or .yaml path")
@@ -171,7 +182,7 @@ class PlantNode(Node):
         self.pub = {}
         for key in self.topic_keys:
             name, msg_type = topic(self.contract, key)
-            self.pub[key] = self.create_publisher(MESSAGE_TYPES[msg_type], name, QOS)
+            self.pub[key] = self.create_publisher(MESSAGE_TYPES[msg_type], relative(name), QOS)
         # the ECU's actuators (the layout's), and all the plant accepts commands for: those and
         # the four wheel brakes (/ecu/brake_<wheel>/pressure)
         self.actuators = {a.name: a for a in self.car.layout.actuators.values()}
@@ -194,12 +205,16 @@ class PlantNode(Node):
                                 understeer=reference_understeer(self.car))
         self._last_diag = -math.inf
         self._log_state: dict[str, tuple[float, int]] = {}  # kind → (sim time, left out)
-        for act in self.commandable.values():
-            msg_type = WrenchStamped if act.kind == "torque" else FluidPressure
-            self.create_subscription(msg_type, self.command_topic(act.name),
-                                     lambda m, a=act.name: self._on_command(a, m), QOS)
-        self.create_subscription(Header, "/ecu/ack", self._on_ack, QOS)
-        self.create_subscription(DiagnosticArray, self.contract["topics"]["diagnostics"]["name"],
+        # the subscriptions, whose resolved names (the namespace's) the tags are checked on
+        self.command_subscriptions = {act.name: self.create_subscription(
+            WrenchStamped if act.kind == "torque" else FluidPressure,
+            relative(self.command_topic(act.name)),
+            lambda m, a=act.name: self._on_command(a, m), QOS)
+            for act in self.commandable.values()}
+        self.ack_subscription = self.create_subscription(Header, relative("/ecu/ack"),
+                                                         self._on_ack, QOS)
+        self.create_subscription(DiagnosticArray,
+                                 relative(self.contract["topics"]["diagnostics"]["name"]),
                                  self._on_diagnostics, QOS)
 
     # --- commands -----------------------------------------------------------------------
@@ -213,9 +228,9 @@ class PlantNode(Node):
         if self.closed:
             return
         value = command_value(msg)
-        topic_name = self.command_topic(actuator)
-        tick = self._answered_frame(actuator, topic_name, msg.header, value.hex(),
-                                    msg.header.frame_id)
+        topic_name = self.command_topic(actuator)  # the contract's: the bag's name
+        tick = self._answered_frame(actuator, self.command_subscriptions[actuator].topic_name,
+                                    msg.header, value.hex(), msg.header.frame_id)
         if tick is None:
             return
         self.received[tick] = self.received.get(tick, 0) + 1
@@ -239,7 +254,8 @@ class PlantNode(Node):
         # "<strategy>:<n>:<tag>" with a session key, "<strategy>:<n>" without
         strategy_count, _, tag = (msg.frame_id.rpartition(":") if self._key
                                   else (msg.frame_id, "", ""))
-        tick = self._answered_frame("/ecu/ack", "/ecu/ack", msg, strategy_count, tag)
+        tick = self._answered_frame("/ecu/ack", self.ack_subscription.topic_name, msg,
+                                    strategy_count, tag)
         if tick is None:
             return
         count = strategy_count.rpartition(":")[2]
@@ -249,7 +265,8 @@ class PlantNode(Node):
                         tag: str) -> int | None:
         """The tick of the frame this message authentically answers, or None: refused (not
         a frame sent, not the frame awaited, a second answer, or a wrong tag), counted and
-        reported."""
+        reported. ``topic_name``: the resolved name it came on (the namespace's, as the
+        ECU's publisher resolves it), the one its tag covers."""
         sec, nanosec = header.stamp.sec, header.stamp.nanosec
         tick = self._frames.get(sec * 10**9 + nanosec)
         last = self._last_answer.get(source, 0)
@@ -336,8 +353,11 @@ class PlantNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``ros2 run awd_plant plant [--ros-args ...]``: the plant in lockstep with an ECU that
-    runs in another process (it waits for the ECU to appear, then for each answer). Discovery
+    """``ros2 run awd_plant plant [--ros-args ...]``: the plant with an ECU that runs in
+    another process: it waits for the ECU to appear, then, by its ``transport`` parameter,
+    for each answer (lockstep, executor.drive_lockstep) or ticks on the wall clock while the
+    ECU answers on its timer (realtime, executor.drive_realtime: start the ECU with
+    ``-p period:=<control_period>``), as ``awd run --transport`` does. Discovery
     stays on localhost unless ``ROS_AUTOMATIC_DISCOVERY_RANGE`` says otherwise; commands are
     authenticated with ``$AWD_SESSION_KEY`` when both nodes have it (authentication.py)."""
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -360,9 +380,10 @@ def main(argv: list[str] | None = None) -> int:
         # an ECU process starting beside this one takes seconds to import and to be discovered
         wait = max(node.lockstep_timeout, _STARTUP_WAIT)
         deadline = time.monotonic() + wait
-        while node.count_publishers("/ecu/ack") == 0:
+        while node.ack_subscription.get_publisher_count() == 0:
             if time.monotonic() > deadline:
-                print(f"plant: no ECU found on /ecu/ack within {wait:g} s", file=sys.stderr)
+                print(f"plant: no ECU found on {node.ack_subscription.topic_name} within "
+                      f"{wait:g} s", file=sys.stderr)
                 return 1
             executor.spin_once(timeout_sec=0.05)
             check_interrupted()
@@ -372,12 +393,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"plant: ECU found, running {node.ticks} frames of {node.scenario.name}",
               file=sys.stderr, flush=True)
         try:
-            drive_lockstep(executor, node, node.lockstep_timeout)
+            if node.realtime:
+                drive_realtime(executor, node)
+            else:
+                drive_lockstep(executor, node, node.lockstep_timeout)
         except LockstepTimeoutError as exc:
             print(f"plant: {exc}", file=sys.stderr)
             return 1
-        print(f"plant: {node.tick_count} frames, {node.car.time:.2f} s of sim time",
-              file=sys.stderr)
+        print(f"plant: {node.tick_count} frames, {node.car.time:.2f} s of sim time, "
+              f"{sum(node.commands_received.values())} commands received, {node.refused} "
+              f"refused ({node.transport})", file=sys.stderr)
         return 0
     except (KeyboardInterrupt, ExternalShutdownException):
         return 130

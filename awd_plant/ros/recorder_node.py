@@ -3,6 +3,15 @@ run's topics, writing them as they arrive to a rosbag2 MCAP directory (recorder.
 ``ros2 bag record`` would with the log time taken from each message's stamp. Each topic is
 recorded with the profile its publishers offer (recorder.CONTRACT_QOS, the same profile as the
 :data:`.topics.QOS` this node subscribes with) and its type hash.
+
+Under a namespace (``awd run --namespace car1``) the recorder lives in the run's namespace,
+subscribes to the contract's names relative to it (``/car1/vehicle/imu``) and records them
+under the names they have at the root (``/vehicle/imu``): the names relative to the run's
+namespace, with the namespace itself in the bag's metadata (``awd.namespace``, written by
+lockstep.py). Why not the resolved names: a bag is the record of one car, and every reader
+(analysis, regress, info, replay, the tests' comparisons) then works on it unchanged; a bag
+of /car1 equals the same run's bag at the root message for message, and ``awd replay``
+republishes it in whatever namespace the player runs in.
 """
 
 from __future__ import annotations
@@ -17,13 +26,14 @@ from rclpy.serialization import serialize_message
 from rosbags.typesys import Stores, get_typestore
 
 from .recorder import MessageSink, add_topic, open_bag
-from .topics import MESSAGE_TYPES, QOS
+from .topics import MESSAGE_TYPES, QOS, relative
 
 
 class RecorderNode(Node):
     """Raw (serialized) subscriptions on every topic given, written to a new rosbag2 MCAP
     directory with the log time taken from each message's stamp (the first field of every
-    contract message: header.stamp, or the Clock's clock). The ``pushed`` topics are not
+    contract message: header.stamp, or the Clock's clock). ``topics``: the contract's names
+    (as at the root namespace; subscribed relative to the node's). The ``pushed`` topics are not
     subscribed: the plant hands over what it accepted on them (:meth:`push`), so a foreign
     publisher's commands never enter the bag."""
 
@@ -37,7 +47,7 @@ class RecorderNode(Node):
         self._conn = {}
         for topic, type_name in topics.items():
             self._conn[topic] = add_topic(self.writer, topic, type_name, ts)
-            self.create_subscription(MESSAGE_TYPES[type_name], topic,
+            self.create_subscription(MESSAGE_TYPES[type_name], relative(topic),
                                      lambda raw, t=topic: self._on(t, raw), QOS, raw=True)
         for topic, type_name in (pushed or {}).items():
             self._conn[topic] = add_topic(self.writer, topic, type_name, ts)

@@ -1,5 +1,6 @@
-"""The plant's topics as rclpy sees them: the QoS profile of every endpoint and the rclpy
-message class of each type name in the topic contract (contract.py)."""
+"""The plant's topics as rclpy sees them: the QoS profile of every endpoint, the rclpy message
+class of each type name in the topic contract (contract.py), and the name a node gives rclpy
+for a contract name (:func:`relative`)."""
 
 from __future__ import annotations
 
@@ -21,3 +22,12 @@ MESSAGE_TYPES = {"rosgraph_msgs/msg/Clock": Clock, "sensor_msgs/msg/JointState":
                  "sensor_msgs/msg/FluidPressure": FluidPressure,
                  "sensor_msgs/msg/Temperature": Temperature,
                  "geometry_msgs/msg/WrenchStamped": WrenchStamped}
+
+
+def relative(name: str) -> str:
+    """The contract's name as a node creates it: relative (``/vehicle/imu`` → ``vehicle/imu``,
+    ``/clock`` → ``clock``), so that ROS resolves it in the node's namespace: the root's
+    ``/vehicle/imu`` as before, ``/car1/vehicle/imu`` under ``/car1`` (DESIGN.md §5: a
+    namespace moves a whole car, its clock and diagnostics included, so two cars share a
+    domain without one's ``/clock`` or ``/diagnostics`` reaching the other)."""
+    return name.lstrip("/")

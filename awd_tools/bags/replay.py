@@ -5,7 +5,10 @@ no decode), in log-time order, paced so that log time t goes out at wall time
 t_wall = t_wall,0 + (t − t_0)/rate. ``/clock`` carries sim time: the recorded ``/clock``
 messages when the bag has them and they are selected, otherwise one Clock per distinct log
 time, sent just before that time's messages — either way a consumer's ``use_sim_time`` clock
-equals the stamps of what it receives. QoS: reliable, keep-last 1000 (the contract's).
+equals the stamps of what it receives. QoS: reliable, keep-last 1000 (the contract's). The
+recorded names (the contract's, as at the root: a bag of ``awd run --namespace car1`` has them
+too) are published relative to the player's namespace, as the run's nodes create them: at the
+root as recorded.
 
 The bag is read by :mod:`.reading` (every chunk checked): a damaged or unfinished bag is
 replayed up to its last good chunk, the caller printing the warning (``warning(text)``, before
@@ -30,7 +33,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from awd_plant.ros.executor import check_interrupted
-from awd_plant.ros.topics import QOS
+from awd_plant.ros.topics import QOS, relative
 
 from .info import info_of
 from .reading import BagError, messages, one_line, survey
@@ -97,8 +100,9 @@ def replay(bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = Non
     synthetic_clock = CLOCK not in chosen
     node = Node("awd_replay", context=context)
     try:
-        pubs = {name: node.create_publisher(recorded[name], name, QOS) for name in chosen}
-        clock = node.create_publisher(Clock, CLOCK, QOS) if synthetic_clock else None
+        pubs = {name: node.create_publisher(recorded[name], relative(name), QOS)
+                for name in chosen}
+        clock = node.create_publisher(Clock, relative(CLOCK), QOS) if synthetic_clock else None
         if ready is not None:
             ready(node)
         sent = dict.fromkeys(chosen, 0)
