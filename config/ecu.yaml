@@ -1,6 +1,8 @@
 # ROS 2 parameters of the ECU node (`ros2 run awd_ecu ecu --ros-args --params-file
 # config/ecu.yaml`). The actuator arrays are parallel: one entry per commanded actuator.
-ecu:
+# Keyed /**/ecu: the node named ecu in any namespace (the root's /ecu, /car1/ecu under
+# -r __ns:=/car1); a plain `ecu:` key would match /ecu only.
+/**/ecu:
   ros__parameters:
     strategy: fixed              # passive | fixed | haldex | active_torque_bias | torque_vectoring
     actuator_names: [haldex]

@@ -1,6 +1,8 @@
 # ROS 2 parameters of the plant node (`ros2 run awd_plant plant --ros-args --params-file
 # config/plant.yaml`, or `plant --ros-args --params-file ...` after a pip install).
-plant:
+# Keyed /**/plant: the node named plant in any namespace (the root's /plant, /car1/plant under
+# -r __ns:=/car1); a plain `plant:` key would match /plant only.
+/**/plant:
   ros__parameters:
     scenario: mu_transition   # config/scenarios/<name>.yaml
     layout: haldex            # config/drivelines/<name>.yaml; '' = the scenario's or vehicle's

@@ -1,6 +1,6 @@
 """The ECU as a ROS 2 node: a thin adapter around :class:`awd_ecu.control.core.EcuCore`.
 
-Parameters (``config/ecu.yaml``, ``ecu: ros__parameters:``), declared with descriptors:
+Parameters (``config/ecu.yaml``, ``/**/ecu: ros__parameters:``), declared with descriptors:
     strategy (one of the installed ``awd.strategies``, awd_ecu.control.registry), calibration
     (its YAML; '' = the strategy needs none), actuator_names / actuator_kinds (pressure | torque) /
     actuator_min / actuator_max (parallel arrays: what this ECU commands and the ranges),

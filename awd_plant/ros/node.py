@@ -1,6 +1,6 @@
 """The plant as a ROS 2 node: a thin adapter around the vehicle simulation.
 
-Parameters (ROS params YAML ``config/plant.yaml``, ``plant: ros__parameters:``), each declared
+Parameters (ROS params YAML ``config/plant.yaml``, ``/**/plant: ros__parameters:``), each declared
 with a descriptor and range; an invalid value stops the node at start-up naming the parameter
 and what is allowed:
 
