@@ -4,12 +4,14 @@ one domain without cross-talk; the ``plant`` executable runs the real-time trans
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -175,8 +177,28 @@ def test_two_cars_in_one_domain_give_their_solo_bags_exactly(tmp_path, monkeypat
     run_lockstep("launch", layout="haldex", ecu="fixed", commands={"haldex": 1e6},
                  duration=6.0, out=solo["car2"])
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # to see the cars
-    with reserved_domain() as domain:
-        pass  # a free domain, which both runs then name (each reserves its namespace)
+    with _shared_domain() as domain:
+        _two_cars(tmp_path, domain, solo)
+
+
+@contextlib.contextmanager
+def _shared_domain() -> Iterator[int]:
+    """A free domain, named by the test's observer (namespace /observer) the moment it is
+    released, so no run picking a free domain takes it before the two cars name it."""
+    for _ in range(10):
+        with reserved_domain() as domain:
+            pass
+        with contextlib.ExitStack() as held:
+            try:
+                held.enter_context(reserved_domain(domain, "/observer"))
+            except ValueError:  # taken in between by a concurrent run: another one
+                continue
+            yield domain
+            return
+    pytest.fail("no domain stayed free")
+
+
+def _two_cars(tmp_path: Path, domain: int, solo: dict[str, Path]) -> None:
     ctx = Context()
     rclpy.init(context=ctx, args=[], domain_id=domain)
     observer = Node("observer", context=ctx)
