@@ -240,44 +240,63 @@ def env():
                "ROS_DOMAIN_ID": str(domain), "AWD_SESSION_KEY": "0123456789abcdef"}
 
 
-def _plant_and_ecu(env: dict[str, str], plant_args: list[str],
-                   ecu_args: list[str]) -> tuple[subprocess.CompletedProcess, str]:
+def _plant_and_ecu(env: dict[str, str], plant_args: list[str], ecu_args: list[str],
+                   kill_ecu: bool = False) -> tuple[int, str]:
+    """The plant's exit code and stderr, with an ECU process beside it (``kill_ecu``: killed
+    as soon as the plant has found it and starts its run)."""
     ecu = subprocess.Popen([str(BIN / "ecu"), "--ros-args", "--params-file",
                             str(ROOT / "config" / "ecu.yaml"), *ecu_args], env=env,
                            stderr=subprocess.PIPE, text=True)
+    plant = subprocess.Popen([str(BIN / "plant"), "--ros-args", "--params-file",
+                              str(ROOT / "config" / "plant.yaml"), *plant_args], env=env,
+                             stderr=subprocess.PIPE, text=True)
     try:
-        plant = subprocess.run([str(BIN / "plant"), "--ros-args", "--params-file",
-                                str(ROOT / "config" / "plant.yaml"), *plant_args], env=env,
-                               capture_output=True, text=True, timeout=120, check=False)
+        first = plant.stderr.readline()
+        if kill_ecu:
+            ecu.kill()
+        _, rest = plant.communicate(timeout=120)
     finally:
-        ecu.terminate()
+        for proc in (plant, ecu):
+            if proc.poll() is None:
+                proc.terminate()
         _, ecu_err = ecu.communicate(timeout=30)
-    assert ecu.returncode == 0 and "Traceback" not in ecu_err, ecu_err
-    return plant, ecu_err
+    if not kill_ecu:
+        assert ecu.returncode == 0 and "Traceback" not in ecu_err, ecu_err
+    return plant.returncode, first + rest
 
 
 def test_plant_and_ecu_processes_in_a_namespace_close_the_loop_in_lockstep(env):
     """``-r __ns:=/car1`` on both: the params files reach them, and every command is taken
     (its tag covers the namespaced topic name on both sides)."""
-    plant, _ = _plant_and_ecu(env, ["-p", "duration:=0.5", "-r", "__ns:=/car1"],
-                              ["-r", "__ns:=/car1"])
-    assert plant.returncode == 0, plant.stderr
+    code, err = _plant_and_ecu(env, ["-p", "duration:=0.5", "-r", "__ns:=/car1"],
+                                  ["-r", "__ns:=/car1"])
+    assert code == 0, err
     # ecu.yaml: the fixed strategy commands the haldex coupling, once per frame
-    assert ("plant: 50 frames, 0.50 s of sim time, 50 commands received, 0 refused "
-            "(lockstep)") in plant.stderr
+    assert "plant: 50 frames, 0.50 s of sim time, 50 commands received, 0 refused " \
+           "(lockstep)" in err
 
 
 def test_the_plant_executable_runs_the_realtime_transport_in_a_namespace(env):
     """``-p transport:=realtime``: the plant ticks on the wall clock, the ECU (``-p
-    period:=0.01``) answers on its timer; the ECU's commands arrive and are all taken."""
-    plant, _ = _plant_and_ecu(
+    period:=0.01``) answers on its timer; its commands arrive and are all taken."""
+    code, err = _plant_and_ecu(
         env, ["-p", "duration:=1.0", "-p", "transport:=realtime", "-r", "__ns:=/car2"],
         ["-p", "period:=0.01", "-r", "__ns:=/car2"])
-    assert plant.returncode == 0, plant.stderr
+    assert code == 0, err
     found = re.search(r"plant: 100 frames, 1\.00 s of sim time, (\d+) commands received, "
-                      r"0 refused \(realtime\)", plant.stderr)
-    assert found, plant.stderr
+                      r"0 refused \(realtime\)", err)
+    assert found, err
     assert int(found.group(1)) > 0
+
+
+def test_the_realtime_plant_ticks_on_without_its_ecu(env):
+    """Real time does not wait for answers: with its ECU killed at the start the plant runs
+    to the end (in lockstep it stops after ``lockstep_timeout`` with exit 1)."""
+    code, err = _plant_and_ecu(env, ["-p", "duration:=1.0", "-p", "transport:=realtime",
+                                     "-p", "lockstep_timeout:=0.1"], ["-p", "period:=0.01"],
+                               kill_ecu=True)
+    assert code == 0, err
+    assert "plant: 100 frames, 1.00 s of sim time" in err and "(realtime)" in err
 
 
 def test_a_bad_transport_parameter_stops_the_plant_with_one_line(env):
