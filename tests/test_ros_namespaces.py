@@ -8,6 +8,7 @@ import contextlib
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -22,6 +23,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.validate_namespace import validate_namespace
 from test_ros_isolation import _messages
+from test_ros_processes import plant_and_ecu
 
 from awd_ecu.ros.node import EcuNode
 from awd_plant.ros.domain import reserved_domain, ros_namespace
@@ -153,6 +155,36 @@ def test_a_named_domain_is_reserved_per_namespace(tmp_path, monkeypatch):
         pass
 
 
+def _car_topics(car: str) -> set[str]:
+    """Names the car's plant, ECU and recorder create, in its namespace."""
+    return {f"/{car}/{topic}" for topic in ("vehicle/wheel_states", "clock", "diagnostics",
+                                           "ecu/ack", "ecu/haldex/pressure", "ecu/estimate")}
+
+
+def _wait_for_topics(observer: Node, topics: set[str],
+                     procs: list[subprocess.Popen]) -> set[str]:
+    """The graph's topic names once all ``topics`` are among them (while ``procs`` run)."""
+    while all(p.poll() is None for p in procs):
+        names = {name for name, _ in observer.get_topic_names_and_types()}
+        if topics <= names:
+            return names
+        time.sleep(0.02)
+    pytest.fail(f"{topics} never appeared: {[p.communicate()[1] for p in procs]}")
+
+
+def _held_ecu(run: subprocess.Popen) -> int:
+    """The ECU process of an ``awd run --processes``, stopped (SIGSTOP) as soon as it
+    exists: the run's plant and recorder wait for it (up to --timeout) with their topics up."""
+    children = Path(f"/proc/{run.pid}/task/{run.pid}/children")
+    while run.poll() is None:
+        for pid in map(int, children.read_text().split()):
+            if b"ecu" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                os.kill(pid, signal.SIGSTOP)
+                return pid
+        time.sleep(0.01)
+    pytest.fail(f"no ECU process: {run.communicate()[1]}")
+
+
 def _run(tmp_path: Path, name: str, domain: int, args: list[str]) -> subprocess.Popen:
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     return subprocess.Popen([str(BIN / "awd"), "run", *args, "--domain", str(domain),
@@ -161,21 +193,26 @@ def _run(tmp_path: Path, name: str, domain: int, args: list[str]) -> subprocess.
                             text=True)
 
 
-CARS = {"car1": ["mu_transition", "--layout", "haldex", "--ecu", "haldex", "--duration", "6"],
+# --processes: each car's ECU is a process of its own, which the test holds at the start
+# (--timeout: the plant's wait for it spans that); the bags are the in-process run's
+CARS = {"car1": ["mu_transition", "--layout", "haldex", "--ecu", "haldex", "--duration", "3",
+                 "--processes", "--timeout", "120"],
         "car2": ["launch", "--layout", "haldex", "--ecu", "fixed", "--command",
-                 "haldex=1000000", "--duration", "6"]}
+                 "haldex=1000000", "--duration", "3", "--processes", "--timeout", "120"]}
 
 
 def test_two_cars_in_one_domain_give_their_solo_bags_exactly(tmp_path, monkeypatch):
     """car1 (haldex on mu_transition) and car2 (fixed on launch) run side by side in ONE
-    domain under /car1 and /car2: the graph holds both cars' topics at once, and each bag
-    (names relative to its namespace) equals its solo run's at the root, message for message
-    (but the diagnostics' texts)."""
+    domain under /car1 and /car2 (``awd run --domain N --namespace carN --processes``, both
+    started together): the graph holds both cars' topics at once (/clock and /diagnostics
+    each car's own), no plant sees a foreign command, and each bag (names relative to its
+    namespace) equals its solo run's at the root, message for message (but the diagnostics'
+    texts)."""
     solo = {"car1": tmp_path / "solo1", "car2": tmp_path / "solo2"}
-    run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=6.0,
+    run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=3.0,
                  out=solo["car1"])
     run_lockstep("launch", layout="haldex", ecu="fixed", commands={"haldex": 1e6},
-                 duration=6.0, out=solo["car2"])
+                 duration=3.0, out=solo["car2"])
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # to see the cars
     with _shared_domain() as domain:
         _two_cars(tmp_path, domain, solo)
@@ -202,14 +239,20 @@ def _two_cars(tmp_path: Path, domain: int, solo: dict[str, Path]) -> None:
     ctx = Context()
     rclpy.init(context=ctx, args=[], domain_id=domain)
     observer = Node("observer", context=ctx)
+    # each car's ECU process is held (SIGSTOP) until the graph shows both cars' plants and
+    # recorders: then both runs start together, however fast either is
     procs = {name: _run(tmp_path, name, domain, args) for name, args in CARS.items()}
-    both = False
+    ecus: list[int] = []
     try:
-        while not both and any(p.poll() is None for p in procs.values()):
-            names = {name for name, _ in observer.get_topic_names_and_types()}
-            both = {"/car1/vehicle/wheel_states", "/car2/vehicle/wheel_states", "/car1/clock",
-                    "/car2/clock", "/car1/ecu/ack", "/car2/ecu/ack"} <= names
-            time.sleep(0.02)
+        try:
+            for proc in procs.values():
+                ecus.append(_held_ecu(proc))
+            names = _wait_for_topics(observer, _car_topics("car1") | _car_topics("car2"),
+                                     list(procs.values()))
+        finally:
+            for pid in ecus:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGCONT)
         outputs = {name: p.communicate(timeout=240) for name, p in procs.items()}
     finally:
         for p in procs.values():
@@ -219,14 +262,13 @@ def _two_cars(tmp_path: Path, domain: int, solo: dict[str, Path]) -> None:
         rclpy.shutdown(context=ctx)
     for name, p in procs.items():
         assert p.returncode == 0, (name, outputs[name][1])
-    assert both, "the two cars' topics were never in the graph together"
     assert "/vehicle/wheel_states" not in names and "/clock" not in names  # nothing at the root
     for name in CARS:
         kpis = json.loads(outputs[name][0])
         assert kpis["domain"] == domain and kpis["namespace"] == f"/{name}"
         assert kpis["foreign_messages"] == 0
         reference = _messages(solo[name])
-        assert len(reference["/vehicle/wheel_states"]) == 600
+        assert len(reference["/vehicle/wheel_states"]) == 300
         assert _messages(tmp_path / name) == reference, name
         assert read_info(tmp_path / name).metadata["namespace"] == f"/{name}"
     assert "namespace" not in read_info(solo["car1"]).metadata  # a root bag's stays as it was
@@ -244,21 +286,12 @@ def _plant_and_ecu(env: dict[str, str], plant_args: list[str], ecu_args: list[st
                    kill_ecu: bool = False) -> tuple[int, str]:
     """The plant's exit code and stderr, with an ECU process beside it (``kill_ecu``: killed
     as soon as the plant has found it and starts its run)."""
-    ecu = subprocess.Popen([str(BIN / "ecu"), "--ros-args", "--params-file",
-                            str(ROOT / "config" / "ecu.yaml"), *ecu_args], env=env,
-                           stderr=subprocess.PIPE, text=True)
-    plant = subprocess.Popen([str(BIN / "plant"), "--ros-args", "--params-file",
-                              str(ROOT / "config" / "plant.yaml"), *plant_args], env=env,
-                             stderr=subprocess.PIPE, text=True)
-    try:
+    with plant_and_ecu(env, plant_args, tuple(ecu_args)) as (plant, ecu):
         first = plant.stderr.readline()
         if kill_ecu:
             ecu.kill()
         _, rest = plant.communicate(timeout=120)
-    finally:
-        for proc in (plant, ecu):
-            if proc.poll() is None:
-                proc.terminate()
+        ecu.terminate()  # its own clean exit, checked below
         _, ecu_err = ecu.communicate(timeout=30)
     if not kill_ecu:
         assert ecu.returncode == 0 and "Traceback" not in ecu_err, ecu_err

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -22,6 +24,26 @@ def env():
     with reserved_domain() as domain:
         yield {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
                "ROS_DOMAIN_ID": str(domain)}
+
+
+@contextlib.contextmanager
+def plant_and_ecu(env: dict[str, str], plant_args: list[str],
+                  ecu_args: tuple[str, ...] = ()) -> Iterator[tuple[subprocess.Popen,
+                                                                    subprocess.Popen]]:
+    """The ``plant`` and ``ecu`` processes with the shipped params files and these ROS
+    arguments, their stderr piped (text); whichever still runs at the end is killed."""
+    ecu = subprocess.Popen([str(BIN / "ecu"), "--ros-args", "--params-file",
+                            str(ROOT / "config" / "ecu.yaml"), *ecu_args], env=env,
+                           stderr=subprocess.PIPE, text=True)
+    plant = subprocess.Popen([str(BIN / "plant"), "--ros-args", "--params-file",
+                              str(ROOT / "config" / "plant.yaml"), *plant_args], env=env,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        yield plant, ecu
+    finally:
+        for proc in (ecu, plant):
+            if proc.poll() is None:
+                proc.kill()
 
 
 def test_plant_and_ecu_processes_close_the_loop(env):
@@ -57,23 +79,13 @@ def test_invalid_parameters_stop_the_nodes_with_a_message(env):
 def test_plant_times_out_when_the_ecu_dies_mid_run(env):
     """Lockstep: the ECU process is killed mid-run; the plant reports on /diagnostics and
     ends with a non-zero exit and a clear message instead of hanging."""
-    ecu = subprocess.Popen([str(BIN / "ecu"), "--ros-args", "--params-file",
-                            str(ROOT / "config" / "ecu.yaml")], env=env,
-                           stderr=subprocess.DEVNULL)
-    plant = subprocess.Popen([str(BIN / "plant"), "--ros-args", "--params-file",
-                              str(ROOT / "config" / "plant.yaml"), "-p", "duration:=600.0",
-                              "-p", "lockstep_timeout:=1.0"], env=env,
-                             stderr=subprocess.PIPE, text=True)
-    try:
+    with plant_and_ecu(env, ["-p", "duration:=600.0", "-p", "lockstep_timeout:=1.0"]) as (
+            plant, ecu):
         first = plant.stderr.readline()
         assert first.startswith("plant: ECU found, running 60000 frames"), first
         time.sleep(0.5)  # into the run
         ecu.kill()
         _, err = plant.communicate(timeout=60)
-    finally:
-        for proc in (ecu, plant):
-            if proc.poll() is None:
-                proc.kill()
     assert plant.returncode == 1
     assert "the ECU did not answer the frame at t =" in err
     assert "within 1 s" in err
