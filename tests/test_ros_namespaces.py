@@ -178,7 +178,10 @@ def _held_ecu(run: subprocess.Popen) -> int:
     children = Path(f"/proc/{run.pid}/task/{run.pid}/children")
     while run.poll() is None:
         for pid in map(int, children.read_text().split()):
-            if b"ecu" in Path(f"/proc/{pid}/cmdline").read_bytes():
+            # the ``ecu`` script once exec'd (python .../bin/ecu ...), never the forked copy
+            # of awd before its exec, whose parent waits for that exec (vfork)
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+            if any(Path(os.fsdecode(arg)).name == "ecu" for arg in argv[:2]):
                 os.kill(pid, signal.SIGSTOP)
                 return pid
         time.sleep(0.01)

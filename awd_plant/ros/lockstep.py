@@ -67,6 +67,7 @@ def _ecu_overrides(plant: PlantNode, ecu: str, commands: dict[str, float],
 
 
 _REAP_WAIT = 0.2  # s a terminated ECU process is given before it is killed
+_LOCKSTEP_STALE_WAIT = 1.0  # wall s, the most the ECU's stale_wait allows
 
 
 def run_lockstep(scenario: str, *, layout: str | None = None, vehicle: str | None = None,
@@ -147,6 +148,13 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
         ecu_params = _ecu_overrides(plant, ecu, fixed, calibration)
         if transport == "realtime":
             ecu_params.append(Parameter("period", value=plant.control_period))
+        else:
+            # the plant publishes every topic of a frame before it waits: one can only be
+            # missing through a fault, so the ECU waits long for it (wall time, not the
+            # default 20 ms) rather than answer a frame without it when the machine is loaded
+            # (an ECU process on busy cores) — that would change the numbers of the run
+            ecu_params.append(Parameter("stale_wait", value=min(_LOCKSTEP_STALE_WAIT,
+                                                                timeout / 2)))
         nodes = [plant]
         if processes:
             ecu_process = _spawn_ecu(ecu_params, domain, key, namespace)
