@@ -199,6 +199,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="playback speed, × real time (default 1)")
     p.add_argument("--topics", nargs="+", metavar="TOPIC",
                    help="only these recorded topics (default: all)")
+    p.add_argument("--namespace", type=_namespace, metavar="NAME",
+                   help="publish in this ROS namespace (e.g. car1: /car1/sensors/...; default "
+                        "the root, as recorded)")
     p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser(
@@ -495,6 +498,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     previous = catch_signals()
     try:
         sent = replay(args.bag, rate=args.rate, topics=args.topics, progress=progress,
+                      namespace=args.namespace or "/",
                       warning=lambda text: _warn(args.bag, text))
     except (BagError, ValueError) as exc:
         raise UsageError(str(exc)) from None

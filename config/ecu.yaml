@@ -10,3 +10,5 @@
     actuator_min: [0.0]
     actuator_max: [3.0e6]
     fixed_values: [2.0e5]        # the fixed strategy's commands
+    reset_thermal_on_time_jump: false  # a restarted plant (sim time back > 1 s) also resets
+                                       # the clutch temperatures

@@ -31,7 +31,7 @@ def bag(tmp_path_factory):
     return record(tmp_path_factory.mktemp("replay") / "bag")
 
 
-def _replay_and_count(bag, rate, topics=None):
+def _replay_and_count(bag, rate, topics=None, namespace="/"):
     info = read_info(bag)
     types = {t.name: t.type for t in info.topics}
     listen = [*(topics or types), "/clock"]
@@ -42,7 +42,8 @@ def _replay_and_count(bag, rate, topics=None):
         sink = Node("sink", context=ctx)
         for name in set(listen):
             sink.create_subscription(message_class(types.get(name, "rosgraph_msgs/msg/Clock")),
-                                     name, lambda m, n=name: received[n].append(m), QOS)
+                                     namespace.rstrip("/") + name,
+                                     lambda m, n=name: received[n].append(m), QOS)
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(sink)
         stop = threading.Event()
@@ -58,7 +59,8 @@ def _replay_and_count(bag, rate, topics=None):
                 time.sleep(0.01)
 
         wall = time.monotonic()
-        sent = replay(bag, rate=rate, topics=topics, context=ctx, ready=wait_for_subscribers)
+        sent = replay(bag, rate=rate, topics=topics, context=ctx, ready=wait_for_subscribers,
+                      namespace=namespace)
         wall = time.monotonic() - wall
         deadline = time.monotonic() + 10
         while (any(len(received[n]) < c for n, c in sent.items())
@@ -82,6 +84,15 @@ def test_every_message_is_republished_with_a_consistent_clock(bag, rate):
     clock = [m.clock.sec + m.clock.nanosec * 1e-9 for m in received["/clock"]]
     assert clock == pytest.approx(stamps, abs=1e-12)
     assert wall >= 0.99 * info.duration / rate  # paced, never ahead of the schedule
+
+
+def test_a_namespaced_replay_publishes_under_the_namespace(bag):
+    """`awd replay --namespace car1` feeds one car of several: /car1/<recorded name>."""
+    topics = ["/sensors/wheel_speeds", "/clock"]
+    info, sent, received, _ = _replay_and_count(bag, 10.0, topics, namespace="/car1")
+    counts = {t.name: t.count for t in info.topics}
+    assert sent == {name: counts[name] for name in topics}
+    assert {n: len(received[n]) for n in topics} == sent
 
 
 def test_a_synthetic_clock_when_clock_is_not_replayed(bag):

@@ -7,8 +7,8 @@ messages when the bag has them and they are selected, otherwise one Clock per di
 time, sent just before that time's messages — either way a consumer's ``use_sim_time`` clock
 equals the stamps of what it receives. QoS: reliable, keep-last 1000 (the contract's). The
 recorded names (the contract's, as at the root: a bag of ``awd run --namespace car1`` has them
-too) are published relative to the player's namespace, as the run's nodes create them: at the
-root as recorded.
+too) are published relative to the player's namespace (``awd replay --namespace car1``: on
+``/car1/...``), as the run's nodes create them: at the root as recorded.
 
 The bag is read by :mod:`.reading` (every chunk checked): a damaged or unfinished bag is
 replayed up to its last good chunk, the caller printing the warning (``warning(text)``, before
@@ -72,13 +72,14 @@ def sleep_interruptibly(seconds: float) -> None:
 
 
 def replay(bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = None,
-           context: Context | None = None,
+           context: Context | None = None, namespace: str = "/",
            progress: Callable[[float, float], None] | None = None,
            ready: Callable[[Node], None] | None = None,
            warning: Callable[[str], None] | None = None) -> dict[str, int]:
     """Republish ``bag``; return {topic: messages sent}. ``ready(node)`` is called once the
     publishers exist (a test waits there for its subscribers); ``warning(text)`` with the
-    bag's warning when it is damaged or unfinished."""
+    bag's warning when it is damaged or unfinished. ``namespace``: the player's (a validated
+    ROS namespace, awd_plant.ros.domain.ros_namespace), so a bag feeds one car of several."""
     if not (rate > 0.0 and math.isfinite(rate)):
         raise ValueError(f"--rate: expected a finite number > 0, got {rate:g}")
     found = survey(bag)
@@ -98,7 +99,7 @@ def replay(bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = Non
     if info.warning and warning is not None:
         warning(info.warning)
     synthetic_clock = CLOCK not in chosen
-    node = Node("awd_replay", context=context)
+    node = Node("awd_replay", context=context, namespace=namespace)
     try:
         pubs = {name: node.create_publisher(recorded[name], relative(name), QOS)
                 for name in chosen}
