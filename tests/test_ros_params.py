@@ -226,14 +226,16 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
     executor.add_node(ecu)
     executor.add_node(sender)
 
-    def spin_until(done) -> None:
+    def spin_until(done, what: str) -> None:
         deadline = time.monotonic() + 20
         while not done():
-            assert time.monotonic() < deadline, "timed out"
+            assert time.monotonic() < deadline, (
+                f"timed out waiting for {what}; /rosout had {[(m.name, m.msg) for m in lines]}")
             executor.spin_once(timeout_sec=0.01)
 
     spin_until(lambda: all(p.get_subscription_count() for p in pubs.values())
-               and rosout.get_publisher_count() >= 2)  # the ecu's and the sender's own
+               and rosout.get_publisher_count() >= 2,  # the ecu's and the sender's own
+               "discovery")
     for k in range(101):
         header = Header(stamp=_stamp(0.01 * (k + 1)))
         fl = 1e30 if k % 2 else 30.0
@@ -250,8 +252,8 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
         pubs["driver"].publish(JointState(header=header, name=["throttle", "brake",
                                                                 "steering"],
                                           position=[0.3, 0.0, 0.0]))
-        spin_until(lambda k=k: ecu.answered == k + 1)
-    spin_until(lambda: any("E107" in m.msg for m in lines))
+        spin_until(lambda k=k: ecu.answered == k + 1, f"the answer to frame {k}")
+    spin_until(lambda: any("E107" in m.msg for m in lines), "E107 on /rosout")
     for _ in range(50):  # what else is on its way
         executor.spin_once(timeout_sec=0.01)
     e107 = [m for m in lines if m.name == "ecu" and "E107" in m.msg]
