@@ -189,6 +189,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_regress)
 
     p = sub.add_parser(
+        "check", help="run the golden cases and compare their KPIs (CI regression)",
+        description="Run each case of a golden file (a scenario, layout, ECU strategy and "
+                    "calibration) on the direct transport, unrecorded, and compare its KPIs "
+                    "with the golden values and their tolerances: a table, then one line per "
+                    "regression naming the KPI, its value, the golden value and the "
+                    "tolerance. Exit 0 when all pass, 1 on a regression or a failed run, 2 on "
+                    "a golden file or option that cannot be used.")
+    p.add_argument("golden", metavar="GOLDEN.yaml",
+                   help="the golden file (e.g. config/golden/strategies.yaml)")
+    p.add_argument("--junit", metavar="FILE",
+                   help="also write the results as JUnit XML (one testcase per KPI), "
+                        "replacing FILE atomically")
+    p.add_argument("--update", action="store_true",
+                   help="rewrite the golden values from the runs (tolerances and the header "
+                        "comment kept; nothing written if a run fails) and print what changed")
+    p.add_argument("--only", nargs="+", metavar="CASE", help="only these cases")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser(
         "replay", help="republish a bag's topics with /clock",
         description="Republish the recorded topics, as recorded, with /clock in sim time, "
                     "at --rate times real time (as `ros2 bag play --clock` would), so "
@@ -472,6 +491,15 @@ def cmd_regress(args: argparse.Namespace) -> int:
                   f"RMS {d.rms:.6g}")
         print(f"{'within' if ok else 'BEYOND'} tolerance {args.tolerance:g}")
     return 0 if ok else 1
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from .check.command import check  # noqa: PLC0415 - the runner only when checking
+
+    if args.update and args.junit:
+        raise UsageError("--junit reports a check, --update rewrites the golden values: give "
+                         "one")
+    return check(args.golden, junit=args.junit, update=args.update, only=args.only)
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
