@@ -25,11 +25,14 @@ run: $(STAMP)
 rig: $(STAMP)
 	$(BIN)/awd rig --thesis
 
-# ruff, the layer contract (pyproject.toml [tool.importlinter]), then the tests
+# ruff, the layer contract (pyproject.toml [tool.importlinter]), then the tests (they include
+# the golden KPI check, tests/test_check.py), then the golden check again for CI systems: its
+# JUnit report in build/junit-golden.xml (about 7 s)
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/lint-imports --no-cache
 	$(BIN)/python -m pytest -q
+	$(BIN)/awd check config/golden/strategies.yaml --junit build/junit-golden.xml
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
