@@ -24,6 +24,7 @@ def summary(verdicts: list[Verdict], cases: int, wall: float) -> str:
     failed = sum(v.status == FAIL for v in verdicts)
     passed = sum(v.status == PASS for v in verdicts)
     lines = [f"{v.status.upper()} {v.message}" for v in verdicts if v.status != PASS]
-    lines.append(f"{len(verdicts)} KPIs of {cases} cases: {passed} passed, {failed} failed, "
+    lines.append(f"{len(verdicts)} KPIs of {cases} case{'' if cases == 1 else 's'}: {passed} "
+                 f"passed, {failed} failed, "
                  f"{len(verdicts) - passed - failed} errors ({wall:.1f} s)")
     return "\n".join(lines)
