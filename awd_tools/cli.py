@@ -221,6 +221,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--namespace", type=_namespace, metavar="NAME",
                    help="publish in this ROS namespace (e.g. car1: /car1/sensors/...; default "
                         "the root, as recorded)")
+    p.add_argument("--wait", type=_number(0.0, 600.0, "s"), default=5.0, metavar="SECONDS",
+                   help="wait up to this long for a first subscriber before the first message "
+                        "(messages sent before a subscriber is discovered are lost to it; "
+                        "default 5, 0: start at once)")
     p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser(
@@ -526,7 +530,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     previous = catch_signals()
     try:
         sent = replay(args.bag, rate=args.rate, topics=args.topics, progress=progress,
-                      namespace=args.namespace or "/",
+                      namespace=args.namespace or "/", wait=args.wait,
                       warning=lambda text: _warn(args.bag, text))
     except (BagError, ValueError) as exc:
         raise UsageError(str(exc)) from None

@@ -17,6 +17,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
+from awd_plant.ros.domain import reserved_domain
 from awd_plant.ros.topics import QOS
 from awd_tools.bags.info import read_info
 from awd_tools.bags.replay import message_class, replay
@@ -131,13 +132,47 @@ def test_the_wait_between_messages_ends_at_a_signal(sig):
             signal.signal(s, handler)
 
 
+def test_a_subscriber_started_before_awd_replay_receives_every_message(bag, monkeypatch):
+    """The user's case: a node subscribed, then `awd replay` in its own process at rate 10.
+    The player waits for the subscriber to be discovered before the first message and for the
+    last ones to be acknowledged before it goes, so every message arrives."""
+    topic = "/vehicle/wheel_states"
+    count = {t.name: t.count for t in read_info(bag).topics}[topic]
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the two processes meet
+    with reserved_domain() as domain:
+        ctx = Context()
+        rclpy.init(context=ctx, args=[], domain_id=domain)
+        received: list = []
+        try:
+            sink = Node("sink", context=ctx)
+            sink.create_subscription(message_class("sensor_msgs/msg/JointState"), topic,
+                                     received.append, QOS)
+            executor = SingleThreadedExecutor(context=ctx)
+            executor.add_node(sink)
+            env = {**os.environ, "ROS_DOMAIN_ID": str(domain),
+                   "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+            proc = subprocess.Popen([str(BIN / "awd"), "replay", str(bag), "--rate", "10",
+                                     "--topics", topic], env=env, stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True)
+            deadline = time.monotonic() + 60
+            while proc.poll() is None and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.01)
+            for _ in range(100):  # what is still on its way
+                executor.spin_once(timeout_sec=0.01)
+            out, err = proc.communicate(timeout=10)
+        finally:
+            rclpy.shutdown(context=ctx)
+    assert proc.returncode == 0, err
+    assert len(received) == count, (len(received), count, out)
+
+
 def test_replay_ends_within_a_second_of_ctrl_c_even_while_sleeping(bag):
     """At --rate 0.05 the 10 ms between frames are 0.2 s of sleep, and a second between
     /diagnostics 20 s: SIGINT ends the replay within 1 s (exit 130, one line), measured from
     the signal (SIGTERM takes the same path: the test above)."""
     sig = signal.SIGINT
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
-    proc = subprocess.Popen([str(BIN / "awd"), "replay", str(bag), "--rate", "0.05"],
+    proc = subprocess.Popen([str(BIN / "awd"), "replay", str(bag), "--rate", "0.05", "--wait", "0"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)  # started and sleeping between messages
     assert proc.poll() is None
@@ -154,10 +189,10 @@ def test_replay_stays_on_this_machine_unless_told_otherwise(bag, monkeypatch, ca
     the user's own choice."""
     monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
     monkeypatch.setenv("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))  # nobody else's
-    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock"]) == 0
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock", "--wait", "0"]) == 0
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
-    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock"]) == 0
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/clock", "--wait", "0"]) == 0
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "OFF"
     assert "/clock" in capsys.readouterr().out
 
@@ -171,7 +206,8 @@ def test_a_damaged_bag_is_replayed_up_to_its_last_good_chunk(tmp_path, capsys):
     data[len(data) // 2] ^= 0xFF  # in the second chunk's compressed data
     mcap.write_bytes(bytes(data))
     capsys.readouterr()
-    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/vehicle/wheel_states"]) == 0
+    assert main(["replay", str(bag), "--rate", "1000", "--topics", "/vehicle/wheel_states",
+                 "--wait", "0"]) == 0
     captured = capsys.readouterr()
     (line,) = captured.err.splitlines()
     assert line.startswith(f"warning: {bag}: damaged after t = ") and "chunk 2 of 3" in line

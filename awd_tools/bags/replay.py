@@ -29,6 +29,7 @@ from typing import Any
 
 from builtin_interfaces.msg import Time
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -40,6 +41,8 @@ from .reading import BagError, messages, one_line, survey
 
 CLOCK = "/clock"
 SLICE = 0.05  # s: the longest sleep between two checks for a signal
+SETTLE = 0.3  # s after the first subscriber is matched, for the others to match too
+ACKED = 5.0  # s the last messages are given to be acknowledged before the node goes
 
 
 def message_class(type_name: str) -> Any:
@@ -59,6 +62,16 @@ def _publishable(type_name: str) -> Any | None:
         return None
 
 
+def _wait_for_subscribers(pubs: list[Any], wait: float) -> None:
+    """Up to ``wait`` s for any publisher to match a subscriber, then :data:`SETTLE` s (within
+    ``wait``) for the rest of a subscribing node's topics to match."""
+    end = time.monotonic() + wait
+    while time.monotonic() < end and not any(p.get_subscription_count() for p in pubs):
+        sleep_interruptibly(min(SLICE, end - time.monotonic()))
+    if any(p.get_subscription_count() for p in pubs):
+        sleep_interruptibly(min(SETTLE, end - time.monotonic()))
+
+
 def sleep_interruptibly(seconds: float) -> None:
     """Sleep ``seconds`` in slices of at most :data:`SLICE`, raising KeyboardInterrupt as soon
     as SIGINT or SIGTERM arrived (:func:`check_interrupted`)."""
@@ -72,14 +85,17 @@ def sleep_interruptibly(seconds: float) -> None:
 
 
 def replay(bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = None,
-           context: Context | None = None, namespace: str = "/",
+           context: Context | None = None, namespace: str = "/", wait: float = 0.0,
            progress: Callable[[float, float], None] | None = None,
            ready: Callable[[Node], None] | None = None,
            warning: Callable[[str], None] | None = None) -> dict[str, int]:
     """Republish ``bag``; return {topic: messages sent}. ``ready(node)`` is called once the
     publishers exist (a test waits there for its subscribers); ``warning(text)`` with the
     bag's warning when it is damaged or unfinished. ``namespace``: the player's (a validated
-    ROS namespace, awd_plant.ros.domain.ros_namespace), so a bag feeds one car of several."""
+    ROS namespace, awd_plant.ros.domain.ros_namespace), so a bag feeds one car of several.
+    ``wait``: wall s to wait for a first subscriber before the first message (what is published
+    before DDS discovery has matched a subscriber is lost to it, as with ``ros2 bag play``);
+    the last messages are then given :data:`ACKED` s to be acknowledged (reliable QoS)."""
     if not (rate > 0.0 and math.isfinite(rate)):
         raise ValueError(f"--rate: expected a finite number > 0, got {rate:g}")
     found = survey(bag)
@@ -106,6 +122,7 @@ def replay(bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = Non
         clock = node.create_publisher(Clock, relative(CLOCK), QOS) if synthetic_clock else None
         if ready is not None:
             ready(node)
+        _wait_for_subscribers([*pubs.values(), *([clock] if clock else [])], wait)
         sent = dict.fromkeys(chosen, 0)
         if synthetic_clock:
             sent[CLOCK] = 0
@@ -124,6 +141,9 @@ def replay(bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = Non
             sent[channel.topic] += 1
             if progress is not None and sum(sent.values()) % 1000 == 0:
                 progress(log_time * 1e-9, info.end)
+        deadline = time.monotonic() + ACKED
+        for pub in [*pubs.values(), *([clock] if clock else [])]:
+            pub.wait_for_all_acked(Duration(seconds=max(0.0, deadline - time.monotonic())))
         return sent
     finally:
         node.destroy_node()
