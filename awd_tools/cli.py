@@ -18,7 +18,7 @@ from awd_plant.physics.driveline.layout import LayoutError
 from awd_plant.physics.driveline.rig import RigResult, run_rig, sweep
 from awd_plant.physics.yaml_io import read_yaml
 from awd_plant.ros.domain import ros_namespace
-from awd_plant.runner.build import command_problem, run_actuators
+from awd_plant.runner.build import command_problem, run_actuators, run_clutches
 from awd_plant.runner.config import MAX_DURATION, MIN_DURATION
 from awd_plant.runner.paths import config_dir, find_layout, layout_names
 
@@ -578,7 +578,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             find_layout(args.baseline[0])
         except LayoutError as exc:
             raise UsageError(f"--baseline: {exc}") from None
-    view = _start_view(args) if args.foxglove else None
+    view = _start_view(args, scenario) if args.foxglove else None
     try:
         out = None if args.no_bag else _claim_bag(args, scenario.name, layout)
         try:
@@ -608,15 +608,18 @@ def _endpoint(text: str) -> tuple[str, int]:
     return host or "127.0.0.1", int(port)
 
 
-def _start_view(args: argparse.Namespace) -> Any:
+def _start_view(args: argparse.Namespace, scenario: Any) -> Any:
     """The ``--foxglove`` server, with the contract's topics advertised, once a viewer has
     subscribed (foxglove-sdk imported only here: the other commands start without it)."""
-    from awd_plant.ros.contract import load_contract  # noqa: PLC0415
+    from awd_plant.ros.contract import load_contract, run_topics  # noqa: PLC0415
 
     from .live.foxglove_server import FoxgloveView, PortInUseError  # noqa: PLC0415
 
     host, port = args.foxglove
-    topics = {spec["name"]: spec["type"] for spec in load_contract()["topics"].values()}
+    actuators = {name: "torque" if act.kind == "torque" else "pressure" for name, act in
+                 run_actuators(scenario, args.layout, args.vehicle).items()}
+    topics = run_topics(load_contract(), actuators,
+                        run_clutches(scenario, args.layout, args.vehicle))
     try:
         view = FoxgloveView(host, port, rate=None if args.transport == "realtime"
                             else args.rate or 1.0, topics=topics)

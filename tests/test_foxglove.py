@@ -103,24 +103,24 @@ async def connect(port: int, process: subprocess.Popen) -> websockets.ClientConn
 
 async def watch(port: int, process: subprocess.Popen, topic: str, count: int
                 ) -> tuple[dict, dict[str, dict], list[tuple[int, bytes]]]:
-    """serverInfo, the channels advertised (by topic; the contract's before the run, those
-    the run adds as it opens its bag) and the first ``count`` messages of ``topic`` (log
-    time, payload) after subscribing to it."""
+    """serverInfo, the channels advertised (by topic: all the run records, before the run
+    starts — the ECU's commands and the clutch's temperature among them) and the first
+    ``count`` messages of ``topic`` (log time, payload) after subscribing to it."""
     ws = await connect(port, process)
     async with ws:
         assert ws.subprotocol == SUBPROTOCOL
         info = json.loads(await asyncio.wait_for(ws.recv(), 30))
         channels: dict[str, dict] = {}
-        contract = {s["name"] for s in load_contract()["topics"].values()}
-        while not contract <= set(channels):  # advertised before the run starts
+        before = {*(s["name"] for s in load_contract()["topics"].values()),
+                  "/ecu/haldex/pressure", "/vehicle/clutch/coupling/temperature"}
+        while not before <= set(channels):  # advertised before the run starts
             op = json.loads(await asyncio.wait_for(ws.recv(), 30))
             if op["op"] == "advertise":
                 channels.update({c["topic"]: c for c in op["channels"]})
         await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
             {"id": 7, "channelId": channels[topic]["id"]}]}))
         messages: list[tuple[int, bytes]] = []
-        late = {"/ecu/haldex/pressure", "/vehicle/clutch/coupling/temperature"}
-        while len(messages) < count or not late <= set(channels):  # those the run adds
+        while len(messages) < count:
             frame = await asyncio.wait_for(ws.recv(), 60)
             if isinstance(frame, str):
                 op = json.loads(frame)
@@ -133,11 +133,12 @@ async def watch(port: int, process: subprocess.Popen, topic: str, count: int
     return info, channels, messages
 
 
-def test_awd_run_foxglove_serves_the_runs_topics_to_a_websocket_client(tmp_path):
-    """`awd run --foxglove PORT`: the server advertises the contract's topics (cdr, their
-    ros2msg schemas as in the bag) before the run, which waits for the viewer's subscription
-    and then sends every message of the topic, decodable, stamped with its log time; after
-    the run it serves until Ctrl-C, exit 0."""
+@pytest.mark.parametrize("topic", ["/vehicle/wheel_states", "/ecu/haldex/pressure"])
+def test_awd_run_foxglove_serves_the_runs_topics_to_a_websocket_client(tmp_path, topic):
+    """`awd run --foxglove PORT`: the server advertises every topic the run records (cdr,
+    their ros2msg schemas as in the bag) before the run, which waits for the viewer's
+    subscription — to any of them, the ECU's command too — and then sends every message of
+    the topic, stamped with its log time; after the run it serves until Ctrl-C, exit 0."""
     port, out = free_port(), tmp_path / "bag"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(
@@ -147,7 +148,7 @@ def test_awd_run_foxglove_serves_the_runs_topics_to_a_websocket_client(tmp_path)
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
     try:
         info, channels, messages = asyncio.run(
-            watch(port, process, "/vehicle/wheel_states", 50))
+            watch(port, process, topic, 50))
         lines = []
         while not lines or "foxglove: the run is over" not in lines[-1]:
             lines.append(process.stderr.readline())
@@ -164,16 +165,18 @@ def test_awd_run_foxglove_serves_the_runs_topics_to_a_websocket_client(tmp_path)
     with AnyReader([out]) as reader:
         types = {c.topic: c.msgtype for c in reader.connections}
     assert set(channels) == set(types)  # every topic of the bag, and only those
-    for topic, channel in channels.items():
+    for name, channel in channels.items():
         assert (channel["encoding"], channel["schemaEncoding"]) == ("cdr", "ros2msg")
-        assert channel["schemaName"] == types[topic]
-        assert channel["schema"] == schemas[topic]
+        assert channel["schemaName"] == types[name]
+        assert channel["schema"] == schemas[name]
     # every message the bag holds on the topic, as the bag holds it, and none besides
-    assert messages == recorded["/vehicle/wheel_states"]
+    assert messages == recorded[topic]
     for log_time, payload in messages:
-        msg = TS.deserialize_cdr(payload, "sensor_msgs/msg/JointState")
-        assert msg.name == contract["wheels"]
+        msg = TS.deserialize_cdr(payload, types[topic])
         assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == log_time
+        if topic == "/vehicle/wheel_states":
+            assert msg.name == contract["wheels"]
+    assert "Callback failed" not in "".join(lines) + stderr  # a viewer leaving is no error
 
 
 def test_ctrl_c_while_waiting_for_a_viewer_stops_before_any_bag(tmp_path):

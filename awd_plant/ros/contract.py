@@ -25,3 +25,17 @@ def topic(contract: dict[str, Any], key: str) -> tuple[str, str]:
         return spec["name"].format(clutch=key[len(CLUTCH_TEMPERATURE):]), spec["type"]
     spec = contract["topics"].get(key) or contract["ecu_outputs"][key]
     return spec["name"], spec["type"]
+
+
+def run_topics(contract: dict[str, Any], actuators: dict[str, str],
+               clutches: list[str]) -> dict[str, str]:
+    """{topic name: type} of everything a run records: the contract's topics, the ECU's
+    outputs, one command topic per actuator ({name: "pressure" | "torque"}) and one temperature
+    topic per clutch pack — what a viewer may subscribe to before the run has begun."""
+    keys = [*contract["topics"], *contract["ecu_outputs"],
+            *(f"{CLUTCH_TEMPERATURE}{name}" for name in clutches)]
+    out = dict(topic(contract, key) for key in keys)
+    for name, kind in actuators.items():
+        spec = contract["commands"][kind]
+        out[spec["name"].format(actuator=name)] = spec["type"]
+    return out

@@ -54,6 +54,15 @@ def run_actuators(scenario: Scenario, layout: str | None = None,
     return {**lay.actuators, **brake_actuators(cfg.params)}
 
 
+def run_clutches(scenario: Scenario, layout: str | None = None,
+                 vehicle: str | None = None) -> list[str]:
+    """The clutch packs of a run of ``scenario`` (each has its temperature topic), from the
+    files alone, as :class:`Vehicle` names them."""
+    cfg = load_vehicle(vehicle or scenario.vehicle)
+    lay = find_layout(layout or scenario.layout or cfg.layout)
+    return [e.name for e in lay.elements if isinstance(e, Clutch)]
+
+
 _UNITS = {"pressure": "Pa", "force": "N", "torque": "N*m"}
 
 

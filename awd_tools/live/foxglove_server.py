@@ -44,6 +44,10 @@ class _Subscriptions:
     def on_subscribe(self, client: Any, channel: Any) -> None:
         self.any.set()
 
+    def on_unsubscribe(self, client: Any, channel: Any) -> None:
+        """A viewer leaving changes nothing (the SDK calls this on every disconnect, and
+        reports a listener without it as a failed callback)."""
+
 
 class FoxgloveView:
     """A Foxglove WebSocket server on ``host:port`` with a context of its own (no other
@@ -76,7 +80,8 @@ class FoxgloveView:
 
     @property
     def url(self) -> str:
-        return f"ws://{self.host}:{self.port}"
+        host = f"[{self.host}]" if ":" in self.host else self.host  # IPv6: RFC 3986
+        return f"ws://{host}:{self.port}"
 
     def add_topic(self, topic: str, msgtype: str, msgdef: str) -> None:
         if topic not in self._channels:
