@@ -197,9 +197,11 @@ class SensorSuite:
         ax = x.ax - G * math.sin(x.pitch)
         ay = x.ay + G * math.sin(x.roll) * math.cos(x.pitch)
         p = self.params
-        wheels = tuple(w.sample(x.t, a, v, self.period, p.edge_jitter, p.edge_timeout)
-                       for w, a, v in zip(self.wheels, x.wheel_angle, x.wheel_speed,
-                                          strict=True))
+        t, period, jitter, timeout = x.t, self.period, p.edge_jitter, p.edge_timeout
+        # a list, not a generator: this runs every tick
+        wheels = tuple([w.sample(t, a, v, period, jitter, timeout)
+                        for w, a, v in zip(self.wheels, x.wheel_angle, x.wheel_speed,
+                                           strict=True)])
         if not self._noise:
             self._noise = self.rng.normal(0.0, 1.0, (NOISE_BLOCK, 3)).tolist()
         noise = self._noise.pop()

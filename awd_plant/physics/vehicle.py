@@ -569,7 +569,7 @@ class Vehicle:
     @property
     def abs_active(self) -> list[bool]:
         """Which wheels are under ABS control (fl, fr, rl, rr)."""
-        return [bool(x) for x in self._brakes[:, kernel.B_ACTIVE]]
+        return [bool(x) for x in self._brakes[:, kernel.B_ACTIVE].tolist()]
 
     @property
     def edl_active(self) -> list[bool]:

@@ -105,13 +105,15 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     brake_torque = transmitted[n:]
     wheel = car.wheel_array
     wheel_speed = net.omega[car.wheel_index].tolist()
+    wheel_angle = wheel[:, kernel.ANGLE].tolist()
+    abs_active = car.abs_active
     request = car.params.engine.torque(car.engine_speed, drive[0])
-    truth = Truth(car.time, tuple(wheel[:, kernel.ANGLE].tolist()), tuple(wheel_speed), b.ax,
+    truth = Truth(car.time, tuple(wheel_angle), tuple(wheel_speed), b.ax,
                   b.ay, b.r, b.roll, b.pitch, drive[2], car.engine_speed, car.engine_torque,
-                  request, car.gear, any(car.abs_active))
+                  request, car.gear, any(abs_active))
     bus = sensors.sample(truth) if sensors is not None else ideal_sample(truth)
     return Frame(
-        stamp=car.time, wheel_angle=wheel[:, kernel.ANGLE].tolist(),
+        stamp=car.time, wheel_angle=wheel_angle,
         wheel_speed=wheel_speed,
         hub_torque=car.hub_torques(),
         slip_ratio=wheel[:, kernel.KAPPA].tolist(),
@@ -121,7 +123,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         throttle=drive[0], brake=drive[1], steering=drive[2],
         gear=car.gear, tcs_reduction=car.tcs_reduction,
         brake_pressure=car.brake_pressures, brake_torque=brake_torque.tolist(),
-        abs_active=car.abs_active, edl_active=car.edl_active,
+        abs_active=abs_active, edl_active=car.edl_active,
         roll=b.roll, pitch=b.pitch, roll_rate=b.roll_rate, pitch_rate=b.pitch_rate,
         road_mu=car.road_mu, bus=bus,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)

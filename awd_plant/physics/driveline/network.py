@@ -265,6 +265,7 @@ class Network:
         self._damping = np.diag([s.damping for s in layout.shafts]).astype(float)
         self._clutches = [e for e in layout.elements if isinstance(e, Clutch)]
         self._clutch_index = {c.name: i for i, c in enumerate(self._clutches)}
+        self._clutch_queries: dict[tuple[str, ...], list[int]] = {}  # clutch_slips_torques'
         self._cl = self._matrix([self._pair(c.a, c.b) for c in self._clutches])
         n_cl = len(self._clutches)
         self._flags = np.zeros((2, n_cl), dtype=bool)
@@ -306,6 +307,7 @@ class Network:
                              np.zeros((self._n, self._n)))
         for e, d in zip(self._springs, spring_dir, strict=True):
             self._damping += e.damping * np.outer(d, d)
+        self._spring_damping = np.array([e.damping for e in self._springs], dtype=float)
         # one array of what drives the network: torque sources, actuator commands, springs
         n_src, n_tact = len(self._sources), len(self._tactuators)
         self._drive_value = np.array([s.value for s in self._sources]
@@ -656,7 +658,10 @@ class Network:
     def clutch_slips_torques(self, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
         """The named clutches' slips ω_a − ω_b (rad/s, now) and the torques they transmitted
         a → b in the last step (N·m): :meth:`clutch`'s figures for many at once."""
-        index = [self._clutch_index[name] for name in names]
+        key = tuple(names)
+        index = self._clutch_queries.get(key)
+        if index is None:  # a frame asks the same names every tick: their rows once
+            index = self._clutch_queries[key] = [self._clutch_index[name] for name in names]
         slips = self._cl[index] @ self.omega
         if self._last.lam is None:
             return slips, np.zeros(len(index))
@@ -861,8 +866,7 @@ class Network:
             return np.zeros(len(self._springs))
         dw = self._drive_dir[self._spring_slots] @ self._mean_speeds()
         k = self.springs[:, 2]
-        damping = np.array([e.damping for e in self._springs])
-        return k * (self.twist - 0.5 * self._last.dt * dw) + damping * dw
+        return k * (self.twist - 0.5 * self._last.dt * dw) + self._spring_damping * dw
 
     def step_through(self, kernel: Callable[..., int], dt: float, *args: object) -> None:
         """Advance by dt with ``kernel(dt, ε, *args, *the network's arrays)``: step_network
