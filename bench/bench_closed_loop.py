@@ -1,14 +1,18 @@
 """Benchmark: the closed loop — plant, ECU and recorder — at 100 Hz ECU and 1 kHz physics.
 
-Times `mu_transition` on the haldex layout with the fixed ECU for 10 s of sim time, recorded,
-over the lockstep transport (three nodes in one process, real DDS) and the direct transport
-(no DDS), interleaved round by round, and prints sim seconds per wall second and the ratio.
+Times `mu_transition` on the haldex layout for 10 s of sim time: headless with the haldex ECU
+(direct transport, no bag), the same recorded over the lockstep transport (three nodes in one
+process, real DDS), and the fixed ECU recorded over lockstep and direct (the figures this
+benchmark printed before), interleaved round by round with CommonRoad's multi-body model over
+10 s (bench/runs.py) in the same process. Prints sim seconds per wall second, the ratio to
+CommonRoad's model, and the issue-15 targets and the previous figures as the same ratios.
 Run: `make bench` or `python bench/bench_closed_loop.py`.
 """
 
 from __future__ import annotations
 
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -22,34 +26,63 @@ from awd_plant.ros.lockstep import run_lockstep  # noqa: E402
 from awd_plant.ros.recorder import BagRecorder  # noqa: E402
 from awd_plant.runner.config import load_scenario  # noqa: E402
 from awd_plant.runner.direct import run_direct  # noqa: E402
-from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
+from bench.runs import commonroad_mb, interleaved, parse_rounds, print_table  # noqa: E402
 
 DURATION = 10.0
-ARGS = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 3e5}, "duration": DURATION}
+FIXED = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 3e5}, "duration": DURATION}
+HALDEX = {"layout": "haldex", "ecu": "haldex", "duration": DURATION}
+REFERENCE = "commonroad MB"
+# (what, × real time it must reach, CommonRoad's × real time it was set against: the README's
+# latest figure on this machine, 42.3×)
+TARGETS = [("headless, haldex ECU (no bag)", 100.0, 42.3),
+           ("lockstep, haldex ECU (recorded)", 15.0, 42.3)]
+# the README's figures before issue 15: (what, × real time, CommonRoad's × real time it is
+# set against: in the same run for the first, the README's 42.3× for the others, timed in a
+# run without the model; the row of this run that times the same, if any)
+PREVIOUS = [("haldex + haldex ECU (no bag), 5 s step steer", 30.1, 42.3,
+             "headless, haldex ECU (no bag)"),
+            ("lockstep (recorded), fixed ECU", 3.2, 42.3, "lockstep (recorded), fixed ECU"),
+            ("direct (recorded), fixed ECU", 8.5, 42.3, "direct (recorded), fixed ECU")]
 
 
-def lockstep() -> float:
+def lockstep(args: dict[str, object]) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        run_lockstep("mu_transition", out=Path(tmp) / "bag", **ARGS)
+        run_lockstep("mu_transition", out=Path(tmp) / "bag", **args)
         return time.perf_counter() - t0
 
 
-def direct() -> float:
+def direct(args: dict[str, object], record: bool) -> float:
     with tempfile.TemporaryDirectory() as tmp:
+        recorder = BagRecorder(Path(tmp) / "bag") if record else None
         t0 = time.perf_counter()
-        run_direct(load_scenario("mu_transition"), recorder=BagRecorder(Path(tmp) / "bag"),
-                   **ARGS)
+        run_direct(load_scenario("mu_transition"), recorder=recorder, **args)
         return time.perf_counter() - t0
 
 
 def main() -> int:
     rounds = parse_rounds(__doc__)
-    samples = interleaved({"lockstep (recorded)": lockstep, "direct (recorded)": direct},
-                          rounds)
-    print(f"closed-loop benchmark: mu_transition, haldex, fixed ECU, {DURATION:g} s at 100 Hz "
-          f"ECU / 1 kHz physics, {rounds} interleaved rounds (median)")
-    print_table(samples, DURATION, "direct (recorded)", "transport")
+    # the compiled kernels load from numba's cache on the first run: not part of any round
+    direct({**HALDEX, "duration": 0.5}, False)
+    samples = interleaved({
+        "headless, haldex ECU (no bag)": lambda: direct(HALDEX, False),
+        "direct, haldex ECU (recorded)": lambda: direct(HALDEX, True),
+        "lockstep, haldex ECU (recorded)": lambda: lockstep(HALDEX),
+        "lockstep (recorded), fixed ECU": lambda: lockstep(FIXED),
+        "direct (recorded), fixed ECU": lambda: direct(FIXED, True),
+        REFERENCE: lambda: commonroad_mb(DURATION)}, rounds)
+    print(f"closed-loop benchmark: mu_transition, haldex, {DURATION:g} s at 100 Hz ECU / 1 kHz "
+          f"physics, {rounds} interleaved rounds (median)")
+    print_table(samples, DURATION, REFERENCE, "run")
+    ours = DURATION / statistics.median(samples[REFERENCE])
+    print(f"\ntargets and previous figures, as × CommonRoad MB (now {ours:.1f}× real time)")
+    print(f"{'':<54} {'× real time':>12} {'vs commonroad MB':>18} {'now':>7}")
+    for name, factor, theirs in TARGETS:
+        now = DURATION / statistics.median(samples[name]) / ours
+        print(f"{'target: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:7.2f}")
+    for name, factor, theirs, key in PREVIOUS:
+        now = DURATION / statistics.median(samples[key]) / ours
+        print(f"{'before: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:7.2f}")
     return 0
 
 

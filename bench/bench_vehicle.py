@@ -11,7 +11,6 @@ process, and the ratio between the two. Run: `make bench` or `python bench/bench
 
 from __future__ import annotations
 
-import math
 import sys
 import tempfile
 import time
@@ -23,9 +22,8 @@ sys.path.insert(0, str(ROOT))
 from awd_plant.ros.recorder import BagRecorder  # noqa: E402
 from awd_plant.runner.config import load_scenario  # noqa: E402
 from awd_plant.runner.direct import run_direct  # noqa: E402
-from bench.runs import interleaved, parse_rounds, print_table  # noqa: E402
+from bench.runs import DT, commonroad_mb, interleaved, parse_rounds, print_table  # noqa: E402
 
-DT = 1e-3
 DURATION = 5.0
 
 
@@ -41,27 +39,6 @@ def ours(layout: str, record: bool, ecu: str = "passive", vehicle: str | None = 
         return time.perf_counter() - t0
 
 
-def commonroad_mb() -> float:
-    """Wall seconds for the CommonRoad multi-body model over the same manoeuvre."""
-    from vehiclemodels.init_mb import init_mb  # noqa: PLC0415 - bench-only dependency
-    from vehiclemodels.parameters_vehicle2 import parameters_vehicle2  # noqa: PLC0415
-    from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb  # noqa: PLC0415
-
-    p = parameters_vehicle2()
-    x = init_mb([0.0, 0.0, 0.0, 80 / 3.6, 0.0, 0.0, 0.0], p)
-    steps = round(DURATION / DT)
-    t0 = time.perf_counter()
-    for k in range(steps):
-        t = k * DT
-        steer_rate = 0.04 / 0.15 if 1.0 <= t < 1.15 else 0.0  # the same 0.04 rad step
-        f = vehicle_dynamics_mb(x, [steer_rate, 0.0], p)
-        x = [xi + DT * fi for xi, fi in zip(x, f, strict=True)]
-    elapsed = time.perf_counter() - t0
-    if not all(math.isfinite(v) for v in x):
-        raise RuntimeError("the CommonRoad model diverged")
-    return elapsed
-
-
 def main() -> int:
     rounds = parse_rounds(__doc__)
     cases = {"haldex (no bag)": lambda: ours("haldex", False),
@@ -70,7 +47,7 @@ def main() -> int:
              "haldex + haldex ECU (no bag)": lambda: ours("haldex", False, "haldex"),
              "haldex (recorded)": lambda: ours("haldex", True),
              "open_ideal (no bag)": lambda: ours("open_ideal", False),
-             "commonroad MB": commonroad_mb}
+             "commonroad MB": lambda: commonroad_mb(DURATION)}
     samples = interleaved(cases, rounds)
     print(f"vehicle benchmark: {DURATION:g} s step steer at {DT * 1e3:g} ms physics, "
           f"{rounds} interleaved rounds (median)")

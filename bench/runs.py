@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
+import time
 from collections.abc import Callable
+
+DT = 1e-3  # s, the physics step of every run benchmark
 
 
 def parse_rounds(doc: str | None) -> int:
@@ -37,3 +41,26 @@ def print_table(samples: dict[str, list[float]], sim_seconds: float, reference: 
         wall = statistics.median(values)
         print(f"{name:<{width}} {wall:8.3f} {sim_seconds / wall:12.1f} "
               f"{ref / wall:>{len(head) + 2}.2f}")
+
+
+def commonroad_mb(duration: float) -> float:
+    """Wall seconds for CommonRoad's multi-body model (commonroad-vehicle-models, bench-only:
+    BMW 320i parameters, explicit Euler at 1 ms, pure Python) over ``duration`` s of an
+    80 km/h run with a 0.04 rad steering step at 1 s (the step steer)."""
+    from vehiclemodels.init_mb import init_mb  # noqa: PLC0415 - bench-only dependency
+    from vehiclemodels.parameters_vehicle2 import parameters_vehicle2  # noqa: PLC0415
+    from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb  # noqa: PLC0415
+
+    p = parameters_vehicle2()
+    x = init_mb([0.0, 0.0, 0.0, 80 / 3.6, 0.0, 0.0, 0.0], p)
+    steps = round(duration / DT)
+    t0 = time.perf_counter()
+    for k in range(steps):
+        t = k * DT
+        steer_rate = 0.04 / 0.15 if 1.0 <= t < 1.15 else 0.0  # the same 0.04 rad step
+        f = vehicle_dynamics_mb(x, [steer_rate, 0.0], p)
+        x = [xi + DT * fi for xi, fi in zip(x, f, strict=True)]
+    elapsed = time.perf_counter() - t0
+    if not all(math.isfinite(v) for v in x):
+        raise RuntimeError("the CommonRoad model diverged")
+    return elapsed
