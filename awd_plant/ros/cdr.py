@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import struct
+from functools import lru_cache
 from typing import Any
 
 from awd_plant.physics.sensors import BusSample
@@ -56,10 +57,6 @@ class _Writer:
             self.align(8)
             self.buf += struct.pack(f"<{len(values)}d", *values)
 
-    def double_sequence(self, values: list[float]) -> None:
-        self.u32(len(values))
-        self.doubles(values)
-
     def header(self, t: float, frame_id: str = "") -> None:
         sec, nanosec = divmod(round(t * 1e9), 10**9)
         self.align(4)
@@ -78,15 +75,40 @@ def clock(t: float) -> bytes:
 def joint_state(t: float, names: list[str], position: list[float], velocity: list[float],
                 effort: list[float]) -> bytes:
     """sensor_msgs/msg/JointState."""
+    head, tail = _joint_layout(tuple(names), len(position), len(velocity), len(effort))
+    sec, nanosec = divmod(round(t * 1e9), 10**9)
+    return b"".join((_ENCAPSULATION, _STAMP.pack(sec, nanosec), head,
+                     tail.pack(len(position), *position, len(velocity), *velocity, len(effort),
+                               *effort)))
+
+
+_ENCAPSULATION = b"\x00\x01\x00\x00"
+
+
+@lru_cache(maxsize=64)
+def _joint_layout(names: tuple[str, ...], n_position: int, n_velocity: int,
+                  n_effort: int) -> tuple[bytes, struct.Struct]:
+    """A JointState's bytes after its stamp up to its position (the empty frame_id and the
+    names: the same every tick) and the struct of the rest (the three sequences' lengths
+    and values, each aligned as :class:`_Writer` aligns them): a topic's messages differ in
+    their numbers only, so their layout is made once."""
     w = _Writer()
-    w.header(t)
+    w.buf += bytes(_STAMP.size)
+    w.string("")
     w.u32(len(names))
     for name in names:
         w.string(name)
-    w.double_sequence(position)
-    w.double_sequence(velocity)
-    w.double_sequence(effort)
-    return bytes(w.buf)
+    head = bytes(w.buf[4 + _STAMP.size:])
+    offset, fmt = len(w.buf) - 4, "<"
+    for n in (n_position, n_velocity, n_effort):
+        pad = -offset % 4
+        fmt += f"{pad}xI"
+        offset += pad + 4
+        if n:
+            pad = -offset % 8
+            fmt += f"{pad}x{n}d"
+            offset += pad + 8 * n
+    return head, struct.Struct(fmt)
 
 
 def quaternion(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
