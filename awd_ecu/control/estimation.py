@@ -56,12 +56,13 @@ from .plausibility import SCALAR_RANGES, PlausibilityLimits
 G = 9.81
 ESTIMATE_FAULT = "E112"
 ESTIMATOR_INPUTS = ("yaw_rate", "ax", "ay", "steering", "brake", "throttle")
+WHEEL_SPEED_MAX = PlausibilityLimits().wheel_speed_max  # rad/s, the plausibility checks'
 
 
 def _implausible(f: SensorFrame) -> str:
     """The first input of ``f`` the estimate uses that is non-finite or out of the
     plausibility checks' range, as ``name = value`` (empty when all are plausible)."""
-    top = PlausibilityLimits().wheel_speed_max
+    top = WHEEL_SPEED_MAX
     for name, w in zip(WHEELS, f.wheel_speed, strict=True):
         if not (math.isfinite(w) and abs(w) <= top):
             return f"{name} = {w!r}"

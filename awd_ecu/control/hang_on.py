@@ -98,6 +98,14 @@ def _thermal_params(c: HangOnCalibration) -> ThermalParams:
                          c.derate_temperature, c.cutoff_temperature, c.recover_temperature)
 
 
+def _all_finite(values: tuple[float, ...]) -> bool:
+    """Every value finite (a plain loop: this runs for every frame)."""
+    for v in values:  # noqa: SIM110 - a loop: no generator per frame
+        if not math.isfinite(v):
+            return False
+    return True
+
+
 @dataclass
 class HangOnStrategy:
     actuators: dict[str, ActuatorRange]
@@ -158,7 +166,7 @@ class HangOnStrategy:
         c, h = self.calibration, self.period
         values = (*frame.wheel_speed, frame.throttle, frame.brake, frame.steering, frame.ax,
                   frame.ay, frame.yaw_rate, frame.engine_request)
-        if not all(math.isfinite(v) for v in values):
+        if not _all_finite(values):
             # implausible input: the safe state (coupling open), estimates restarted
             self.reset()
             self.estimator.refuse("non-finite input")

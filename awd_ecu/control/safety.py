@@ -98,9 +98,12 @@ class SafetyMonitor:
 
     def _settle(self, found: Faults, h: float) -> float:
         """Set the active faults and level, and ramp the factor over h seconds."""
-        self.faults = {code: why for code, (_, why) in sorted(found.items())}
-        self.severities = {code: severity for code, (severity, _) in sorted(found.items())}
-        self.level = max((severity for severity, _ in found.values()), default=0)
+        if found:
+            self.faults = {code: why for code, (_, why) in sorted(found.items())}
+            self.severities = {code: severity for code, (severity, _) in sorted(found.items())}
+            self.level = max(severity for severity, _ in found.values())
+        else:  # the common case, every frame of a healthy run: nothing to sort
+            self.faults, self.severities, self.level = {}, {}, 0
         # the small excess makes a ramp of n equal periods land on exactly 0 (or 1) despite
         # rounding in the stamps: the safe state is a command of exactly zero
         step = h / self.ramp * (1.0 + 1e-9) if self.ramp > 0.0 else 1.0
