@@ -265,7 +265,7 @@ class Network:
         self._damping = np.diag([s.damping for s in layout.shafts]).astype(float)
         self._clutches = [e for e in layout.elements if isinstance(e, Clutch)]
         self._clutch_index = {c.name: i for i, c in enumerate(self._clutches)}
-        self._clutch_queries: dict[tuple[str, ...], list[int]] = {}  # clutch_slips_torques'
+        self._clutch_queries: dict[tuple[str, ...], np.ndarray] = {}  # clutch_slips_torques'
         self._cl = self._matrix([self._pair(c.a, c.b) for c in self._clutches])
         n_cl = len(self._clutches)
         self._flags = np.zeros((2, n_cl), dtype=bool)
@@ -661,7 +661,8 @@ class Network:
         key = tuple(names)
         index = self._clutch_queries.get(key)
         if index is None:  # a frame asks the same names every tick: their rows once
-            index = self._clutch_queries[key] = [self._clutch_index[name] for name in names]
+            index = self._clutch_queries[key] = np.array(
+                [self._clutch_index[name] for name in names], dtype=np.int64)
         slips = self._cl[index] @ self.omega
         if self._last.lam is None:
             return slips, np.zeros(len(index))
