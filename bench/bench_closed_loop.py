@@ -38,11 +38,12 @@ TARGETS = [("headless, haldex ECU (no bag)", 100.0, 42.3),
            ("lockstep, haldex ECU (recorded)", 15.0, 42.3)]
 # the README's figures before issue 15: (what, × real time, CommonRoad's × real time it is
 # set against: in the same run for the first, the README's 42.3× for the others, timed in a
-# run without the model; the row of this run that times the same, if any)
-PREVIOUS = [("haldex + haldex ECU (no bag), 5 s step steer", 30.1, 42.3,
-             "headless, haldex ECU (no bag)"),
-            ("lockstep (recorded), fixed ECU", 3.2, 42.3, "lockstep (recorded), fixed ECU"),
-            ("direct (recorded), fixed ECU", 8.5, 42.3, "direct (recorded), fixed ECU")]
+# run without the model; the row of this run that times the same, if any: the step steer's
+# is bench_vehicle.py's "haldex + haldex ECU (no bag)")
+PREVIOUS: list[tuple[str, float, float, str | None]] = [
+    ("haldex + haldex ECU (no bag), 5 s step steer", 30.1, 42.3, None),
+    ("lockstep (recorded), fixed ECU", 3.2, 42.3, "lockstep (recorded), fixed ECU"),
+    ("direct (recorded), fixed ECU", 8.5, 42.3, "direct (recorded), fixed ECU")]
 
 
 def lockstep(args: dict[str, object]) -> float:
@@ -81,8 +82,8 @@ def main() -> int:
         now = DURATION / statistics.median(samples[name]) / ours
         print(f"{'target: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:7.2f}")
     for name, factor, theirs, key in PREVIOUS:
-        now = DURATION / statistics.median(samples[key]) / ours
-        print(f"{'before: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:7.2f}")
+        now = f"{DURATION / statistics.median(samples[key]) / ours:7.2f}" if key else "-"
+        print(f"{'before: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:>7}")
     return 0
 
 
