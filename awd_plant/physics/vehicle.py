@@ -607,15 +607,16 @@ class Vehicle:
     def hub_torques(self) -> list[float]:
         """Drive torque (N·m) the driveline delivered into each wheel (fl, fr, rl, rr) in the
         last step."""
-        # float: with compliant half shafts there may be no rows, and an empty bincount is
-        # an integer array that would truncate the spring torques added to it
-        hubs = np.bincount(self._driver_wheel, self.net.row_torques(self._driver_rows),
-                           minlength=4).astype(float)
+        # Python floats (the same sums as float64 arrays', cheaper for four wheels); with
+        # compliant half shafts there may be no rows to read at all
+        hubs = (np.bincount(self._driver_wheel, self.net.row_torques(self._driver_rows),
+                            minlength=4).astype(float).tolist()
+                if len(self._driver_wheel) else [0.0] * 4)
         if self._half_shafts:
-            torques = self.net.spring_torques()
+            torques = self.net.spring_torques().tolist()
             for spring, k in self._half_shafts:
                 hubs[k] += torques[spring]
-        return hubs.tolist()
+        return hubs
 
     @property
     def speed(self) -> float:
