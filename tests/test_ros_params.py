@@ -213,13 +213,16 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
     """A wheel-speed reading flapping between plausible and 1e30 rad/s every frame for 1 s of
     sim time (100 changes of E107, WARN): its line on /rosout from node 'ecu' at WARN, at
     most two (the first, and the state once the second is over)."""
-    ecu = EcuNode(context=ctx, parameter_overrides=[*ACTUATOR,
-                                                    Parameter("strategy", value="fixed"),
-                                                    Parameter("fixed_values", value=[1e5])])
-    sender = Node("sensors", context=ctx)
+    # rcl gives one /rosout publisher per fully qualified node name in a process: an 'ecu'
+    # of an earlier test not yet collected would leave this one without; its own namespace
+    # makes it /rosout_test/ecu (logger rosout_test.ecu), and its topics relative to it
+    ecu = EcuNode(context=ctx, namespace="/rosout_test",
+                  parameter_overrides=[*ACTUATOR, Parameter("strategy", value="fixed"),
+                                       Parameter("fixed_values", value=[1e5])])
+    sender = Node("sensors", context=ctx, namespace="/rosout_test")
     pubs = {key: sender.create_publisher(kind, name, QOS) for key, name, kind in [
-        ("wheels", "/sensors/wheel_speeds", JointState), ("imu", "/sensors/imu", Imu),
-        ("bus", "/sensors/bus", JointState), ("driver", "/driver/inputs", JointState)]}
+        ("wheels", "sensors/wheel_speeds", JointState), ("imu", "sensors/imu", Imu),
+        ("bus", "sensors/bus", JointState), ("driver", "driver/inputs", JointState)]}
     lines: list[Log] = []
     rosout = sender.create_subscription(Log, "/rosout", lines.append, ROSOUT)
     executor = SingleThreadedExecutor(context=ctx)
@@ -256,10 +259,11 @@ def test_faults_are_logged_to_rosout_at_their_severity_and_rate_limited(ctx):
     spin_until(lambda: any("E107" in m.msg for m in lines), "E107 on /rosout")
     for _ in range(50):  # what else is on its way
         executor.spin_once(timeout_sec=0.01)
-    e107 = [m for m in lines if m.name == "ecu" and "E107" in m.msg]
+    e107 = [m for m in lines if m.name == "rosout_test.ecu" and "E107" in m.msg]
     assert 1 <= len(e107) <= 2
     assert e107[0].level == Log.WARN and "implausible wheel_fl speed" in e107[0].msg
-    print("rosout lines of the ecu:", [(m.level, m.msg) for m in lines if m.name == "ecu"])
+    print("rosout lines of the ecu:", [(m.level, m.msg) for m in lines
+                                        if m.name == "rosout_test.ecu"])
     ecu.destroy_node()
     sender.destroy_node()
 
@@ -268,10 +272,11 @@ def test_the_plants_refusals_are_logged_once_a_second_of_sim_time(ctx):
     """150 frames each answered with 9 GPa (out of range, refused): two WARN lines on
     /rosout from node 'plant', one second of sim time apart, the second naming the 99 left
     out."""
-    plant = PlantNode(context=ctx, parameter_overrides=[
+    # its own namespace: one /rosout publisher per node name in a process (see above)
+    plant = PlantNode(context=ctx, namespace="/rosout_test", parameter_overrides=[
         Parameter("scenario", value="coast_down"), Parameter("layout", value="haldex")])
-    sender = Node("sender", context=ctx)
-    pub = sender.create_publisher(FluidPressure, "/ecu/haldex/pressure", QOS)
+    sender = Node("sender", context=ctx, namespace="/rosout_test")
+    pub = sender.create_publisher(FluidPressure, "ecu/haldex/pressure", QOS)
     lines: list[Log] = []
     rosout = sender.create_subscription(Log, "/rosout", lines.append, ROSOUT)
     executor = SingleThreadedExecutor(context=ctx)
@@ -288,11 +293,11 @@ def test_the_plants_refusals_are_logged_once_a_second_of_sim_time(ctx):
         while plant.refused < k + 1:
             assert time.monotonic() < deadline + 60
             executor.spin_once(timeout_sec=0.01)
-    while sum(m.name == "plant" for m in lines) < 2 and time.monotonic() < deadline + 60:
+    while sum(m.name == "rosout_test.plant" for m in lines) < 2 and time.monotonic() < deadline + 60:
         executor.spin_once(timeout_sec=0.01)
     for _ in range(20):
         executor.spin_once(timeout_sec=0.01)
-    refused = [(m.level, m.msg) for m in lines if m.name == "plant"]
+    refused = [(m.level, m.msg) for m in lines if m.name == "rosout_test.plant"]
     text = "refused command haldex = 9000000000.0: expected a finite value in [0, 3e+06] Pa"
     assert refused == [(Log.WARN, text), (Log.WARN, f"{text} (99 more since the last line)")]
     assert plant.refused == 150

@@ -92,6 +92,30 @@ def test_plant_times_out_when_the_ecu_dies_mid_run(env):
 
 
 @pytest.mark.parametrize(("node", "text", "expected"), [
+    ("plant", "plant:\n  ros__parameters:\n    durtion: 3.0\n",
+     "parameter 'durtion' is not a parameter of the plant: ignored; expected one of "),
+    ("ecu", "ecu:\n  ros__parameters:\n    strategy: fixed\n    calibration.kp: 5.0\n",
+     "parameter 'calibration.kp' is not a parameter of this ECU (strategy fixed): ignored"),
+])
+def test_a_parameter_the_node_does_not_have_is_warned_of(env, tmp_path, node, text, expected):
+    """rclpy ignores an override of an undeclared parameter; the nodes say so (a typo, or a
+    gain of another strategy), and start: a `/**:` section shared by both nodes is fine."""
+    params = tmp_path / "params.yaml"
+    params.write_text(text)
+    proc = subprocess.Popen([str(BIN / node), "--ros-args", "--params-file", str(params)],
+                            env=env, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stderr.readline()
+        while line and expected not in line:
+            line = proc.stderr.readline()
+        assert expected in line and "[WARN]" in line
+        assert proc.poll() is None  # it runs on
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=30)
+
+
+@pytest.mark.parametrize(("node", "text", "expected"), [
     ("plant", "plant: [\n", "plant: the ROS arguments or parameter file: "),
     ("ecu", "ecu: [\n", "ecu: the ROS arguments or parameter file: "),
     ("plant", "plant:\n  ros__parameters:\n    duration: abc\n",
@@ -110,6 +134,10 @@ def test_plant_times_out_when_the_ecu_dies_mid_run(env):
     ("ecu", "ecu:\n  ros__parameters:\n    strategy: fixed\n    fixed_values: [1.0e+12]\n",
      "ecu: parameter 'fixed_values': expected one entry per actuator_names entry (NaN: none), "
      "got 1 for 0"),
+    ("ecu", "ecu:\n  ros__parameters:\n    strategy: haldex\n    calibration: /nonexist.yaml\n",
+     "ecu: parameter 'calibration': /nonexist.yaml: cannot read"),
+    ("plant", "plant:\n  ros__parameters:\n    sensors: bogus\n",
+     "plant: parameter 'sensors': expected one of '', production, ideal"),
 ])
 def test_a_bad_parameter_file_stops_the_node_with_one_line(env, tmp_path, node, text,
                                                           expected):

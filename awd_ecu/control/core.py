@@ -132,10 +132,10 @@ class EcuCore:
         self.conditioner.reset()
         self._start()
         self.restarts += 1
-        kept = "reset" if self.reset_thermal or thermal is None else "kept"
+        kept = ("no clutch temperatures" if thermal is None else
+                f"clutch temperatures {'reset' if self.reset_thermal else 'kept'}")
         self._notes.append((1, f"sim time jumped back from {last:.3f} s to {stamp:.3f} s: the "
-                               f"plant restarted; the ECU starts again (clutch temperatures "
-                               f"{kept})"))
+                               f"plant restarted; the ECU starts again ({kept})"))
 
     def _restarted(self, stamp: float) -> bool:
         last = self.monitor.last_stamp
@@ -170,7 +170,10 @@ class EcuCore:
         for name, value in changes.items():
             tunable = tunables.get(name)
             if tunable is None or not tunable.live:
-                live = ", ".join(n for n, t in tunables.items() if t.live) or "none"
+                # the ROS parameters: fixed_values.<actuator> are the entries of fixed_values
+                live = ", ".join(dict.fromkeys(
+                    "fixed_values" if n.startswith(FIXED) else n
+                    for n, t in tunables.items() if t.live)) or "none"
                 raise ValueError(f"parameter '{name}': cannot change while the ECU runs "
                                  f"(expected one of {live})")
             if name.startswith(FIXED):

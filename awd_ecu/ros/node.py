@@ -59,6 +59,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 from std_msgs.msg import Header
 
+from awd_ecu.control.calibration import CalibrationError
 from awd_ecu.control.core import FIXED, EcuCore
 from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
@@ -134,10 +135,19 @@ class EcuNode(Node):
         try:
             self.core = EcuCore(strategy, actuators, commands, calibration or None,
                                 reset_thermal=reset_thermal)
+        except CalibrationError as exc:  # the file named by 'calibration'
+            raise EcuParameterError(f"parameter 'calibration': {exc}") from None
         except ValueError as exc:
             raise EcuParameterError(f"parameter 'strategy': {exc}") from None
         self._fixed_names = names if strategy == "fixed" else []
         self._declare_tunables()
+        # rclpy ignores an override of an undeclared parameter: a typo, or a gain of another
+        # strategy (-p calibration.kp:=5 with the fixed one), would pass unnoticed. Warned,
+        # not refused: a `/**:` section of a params file shared by both nodes is legitimate.
+        for name in sorted(set(self._parameter_overrides) - set(self._parameters)):
+            self.get_logger().warning(
+                f"parameter '{name}' is not a parameter of this ECU (strategy {strategy}): "
+                f"ignored; expected one of {', '.join(sorted(self._parameters))}")
         # relative names: under a namespace (/car1) they resolve to /car1/ecu/... (its
         # diagnostics too, so that another car's plant does not count them)
         self.pub = {n: self.create_publisher(
@@ -217,6 +227,8 @@ class EcuNode(Node):
         rules; the core applies it from the next frame (read-only ones never get here)."""
         changes: dict[str, float] = {}
         for p in parameters:
+            if p.name == "use_sim_time":  # rclpy's own; this node keeps no clock of its own
+                continue
             if p.name == "fixed_values":
                 values = list(p.value)
                 if len(values) != len(self._fixed_names):

@@ -119,7 +119,8 @@ def _string_param(node: Node, name: str, default: str, doc: str) -> str:
 def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: str) -> str:
     value = _string_param(node, name, default, doc)
     if value not in choices:
-        raise ParameterError(f"parameter '{name}': expected one of {', '.join(choices)} "
+        raise ParameterError(f"parameter '{name}': expected one of "
+                             f"{', '.join(c or repr(c) for c in choices)} "
                              f"({doc}), got {value!r}")
     return value
 
@@ -166,6 +167,13 @@ class PlantNode(Node):
                                              "wall seconds to wait for the ECU's answer")
         sensors = _choice_param(self, "sensors", "", ["", *SENSOR_MODES],
                                 "production | ideal sensors; '' = the scenario's or vehicle's")
+        # rclpy ignores an override of an undeclared parameter: a typo would pass unnoticed.
+        # Warned, not refused: a `/**:` section of a params file shared by both nodes is
+        # legitimate.
+        for name in sorted(set(self._parameter_overrides) - set(self._parameters)):
+            self.get_logger().warning(
+                f"parameter '{name}' is not a parameter of the plant: ignored; expected one "
+                f"of {', '.join(sorted(self._parameters))}")
         self.substeps = max(1, round(self.control_period / self.physics_dt))
         self.scenario = load_scenario(scenario)
         self.car = build_vehicle(self.scenario, layout or None, vehicle or None)
