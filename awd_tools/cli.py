@@ -544,8 +544,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
             signal.signal(sig, handler)
     if sys.stderr.isatty():
         print(file=sys.stderr)
+    width = max(map(len, sent), default=0)
     for topic, count in sent.items():
-        print(f"{topic:<24} {count:>7}")
+        print(f"{topic:<{width}} {count:>7}")
     return 0
 
 
