@@ -288,6 +288,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --foxglove: the run's pace, × real time (default 1)")
     p.add_argument("--json", action="store_true", help="print the KPI summary as one object")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser(
+        "sweep", help="run a study: many headless runs on Dask, one Parquet table",
+        description="Expand STUDY.yaml (config/studies/: grids, random and Latin-hypercube "
+                    "samples, sensor-noise seeds, overrides by dotted path), check every run, "
+                    "and run them headless (direct transport) on a local Dask cluster of one "
+                    "worker per core, or on the cluster at --address. One row per run goes "
+                    "to OUT/results.parquet; run the same command again to resume (finished "
+                    "runs are skipped).")
+    p.add_argument("study", metavar="STUDY", help="a study file (.yaml)")
+    p.add_argument("--out", metavar="DIR",
+                   help="the study's folder: new, or holding this study to resume it "
+                        "(default studies/<name>)")
+    p.add_argument("--address", metavar="tcp://HOST:PORT",
+                   help="join the running Dask scheduler there instead of starting a local "
+                        "cluster")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="the local cluster's worker processes (default one per core)")
+    p.add_argument("--serial", action="store_true",
+                   help="run in this process, one run after another, without Dask")
+    p.set_defaults(func=cmd_sweep)
     return parser
 
 
@@ -595,6 +616,36 @@ def cmd_run(args: argparse.Namespace) -> int:
     finally:
         if view is not None:
             view.close()
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    # dask and numba load here only: the other commands start without them
+    from .studies.engine import Progress, claim, close, connect, run_study  # noqa: PLC0415
+    from .studies.results import Journal, finished  # noqa: PLC0415
+    from .studies.study import load_study  # noqa: PLC0415
+
+    if args.workers is not None and (args.workers < 1 or args.address or args.serial):
+        raise UsageError(f"--workers {args.workers}: expected a count ≥ 1 of local workers "
+                         f"(not with --address or --serial)")
+    study = load_study(args.study)
+    out = Path(args.out or Path("studies") / safe_name(study.name))
+    if claim(out, study):
+        print(f"resuming {out}", file=sys.stderr)
+    done = finished(Journal(out).rows()) & {spec["run_id"] for spec in study.runs}
+    progress = Progress(study.name, len(study.runs), len(done))
+    client = None if args.serial else connect(args.address, args.workers)
+    try:
+        summary = run_study(study, out, client, serial=args.serial, on_row=progress.update)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the finished runs are kept in {out}; the same command "
+              f"resumes", file=sys.stderr)
+        return 130
+    finally:
+        if client is not None:
+            close(client)
+    progress.finish(summary)
+    print(f"results: {summary.table}")
+    return 0
 
 
 def _endpoint(text: str) -> tuple[str, int]:

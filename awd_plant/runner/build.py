@@ -18,15 +18,18 @@ from awd_plant.physics.traction_control import TractionControl
 from awd_plant.physics.tyre import load_surfaces
 from awd_plant.physics.vehicle import Vehicle, brake_actuators
 
-from .config import ConfigError, Scenario, load_vehicle
+from .config import ConfigError, Scenario, VehicleConfig, load_vehicle
 from .paths import config_dir, find_layout
 
 VERSION = "0.1.0"
 
 
 def build_vehicle(scenario: Scenario, layout: str | None = None,
-                  vehicle: str | None = None) -> Vehicle:
-    cfg = load_vehicle(vehicle or scenario.vehicle)
+                  vehicle: str | VehicleConfig | None = None) -> Vehicle:
+    """The car of ``scenario``: ``vehicle`` a name, a file or a loaded vehicle (a study's,
+    with its overrides), else the scenario's own."""
+    cfg = vehicle if isinstance(vehicle, VehicleConfig) else load_vehicle(vehicle or
+                                                                          scenario.vehicle)
     lay = find_layout(layout or scenario.layout or cfg.layout)
     car = Vehicle(cfg.params, lay, scenario.road, load_surfaces(config_dir() / "surfaces.yaml"))
     car.source_files = cfg.files or (cfg.file,)
@@ -46,10 +49,11 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
 
 
 def run_actuators(scenario: Scenario, layout: str | None = None,
-                  vehicle: str | None = None) -> dict[str, Actuator]:
+                  vehicle: str | VehicleConfig | None = None) -> dict[str, Actuator]:
     """What a run of ``scenario`` may command (the layout's actuators and the wheel brakes),
     from the files alone: for checking commands before the run starts."""
-    cfg = load_vehicle(vehicle or scenario.vehicle)
+    cfg = vehicle if isinstance(vehicle, VehicleConfig) else load_vehicle(vehicle or
+                                                                          scenario.vehicle)
     lay = find_layout(layout or scenario.layout or cfg.layout)
     return {**lay.actuators, **brake_actuators(cfg.params)}
 

@@ -11,6 +11,7 @@ exists (layouts, surfaces; a scenario's commands against the run's actuators whe
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -178,9 +179,20 @@ def _vehicle_data(path: Path, seen: tuple[Path, ...]) -> tuple[Any, tuple[Path, 
     return merged, (path, *files)
 
 
-def load_vehicle(name_or_path: str | Path) -> VehicleConfig:
+def vehicle_data(name_or_path: str | Path) -> tuple[Path, Any, tuple[Path, ...]]:
+    """(the file, its fields merged over its bases', the files they came from) of a vehicle,
+    unchecked: what :func:`load_vehicle` reads, for changing fields before it checks them."""
     path = named_file(name_or_path, "vehicle", "vehicles")
     data, files = _vehicle_data(path, ())
+    return path, data, files
+
+
+def load_vehicle(name_or_path: str | Path, data: Any = None) -> VehicleConfig:
+    """The vehicle ``name_or_path`` names, checked; ``data``: its fields as
+    :func:`vehicle_data` gives them (changed by the caller: a study's overrides), checked as
+    the file's own, errors naming the file."""
+    path, merged, files = vehicle_data(name_or_path)
+    data = merged if data is None else data
     f = Fields(data, str(path), None, "a vehicle")
     layout = f.text("layout", "open_ideal")
     if layout not in layout_names():
@@ -415,9 +427,12 @@ def _commands(f: Fields) -> dict[str, float]:
     return {name: c.number(name, u.DIMENSIONLESS) for name in c.data}
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
+def load_scenario(name_or_path: str | Path, data: Any = None) -> Scenario:
+    """The scenario ``name_or_path`` names, checked; ``data``: the file's document as read
+    (changed by the caller: a study's overrides), checked as the file's own, errors naming the
+    file (its digest then covers the changed document)."""
     path = named_file(name_or_path, "scenario", "scenarios")
-    f = Fields(read_yaml(path), str(path), None, "a scenario")
+    f = Fields(read_yaml(path) if data is None else data, str(path), None, "a scenario")
     surfaces = set(load_surfaces(config_dir() / "surfaces.yaml"))
     layout = f.text("layout") if f.has("layout") else None
     if layout is not None and layout not in layout_names():
@@ -455,7 +470,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         edl=_controller(d, "edl", "the brake traction control", EdlParams, EDL_RANGES),
         commands=_commands(f),
         sensors=f.text("sensors", None, SENSOR_MODES) if f.has("sensors") else None,
-        digest=hashlib.sha256(path.read_bytes()).hexdigest()[:16],
+        digest=hashlib.sha256(path.read_bytes() if data is None else
+                              json.dumps(data, sort_keys=True, default=str).encode()
+                              ).hexdigest()[:16],
     )
     initial = f.section("initial", "the initial state")
     initial.raw("speed", 0.0)

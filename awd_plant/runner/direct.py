@@ -27,7 +27,7 @@ from .build import (
     reference_understeer,
     run_metadata,
 )
-from .config import Scenario
+from .config import Scenario, VehicleConfig
 from .driver import Driver
 from .frame import Frame, sensor_frame
 from .plugins import load_ecu_class
@@ -69,7 +69,8 @@ def apply_commands(car: Vehicle, commands: dict[str, float]) -> int:
     return refused
 
 
-def run_direct(scenario: Scenario, *, layout: str | None = None, vehicle: str | None = None,
+def run_direct(scenario: Scenario, *, layout: str | None = None,
+               vehicle: str | VehicleConfig | None = None,
                duration: float | None = None, recorder: FrameRecorder | None = None,
                ecu: str = "passive",
                commands: dict[str, float] | None = None, dt: float = 1e-3,

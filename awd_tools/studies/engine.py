@@ -1,0 +1,185 @@
+"""Running a study on Dask distributed: every run a task (``Client.submit`` with the study's
+retries), results taken as they complete (``as_completed``) and journalled at once.
+
+Dask does the scheduling, the retries and the result transport; a worker that dies has its
+tasks rescheduled on the others by the scheduler (distributed's resilience), so a lost worker
+costs its runs' time, never a row. By default a local cluster of one single-threaded worker
+process per core is started (the runs are CPU-bound Python: processes, not threads); with an
+address the study joins a running ``dask scheduler`` unchanged.
+
+The study's folder (``--out``): new, it is claimed for the study (``study.json``: its name,
+file and digest, and a copy of the study file); holding the same study, the study resumes —
+runs with a row of status ok are skipped; holding another, it is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+from awd_tools.outputs import OutputError, check_directory, create_new
+
+from .results import Journal, finished, write_table
+from .run import failed_row, run_one
+from .study import Study
+
+CLAIM = "study.json"
+
+
+@dataclass
+class Summary:
+    total: int  # the study's runs
+    skipped: int  # finished before (a resume)
+    ran: int  # made now
+    failed: int  # of those made now
+    wall: float  # s
+    table: Path | None = None
+
+
+def claim(out: str | Path, study: Study) -> bool:
+    """Claim ``out`` for ``study``; True when it already holds it (a resume). OutputError
+    for a folder that holds another study, or anything but a study."""
+    out = Path(out)
+    marker = out / CLAIM
+    if out.exists():
+        if not marker.is_file():
+            raise OutputError(f"--out {out}: exists and holds no study ({CLAIM}): refusing to "
+                              f"write into it")
+        try:
+            held = json.loads(marker.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise OutputError(f"--out {out}: unreadable {CLAIM} ({exc})") from None
+        if held.get("digest") != study.digest:
+            raise OutputError(f"--out {out}: holds another study ({held.get('name')!r}, "
+                              f"{held.get('runs')} runs, digest {held.get('digest')}; this is "
+                              f"{study.name!r}, {len(study.runs)} runs, digest "
+                              f"{study.digest}): give a new folder")
+        return True
+    check_directory(out, "--out")
+    about = {"name": study.name, "file": str(Path(study.file).resolve()),
+             "digest": study.digest, "runs": len(study.runs), "varied": list(study.varied)}
+    create_new(marker, lambda f: f.write(json.dumps(about, indent=1).encode()), "--out")
+    create_new(out / "study.yaml", lambda f: f.write(Path(study.file).read_bytes()), "--out")
+    return False
+
+
+def local_client(workers: int | None = None) -> Any:
+    """A Dask client of a new local cluster: ``workers`` single-threaded worker processes
+    (default one per core), no dashboard, quiet logs."""
+    from dask.distributed import Client, LocalCluster  # noqa: PLC0415 - dask: sweeps only
+
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                           processes=True, dashboard_address=None,
+                           silence_logs=logging.ERROR)
+    return Client(cluster)
+
+
+def connect(address: str | None, workers: int | None = None) -> Any:
+    """The client of the cluster at ``address`` (``tcp://host:8786``), else of a local one."""
+    if address is None:
+        return local_client(workers)
+    from dask.distributed import Client  # noqa: PLC0415
+
+    return Client(address, timeout="10s")
+
+
+def close(client: Any) -> None:
+    """Close ``client`` and the local cluster it started (a joined cluster runs on)."""
+    cluster = client.cluster
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+class Progress:
+    """One line, redrawn on a terminal: done/total, failed, ETA; elsewhere the final line
+    only (a log is not a terminal)."""
+
+    def __init__(self, name: str, total: int, skipped: int, stream: IO[str] | None = None
+                 ) -> None:
+        self.name, self.total, self.done, self.failed = name, total, skipped, 0
+        self.skipped = skipped
+        self.stream = stream or sys.stderr
+        self.start = time.monotonic()
+        self.live = self.stream.isatty()
+
+    def update(self, row: dict[str, Any]) -> None:
+        self.done += 1
+        self.failed += row.get("status") != "ok"
+        if self.live:
+            made = self.done - self.skipped
+            left = self.total - self.done
+            eta = (time.monotonic() - self.start) / made * left if made else math.nan
+            shown = f"{eta:.0f} s" if math.isfinite(eta) else "?"
+            self.stream.write(f"\r{self.name}: {self.done}/{self.total} runs, {self.failed} "
+                              f"failed, ETA {shown}  ")
+            self.stream.flush()
+
+    def finish(self, summary: Summary) -> None:
+        end = "\n" if self.live else ""
+        self.stream.write(f"{end}{self.name}: {summary.skipped + summary.ran}/{summary.total} "
+                          f"runs ({summary.skipped} done before), {summary.failed} failed, "
+                          f"{summary.wall:.1f} s\n")
+
+
+def run_study(study: Study, out: str | Path, client: Any = None, *, serial: bool = False,
+              on_row: Callable[[dict[str, Any]], None] | None = None) -> Summary:
+    """Run ``study`` into the folder ``out`` (claimed or resumed: :func:`claim`) on
+    ``client``'s cluster, or in this process when ``serial``; each row journalled as it
+    arrives (``on_row`` called after), the table written at the end, also on Ctrl-C (the
+    remaining tasks cancelled)."""
+    out = Path(out).resolve()
+    claim(out, study)
+    journal = Journal(out)
+    done = finished(journal.rows())
+    todo = [dict(spec) for spec in study.runs if spec["run_id"] not in done]
+    if study.record:
+        for spec in todo:
+            spec["bag"] = str(out / "bags" / f"{spec['index']:05d}-{spec['run_id']}")
+    start = time.perf_counter()
+    summary = Summary(len(study.runs), len(study.runs) - len(todo), 0, 0, 0.0)
+
+    def take(row: dict[str, Any]) -> None:
+        journal.append(row)
+        summary.ran += 1
+        summary.failed += row.get("status") != "ok"
+        if on_row is not None:
+            on_row(row)
+
+    futures: list[Any] = []
+    try:
+        if serial or not todo:
+            for spec in todo:
+                take(run_one(spec))
+        else:
+            from dask.distributed import as_completed  # noqa: PLC0415
+
+            specs = {}
+            for spec in todo:
+                future = client.submit(run_one, spec, key=f"awd-run-{spec['run_id']}",
+                                       retries=study.retries, pure=False)
+                specs[future.key] = spec
+                futures.append(future)
+            for future in as_completed(futures):
+                if future.status == "finished":
+                    row = future.result()
+                else:  # the engine gave up on it (its workers kept dying): a row all the same
+                    exc = future.exception()
+                    row = failed_row(specs[future.key], f"{type(exc).__name__}: "
+                                                        f"{' '.join(str(exc).split())}")
+                future.release()
+                take(row)
+    finally:
+        if futures:
+            client.cancel([f for f in futures if not f.done()])
+        summary.wall = time.perf_counter() - start
+        summary.table = write_table(out, journal.rows(), study.varied)
+    return summary

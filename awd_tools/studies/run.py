@@ -1,0 +1,173 @@
+"""One run of a study, as a worker makes it: a pure top-level function of plain data (a dict
+that pickles to any Dask worker) returning a plain dict row — never raising: whatever fails in
+one run (a configuration its files refuse, the physics diverging, a bag that cannot be written)
+is its row's ``status: failed`` with the error's one line.
+
+A run's specification (``spec``): the scenario, layout, vehicle, ECU strategy, calibration file,
+sensors mode and duration, its overrides by file (``{"scenario" | "vehicle" | "calibration":
+{path: value}}``, overrides.py), the varied values (the table's columns), its ``run_id`` and the
+``config_hash`` of the files as the study saw them (a worker whose files differ fails the run
+rather than answer another question).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import socket
+import tempfile
+import time
+import traceback
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from awd_plant.physics.yaml_io import read_yaml
+from awd_plant.runner.build import actuator_ranges, config_hash, run_actuators
+from awd_plant.runner.config import Scenario, VehicleConfig, load_scenario, load_vehicle
+from awd_plant.runner.config import vehicle_data as read_vehicle
+from awd_plant.runner.paths import find_layout, named_file
+from awd_plant.runner.plugins import load_ecu_class
+
+from . import overrides
+
+# the KPIs that measure the machine, not the run: kept out of the determinism comparison
+MACHINE_COLUMNS = ("wall_time_s", "worker", "real_time_factor", "kpi_wall_time")
+
+
+@dataclass(frozen=True)
+class Resolved:
+    """A run's configuration, loaded and checked: what run_direct is given."""
+
+    scenario: Scenario
+    vehicle: VehicleConfig
+    layout: str | None
+    calibration: str | None  # the file the ECU reads (a temporary one with overrides)
+    files: tuple[str, ...]  # the configuration files it was built from, for its hash
+
+
+def _calibration_file(original: str, changes: dict[str, Any], folder: str) -> str:
+    """``original`` with ``changes`` applied, written into ``folder``: the ECU reads a
+    calibration by file (through its plugin group), so the overridden document becomes one;
+    its clutch-pack references (``{layout, element}``, relative to the calibration) are made
+    absolute so that they still name the plant's own layout file."""
+    data = overrides.apply(read_yaml(original), changes)
+    if isinstance(data, dict):
+        base = Path(original).resolve().parent
+        for value in data.values():
+            if isinstance(value, dict) and set(value) == {"layout", "element"} \
+                    and isinstance(value["layout"], str):
+                value["layout"] = str(base / value["layout"])
+    path = Path(folder) / Path(original).name
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return str(path)
+
+
+@contextlib.contextmanager
+def resolved(spec: dict[str, Any]) -> Iterator[Resolved]:
+    """The run ``spec`` describes, loaded and checked as ``awd run`` would (errors name the
+    files and fields; a calibration's the original file); a temporary calibration file lives
+    for the ``with`` block."""
+    changes = spec.get("overrides", {})
+    path = spec["scenario"]
+    document = (overrides.apply(read_yaml(named_file(path, "scenario", "scenarios")),
+                                changes["scenario"]) if changes.get("scenario") else None)
+    scenario = load_scenario(path, document)
+    name = spec.get("vehicle") or scenario.vehicle
+    if changes.get("vehicle"):
+        _, data, _ = read_vehicle(name)
+        vehicle = load_vehicle(name, overrides.apply(data, changes["vehicle"]))
+    else:
+        vehicle = load_vehicle(name)
+    layout = spec.get("layout") or scenario.layout
+    layout_file = find_layout(layout or vehicle.layout).file
+    calibration = (str(named_file(spec["calibration"], "calibration", "ecu"))
+                   if spec.get("calibration") else None)
+    files = (scenario.file, layout_file, *(vehicle.files or (vehicle.file,)),
+             *([calibration] if calibration else []))
+    with tempfile.TemporaryDirectory(prefix="awd-sweep-") as folder:
+        used = calibration
+        if calibration and changes.get("calibration"):
+            used = _calibration_file(calibration, changes["calibration"], folder)
+        acts = actuator_ranges(run_actuators(scenario, layout, vehicle).values())
+        try:  # the ECU as run_direct builds it: its calibration checked by its own rules
+            load_ecu_class()(spec.get("ecu", "passive"), acts, {}, used)
+        except ValueError as exc:
+            if used == calibration:
+                raise
+            raise ValueError(str(exc).replace(str(used), f"{calibration} (overridden)")
+                             ) from None
+        yield Resolved(scenario, vehicle, layout, used, files)
+
+
+def files_hash(spec: dict[str, Any]) -> str:
+    """The hash of the configuration files the run is built from (as a bag records it:
+    build.config_hash), checking the run on the way."""
+    with resolved(spec) as run:
+        return config_hash(*run.files)
+
+
+def flatten(kpis: dict[str, Any]) -> dict[str, Any]:
+    """The KPI summary as table cells: nested summaries (energy) as ``<name>_<key>``, lists as
+    comma-joined text, NaN as missing."""
+    out: dict[str, Any] = {}
+    for key, value in kpis.items():
+        if isinstance(value, dict):
+            out.update(flatten({f"{key}_{k}": v for k, v in value.items()}))
+        elif isinstance(value, list | tuple):
+            out[key] = ",".join(map(str, value))
+        elif isinstance(value, float) and not math.isfinite(value):
+            out[key] = None
+        else:
+            out[key] = value
+    return out
+
+
+def failed_row(spec: dict[str, Any], error: str | None) -> dict[str, Any]:
+    """The row of a run that has no results (yet): its identity, its values, the error."""
+    return {"run_id": spec["run_id"], "index": spec["index"], **spec.get("varied", {}),
+            "status": "failed", "error": error, "config_hash": spec.get("config_hash")}
+
+
+def run_one(spec: dict[str, Any]) -> dict[str, Any]:
+    """Make the run ``spec`` describes, headless (direct transport); its row: the run id, its
+    index, the varied values, ``status`` (ok | failed), ``error`` (one line, or None), every
+    KPI, the config hash, the wall time (s) and the worker (host:pid)."""
+    from awd_plant.runner.direct import run_direct  # noqa: PLC0415 - numba: on workers only
+
+    start = time.perf_counter()
+    row = failed_row(spec, None)
+    try:
+        with resolved(spec) as run:
+            found = config_hash(*run.files)
+            if spec.get("config_hash") and found != spec["config_hash"]:
+                raise ValueError(f"the worker's configuration files differ from the study's "
+                                 f"(config hash {found}, expected {spec['config_hash']}): "
+                                 f"install the same checkout on every worker")
+            recorder = None
+            if spec.get("bag"):
+                from awd_plant.ros.recorder import BagRecorder  # noqa: PLC0415 - rosbags
+
+                recorder = BagRecorder(spec["bag"])
+            kpis = run_direct(run.scenario, layout=run.layout, vehicle=run.vehicle,
+                              duration=spec.get("duration"), recorder=recorder,
+                              ecu=spec.get("ecu", "passive"), calibration=run.calibration,
+                              sensors=spec.get("sensors"))
+        kpis["kpi_wall_time"] = kpis.pop("wall_time", None)
+        for key in ("scenario", "layout", "ecu"):  # the settings' own columns name these
+            row.setdefault(key, kpis.pop(key))
+        row.update(flatten(kpis))
+        row["status"] = "ok" if kpis.get("finite", True) else "failed"
+        if row["status"] == "failed":
+            row["error"] = "the simulation diverged (a non-finite state)"
+    except Exception as exc:  # one run's failure is its row, never the study's
+        last = traceback.extract_tb(exc.__traceback__)[-1:]
+        where = f" [{Path(last[0].filename).name}:{last[0].lineno}]" if last else ""
+        row["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())}{where}"
+    row["wall_time_s"] = round(time.perf_counter() - start, 4)
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return row
