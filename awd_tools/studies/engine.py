@@ -73,11 +73,11 @@ def claim(out: str | Path, study: Study) -> bool:
 
 def local_client(workers: int | None = None) -> Any:
     """A Dask client of a new local cluster: ``workers`` single-threaded worker processes
-    (default one per core), no dashboard, quiet logs."""
+    (default one per core), its HTTP server on a free port, quiet logs."""
     from dask.distributed import Client, LocalCluster  # noqa: PLC0415 - dask: sweeps only
 
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=None,
+                           processes=True, dashboard_address=":0",
                            silence_logs=logging.ERROR)
     return Client(cluster)
 

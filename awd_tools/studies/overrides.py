@@ -24,6 +24,10 @@ _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
 class OverrideError(ValueError):
     """A path that names no place in the document (its text says where it stops)."""
 
+    def __init__(self, message: str, path: str | None = None) -> None:
+        super().__init__(message)
+        self.path = path  # the path inside its file
+
 
 def split_root(path: str) -> tuple[str, str]:
     """(root file, path inside it) of a dotted override path."""
@@ -53,12 +57,12 @@ def apply(document: Any, changes: Mapping[str, Any]) -> Any:
             where = _shown(keys[:i]) or "the file"
             if isinstance(key, int):
                 if not isinstance(node, list):
-                    raise OverrideError(f"{path}: {where} is not a list")
+                    raise OverrideError(f"{path}: {where} is not a list", path)
                 if key >= len(node):
                     raise OverrideError(f"{path}: {where} has {len(node)} item(s), no "
-                                        f"[{key}]")
+                                        f"[{key}]", path)
             elif not isinstance(node, dict):
-                raise OverrideError(f"{path}: {where} is not a mapping")
+                raise OverrideError(f"{path}: {where} is not a mapping", path)
             if last:
                 node[key] = copy.deepcopy(value)
             else:

@@ -99,8 +99,9 @@ def resolved(spec: dict[str, Any]) -> Iterator[Resolved]:
         except ValueError as exc:
             if used == calibration:
                 raise
-            raise ValueError(str(exc).replace(str(used), f"{calibration} (overridden)")
-                             ) from None
+            error = ValueError(str(exc).replace(str(used), f"{calibration} (overridden)"))
+            error.field = getattr(exc, "field", None)  # type: ignore[attr-defined]
+            raise error from None  # the file's field, for the study to name its own
         yield Resolved(scenario, vehicle, layout, used, files)
 
 

@@ -188,6 +188,8 @@ def run_id(spec: dict[str, Any]) -> str:
 def _blame(exc: Exception, varied: dict[str, Any], origin: dict[str, str]) -> str | None:
     """The varied path the file's error is about (its field), if one is."""
     element, name = getattr(exc, "element", None), getattr(exc, "field", None)
+    if isinstance(exc, overrides.OverrideError):
+        element, name = None, exc.path
     if name is None:
         return None
     inside = f"{element}.{name}" if element else str(name)

@@ -1,0 +1,243 @@
+"""`awd sweep`: study files expanded and checked, runs on a Dask cluster equal to the same runs
+made serially, resumable, a failing run a row, a killed worker costing no row."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from awd_plant.physics.yaml_io import ConfigError
+from awd_tools.studies.engine import close, local_client, run_study
+from awd_tools.studies.results import JOURNAL
+from awd_tools.studies.run import MACHINE_COLUMNS, run_one
+from awd_tools.studies.study import SEED_PATH, lhs, load_study
+
+BASE = """\
+scenario: mu_transition
+layout: haldex
+ecu: haldex
+duration: {duration}
+"""
+
+
+def study_file(tmp_path: Path, body: str, duration: float = 0.5, name: str = "s.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(BASE.format(duration=duration) + body, encoding="utf-8")
+    return path
+
+
+def table(out: Path) -> list[dict]:
+    return pq.read_table(out / "results.parquet").to_pylist()
+
+
+def kpis(row: dict) -> dict:
+    return {k: v for k, v in row.items() if k not in MACHINE_COLUMNS}
+
+
+@pytest.fixture(scope="module")
+def client():
+    c = local_client(2)
+    yield c
+    close(c)
+
+
+# --- expansion --------------------------------------------------------------------------------
+
+def test_grid_times_seeds_is_every_combination_once(tmp_path):
+    path = study_file(tmp_path, """\
+grid:
+  calibration.max_torque: [300, 600, 1200]
+  road.default: [ice, dry]
+seeds: [4, 9]
+""")
+    study = load_study(path)
+    assert len(study.runs) == 12
+    assert [r["index"] for r in study.runs] == list(range(12))
+    combos = {(r["varied"]["calibration.max_torque"], r["varied"]["road.default"],
+               r["varied"][SEED_PATH]) for r in study.runs}
+    assert combos == {(t, s, seed) for t in (300, 600, 1200) for s in ("ice", "dry")
+                      for seed in (4, 9)}
+    assert len({r["run_id"] for r in study.runs}) == 12
+    run = study.runs[0]
+    assert run["overrides"] == {"calibration": {"max_torque": 300},
+                                "scenario": {"road.default": "ice"},
+                                "vehicle": {"sensors.seed": 4}}
+
+
+@pytest.mark.parametrize("n,dims", [(1, 1), (7, 3), (40, 2)])
+def test_latin_hypercube_hits_each_stratum_once_per_dimension(n, dims):
+    points = lhs(n, dims, np.random.default_rng(3))
+    assert points.shape == (n, dims)
+    for d in range(dims):
+        assert sorted(np.floor(points[:, d] * n).astype(int)) == list(range(n))
+
+
+def test_sample_is_reproducible_from_its_seed_and_stays_in_its_ranges(tmp_path):
+    def sample(seed: int, method: str = "lhs") -> list[tuple]:
+        path = study_file(tmp_path, f"""\
+sample:
+  method: {method}
+  runs: 6
+  seed: {seed}
+  ranges:
+    vehicle.mass: [1500, 2100]
+    road.default: {{values: [ice, snow, dry]}}
+""", name=f"s{seed}{method}.yaml")
+        return [(r["varied"]["vehicle.mass"], r["varied"]["road.default"])
+                for r in load_study(path).runs]
+
+    first = sample(1)
+    assert first == sample(1)
+    assert first != sample(2)
+    assert all(1500 <= m < 2100 and s in ("ice", "snow", "dry") for m, s in first)
+    # the strata of the mass: one run in each sixth of [1500, 2100)
+    assert sorted(int((m - 1500) // 100) for m, _ in first) == list(range(6))
+    assert sample(1, "random") != first
+
+
+# --- refusals -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("body,wanted", [
+    ("grid:\n  calibration.kpp: [30]\n", ["grid", "calibration.kpp", "field 'kpp'",
+                                          "unknown key"]),
+    ("grid:\n  vehicle.masss: [1500]\n", ["grid", "vehicle.masss", "field 'masss'"]),
+    ("grid:\n  road.segments[7].surface: [dry]\n", ["grid", "road.segments[7].surface",
+                                                    "no [7]"]),
+    ("grid:\n  calibration.max_torque: [abc]\n", ["grid", "calibration.max_torque",
+                                                  "expected a finite number, got 'abc'"]),
+    ("grid:\n  vehicle.mass: [heavy]\n", ["grid", "vehicle.mass", "field 'mass'"]),
+    ("grid:\n  road.default: [tarmac]\n", ["grid", "road.default", "unknown surface"]),
+    ("grid:\n  calibration.max_torque: []\n", ["grid", "calibration.max_torque", "empty"]),
+    ("grid:\n  calibration.max_torque: 300\n", ["grid", "calibration.max_torque",
+                                                "expected a list"]),
+    ("sample:\n  runs: 4\n  ranges:\n    vehicle.mass: [1500, 1500]\n",
+     ["sample.ranges", "vehicle.mass", "empty range"]),
+    ("max_runs: 5\ngrid:\n  calibration.max_torque: [300, 600, 1200]\nseeds: [1, 2]\n",
+     ["max_runs", "6 runs", "max_runs 5"]),
+    ("grid:\n  calibration..kp: [1]\n", ["grid", "calibration..kp", "joined by '.'"]),
+    ("set:\n  driver.throttle: 2.0\n", ["driver", "throttle", "expected values in [0, 1]"]),
+    ("grids:\n  calibration.kp: [1]\n", ["field 'grids'", "unknown key"]),
+])
+def test_a_bad_study_is_refused_naming_the_file_and_field(tmp_path, body, wanted):
+    path = study_file(tmp_path, body)
+    with pytest.raises(ConfigError) as err:  # StudyError is one
+        load_study(path)
+    text = str(err.value)
+    assert "\n" not in text
+    assert text.startswith(str(path))
+    for part in wanted:
+        assert part in text, text
+
+
+def test_overrides_reach_the_run_and_the_row():
+    spec = {"run_id": "r", "index": 0, "scenario": "mu_transition", "layout": "haldex",
+            "ecu": "haldex", "calibration": "haldex", "duration": 2.0,
+            "overrides": {"scenario": {"road.default": "dry"}}}
+    free = run_one(spec)
+    capped = run_one({**spec, "overrides": {**spec["overrides"],
+                                            "calibration": {"max_torque": 150.0}},
+                      "varied": {"calibration.max_torque": 150.0}})
+    assert free["status"] == capped["status"] == "ok"
+    assert free["peak_coupling_torque_Nm"] > 150.0 * 1.05
+    assert capped["peak_coupling_torque_Nm"] <= 150.0 * 1.05
+    assert capped["calibration.max_torque"] == 150.0
+    heavy = run_one({**spec, "overrides": {**spec["overrides"], "vehicle": {"mass": 3000}}})
+    assert heavy["final_speed_mps"] < free["final_speed_mps"]
+
+
+# --- running ----------------------------------------------------------------------------------
+
+MIXED = """\
+grid:
+  calibration.max_torque: [300, 1200]
+  road.default: [ice, snow, dry]
+seeds: [1, 2]
+"""
+
+
+def test_a_cluster_gives_exactly_the_serial_kpis(tmp_path, client):
+    study = load_study(study_file(tmp_path, MIXED))
+    serial = run_study(study, tmp_path / "serial", serial=True)
+    spread = run_study(study, tmp_path / "cluster", client)
+    assert serial.ran == spread.ran == len(study.runs) == 12
+    a, b = table(tmp_path / "serial"), table(tmp_path / "cluster")
+    assert [r["run_id"] for r in a] == [r["run_id"] for r in b]
+    assert all(r["status"] == "ok" for r in a + b)
+    assert [kpis(r) for r in a] == [kpis(r) for r in b]
+    assert len({r["worker"] for r in b}) == 2  # both workers took runs
+    # the seeds matter: the same cell with another noise seed is another result
+    assert kpis(a[0]) != kpis(a[1])
+
+
+def test_a_resume_makes_only_the_runs_not_finished(tmp_path):
+    study = load_study(study_file(tmp_path, MIXED))
+    made = []
+
+    def stop_after_three(row):
+        made.append(row["run_id"])
+        if len(made) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_study(study, tmp_path / "out", serial=True, on_row=stop_after_three)
+    assert len(table(tmp_path / "out")) == 3  # the table is written on Ctrl-C too
+    again = []
+    summary = run_study(study, tmp_path / "out", serial=True,
+                        on_row=lambda row: again.append(row["run_id"]))
+    assert summary.skipped == 3 and summary.ran == len(again) == len(study.runs) - 3
+    assert not set(made) & set(again)
+    rows = table(tmp_path / "out")
+    assert sorted(r["run_id"] for r in rows) == sorted(r["run_id"] for r in study.runs)
+
+
+def test_another_study_is_refused_in_a_study_folder(tmp_path):
+    run_study(load_study(study_file(tmp_path, "grid:\n  road.default: [ice]\n")),
+              tmp_path / "out", serial=True)
+    other = load_study(study_file(tmp_path, "grid:\n  road.default: [dry]\n", name="o.yaml"))
+    with pytest.raises(ValueError, match="holds another study"):
+        run_study(other, tmp_path / "out", serial=True)
+
+
+def test_a_failing_run_is_a_row_with_its_error(tmp_path, client):
+    study = load_study(study_file(tmp_path, "grid:\n  road.default: [ice, dry]\n"))
+    broken = {**study.runs[1], "run_id": "broken", "index": 2, "scenario": "no_such_scenario"}
+    study = replace(study, runs=(*study.runs, broken))
+    summary = run_study(study, tmp_path / "out", client)
+    rows = table(tmp_path / "out")
+    assert summary.failed == 1 and len(rows) == 3
+    assert [r["status"] for r in rows] == ["ok", "ok", "failed"]
+    assert "no_such_scenario" in rows[2]["error"] and rows[2]["final_speed_mps"] is None
+    assert rows[0]["error"] is None
+
+
+def test_killing_a_worker_mid_study_loses_and_repeats_no_row(tmp_path):
+    study = load_study(study_file(tmp_path, MIXED, duration=1.5))
+    c = local_client(2)
+    try:
+        pids = list(c.run(os.getpid).values())
+        killed = []
+
+        def kill_one(row):
+            if not killed:
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(pids[0])
+
+        summary = run_study(study, tmp_path / "out", c, on_row=kill_one)
+    finally:
+        close(c)
+    assert killed
+    rows = table(tmp_path / "out")
+    ids = [r["run_id"] for r in rows]
+    assert sorted(ids) == sorted(r["run_id"] for r in study.runs)
+    journal = (tmp_path / "out" / JOURNAL).read_text().splitlines()
+    assert len(journal) == summary.ran == len(study.runs)  # each run journalled once
+    assert len({json.loads(line)["run_id"] for line in journal}) == len(study.runs)
+    assert all(r["status"] == "ok" for r in rows)
+    assert len({r["worker"] for r in rows}) >= 2
