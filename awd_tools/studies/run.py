@@ -67,11 +67,27 @@ def _calibration_file(original: str, changes: dict[str, Any], folder: str) -> st
     return str(path)
 
 
+def _check_ecu(ecu: str, scenario: Scenario, layout: str | None, vehicle: VehicleConfig,
+               used: str | None, calibration: str | None) -> None:
+    """Build the ECU as run_direct does: its calibration checked by its own rules (an error
+    naming the original calibration file, not the temporary one with the overrides)."""
+    acts = actuator_ranges(run_actuators(scenario, layout, vehicle).values())
+    try:
+        load_ecu_class()(ecu, acts, {}, used)
+    except ValueError as exc:
+        if used == calibration:
+            raise
+        error = ValueError(str(exc).replace(str(used), f"{calibration} (overridden)"))
+        error.field = getattr(exc, "field", None)  # type: ignore[attr-defined]
+        raise error from None  # the file's field, for the study to name its own
+
+
 @contextlib.contextmanager
-def resolved(spec: dict[str, Any]) -> Iterator[Resolved]:
+def resolved(spec: dict[str, Any], check_ecu: bool = True) -> Iterator[Resolved]:
     """The run ``spec`` describes, loaded and checked as ``awd run`` would (errors name the
     files and fields; a calibration's the original file); a temporary calibration file lives
-    for the ``with`` block."""
+    for the ``with`` block. ``check_ecu``: also build the ECU once, for its calibration's
+    checks (a worker leaves it to the run, which builds it anyway)."""
     changes = spec.get("overrides", {})
     path = spec["scenario"]
     document = (overrides.apply(read_yaml(named_file(path, "scenario", "scenarios")),
@@ -93,15 +109,8 @@ def resolved(spec: dict[str, Any]) -> Iterator[Resolved]:
         used = calibration
         if calibration and changes.get("calibration"):
             used = _calibration_file(calibration, changes["calibration"], folder)
-        acts = actuator_ranges(run_actuators(scenario, layout, vehicle).values())
-        try:  # the ECU as run_direct builds it: its calibration checked by its own rules
-            load_ecu_class()(spec.get("ecu", "passive"), acts, {}, used)
-        except ValueError as exc:
-            if used == calibration:
-                raise
-            error = ValueError(str(exc).replace(str(used), f"{calibration} (overridden)"))
-            error.field = getattr(exc, "field", None)  # type: ignore[attr-defined]
-            raise error from None  # the file's field, for the study to name its own
+        if check_ecu:
+            _check_ecu(spec.get("ecu", "passive"), scenario, layout, vehicle, used, calibration)
         yield Resolved(scenario, vehicle, layout, used, files)
 
 
@@ -143,7 +152,7 @@ def run_one(spec: dict[str, Any]) -> dict[str, Any]:
     start = time.perf_counter()
     row = failed_row(spec, None)
     try:
-        with resolved(spec) as run:
+        with resolved(spec, check_ecu=False) as run:
             found = config_hash(*run.files)
             if spec.get("config_hash") and found != spec["config_hash"]:
                 raise ValueError(f"the worker's configuration files differ from the study's "

@@ -1,0 +1,72 @@
+"""Benchmark: a 40-run study (`awd sweep`) made serially in one process, then on a local Dask
+cluster of 2 worker processes, and the same KPIs from both (determinism).
+
+The study: haldex on mu_transition, 5 coupling torque limits × 4 launch surfaces × 2
+sensor-noise seeds, DURATION s each. Prints both wall times (the cluster's with and without
+its start-up), their ratio (the issue's acceptance: below 0.65 on 2 cores) and whether every
+KPI agreed. Run: `python bench/bench_sweep.py [DURATION]`.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import pyarrow.parquet as pq  # noqa: E402
+
+from awd_tools.studies.engine import close, local_client, run_study  # noqa: E402
+from awd_tools.studies.run import MACHINE_COLUMNS  # noqa: E402
+from awd_tools.studies.study import load_study  # noqa: E402
+
+STUDY = """\
+scenario: mu_transition
+layout: haldex
+ecu: haldex
+duration: {duration}
+grid:
+  calibration.max_torque: [300, 450, 600, 900, 1200]
+  road.default: [ice, snow, wet, dry]
+seeds: [1, 2]
+"""
+
+
+def kpis(out: Path) -> list[dict]:
+    return [{k: v for k, v in row.items() if k not in MACHINE_COLUMNS}
+            for row in pq.read_table(out / "results.parquet").to_pylist()]
+
+
+def main() -> None:
+    duration = float(sys.argv[1]) if len(sys.argv) > 1 else 6.0
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        (folder / "study.yaml").write_text(STUDY.format(duration=duration), encoding="utf-8")
+        study = load_study(folder / "study.yaml")
+        t0 = time.perf_counter()
+        serial = run_study(study, folder / "serial", serial=True)
+        t_serial = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        client = local_client(2)
+        t_start = time.perf_counter() - t0
+        try:
+            spread = run_study(study, folder / "cluster", client)
+        finally:
+            close(client)
+        t_cluster = time.perf_counter() - t0
+        same = kpis(folder / "serial") == kpis(folder / "cluster")
+    runs = len(study.runs)
+    print(f"{runs} runs of {duration:g} s (haldex, mu_transition), "
+          f"{serial.failed + spread.failed} failed")
+    print(f"serial:            {t_serial:7.2f} s")
+    print(f"2-worker cluster:  {t_cluster:7.2f} s  (of which cluster start-up {t_start:.2f} s)")
+    print(f"ratio:             {t_cluster / t_serial:7.3f}  (without start-up "
+          f"{(t_cluster - t_start) / t_serial:.3f}; acceptance < 0.65)")
+    print(f"KPIs identical:    {same}")
+
+
+if __name__ == "__main__":
+    main()
