@@ -3,12 +3,14 @@ cluster of 2 worker processes, and the same KPIs from both (determinism).
 
 The study: haldex on mu_transition, 5 coupling torque limits × 4 launch surfaces × 2
 sensor-noise seeds, DURATION s each. Prints both wall times (the cluster's with and without
-its start-up), their ratio (the issue's acceptance: below 0.65 on 2 cores) and whether every
-KPI agreed. Run: `python bench/bench_sweep.py [DURATION]`.
+its start-up), their ratio (the issue's acceptance: below 0.65 on 2 cores), whether every
+KPI agreed, and the machine's own 2-process speed-up on pure Python (a shared machine's
+ceiling: the ratio cannot beat its inverse). Run: `python bench/bench_sweep.py [DURATION]`.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import sys
 import tempfile
 import time
@@ -33,6 +35,26 @@ grid:
   road.default: [ice, snow, wet, dry]
 seeds: [1, 2]
 """
+
+
+def _burn(n: int) -> float:
+    x = 0
+    for i in range(n):
+        x += i
+    return x
+
+
+def machine_speedup(n: int = 10_000_000) -> float:
+    """What 2 processes give over 1 on this machine for pure-Python work (4 equal loops):
+    the ceiling of any 2-worker ratio here (below 2 on a shared or throttled machine)."""
+    times = []
+    for procs in (1, 2):
+        with multiprocessing.get_context("spawn").Pool(procs) as pool:
+            pool.map(_burn, [1] * procs)
+            t0 = time.perf_counter()
+            pool.map(_burn, [n] * 4, chunksize=1)
+            times.append(time.perf_counter() - t0)
+    return times[0] / times[1]
 
 
 def kpis(out: Path) -> list[dict]:
@@ -66,6 +88,9 @@ def main() -> None:
     print(f"ratio:             {t_cluster / t_serial:7.3f}  (without start-up "
           f"{(t_cluster - t_start) / t_serial:.3f}; acceptance < 0.65)")
     print(f"KPIs identical:    {same}")
+    gain = machine_speedup()
+    print(f"this machine's 2-process speed-up on pure Python: {gain:.2f} x (the best ratio "
+          f"it allows: {1 / gain:.2f})")
 
 
 if __name__ == "__main__":
