@@ -2,15 +2,17 @@
 cluster of 2 worker processes, and the same KPIs from both (determinism).
 
 The study: haldex on mu_transition, 5 coupling torque limits × 4 launch surfaces × 2
-sensor-noise seeds, DURATION s each. Prints both wall times (the cluster's with and without
-its start-up), their ratio (the issue's acceptance: below 0.65 on 2 cores), whether every
-KPI agreed, and the machine's own 2-process speed-up on pure Python (a shared machine's
-ceiling: the ratio cannot beat its inverse). Run: `python bench/bench_sweep.py [DURATION]`.
+sensor-noise seeds, 6 s each; serial and cluster interleaved round by round (``--rounds``).
+Prints both median wall times (the cluster's with its start-up), their ratio (the issue's
+acceptance: below 0.65 on 2 cores), whether every KPI agreed, and the machine's own 2-process
+speed-up on pure Python (on a shared machine, the ratio cannot beat its inverse).
+Run: `python bench/bench_sweep.py [--rounds N]`.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import statistics
 import sys
 import tempfile
 import time
@@ -24,6 +26,9 @@ import pyarrow.parquet as pq  # noqa: E402
 from awd_tools.studies.engine import close, local_client, run_study  # noqa: E402
 from awd_tools.studies.run import MACHINE_COLUMNS  # noqa: E402
 from awd_tools.studies.study import load_study  # noqa: E402
+from bench.runs import interleaved, parse_rounds  # noqa: E402
+
+DURATION = 6.0  # s of each run
 
 STUDY = """\
 scenario: mu_transition
@@ -63,34 +68,57 @@ def kpis(out: Path) -> list[dict]:
 
 
 def main() -> None:
-    duration = float(sys.argv[1]) if len(sys.argv) > 1 else 6.0
+    rounds = parse_rounds(__doc__)
+    starts: list[float] = []
+    tables: dict[str, list[list[dict]]] = {"serial": [], "cluster": []}
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        (folder / "study.yaml").write_text(STUDY.format(duration=duration), encoding="utf-8")
+        (folder / "study.yaml").write_text(STUDY.format(duration=DURATION), encoding="utf-8")
         study = load_study(folder / "study.yaml")
-        t0 = time.perf_counter()
-        serial = run_study(study, folder / "serial", serial=True)
-        t_serial = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        client = local_client(2)
-        t_start = time.perf_counter() - t0
-        try:
-            spread = run_study(study, folder / "cluster", client)
-        finally:
-            close(client)
-        t_cluster = time.perf_counter() - t0
-        same = kpis(folder / "serial") == kpis(folder / "cluster")
-    runs = len(study.runs)
-    print(f"{runs} runs of {duration:g} s (haldex, mu_transition), "
-          f"{serial.failed + spread.failed} failed")
-    print(f"serial:            {t_serial:7.2f} s")
-    print(f"2-worker cluster:  {t_cluster:7.2f} s  (of which cluster start-up {t_start:.2f} s)")
+
+        def serial() -> float:
+            out = folder / f"serial{len(tables['serial'])}"
+            t0 = time.perf_counter()
+            run_study(study, out, serial=True)
+            wall = time.perf_counter() - t0
+            tables["serial"].append(kpis(out))
+            return wall
+
+        def cluster() -> float:
+            out = folder / f"cluster{len(tables['cluster'])}"
+            t0 = time.perf_counter()
+            client = local_client(2)
+            starts.append(time.perf_counter() - t0)
+            try:
+                run_study(study, out, client)
+            finally:
+                close(client)
+            wall = time.perf_counter() - t0
+            tables["cluster"].append(kpis(out))
+            return wall
+
+        samples = interleaved({"serial": serial, "2-worker cluster": cluster}, rounds)
+    t_serial = statistics.median(samples["serial"])
+    t_cluster = statistics.median(samples["2-worker cluster"])
+    t_start = statistics.median(starts)
+    reference = tables["serial"][0]
+    same = all(t == reference for t in tables["serial"] + tables["cluster"])
+    failed = sum(r["status"] != "ok" for t in tables["serial"] + tables["cluster"] for r in t)
+    print(f"{len(study.runs)} runs of {DURATION:g} s (haldex, mu_transition), {failed} failed "
+          f"rows, median of {rounds} interleaved rounds")
+    print(f"serial:            {t_serial:7.2f} s   {_shown(samples['serial'])}")
+    print(f"2-worker cluster:  {t_cluster:7.2f} s   {_shown(samples['2-worker cluster'])}  "
+          f"(cluster start-up {t_start:.2f} s)")
     print(f"ratio:             {t_cluster / t_serial:7.3f}  (without start-up "
           f"{(t_cluster - t_start) / t_serial:.3f}; acceptance < 0.65)")
-    print(f"KPIs identical:    {same}")
+    print(f"KPIs identical:    {same} (every round, serial and cluster)")
     gain = machine_speedup()
     print(f"this machine's 2-process speed-up on pure Python: {gain:.2f} x (the best ratio "
           f"it allows: {1 / gain:.2f})")
+
+
+def _shown(values: list[float]) -> str:
+    return "[" + ", ".join(f"{v:.2f}" for v in values) + "]"
 
 
 if __name__ == "__main__":

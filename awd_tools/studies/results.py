@@ -23,7 +23,7 @@ JOURNAL, TABLE = "runs.jsonl", "results.parquet"
 # the columns after the varied values and before the KPIs, and those at the end
 HEAD = ("run_id", "index")
 STATUS = ("status", "error")
-TAIL = ("config_hash", "wall_time_s", "worker")
+TAIL = ("config_hash", "wall_time_s", "cpu_time_s", "worker")
 
 
 class Journal:

@@ -36,7 +36,7 @@ from awd_plant.runner.plugins import load_ecu_class
 from . import overrides
 
 # the KPIs that measure the machine, not the run: kept out of the determinism comparison
-MACHINE_COLUMNS = ("wall_time_s", "worker", "real_time_factor", "kpi_wall_time")
+MACHINE_COLUMNS = ("wall_time_s", "cpu_time_s", "worker", "real_time_factor", "kpi_wall_time")
 
 
 @dataclass(frozen=True)
@@ -146,10 +146,10 @@ def failed_row(spec: dict[str, Any], error: str | None) -> dict[str, Any]:
 def run_one(spec: dict[str, Any]) -> dict[str, Any]:
     """Make the run ``spec`` describes, headless (direct transport); its row: the run id, its
     index, the varied values, ``status`` (ok | failed), ``error`` (one line, or None), every
-    KPI, the config hash, the wall time (s) and the worker (host:pid)."""
+    KPI, the config hash, the wall and CPU times (s) and the worker (host:pid)."""
     from awd_plant.runner.direct import run_direct  # noqa: PLC0415 - numba: on workers only
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     row = failed_row(spec, None)
     try:
         with resolved(spec, check_ecu=False) as run:
@@ -179,5 +179,7 @@ def run_one(spec: dict[str, Any]) -> dict[str, Any]:
         where = f" [{Path(last[0].filename).name}:{last[0].lineno}]" if last else ""
         row["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())}{where}"
     row["wall_time_s"] = round(time.perf_counter() - start, 4)
+    # this process's CPU time: below the wall time when the worker waited for a core
+    row["cpu_time_s"] = round(time.process_time() - cpu, 4)
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
