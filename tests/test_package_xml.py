@@ -32,6 +32,9 @@ LIBRARIES = {
     "mcap": ("mcap", None),
     "mcap_ros2": ("mcap-ros2-support", None),
     "foxglove": ("foxglove-sdk", None),
+    "dask": ("dask", None),  # awd sweep's engine (dask.distributed)
+    "distributed": ("distributed", None),
+    "pyarrow": ("pyarrow", None),  # awd sweep's Parquet table
 }
 # the ROS 2 Python packages come from the ros-jazzy-* wheels; their rosdep key is their name
 ROS = {"rclpy", "builtin_interfaces", "rcl_interfaces"}
