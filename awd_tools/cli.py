@@ -624,6 +624,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .studies.results import Journal, finished  # noqa: PLC0415
     from .studies.study import load_study  # noqa: PLC0415
 
+    starting = {"now": False, "stopped": False}
+
+    def on_signal(signum: int, frame: object) -> None:
+        if starting["now"]:  # distributed cannot close a half-started cluster: stop after
+            starting["stopped"] = True
+            return
+        raise KeyboardInterrupt  # Ctrl-C or a kill: stop, cancel, keep the rows (resumable)
+
+    for sig in (signal.SIGTERM, signal.SIGINT):  # SIGINT too: a background job ignores it
+        signal.signal(sig, on_signal)
     if args.workers is not None and (args.workers < 1 or args.address or args.serial):
         raise UsageError(f"--workers {args.workers}: expected a count ≥ 1 of local workers "
                          f"(not with --address or --serial)")
@@ -633,8 +643,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(f"resuming {out}", file=sys.stderr)
     done = finished(Journal(out).rows()) & {spec["run_id"] for spec in study.runs}
     progress = Progress(study.name, len(study.runs), len(done))
+    starting["now"] = True
     client = None if args.serial else connect(args.address, args.workers)
+    starting["now"] = False
     try:
+        if starting["stopped"]:
+            raise KeyboardInterrupt
         summary = run_study(study, out, client, serial=args.serial, on_row=progress.update)
     except KeyboardInterrupt:
         print(f"\ninterrupted: the finished runs are kept in {out}; the same command "
