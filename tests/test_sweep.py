@@ -241,3 +241,13 @@ def test_killing_a_worker_mid_study_loses_and_repeats_no_row(tmp_path):
     assert len({json.loads(line)["run_id"] for line in journal}) == len(study.runs)
     assert all(r["status"] == "ok" for r in rows)
     assert len({r["worker"] for r in rows}) >= 2
+
+
+def test_a_recorded_study_writes_one_bag_per_run(tmp_path):
+    study = load_study(study_file(tmp_path, "record: true\ngrid:\n  road.default: [ice, dry]\n",
+                                  duration=0.3))
+    run_study(study, tmp_path / "out", serial=True)
+    rows = table(tmp_path / "out")
+    bags = sorted((tmp_path / "out" / "bags").iterdir())
+    assert [r["bag"] for r in rows] == [str(b) for b in bags] and len(bags) == 2
+    assert all((b / "metadata.yaml").is_file() for b in bags)
