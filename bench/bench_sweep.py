@@ -2,7 +2,8 @@
 cluster of 2 worker processes, and the same KPIs from both (determinism).
 
 The study: haldex on mu_transition, 5 coupling torque limits × 4 launch surfaces × 2
-sensor-noise seeds, 6 s each; serial and cluster interleaved round by round (``--rounds``).
+sensor-noise seeds, the whole 20 s scenario each; serial and cluster interleaved round by
+round (``--rounds``).
 Prints both median wall times (the cluster's with its start-up), their ratio (the issue's
 acceptance: below 0.65 on 2 cores), whether every KPI agreed, and the machine's own 2-process
 speed-up on pure Python (on a shared machine, the ratio cannot beat its inverse).
@@ -28,7 +29,7 @@ from awd_tools.studies.run import MACHINE_COLUMNS  # noqa: E402
 from awd_tools.studies.study import load_study  # noqa: E402
 from bench.runs import interleaved, parse_rounds  # noqa: E402
 
-DURATION = 6.0  # s of each run
+DURATION = 20.0  # s of each run: mu_transition whole
 
 STUDY = """\
 scenario: mu_transition

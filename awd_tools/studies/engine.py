@@ -73,12 +73,16 @@ def claim(out: str | Path, study: Study) -> bool:
 
 def local_client(workers: int | None = None) -> Any:
     """A Dask client of a new local cluster: ``workers`` single-threaded worker processes
-    (default one per core), its HTTP server on a free port, quiet logs."""
-    from dask.distributed import Client, LocalCluster  # noqa: PLC0415 - dask: sweeps only
+    (default one per core), its HTTP server on a free port, no profiler, quiet logs."""
+    import dask  # noqa: PLC0415 - dask: sweeps only
+    from dask.distributed import Client, LocalCluster  # noqa: PLC0415
 
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
+    # the workers' statistical profiler samples every thread's stack each 10 ms: ~5 % of a
+    # run's CPU time, for a dashboard nobody looks at here (the nannies pass the setting on)
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=":0",
+                               silence_logs=logging.ERROR)
     return Client(cluster)
 
 
