@@ -293,7 +293,8 @@ def test_the_plants_refusals_are_logged_once_a_second_of_sim_time(ctx):
         while plant.refused < k + 1:
             assert time.monotonic() < deadline + 60
             executor.spin_once(timeout_sec=0.01)
-    while sum(m.name == "rosout_test.plant" for m in lines) < 2 and time.monotonic() < deadline + 60:
+    while (sum(m.name == "rosout_test.plant" for m in lines) < 2
+           and time.monotonic() < deadline + 60):
         executor.spin_once(timeout_sec=0.01)
     for _ in range(20):
         executor.spin_once(timeout_sec=0.01)
