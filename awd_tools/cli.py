@@ -644,7 +644,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     done = finished(Journal(out).rows()) & {spec["run_id"] for spec in study.runs}
     progress = Progress(study.name, len(study.runs), len(done))
     starting["now"] = True
-    client = None if args.serial else connect(args.address, args.workers)
+    try:
+        client = None if args.serial else connect(args.address, args.workers)
+    except ConnectionError as exc:
+        raise UsageError(str(exc)) from None
     starting["now"] = False
     try:
         if starting["stopped"]:

@@ -251,3 +251,15 @@ def test_a_recorded_study_writes_one_bag_per_run(tmp_path):
     bags = sorted((tmp_path / "out" / "bags").iterdir())
     assert [r["bag"] for r in rows] == [str(b) for b in bags] and len(bags) == 2
     assert all((b / "metadata.yaml").is_file() for b in bags)
+
+
+def test_a_malformed_cluster_address_is_one_line(tmp_path, capsys):
+    """`--address foo` (no port): refused in one line naming the option and what it expects,
+    no traceback (dask's own ValueError)."""
+    from awd_tools.cli import main  # noqa: PLC0415
+
+    study = Path(__file__).resolve().parent.parent / "config/studies/haldex_mu_sweep.yaml"
+    assert main(["sweep", str(study), "--address", "foo", "--out", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: --address foo: ")
+    assert "expected a running Dask scheduler" in err

@@ -92,7 +92,11 @@ def connect(address: str | None, workers: int | None = None) -> Any:
         return local_client(workers)
     from dask.distributed import Client  # noqa: PLC0415
 
-    return Client(address, timeout="10s")
+    try:
+        return Client(address, timeout="10s")
+    except (OSError, ValueError, TypeError) as exc:  # a malformed or unreachable address
+        raise ConnectionError(f"--address {address}: {' '.join(str(exc).split())} (expected "
+                              f"a running Dask scheduler, e.g. tcp://HOST:8786)") from None
 
 
 def close(client: Any) -> None:
