@@ -8,7 +8,6 @@ import contextlib
 import json
 import os
 import re
-import signal
 import subprocess
 import sys
 import time
@@ -172,22 +171,6 @@ def _wait_for_topics(observer: Node, topics: set[str],
     pytest.fail(f"{topics} never appeared: {[p.communicate()[1] for p in procs]}")
 
 
-def _held_ecu(run: subprocess.Popen) -> int:
-    """The ECU process of an ``awd run --processes``, stopped (SIGSTOP) as soon as it
-    exists: the run's plant and recorder wait for it (up to --timeout) with their topics up."""
-    children = Path(f"/proc/{run.pid}/task/{run.pid}/children")
-    while run.poll() is None:
-        for pid in map(int, children.read_text().split()):
-            # the ``ecu`` script once exec'd (python .../bin/ecu ...), never the forked copy
-            # of awd before its exec, whose parent waits for that exec (vfork)
-            argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
-            if any(Path(os.fsdecode(arg)).name == "ecu" for arg in argv[:2]):
-                os.kill(pid, signal.SIGSTOP)
-                return pid
-        time.sleep(0.01)
-    pytest.fail(f"no ECU process: {run.communicate()[1]}")
-
-
 def _run(tmp_path: Path, name: str, domain: int, args: list[str]) -> subprocess.Popen:
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     return subprocess.Popen([str(BIN / "awd"), "run", *args, "--domain", str(domain),
@@ -196,12 +179,16 @@ def _run(tmp_path: Path, name: str, domain: int, args: list[str]) -> subprocess.
                             text=True)
 
 
-# --processes: each car's ECU is a process of its own, which the test holds at the start
-# (--timeout: the plant's wait for it spans that); the bags are the in-process run's
-CARS = {"car1": ["mu_transition", "--layout", "haldex", "--ecu", "haldex", "--duration", "3",
-                 "--processes", "--timeout", "120"],
+# --processes: each car's ECU is a process of its own; the bags are the in-process run's.
+# 20 s of sim time each (several wall seconds in lockstep), started together: the runs
+# overlap, and the test sees that they do (both cars' topics in the graph at once). (Holding
+# the ECU processes with SIGSTOP until then once left a car's ECU deaf to its plant.)
+DURATION = 20.0
+CARS = {"car1": ["mu_transition", "--layout", "haldex", "--ecu", "haldex", "--duration",
+                 str(DURATION), "--processes", "--timeout", "120"],
         "car2": ["launch", "--layout", "haldex", "--ecu", "fixed", "--command",
-                 "haldex=1000000", "--duration", "3", "--processes", "--timeout", "120"]}
+                 "haldex=1000000", "--duration", str(DURATION), "--processes", "--timeout",
+                 "120"]}
 
 
 def test_two_cars_in_one_domain_give_their_solo_bags_exactly(tmp_path, monkeypatch):
@@ -212,10 +199,10 @@ def test_two_cars_in_one_domain_give_their_solo_bags_exactly(tmp_path, monkeypat
     namespace) equals its solo run's at the root, message for message (but the diagnostics'
     texts)."""
     solo = {"car1": tmp_path / "solo1", "car2": tmp_path / "solo2"}
-    run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=3.0,
+    run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=DURATION,
                  out=solo["car1"])
     run_lockstep("launch", layout="haldex", ecu="fixed", commands={"haldex": 1e6},
-                 duration=3.0, out=solo["car2"])
+                 duration=DURATION, out=solo["car2"])
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # to see the cars
     with _shared_domain() as domain:
         _two_cars(tmp_path, domain, solo)
@@ -242,20 +229,11 @@ def _two_cars(tmp_path: Path, domain: int, solo: dict[str, Path]) -> None:
     ctx = Context()
     rclpy.init(context=ctx, args=[], domain_id=domain)
     observer = Node("observer", context=ctx)
-    # each car's ECU process is held (SIGSTOP) until the graph shows both cars' plants and
-    # recorders: then both runs start together, however fast either is
     procs = {name: _run(tmp_path, name, domain, args) for name, args in CARS.items()}
-    ecus: list[int] = []
     try:
-        try:
-            for proc in procs.values():
-                ecus.append(_held_ecu(proc))
-            names = _wait_for_topics(observer, _car_topics("car1") | _car_topics("car2"),
-                                     list(procs.values()))
-        finally:
-            for pid in ecus:
-                with contextlib.suppress(ProcessLookupError):
-                    os.kill(pid, signal.SIGCONT)
+        # both cars' plants, ECUs and recorders in the graph at once: the runs overlap
+        names = _wait_for_topics(observer, _car_topics("car1") | _car_topics("car2"),
+                                 list(procs.values()))
         outputs = {name: p.communicate(timeout=240) for name, p in procs.items()}
     finally:
         for p in procs.values():
@@ -271,7 +249,7 @@ def _two_cars(tmp_path: Path, domain: int, solo: dict[str, Path]) -> None:
         assert kpis["domain"] == domain and kpis["namespace"] == f"/{name}"
         assert kpis["foreign_messages"] == 0
         reference = _messages(solo[name])
-        assert len(reference["/vehicle/wheel_states"]) == 300
+        assert len(reference["/vehicle/wheel_states"]) == round(DURATION * 100)
         assert _messages(tmp_path / name) == reference, name
         assert read_info(tmp_path / name).metadata["namespace"] == f"/{name}"
     assert "namespace" not in read_info(solo["car1"]).metadata  # a root bag's stays as it was
