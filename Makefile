@@ -44,6 +44,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_vehicle.py
 	$(BIN)/python bench/bench_closed_loop.py
 	$(BIN)/python bench/bench_analysis.py
+	$(BIN)/python bench/bench_sweep.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
