@@ -309,6 +309,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--serial", action="store_true",
                    help="run in this process, one run after another, without Dask")
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser(
+        "report", help="a study's summary table and figures (KPI vs parameter, histograms, "
+                       "Pareto front)",
+        description="Read STUDY_DIR/results.parquet (awd sweep --out): print per numeric KPI "
+                    "the count of ok runs, mean, std, min, median and max, and the failed "
+                    "runs with their errors; write summary.csv and the figures into a new "
+                    "folder (STUDY_DIR/report, else report-2, ...).")
+    p.add_argument("study_dir", metavar="STUDY_DIR", help="a study's folder (awd sweep --out)")
+    p.add_argument("--kpis", nargs="+", metavar="K",
+                   help="the KPIs to tabulate and plot (default: every numeric KPI in the "
+                        "table, those that vary in the figures)")
+    p.add_argument("--pareto", nargs=2, metavar=("A[:min|max]", "B[:min|max]"),
+                   help="two numeric KPIs and their senses (default min): print and plot "
+                        "their Pareto front")
+    p.add_argument("--out", metavar="DIR",
+                   help="the report's folder: new (default STUDY_DIR/report, numbered if "
+                        "taken)")
+    p.set_defaults(func=cmd_report)
     return parser
 
 
@@ -662,6 +681,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             close(client)
     progress.finish(summary)
     print(f"results: {summary.table}")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from .studies.report import ReportError, report  # noqa: PLC0415 - pyarrow here only
+
+    try:
+        report(args.study_dir, args.out, args.kpis, args.pareto)
+    except ReportError as exc:
+        raise UsageError(str(exc)) from None
     return 0
 
 
