@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -122,3 +123,23 @@ def test_bad_requests_refused_in_one_line(study: Path, tmp_path: Path,
                    empty / "results.parquet")
     (empty / "study.json").write_text(json.dumps({"varied": []}), encoding="utf-8")
     assert "empty study" in refused(str(empty))
+
+
+def test_failed_runs_counted_apart_with_their_errors_first_line(
+        study: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    table = pq.read_table(study / "results.parquet")
+    rows = table.to_pylist()
+    rows[0].update(status="failed", error="ValueError: diverged\nTraceback ...",
+                   distance_m=None)
+    folder = tmp_path / "failed"
+    folder.mkdir()
+    pq.write_table(pa.Table.from_pylist(rows, schema=table.schema), folder / "results.parquet")
+    (folder / "study.json").write_text((study / "study.json").read_text(), encoding="utf-8")
+    report(folder, kpis=["distance_m"])
+    out = capsys.readouterr().out
+    assert "4 runs, 3 ok, 1 failed" in out
+    assert f"failed run {rows[0]['index']}: ValueError: diverged\n" in out
+    assert "Traceback" not in out
+    ok = [r["distance_m"] for r in rows[1:]]
+    cells = _summary_line(out, "distance_m")
+    assert int(cells[1]) == 3 and float(cells[2]) == pytest.approx(np.mean(ok), rel=1e-4)
