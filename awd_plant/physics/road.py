@@ -2,7 +2,8 @@
 
 A road has a default surface, segments along the track (x ranges, optionally for one side only:
 ``side: left`` is y > 0, REP-103) and rectangular patches; later entries win. Positions are in
-the ``odom`` frame (m).
+the ``odom`` frame (m). A surface named ``snow*0.8`` is snow with μ × 0.8 (a scenario's
+``mu_scale``, tyre.scaled_name): the road only names it, the vehicle is given its law.
 """
 
 from __future__ import annotations

@@ -87,6 +87,34 @@ class Surface:
         object.__setattr__(self, "mu_peak", mu)
         object.__setattr__(self, "slip_peak", slip)
 
+    def scaled(self, factor: float) -> Surface:
+        """This surface with μ(s) × ``factor`` (D × factor): the same shape and peak slip, a
+        proportionally higher or lower grip; named :func:`scaled_name`."""
+        law = self.law
+        return Surface(scaled_name(self.name, factor), f"{self.description} (μ × {factor:g})",
+                       MagicFormula(law.B, law.C, law.D * factor, law.E))
+
+
+SCALE_MARK = "*"  # "snow*0.8": snow with μ × 0.8 (a road's mu_scale)
+
+
+def scaled_name(name: str, factor: float) -> str:
+    """The name a road gives ``name`` with μ × ``factor``; ``name`` itself for 1. The factor
+    is written exactly (repr) so that two different factors never share a surface."""
+    return name if factor == 1.0 else f"{name}{SCALE_MARK}{factor!r}"
+
+
+def with_scaled(surfaces: dict[str, Surface], names: set[str]) -> dict[str, Surface]:
+    """``surfaces`` plus the scaled ones among ``names`` (``snow*0.8``: :func:`scaled_name`),
+    each made from its base surface; a base the file does not hold is left for the caller's
+    unknown-surface error."""
+    out = dict(surfaces)
+    for name in names - set(surfaces):
+        base, mark, factor = name.rpartition(SCALE_MARK)
+        if mark and base in surfaces:
+            out[name] = surfaces[base].scaled(float(factor))
+    return out
+
 
 def load_surfaces(path: str | Path) -> dict[str, Surface]:
     """Read ``config/surfaces.yaml``; errors name the file, surface and field. Cached per

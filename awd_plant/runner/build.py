@@ -15,7 +15,7 @@ from awd_plant.physics.driveline.elements import Actuator, Clutch
 from awd_plant.physics.handling import understeer_gradient
 from awd_plant.physics.sensors import SensorSuite
 from awd_plant.physics.traction_control import TractionControl
-from awd_plant.physics.tyre import load_surfaces
+from awd_plant.physics.tyre import load_surfaces, with_scaled
 from awd_plant.physics.vehicle import Vehicle, brake_actuators
 
 from .config import ConfigError, Scenario, VehicleConfig, load_vehicle
@@ -31,7 +31,8 @@ def build_vehicle(scenario: Scenario, layout: str | None = None,
     cfg = vehicle if isinstance(vehicle, VehicleConfig) else load_vehicle(vehicle or
                                                                           scenario.vehicle)
     lay = find_layout(layout or scenario.layout or cfg.layout)
-    car = Vehicle(cfg.params, lay, scenario.road, load_surfaces(config_dir() / "surfaces.yaml"))
+    surfaces = with_scaled(load_surfaces(config_dir() / "surfaces.yaml"), scenario.road.surfaces)
+    car = Vehicle(cfg.params, lay, scenario.road, surfaces)
     car.source_files = cfg.files or (cfg.file,)
     for name, value in scenario.commands.items():
         problem = command_problem(name, value, car.actuators)

@@ -30,7 +30,7 @@ from awd_plant.physics.sensors import SensorParams
 from awd_plant.physics.steering import SteeringCompliance
 from awd_plant.physics.suspension import SuspensionParams, check_stable
 from awd_plant.physics.traction_control import TractionControlParams
-from awd_plant.physics.tyre import TyreParams, load_factor, load_surfaces
+from awd_plant.physics.tyre import TyreParams, load_factor, load_surfaces, scaled_name
 from awd_plant.physics.vehicle import VehicleParams
 from awd_plant.physics.yaml_io import ConfigError, read_yaml
 
@@ -369,21 +369,30 @@ def _road(f: Fields, surfaces: set[str]) -> Road:
         def bound(key: str, default: float, s: Fields = s) -> float:
             return s.number(key, u.LENGTH) if s.has(key) else default
 
+        surface = s.text("surface")
+        if surface not in surfaces:
+            raise s.error("surface", f"unknown surface {surface!r}: expected one "
+                                     f"of {', '.join(sorted(surfaces))}")
         segments.append(Segment(
-            surface=s.text("surface"),
+            surface=scaled_name(surface, _mu_scale(s)),
             x_start=bound("x_start", -math.inf), x_end=bound("x_end", math.inf),
             y_min=bound("y_min", 0.0 if side == "left" else -math.inf),
             y_max=bound("y_max", 0.0 if side == "right" else math.inf)))
-        if segments[-1].surface not in surfaces:
-            raise s.error("surface", f"unknown surface {segments[-1].surface!r}: expected one "
-                                     f"of {', '.join(sorted(surfaces))}")
         s.finish()
     if default not in surfaces:
         raise r.error("default", f"unknown surface {default!r}: expected one of "
                                  f"{', '.join(sorted(surfaces))}")
     grade = r.number("grade", u.ANGLE, 0.0, lo=-0.5, hi=0.5)
+    default = scaled_name(default, _mu_scale(r))
     r.finish()
     return Road(default, tuple(segments), grade)
+
+
+def _mu_scale(f: Fields) -> float:
+    """A road's or segment's ``mu_scale``: its surface's μ × this (a continuous grip, e.g. for
+    a Monte Carlo over μ), in (0, 2]; 1 (the surface as the surfaces file gives it) unless
+    stated."""
+    return f.number("mu_scale", u.DIMENSIONLESS, 1.0, lo=0.0, hi=2.0, lo_open=True)
 
 
 # a controller's parameters: {field: (dimension, lowest, highest)}
