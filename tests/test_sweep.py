@@ -13,7 +13,8 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from awd_plant.physics.yaml_io import ConfigError
+from awd_plant.physics.yaml_io import ConfigError, read_yaml
+from awd_plant.runner.paths import config_dir
 from awd_tools.studies.engine import close, local_client, run_study
 from awd_tools.studies.results import JOURNAL
 from awd_tools.studies.run import MACHINE_COLUMNS, run_one
@@ -251,6 +252,22 @@ def test_a_recorded_study_writes_one_bag_per_run(tmp_path):
     bags = sorted((tmp_path / "out" / "bags").iterdir())
     assert [r["bag"] for r in rows] == [str(b) for b in bags] and len(bags) == 2
     assert all((b / "metadata.yaml").is_file() for b in bags)
+
+
+def test_a_recorded_run_keeps_the_calibration_its_bag_names(tmp_path):
+    """An overridden calibration is a file beside the run's bag, the one its metadata names
+    (not a temporary file gone after the run), holding the run's values; a resume keeps it."""
+    from awd_tools.bags.info import read_info  # noqa: PLC0415
+
+    study = load_study(study_file(tmp_path, "record: true\ngrid:\n  calibration.max_torque: "
+                                            "[300, 900]\n", duration=0.3))
+    run_study(study, tmp_path / "out", serial=True)
+    bags = sorted(p for p in (tmp_path / "out" / "bags").iterdir() if p.is_dir())
+    named = [Path(read_info(b).metadata["calibration"]) for b in bags]
+    assert named == [b.with_name(b.name + ".calibration.yaml") for b in bags]
+    assert [read_yaml(p)["max_torque"] for p in named] == [300, 900]
+    assert read_yaml(named[0])["kp"] == read_yaml(config_dir() / "ecu" / "haldex.yaml")["kp"]
+    assert run_study(study, tmp_path / "out", serial=True).ran == 0
 
 
 def test_a_malformed_cluster_address_is_one_line(tmp_path, capsys):

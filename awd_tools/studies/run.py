@@ -32,6 +32,7 @@ from awd_plant.runner.config import Scenario, VehicleConfig, load_scenario, load
 from awd_plant.runner.config import vehicle_data as read_vehicle
 from awd_plant.runner.paths import find_layout, named_file
 from awd_plant.runner.plugins import load_ecu_class
+from awd_tools.outputs import OutputError
 
 from . import overrides
 
@@ -50,11 +51,12 @@ class Resolved:
     files: tuple[str, ...]  # the configuration files it was built from, for its hash
 
 
-def _calibration_file(original: str, changes: dict[str, Any], folder: str) -> str:
-    """``original`` with ``changes`` applied, written into ``folder``: the ECU reads a
+def _calibration_file(original: str, changes: dict[str, Any], path: Path) -> str:
+    """``original`` with ``changes`` applied, written to ``path``: the ECU reads a
     calibration by file (through its plugin group), so the overridden document becomes one;
     its clutch-pack references (``{layout, element}``, relative to the calibration) are made
-    absolute so that they still name the plant's own layout file."""
+    absolute so that they still name the plant's own layout file. An existing ``path`` is
+    kept when it holds the same document (a resumed study) and refused otherwise."""
     data = overrides.apply(read_yaml(original), changes)
     if isinstance(data, dict):
         base = Path(original).resolve().parent
@@ -62,9 +64,22 @@ def _calibration_file(original: str, changes: dict[str, Any], folder: str) -> st
             if isinstance(value, dict) and set(value) == {"layout", "element"} \
                     and isinstance(value["layout"], str):
                 value["layout"] = str(base / value["layout"])
-    path = Path(folder) / Path(original).name
-    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    text = yaml.safe_dump(data, sort_keys=False)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with path.open("x", encoding="utf-8") as f:
+            f.write(text)
+    except FileExistsError:
+        if path.read_text(encoding="utf-8") != text:
+            raise OutputError(f"{path}: exists and holds another calibration: refusing to "
+                              f"overwrite it") from None
     return str(path)
+
+
+def kept_calibration(bag: str) -> Path:
+    """Where a recorded run keeps its overridden calibration: beside its bag folder
+    (``bags/00003-<run id>.calibration.yaml``), the file the bag's metadata names."""
+    return Path(f"{bag}.calibration.yaml")
 
 
 def _check_ecu(ecu: str, scenario: Scenario, layout: str | None, vehicle: VehicleConfig,
@@ -108,7 +123,10 @@ def resolved(spec: dict[str, Any], check_ecu: bool = True) -> Iterator[Resolved]
     with tempfile.TemporaryDirectory(prefix="awd-sweep-") as folder:
         used = calibration
         if calibration and changes.get("calibration"):
-            used = _calibration_file(calibration, changes["calibration"], folder)
+            # a recorded run keeps its calibration, so that what its bag names stays readable
+            target = (kept_calibration(spec["bag"]) if spec.get("bag")
+                      else Path(folder) / Path(calibration).name)
+            used = _calibration_file(calibration, changes["calibration"], target)
         if check_ecu:
             _check_ecu(spec.get("ecu", "passive"), scenario, layout, vehicle, used, calibration)
         yield Resolved(scenario, vehicle, layout, used, files)
