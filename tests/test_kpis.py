@@ -22,7 +22,7 @@ from awd_plant.runner.series import (
     understeer_gradient,
     yaw_peak_overshoot,
 )
-from awd_tools.cli import _change, _to_json
+from awd_tools.cli.tables import percent_change, to_json
 
 DT = 0.01
 
@@ -145,16 +145,16 @@ def test_understeer_gradient_of_a_constant_radius_circle():
 
 
 def test_json_has_null_for_non_finite_values():
-    text = _to_json({"a": math.nan, "b": [1.0, math.inf], "c": {"d": -math.inf}, "e": 2})
+    text = to_json({"a": math.nan, "b": [1.0, math.inf], "c": {"d": -math.inf}, "e": 2})
     assert json.loads(text) == {"a": None, "b": [1.0, None], "c": {"d": None}, "e": 2}
     assert "NaN" not in text and "Infinity" not in text
 
 
 def test_no_change_in_percent_against_a_near_zero_baseline():
-    assert _change(53.0, 105.2) == "-49.6 %"
-    assert _change(53.0, 2.77e-2) == "n/a"  # an undriven axle's slip against a spinning one
-    assert _change(0.0, 0.0) == "+0.0 %"
-    assert _change(1.0, None) == "" and _change(True, 1.0) == ""
+    assert percent_change(53.0, 105.2) == "-49.6 %"
+    assert percent_change(53.0, 2.77e-2) == "n/a"  # an undriven axle's slip against a spinning one
+    assert percent_change(0.0, 0.0) == "+0.0 %"
+    assert percent_change(1.0, None) == "" and percent_change(True, 1.0) == ""
 
 
 def test_the_yaw_error_against_the_cars_own_understeer_reference():

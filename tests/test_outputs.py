@@ -15,7 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from awd_plant.ros.recorder import BagExistsError, claim_bag, open_bag
-from awd_tools.cli import _claim_bag, main
+from awd_tools.cli import main
+from awd_tools.cli.run import bag_folder
 from awd_tools.outputs import safe_name
 from conftest import ROOT, record
 
@@ -81,8 +82,8 @@ def test_a_hostile_scenario_name_keeps_the_default_bag_in_bags(tmp_path, monkeyp
     the same second get two bags (-2)."""
     monkeypatch.setenv("AWD_CONFIG_DIR", str(tmp_path / "config"))
     args = argparse.Namespace(out=None, ecu="haldex")
-    first = _claim_bag(args, scenario, "haldex")
-    second = _claim_bag(args, scenario, "haldex")
+    first = bag_folder(args, scenario, "haldex")
+    second = bag_folder(args, scenario, "haldex")
     bags = tmp_path / "bags"
     assert first.parent == bags and second.parent == bags and first != second
     assert second.name.startswith(first.name) and second.name.endswith("-2")
