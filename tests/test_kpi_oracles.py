@@ -177,7 +177,22 @@ def test_slip_energy_against_the_plants_ledger(slipping):
     heat = float(np.sum(slipping.car.net.clutch_heat))
     assert heat > 1000.0  # J: the pack really slipped
     assert slipping.bag["clutch_slip_energy_kJ"] == pytest.approx(heat * 1e-3, rel=0.03)
+    assert slipping.kpis["clutch_slip_energy_kJ"] == pytest.approx(heat * 1e-3, rel=0.03)
     assert slipping.kpis["energy"]["driveline_losses_kJ"] >= 0.97 * heat * 1e-3
+
+
+def test_peak_pack_temperature_is_the_plants_pack(slipping):
+    """The run's peak pack temperature is the plant's thermal state (clutch_thermal.py), not an
+    estimate: the coupling slips throughout, so the pack heats monotonically and its peak is
+    its temperature at the run's end (the last frame is on the 10 Hz grid), at least the heat
+    it took in, less what it gave off, over its capacity."""
+    packs = slipping.car.packs
+    assert slipping.kpis["peak_pack_temperature_C"] == pytest.approx(packs.temperature[0],
+                                                                      abs=0.006)
+    rise = (packs.heat_in[0] - packs.cooled[0]) / packs.params.heat_capacity
+    assert slipping.kpis["peak_pack_temperature_C"] == pytest.approx(
+        packs.params.ambient + rise, abs=0.006)
+    assert rise > 0.25  # K: the pack really heated
 
 
 def test_yaw_kpis_from_the_recorded_imu_and_odometry(steer):

@@ -35,6 +35,7 @@ LIBRARIES = {
     "dask": ("dask", None),  # awd sweep's engine (dask.distributed)
     "distributed": ("distributed", None),
     "pyarrow": ("pyarrow", None),  # awd sweep's Parquet table
+    "optuna": ("optuna", None),  # awd calibrate's sampler
 }
 # the ROS 2 Python packages come from the ros-jazzy-* wheels; their rosdep key is their name
 ROS = {"rclpy", "builtin_interfaces", "rcl_interfaces"}

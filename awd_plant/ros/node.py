@@ -210,7 +210,8 @@ class PlantNode(Node):
         self.published: dict[str, int] = {}
         self.tick_count = 0
         self.series = RunSeries(wheelbase=self.car.params.wheelbase,
-                                understeer=reference_understeer(self.car))
+                                understeer=reference_understeer(self.car),
+                                couplings=list(self.couplings))
         self._last_diag = -math.inf
         self._log_state: dict[str, tuple[float, int]] = {}  # kind → (sim time, left out)
         # the subscriptions, whose resolved names (the namespace's) the tags are checked on

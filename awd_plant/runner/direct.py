@@ -106,6 +106,7 @@ def run_direct(scenario: Scenario, *, layout: str | None = None,
     series.wheelbase = car.params.wheelbase
     series.understeer = reference_understeer(car)
     couplings = coupling_names(car)
+    series.couplings = list(couplings)
     diagnose = getattr(core, "diagnostic", None)
     wall = time.perf_counter()
     try:

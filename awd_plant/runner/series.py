@@ -17,6 +17,10 @@ the same from every transport and from a recorded bag (awd_tools.bags.analysis):
   both computed here, independent of any controller; ``yaw_peak_overshoot_understeer``: the
   yaw rate's peak over the passive-understeer reference's (:func:`yaw_peak_overshoot`);
 - ``turn_scrub``: :func:`turn_scrub`, the tyres' mean |κ| in steady tight turns;
+- ``clutch_slip_energy_kJ``: :func:`slip_energy`, ∫ Σ|T·Δω| dt over the layout's clutches
+  (the series' ``couplings``), sampled at the frames' rate; ``peak_pack_temperature_C``: the
+  plant's pack temperature (clutch_thermal.py, the plant's state, not an ECU's estimate) at
+  its hottest, over the packs and the frames that carry it (10 Hz); None without a pack;
 - :func:`step_steer_metrics` (ISO 7401) when the steering is a step, :func:`understeer_gradient`
   (ISO 4138, constant radius) and :func:`roll_gradient` when the run is a circle of slowly
   rising speed (see each).
@@ -57,6 +61,13 @@ class RunSeries:
     # K of the car as built, rad·s²/m (handling.py's bicycle model on the road's default
     # surface): the second yaw-rate yardstick, the passive car's own steady response
     understeer: float = 0.0
+    # the layout's clutches by their /vehicle/driveline name (build.coupling_names), and per
+    # frame each one's transmitted torque (N·m) and slip speed (rad/s), in that order
+    couplings: list[str] = field(default_factory=list)
+    clutch_torque: list[list[float]] = field(default_factory=list)
+    clutch_slip: list[list[float]] = field(default_factory=list)
+    # per frame, the hottest pack's temperature (°C), NaN in a frame that carries none
+    pack_temperature: list[float] = field(default_factory=list)
 
 
 def yaw_reference(s: RunSeries, understeer: float = 0.0) -> np.ndarray:
@@ -113,6 +124,11 @@ def record_frame(s: RunSeries, f: Frame) -> None:
                                                          strict=True) if n != ENGINE),
                                  default=0.0))
     # NaN and ±inf survive a sum, so one test covers every value
+    if s.couplings:
+        at = {n: i for i, n in enumerate(f.driveline_names)}
+        s.clutch_torque.append([f.driveline_torque[at[n]] for n in s.couplings])
+        s.clutch_slip.append([f.driveline_speed[at[n]] for n in s.couplings])
+    s.pack_temperature.append(max(f.clutch_temperature) if f.clutch_temperature else math.nan)
     s.finite = s.finite and math.isfinite(f.vx + f.vy + f.yaw_rate + sum(f.wheel_speed)
                                           + sum(f.slip_ratio))
     s.max_wheel_speed = max(s.max_wheel_speed, *f.wheel_speed, -min(f.wheel_speed))
@@ -273,6 +289,24 @@ def turn_scrub(s: RunSeries, slip: np.ndarray) -> float | None:
     return round(float(np.mean(np.abs(slip[turning]))), 5)
 
 
+def slip_energy(t: np.ndarray, torque: np.ndarray, slip: np.ndarray) -> float:
+    """Friction energy (J) dissipated in the clutches: ∫ Σ |T·Δω| dt, trapezoidal over the
+    frames (their rate, 100 Hz by default, not the plant's 1 kHz: a sampled figure);
+    ``torque`` and ``slip`` one row per frame, one column per clutch (NaN counts as 0)."""
+    if t.size < 2 or not torque.size:
+        return 0.0
+    power = np.sum(np.abs(np.nan_to_num(torque * slip)), axis=1)
+    return float(np.trapezoid(power, t))
+
+
+def peak_pack_temperature(s: RunSeries) -> float | None:
+    """The hottest pack temperature of the run (°C), None if no frame carries one."""
+    temperature = np.array(s.pack_temperature, dtype=float)
+    if not np.any(np.isfinite(temperature)):
+        return None
+    return round(float(np.nanmax(temperature)), 2)
+
+
 def kpi_summary(s: RunSeries) -> dict[str, object]:
     t = np.array(s.t)
     slip = np.array(s.slip).reshape(-1, 4)
@@ -309,4 +343,9 @@ def kpi_summary(s: RunSeries) -> dict[str, object]:
         **(step_steer_metrics(s) or dict.fromkeys(STEP_STEER_KEYS)),
         "understeer_gradient_deg_per_g": understeer_gradient(s),
         "roll_gradient_deg_per_g": roll_gradient(s),
+        "clutch_slip_energy_kJ": round(slip_energy(
+            t, np.array(s.clutch_torque).reshape(-1, len(s.couplings)),
+            np.array(s.clutch_slip).reshape(-1, len(s.couplings))) * 1e-3, 3)
+        if s.couplings else 0.0,
+        "peak_pack_temperature_C": peak_pack_temperature(s),
     }

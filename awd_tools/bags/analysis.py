@@ -21,8 +21,9 @@ largest |T| of the clutches and brakes); per clutch, ``clutch_<name>_slip`` rad/
 (Δω = ω_a − ω_b) and ``clutch_<name>_torque`` N·m (transmitted a → b); one column per command
 topic, ``cmd_<actuator>`` Pa or N·m (empty before the first command).
 
-Bag KPIs beyond the run's: per-wheel slip peak and RMS, the front share of the hub drive
-torque, ``clutch_slip_energy_kJ`` (∫ Σ|T·Δω| dt over the frames), the ECU's peak clutch
+The run KPIs ``clutch_slip_energy_kJ`` and ``peak_pack_temperature_C`` come from the clutch and
+pack columns through the same code as a live run's (series.py). Bag KPIs beyond the run's:
+per-wheel slip peak and RMS, the front share of the hub drive torque, the ECU's peak clutch
 temperature estimate (``clutch_temperature_C`` on /diagnostics, reported once a second and at
 each change of faults) and its error against the plant's pack temperature
 (``clutch_temperature_error_rms_C`` / ``_max_C``), the ECU's state estimate (/ecu/estimate,
@@ -47,7 +48,7 @@ import numpy as np
 
 from awd_ecu.control.joints import JointSpec, JointStateError
 from awd_plant.runner.frame import ENGINE
-from awd_plant.runner.series import RunSeries, kpi_summary
+from awd_plant.runner.series import RunSeries, kpi_summary, slip_energy
 from awd_tools.outputs import create_new
 
 from .info import info_of
@@ -158,9 +159,6 @@ def analyze(bag: str | Path) -> Analysis:
                                          if temperatures else None)
     kpis.update(temperature_error(temperatures, packs))
     kpis.update(estimation_errors(columns))
-    pack_peaks = [float(np.nanmax(v)) for k, v in columns.items()
-                  if k.endswith("_temperature") and np.any(np.isfinite(v))]
-    kpis["peak_pack_temperature_C"] = round(max(pack_peaks), 2) if pack_peaks else None
     kpis["fault_codes"] = sorted(codes)
     kpis["fault_count"] = len(codes)
     kpis["frames"] = len(stamps)
@@ -298,16 +296,19 @@ def _brakes(frames: dict[int, Any], stamps: list[int]) -> dict[str, np.ndarray]:
     return cols
 
 
+def clutch_names(columns: dict[str, np.ndarray]) -> list[str]:
+    """The clutches with columns (``clutch_<name>_torque`` and ``_slip``), in column order."""
+    return [k[len("clutch_"):-len("_torque")] for k in columns
+            if k.startswith("clutch_") and k.endswith("_torque")]
+
+
 def clutch_slip_energy(columns: dict[str, np.ndarray]) -> float:
-    """Friction energy (J) dissipated in the clutches: ∫ Σ |T·Δω| dt, trapezoidal over the
-    frames (their rate, 100 Hz by default, not the plant's 1 kHz: a sampled figure)."""
-    t = columns["t"]
-    power = np.zeros_like(t)
-    for name, torque in columns.items():
-        if name.startswith("clutch_") and name.endswith("_torque"):
-            slip = columns[name[: -len("_torque")] + "_slip"]
-            power += np.abs(np.nan_to_num(torque * slip))
-    return float(np.trapezoid(power, t)) if t.size > 1 else 0.0
+    """Friction energy (J) dissipated in the clutches: series.slip_energy of the columns."""
+    names = clutch_names(columns)
+    shape = (columns["t"].size, len(names))
+    torque = np.array([columns[f"clutch_{n}_torque"] for n in names]).T.reshape(shape)
+    slip = np.array([columns[f"clutch_{n}_slip"] for n in names]).T.reshape(shape)
+    return slip_energy(columns["t"], torque, slip)
 
 
 def attitude(q: Any) -> tuple[float, float, float]:
@@ -372,7 +373,6 @@ def _bag_kpis(c: dict[str, np.ndarray]) -> dict[str, object]:
     out["front_torque_share_mean"] = round(float(np.mean(share)), 4)
     out["front_torque_share_min"] = round(float(np.min(share)), 4)
     out["front_torque_share_max"] = round(float(np.max(share)), 4)
-    out["clutch_slip_energy_kJ"] = round(clutch_slip_energy(c) * 1e-3, 3)
     # the brake system: how long ABS and EDL acted on any wheel, s (frames × their period)
     period = float(np.median(np.diff(c["t"]))) if c["t"].size > 1 else 0.0
     for kind in ("abs", "edl"):
@@ -394,6 +394,13 @@ def _series(c: dict[str, np.ndarray], metadata: dict[str, str]) -> RunSeries:
     s.finite = bool(np.all(np.isfinite(c["vx"] + c["vy"] + c["yaw_rate"] + wheels.sum(axis=1)
                                        + slip.sum(axis=1))))
     s.max_wheel_speed = float(np.max(np.abs(wheels)))
+    # the clutch and pack columns, for the run KPIs' slip energy and peak pack temperature
+    s.couplings = clutch_names(c)
+    s.clutch_torque = np.array([c[f"clutch_{n}_torque"] for n in s.couplings]).T.tolist()
+    s.clutch_slip = np.array([c[f"clutch_{n}_slip"] for n in s.couplings]).T.tolist()
+    packs = [v for k, v in c.items() if k.startswith("clutch_") and k.endswith("_temperature")]
+    s.pack_temperature = (np.fmax.reduce(packs).tolist() if packs
+                          else [math.nan] * len(s.t))
     if "wheelbase" in metadata:
         s.wheelbase = float(metadata["wheelbase"])
     if "understeer" in metadata:

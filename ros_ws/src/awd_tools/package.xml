@@ -16,8 +16,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- Not here, for want of a rosdep key (ros/rosdistro rosdep/python.yaml has neither a
        python3- nor a -pip key for them): rosbags, mcap, mcap-ros2-support, foxglove-sdk (awd
-       run's live view), dask, distributed and pyarrow (awd sweep). pip installs them, pinned,
-       from the repository's pyproject.toml. -->
+       run's live view), dask, distributed and pyarrow (awd sweep), optuna (awd calibrate).
+       pip installs them, pinned, from the repository's pyproject.toml. -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>
