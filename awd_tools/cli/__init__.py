@@ -1,8 +1,8 @@
 """The ``awd`` command line: layouts and scenarios, the differential rig, scenario runs on
 every transport, the bag tools (info, analyze, compare, regress, replay) and the studies
-(check, sweep, report). Each command lives in the module named after what it does and adds
-itself to the parser (``register``); this module parses, dispatches and turns the errors a user
-can cause into one line and exit 2."""
+(check, sweep, report, calibrate). Each command lives in the module named after what it does
+and adds itself to the parser (``register``); this module parses, dispatches and turns the
+errors a user can cause into one line and exit 2."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from awd_plant.physics.driveline.layout import LayoutError
 
 from ..outputs import OutputError
-from . import bag_tools, catalog, rig, run, studies
+from . import bag_tools, calibrate, catalog, rig, run, studies
 from .options import UsageError
 
 
@@ -31,9 +31,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="awd", description="Virtual AWD driveline and ECU: layouts and scenarios, the "
                                 "differential test rig, scenario runs over ROS 2 or direct, "
                                 "the bag tools (info, analyze, compare, regress, replay) and "
-                                "studies (check, sweep, report).")
+                                "studies (check, sweep, report, calibrate).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for commands in (catalog, rig, bag_tools, run, studies):
+    for commands in (catalog, rig, bag_tools, run, studies, calibrate):
         commands.register(sub)
     return parser
 

@@ -51,7 +51,7 @@ class Resolved:
     files: tuple[str, ...]  # the configuration files it was built from, for its hash
 
 
-def _calibration_file(original: str, changes: dict[str, Any], path: Path) -> str:
+def write_calibration(original: str, changes: dict[str, Any], path: Path) -> str:
     """``original`` with ``changes`` applied, written to ``path``: the ECU reads a
     calibration by file (through its plugin group), so the overridden document becomes one;
     its clutch-pack references (``{layout, element}``, relative to the calibration) are made
@@ -126,7 +126,7 @@ def resolved(spec: dict[str, Any], check_ecu: bool = True) -> Iterator[Resolved]
             # a recorded run keeps its calibration, so that what its bag names stays readable
             target = (kept_calibration(spec["bag"]) if spec.get("bag")
                       else Path(folder) / Path(calibration).name)
-            used = _calibration_file(calibration, changes["calibration"], target)
+            used = write_calibration(calibration, changes["calibration"], target)
         if check_ecu:
             _check_ecu(spec.get("ecu", "passive"), scenario, layout, vehicle, used, calibration)
         yield Resolved(scenario, vehicle, layout, used, files)

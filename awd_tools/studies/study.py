@@ -69,7 +69,7 @@ def _values(f: Fields, key: str) -> list[Any]:
     return value
 
 
-def _check_path(f: Fields, key: str) -> None:
+def check_path(f: Fields, key: str) -> None:
     if key in SETTINGS:
         return
     try:
@@ -91,7 +91,7 @@ def _ranges(s: Fields) -> dict[str, tuple[float, float] | list[Any]]:
         raise s.error("ranges", "empty: expected {path: [low, high] | {values: [...]}}")
     out: dict[str, tuple[float, float] | list[Any]] = {}
     for key in r.data:
-        _check_path(r, key)
+        check_path(r, key)
         spec = r.raw(key)
         if isinstance(spec, dict):
             out[key] = _values(Fields(spec, r.source, f"{r.element}.{key}", "a choice"),
@@ -158,7 +158,7 @@ def _resolve_file(value: str, study_dir: Path) -> str:
     return value
 
 
-def _spec(settings: dict[str, Any], fixed: dict[str, Any], varied: dict[str, Any],
+def run_spec(settings: dict[str, Any], fixed: dict[str, Any], varied: dict[str, Any],
           study_dir: Path) -> dict[str, Any]:
     values = {**settings, **{k: v for k, v in varied.items() if k in SETTINGS}}
     for key in ("scenario", "calibration", "ecu", "layout", "vehicle", "sensors"):
@@ -199,15 +199,12 @@ def _blame(exc: Exception, varied: dict[str, Any], origin: dict[str, str]) -> st
     return None
 
 
-def load_study(path: str | Path) -> Study:
-    """The study in ``path``, expanded and every run checked (StudyError otherwise)."""
-    path = Path(path)
-    source = str(path)
-    f = Fields(read_yaml(path), source, None, "a study")
-    name = f.text("name", path.stem)
-    description = f.text("description", "")
-    settings: dict[str, Any] = {"scenario": f.text("scenario"),
-                                "ecu": f.text("ecu", "passive")}
+def read_settings(f: Fields, scenario: bool = True) -> dict[str, Any]:
+    """The run settings at the top of a study file (``scenario`` required unless not
+    ``scenario``; ``ecu`` default passive)."""
+    settings: dict[str, Any] = {"ecu": f.text("ecu", "passive")}
+    if scenario or f.has("scenario"):
+        settings["scenario"] = f.text("scenario")
     for key in ("layout", "vehicle", "calibration"):
         if f.has(key):
             settings[key] = f.text(key)
@@ -215,6 +212,17 @@ def load_study(path: str | Path) -> Study:
         settings["sensors"] = f.text("sensors", choices=SENSOR_MODES)
     if f.has("duration"):
         settings["duration"] = f.number("duration", u.TIME, lo=MIN_DURATION, hi=MAX_DURATION)
+    return settings
+
+
+def load_study(path: str | Path) -> Study:
+    """The study in ``path``, expanded and every run checked (StudyError otherwise)."""
+    path = Path(path)
+    source = str(path)
+    f = Fields(read_yaml(path), source, None, "a study")
+    name = f.text("name", path.stem)
+    description = f.text("description", "")
+    settings = read_settings(f)
     record = f.flag("record", False)
     retries = f.integer("retries", 2, lo=0)
     limit = f.integer("max_runs", MAX_RUNS, lo=1)
@@ -224,11 +232,11 @@ def load_study(path: str | Path) -> Study:
     for key in fixed:
         if key in SETTINGS:
             raise s.error(key, "a setting: give it at the top of the study, not in 'set'")
-        _check_path(s, key)
+        check_path(s, key)
     g = f.section("grid", "the grid")
     grid = {}
     for key in g.data:
-        _check_path(g, key)
+        check_path(g, key)
         grid[key] = _values(g, key)
         origin[key] = f"grid.{key}"
     count = math.prod(len(v) for v in grid.values())
@@ -264,7 +272,7 @@ def load_study(path: str | Path) -> Study:
         varied = {**dict(zip(grid, cell, strict=True)), **point,
                   **({SEED_PATH: seed} if seed is not None else {})}
         try:
-            spec = _spec(settings, fixed, varied, study_dir)
+            spec = run_spec(settings, fixed, varied, study_dir)
             spec["config_hash"] = files_hash(spec)
             spec["run_id"] = run_id(spec)
         except (ValueError, KeyError, TypeError) as exc:

@@ -1,0 +1,89 @@
+"""The ``awd calibrate`` command: a calibration study's trials (awd_tools.studies.calibrate),
+its report and verdict."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..outputs import safe_name
+from .options import UsageError
+
+
+def register(sub: Any) -> None:
+    """Add ``awd calibrate`` to the ``awd`` subparsers ``sub``."""
+    p = sub.add_parser(
+        "calibrate", help="optimise calibration fields against an objective (Optuna trials "
+                          "on Dask), checked on held-out cases",
+        description="Read CALIBRATION_STUDY.yaml (config/studies/*_calibration.yaml: the "
+                    "calibration fields and their ranges, the training and held-out cases, "
+                    "the weighted KPIs to minimise and the constraints), run Optuna's TPE "
+                    "trials (trial 0: the shipped calibration), each one headless run per "
+                    "training case on a local Dask cluster of one worker per core or on the "
+                    "cluster at --address, then run the shipped and the best calibration on "
+                    "the held-out cases. Writes OUT/best_calibration.yaml, trials.parquet, "
+                    "history.png, importance.png and report.md, and prints the verdict. Run "
+                    "the same command again to resume (finished trials are kept; a larger "
+                    "--trials adds trials).")
+    p.add_argument("study", metavar="CALIBRATION_STUDY", help="a calibration study file "
+                                                              "(.yaml)")
+    p.add_argument("--out", metavar="DIR",
+                   help="the calibration's folder: new, or holding this calibration to "
+                        "resume it (default studies/<name>)")
+    p.add_argument("--trials", type=int, metavar="N",
+                   help="the trials to finish (default the study's 'trials')")
+    p.add_argument("--address", metavar="tcp://HOST:PORT",
+                   help="join the running Dask scheduler there instead of starting a local "
+                        "cluster")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="the local cluster's worker processes (default one per core)")
+    p.add_argument("--serial", action="store_true",
+                   help="run in this process, one run after another, without Dask "
+                        "(reproducible: the same seed gives the same trials)")
+    p.set_defaults(func=cmd_calibrate)
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    # optuna, dask and numba load here only: the other commands start without them
+    from ..studies.calibrate import Progress, calibrate, claim  # noqa: PLC0415
+    from ..studies.calibration_file import load_calibration_study  # noqa: PLC0415
+    from ..studies.calibration_report import write_outputs  # noqa: PLC0415
+    from ..studies.engine import close, connect  # noqa: PLC0415
+
+    def on_signal(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # Ctrl-C or a kill: stop, cancel, keep the trials (resumable)
+
+    for sig in (signal.SIGTERM, signal.SIGINT):  # SIGINT too: a background job ignores it
+        signal.signal(sig, on_signal)
+    if args.workers is not None and (args.workers < 1 or args.address or args.serial):
+        raise UsageError(f"--workers {args.workers}: expected a count ≥ 1 of local workers "
+                         f"(not with --address or --serial)")
+    if args.trials is not None and args.trials < 1:
+        raise UsageError(f"--trials {args.trials}: expected a count ≥ 1")
+    cal = load_calibration_study(args.study)
+    out = Path(args.out or Path("studies") / safe_name(cal.name))
+    if claim(out, cal):
+        print(f"resuming {out}", file=sys.stderr)
+    try:
+        client = None if args.serial else connect(args.address, args.workers)
+    except ConnectionError as exc:
+        raise UsageError(str(exc)) from None
+    parallel = cal.parallel or (1 if client is None else
+                                max(1, len(client.scheduler_info()["workers"])))
+    try:
+        outcome = calibrate(cal, out, client, trials=args.trials, parallel=parallel,
+                            progress=lambda total, done: Progress(cal.name, total, done))
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the finished trials are kept in {out}; the same command "
+              f"resumes", file=sys.stderr)
+        return 130
+    finally:
+        if client is not None:
+            close(client)
+    verdict = write_outputs(cal, outcome, out)
+    print(f"report: {out / 'report.md'}")
+    print(verdict.line)
+    return 0

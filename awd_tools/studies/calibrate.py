@@ -1,0 +1,345 @@
+"""``awd calibrate``: Optuna's trials, each a set of headless runs on Dask, told back as they
+finish; then the best calibration checked on the held-out cases.
+
+Ask and tell (Optuna's interface for an external executor): ``parallel`` trials are asked for
+at a time, each trial's runs (one per training case, run.run_one) submitted to the Dask client
+(Dask does the scheduling, the retries and the transport: ``submit(..., retries=)`` and
+``as_completed``), and a trial is told as soon as its last run is back, the next one asked for
+at once. The sampler is TPE (Watanabe 2023) with ``constant_liar`` when trials are in flight
+together (so it does not ask twice for the same point); each trial is told with its constraint
+violations (``Trial.set_constraint``, Optuna 5's successor of ``constraints_func``; one per
+constraint, objective.py), so an infeasible trial is known to the sampler as such (it is put
+among the worst), and it is never the best. Trial 0 is the shipped calibration (enqueued).
+
+The Optuna study lives in the output folder (``optuna.journal``, Optuna's JournalStorage on a
+file): a calibration stopped at any point resumes with the same command — finished trials are
+kept, a trial cut short is marked failed (user attribute ``interrupted``) and asked for again
+with the same values. The folder is claimed for its study (``calibration.json``) as a sweep's
+is: another study's folder, or one that holds something else, is refused.
+
+With ``serial`` (no Dask) and a fixed seed the sequence of trials is reproducible; on a
+cluster the order in which trials finish, and so what the sampler has seen when it asks, is
+the machines'.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+from awd_tools.outputs import OutputError, check_directory, create_new
+
+from .calibration_file import CalibrationError, CalibrationStudy, Parameter
+from .objective import Evaluation, constraint_names, evaluate
+from .run import failed_row, run_one
+
+CLAIM, JOURNAL = "calibration.json", "optuna.journal"
+STUDY_NAME = "calibration"
+
+
+@dataclass
+class Pending:
+    """A trial asked for, its runs out."""
+
+    trial: Any  # optuna.Trial
+    values: dict[str, float]
+    specs: list[dict[str, Any]]
+    rows: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+@dataclass
+class Outcome:
+    study: Any  # optuna.Study
+    ran: int  # trials made now
+    wall: float  # s
+    best: Any | None  # the best feasible FrozenTrial, None if none
+    baseline: Any | None  # trial 0, the shipped calibration
+    held_out: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)  # which→case→row
+
+
+def claim(out: str | Path, study: CalibrationStudy) -> bool:
+    """Claim ``out`` for ``study``; True when it already holds it (a resume). OutputError for
+    a folder that holds another calibration, or anything else."""
+    out = Path(out)
+    marker = out / CLAIM
+    if out.exists():
+        if not marker.is_file():
+            raise OutputError(f"--out {out}: exists and holds no calibration ({CLAIM}): "
+                              f"refusing to write into it")
+        try:
+            held = json.loads(marker.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise OutputError(f"--out {out}: unreadable {CLAIM} ({exc})") from None
+        if held.get("digest") != study.digest:
+            raise OutputError(f"--out {out}: holds another calibration ({held.get('name')!r}, "
+                              f"digest {held.get('digest')}; this is {study.name!r}, digest "
+                              f"{study.digest}): give a new folder")
+        return True
+    check_directory(out, "--out")
+    about = {"name": study.name, "file": str(Path(study.file).resolve()),
+             "digest": study.digest, "parameters": [p.path for p in study.parameters]}
+    create_new(marker, lambda f: f.write(json.dumps(about, indent=1).encode()), "--out")
+    create_new(out / "calibration_study.yaml",
+               lambda f: f.write(Path(study.file).read_bytes()), "--out")
+    return False
+
+
+def open_study(out: Path, cal: CalibrationStudy, parallel: int) -> Any:
+    """The Optuna study of ``out`` (new: trial 0 the shipped calibration, enqueued; resumed:
+    the trials cut short marked failed and enqueued again)."""
+    import optuna  # noqa: PLC0415 - awd calibrate only
+    from optuna.storages import JournalStorage  # noqa: PLC0415
+    from optuna.storages.journal import JournalFileBackend  # noqa: PLC0415
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = JournalStorage(JournalFileBackend(str(out / JOURNAL)))
+    sampler = optuna.samplers.TPESampler(seed=cal.seed, constant_liar=parallel > 1)
+    study = optuna.create_study(study_name=STUDY_NAME, storage=storage, sampler=sampler,
+                                direction="minimize", load_if_exists=True)
+    if not study.trials:
+        study.enqueue_trial(_typed(cal.parameters, cal.shipped), user_attrs={"baseline": True})
+        return study
+    for frozen in study.get_trials(deepcopy=False,
+                                   states=(optuna.trial.TrialState.RUNNING,)):
+        trial = optuna.Trial(study, frozen._trial_id)
+        trial.set_user_attr("interrupted", True)
+        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        study.enqueue_trial(frozen.params, user_attrs={
+            k: v for k, v in frozen.user_attrs.items() if k == "baseline"})
+    return study
+
+
+def _typed(parameters: tuple[Parameter, ...], values: dict[str, float]) -> dict[str, Any]:
+    return {p.path: round(values[p.path]) if p.integer else values[p.path]
+            for p in parameters}
+
+
+def finished_trials(study: Any) -> list[Any]:
+    """The trials that count: complete, or failed by their runs (not cut short)."""
+    from optuna.trial import TrialState  # noqa: PLC0415
+
+    return [t for t in study.get_trials(deepcopy=False)
+            if t.state == TrialState.COMPLETE
+            or (t.state == TrialState.FAIL and not t.user_attrs.get("interrupted"))]
+
+
+def best_trial(study: Any) -> Any | None:
+    """The feasible complete trial of the lowest objective (the earliest of equals), or None."""
+    from optuna.trial import TrialState  # noqa: PLC0415
+
+    feasible = [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+                if t.user_attrs.get("feasible")]
+    return min(feasible, key=lambda t: (t.value, t.number)) if feasible else None
+
+
+def baseline_trial(study: Any) -> Any | None:
+    for t in finished_trials(study):
+        if t.user_attrs.get("baseline"):
+            return t
+    return None
+
+
+def _suggest(trial: Any, p: Parameter) -> float:
+    if p.integer:
+        return float(trial.suggest_int(p.path, int(p.low), int(p.high), log=p.log))
+    return float(trial.suggest_float(p.path, p.low, p.high, log=p.log))
+
+
+def record(trial: Any, ev: Evaluation, rows: dict[str, dict[str, Any]], names: list[str],
+           kpis: tuple[str, ...]) -> None:
+    """What the trial is told with: its constraint violations (the sampler's), and in its user
+    attributes the same, its feasibility and its KPIs per case (the report's)."""
+    for name, value in zip(names, ev.violations, strict=True):
+        trial.set_constraint(name, value)
+    trial.set_user_attr("violations", ev.violations)
+    trial.set_user_attr("feasible", ev.feasible)
+    trial.set_user_attr("per_case", ev.per_case)
+    trial.set_user_attr("kpis", {case: {k: row.get(k) for k in ("status", "error", *kpis)}
+                                 for case, row in rows.items()})
+    if ev.reason:
+        trial.set_user_attr("reason", ev.reason)
+
+
+class Progress:
+    """One line per finished trial (redrawn on a terminal): done/total, this trial's
+    objective, the best so far, ETA."""
+
+    def __init__(self, name: str, total: int, done: int, stream: IO[str] | None = None) -> None:
+        self.name, self.total, self.done, self.before = name, total, done, done
+        self.stream = stream or sys.stderr
+        self.start = time.monotonic()
+        self.live = self.stream.isatty()
+
+    def update(self, number: int, ev: Evaluation, best: Any | None) -> None:
+        self.done += 1
+        made = self.done - self.before
+        eta = (time.monotonic() - self.start) / made * (self.total - self.done)
+        value = "failed" if ev.value is None else f"{ev.value:.4g}"
+        if ev.value is not None and not ev.feasible:
+            value += " infeasible"
+        shown = f"best {best.value:.4g} (trial {best.number})" if best else "no feasible yet"
+        left = f"{eta:.0f} s" if math.isfinite(eta) else "?"
+        line = (f"{self.name}: {self.done}/{self.total} trials, trial {number} {value}, "
+                f"{shown}, ETA {left}")
+        self.stream.write(f"\r{line}  " if self.live else f"{line}\n")
+        self.stream.flush()
+
+    def finish(self) -> None:
+        if self.live:
+            self.stream.write("\n")
+
+
+def _row_of(future: Any, spec: dict[str, Any]) -> dict[str, Any]:
+    """A finished future's row; the engine's giving up on it (its workers kept dying) is a
+    failed row all the same."""
+    if future.status == "finished":
+        return future.result()
+    exc = future.exception()
+    return failed_row(spec, f"{type(exc).__name__}: {' '.join(str(exc).split())}")
+
+
+def run_all(specs: list[dict[str, Any]], client: Any, retries: int) -> list[dict[str, Any]]:
+    """The rows of ``specs`` in their order: on ``client``'s cluster, else in this process."""
+    if client is None:
+        return [run_one(spec) for spec in specs]
+    from dask.distributed import wait  # noqa: PLC0415
+
+    futures = [client.submit(run_one, spec, key=f"awd-cal-{uuid.uuid4().hex}", retries=retries,
+                             pure=False) for spec in specs]
+    try:
+        wait(futures)
+        return [_row_of(f, s) for f, s in zip(futures, specs, strict=True)]
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+
+
+def optimise(cal: CalibrationStudy, study: Any, client: Any, trials: int, parallel: int,
+             progress: Progress | None = None) -> int:
+    """Run trials until ``trials`` have finished; returns how many ran now."""
+    from optuna.trial import TrialState  # noqa: PLC0415
+
+    remaining = trials - len(finished_trials(study))
+    kpis = cal.objective.kpis
+    names = list(constraint_names(cal.objective))
+
+    def launch() -> Pending:
+        trial = study.ask()
+        values = {p.path: _suggest(trial, p) for p in cal.parameters}
+        specs = [cal.spec(case, values, trial.number, f"trial{trial.number}")
+                 for case in cal.cases]
+        return Pending(trial, values, specs)
+
+    def finish(p: Pending) -> None:
+        ev = evaluate(cal.objective, p.rows, cal.weights)
+        record(p.trial, ev, p.rows, names, kpis)
+        if ev.value is None:
+            study.tell(p.trial, state=TrialState.FAIL)
+        else:
+            study.tell(p.trial, ev.value)
+        if progress is not None:
+            progress.update(p.trial.number, ev, best_trial(study))
+
+    ran = 0
+    if client is None:
+        while ran < remaining:
+            batch = [launch() for _ in range(min(parallel, remaining - ran))]
+            for p in batch:
+                for spec in p.specs:
+                    p.rows[spec["varied"]["case"]] = run_one(spec)
+                finish(p)
+                ran += 1
+        return ran
+    from dask.distributed import as_completed  # noqa: PLC0415
+
+    queue = as_completed()
+    owner: dict[str, tuple[Pending, dict[str, Any]]] = {}
+    futures: list[Any] = []
+    launched = 0
+
+    def submit() -> None:
+        nonlocal launched
+        p = launch()
+        launched += 1
+        for spec in p.specs:
+            future = client.submit(run_one, spec, key=f"awd-cal-{uuid.uuid4().hex}",
+                                   retries=cal.retries, pure=False)
+            owner[future.key] = (p, spec)
+            futures.append(future)
+            queue.add(future)
+
+    try:
+        while launched < min(parallel, remaining):
+            submit()
+        for future in queue:
+            p, spec = owner.pop(future.key)
+            p.rows[spec["varied"]["case"]] = _row_of(future, spec)
+            future.release()
+            if len(p.rows) == len(p.specs):
+                finish(p)
+                ran += 1
+                if launched < remaining:
+                    submit()
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+    return ran
+
+
+def held_out_check(cal: CalibrationStudy, best: Any, client: Any
+                   ) -> dict[str, dict[str, dict[str, Any]]]:
+    """The shipped and the best calibration on every held-out case: {which: {case: row}}."""
+    which = {"shipped": cal.shipped, "best": {p.path: float(best.params[p.path])
+                                              for p in cal.parameters}}
+    specs = [cal.spec(case, values, -1, f"heldout-{name}")
+             for name, values in which.items() for case in cal.held_out]
+    rows = run_all(specs, client, cal.retries)
+    out: dict[str, dict[str, dict[str, Any]]] = {name: {} for name in which}
+    for spec, row in zip(specs, rows, strict=True):
+        out[spec["run_id"].split("-", 2)[1]][spec["varied"]["case"]] = row
+    return out
+
+
+def check_kpis(cal: CalibrationStudy) -> None:
+    """The objective's and the constraints' KPIs are the run's (a one-frame run of the first
+    case says which it gives: one source of truth, the row itself)."""
+    spec = cal.spec(cal.cases[0], cal.shipped, -1, "probe")
+    spec["duration"] = 0.01  # one control period: the row's columns, not its values
+    row = run_one(spec)
+    if row.get("status") != "ok":
+        raise CalibrationError(cal.file, f"the first case does not run: {row.get('error')}",
+                               "scenarios[0]")
+    known = sorted(k for k in row if k not in ("run_id", "index", "status", "error", "case",
+                                               *cal.shipped))
+    for section, kpis in (("objective", [t.kpi for t in cal.objective.terms]),
+                          ("constraints", [c.kpi for c in cal.objective.constraints])):
+        for kpi in kpis:
+            if kpi not in row:
+                raise CalibrationError(cal.file, f"unknown KPI: expected one of "
+                                                 f"{', '.join(known)}", section, kpi)
+
+
+def calibrate(cal: CalibrationStudy, out: str | Path, client: Any = None, *,
+              trials: int | None = None, parallel: int | None = None,
+              progress: Callable[[int, int], Progress] | None = None) -> Outcome:
+    """Calibrate into ``out`` (claimed or resumed) on ``client``'s cluster, or in this process
+    when None: the trials, then the held-out check of the best."""
+    out = Path(out).resolve()
+    claim(out, cal)
+    check_kpis(cal)
+    total = trials or cal.trials
+    in_flight = parallel or cal.parallel or 1
+    study = open_study(out, cal, in_flight)
+    start = time.perf_counter()
+    shown = progress(total, len(finished_trials(study))) if progress else None
+    ran = optimise(cal, study, client, total, in_flight, shown)
+    if shown is not None:
+        shown.finish()
+    best = best_trial(study)
+    held = held_out_check(cal, best, client) if best is not None else {}
+    return Outcome(study, ran, time.perf_counter() - start, best, baseline_trial(study), held)
