@@ -1,0 +1,281 @@
+"""awd calibrate: the calibration study file's refusals, the objective and constraint arithmetic
+against hand computation, the trials (an infeasible one never the best, the best the lowest
+feasible objective, reproducible with a seed, resumed without re-running finished trials),
+the outputs (best_calibration.yaml reproduces its trial's objective), one run on a 2-worker
+cluster, and the command line.
+
+The runs are 3 s of the dry launch on the haldex layout (0.2 s each): max_torque is the lever
+there — 100 N·m leaves the car short of 50 km/h in 3 s (its time is missing), 2500 N·m gets
+there in 2.15 s with the hottest pack."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from awd_tools.cli import main
+from awd_tools.studies.calibrate import calibrate, finished_trials, open_study
+from awd_tools.studies.calibration_file import CalibrationError, load_calibration_study
+from awd_tools.studies.calibration_report import verdict, write_outputs
+from awd_tools.studies.objective import Constraint, Objective, Term, evaluate
+from awd_tools.studies.run import run_one
+
+STUDY = {
+    "name": "test_calibration",
+    "layout": "haldex",
+    "ecu": "haldex",
+    "duration": 3.0,
+    "trials": 6,
+    "seed": 7,
+    "parameters": {"calibration.max_torque": [100, 2500],
+                   "calibration.kp": {"low": 10, "high": 300, "log": True}},
+    "scenarios": [{"scenario": "launch", "name": "dry"}],
+    "held_out": [{"scenario": "launch", "set": {"road.default": "wet"}, "name": "wet"}],
+    "objective": {"time_0_50_kmh_s": {"weight": 1.0, "missing": 10.0},
+                  "clutch_slip_energy_kJ": 0.1},
+    "constraints": {"ecu_fault_codes": "none"},
+}
+
+
+def write(folder: Path, changes: dict | None = None, drop: tuple[str, ...] = ()) -> Path:
+    data = {**STUDY, **(changes or {})}
+    for key in drop:
+        data.pop(key)
+    path = folder / "study.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    return path
+
+
+def refused(tmp_path: Path, changes: dict) -> CalibrationError:
+    with pytest.raises(CalibrationError) as info:
+        load_calibration_study(write(tmp_path, changes))
+    text = str(info.value)
+    assert "\n" not in text and str(tmp_path / "study.yaml") in text
+    return info.value
+
+
+# --- the file's refusals ------------------------------------------------------------------
+
+@pytest.mark.parametrize(("parameters", "field", "words"), [
+    ({"calibration.kpp": [1, 2]}, "calibration.kpp", "not a field of the shipped"),
+    ({"vehicle.mass": [1000, 2000]}, "vehicle.mass", "calibration.<field>"),
+    ({"calibration.kp": ["a", "b"]}, "calibration.kp", "finite number"),
+    ({"calibration.kp": [5, 5]}, "calibration.kp", "empty range"),
+    ({"calibration.kp": [100, 10]}, "calibration.kp", "empty range"),
+    ({"calibration.kp": [80, 100]}, "calibration.kp", "leaves out the shipped value 60"),
+    ({"calibration.kp": {"low": 0, "high": 100, "log": True}}, "calibration.kp", "log"),
+    ({"calibration.feedforward": [0, 1]}, "calibration.feedforward", "expected a number"),
+    # the ECU's own reader: max_torque is at most 1e4 N·m (awd_ecu/control/hang_on.py)
+    ({"calibration.max_torque": [100, 20000]}, "calibration.max_torque", "20000"),
+    ({}, "parameters", "at least one"),
+])
+def test_a_bad_parameter_is_refused_naming_its_field(tmp_path, parameters, field, words):
+    exc = refused(tmp_path, {"parameters": parameters})
+    assert exc.field == field
+    assert words in str(exc)
+
+
+def test_a_held_out_case_that_is_a_training_case_is_refused(tmp_path):
+    exc = refused(tmp_path, {"held_out": [{"scenario": "launch", "name": "again"}]})
+    assert (exc.element, exc.field) == ("held_out[0]", "set")
+    assert "same run as scenarios[0]" in str(exc)
+    # the same scenario with another start surface is another run: accepted
+    load_calibration_study(write(tmp_path, {"held_out": [
+        {"scenario": "launch", "set": {"road.default": "snow"}, "name": "snow"}]}))
+
+
+@pytest.mark.parametrize(("changes", "element", "field"), [
+    ({"scenarios": [{"scenario": "launch", "set": {"calibration.kp": 10}}]},
+     "scenarios[0].set", "calibration.kp"),
+    ({"scenarios": [{"scenario": "launch", "set": {"road.default": "lava"}}]},
+     "scenarios[0]", "set"),
+    ({"scenarios": []}, None, "scenarios"),
+    ({"objective": {"time_0_50_kmh_s": 0}}, "objective", "time_0_50_kmh_s"),
+    ({"constraints": {"ecu_fault_codes": {"below": 3}}}, "constraints", "ecu_fault_codes"),
+    ({"trials": 0}, None, "trials"),
+])
+def test_a_bad_case_or_objective_is_refused(tmp_path, changes, element, field):
+    exc = refused(tmp_path, changes)
+    assert (exc.element, exc.field) == (element, field)
+
+
+def test_an_unknown_kpi_is_refused_before_any_trial(tmp_path, capsys):
+    path = write(tmp_path, {"objective": {"time_to_heaven_s": 1.0}})
+    assert main(["calibrate", str(path), "--out", str(tmp_path / "out"), "--serial"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err
+    assert "field 'time_to_heaven_s': unknown KPI: expected one of" in err
+    assert "clutch_slip_energy_kJ" in err
+    assert not (tmp_path / "out" / "optuna.journal").exists()
+
+
+# --- the arithmetic -----------------------------------------------------------------------
+
+def test_objective_and_constraints_against_hand_computation():
+    objective = Objective(
+        (Term("t", 1.0, missing=30.0), Term("e", 0.05)),
+        (Constraint("codes", "none"), Constraint("temp", "max", 120.0),
+         Constraint("speed", "min", 10.0)))
+    rows = {"a": {"status": "ok", "t": 13.0, "e": 5.0, "codes": "", "temp": 118.0,
+                  "speed": 12.0},
+            "b": {"status": "ok", "t": None, "e": 8.0, "codes": "E101,E203", "temp": 125.5,
+                  "speed": None}}
+    ev = evaluate(objective, rows, {"a": 1.0, "b": 2.0})
+    # a: 13 + 0.05·5 = 13.25; b: the missing time counts 30: 30 + 0.05·8 = 30.4
+    assert ev.per_case == pytest.approx({"a": 13.25, "b": 30.4})
+    assert ev.value == pytest.approx(13.25 + 2.0 * 30.4)
+    # 2 codes; 125.5 − 120; a missing speed violates its bound (1); no run failed
+    assert ev.violations == pytest.approx([2.0, 5.5, 1.0, 0.0])
+    assert not ev.feasible
+    met = evaluate(objective, {"a": rows["a"]}, {"a": 1.0})
+    assert met.violations == pytest.approx([0.0, -2.0, -2.0, 0.0]) and met.feasible
+
+
+def test_a_missing_kpi_without_a_stated_cost_and_a_failed_run_leave_no_value():
+    objective = Objective((Term("t", 1.0),), ())
+    ev = evaluate(objective, {"a": {"status": "ok", "t": None}}, {"a": 1.0})
+    assert ev.value is None and "t missing" in ev.reason and not ev.feasible
+    ev = evaluate(objective, {"a": {"status": "failed", "error": "boom", "t": 1.0}},
+                  {"a": 1.0})
+    assert ev.value is None and "boom" in ev.reason and ev.violations == [1.0]
+
+
+# --- the trials ---------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def constrained(tmp_path_factory):
+    """8 serial trials under a coupling torque bound that the shipped calibration (and every
+    max_torque above about 950 N·m, those that get the car to 50 km/h soonest) breaks: the
+    lowest objectives are infeasible."""
+    folder = tmp_path_factory.mktemp("constrained")
+    cal = load_calibration_study(write(folder, {"trials": 8, "constraints": {
+        "ecu_fault_codes": "none", "peak_coupling_torque_Nm": {"max": 1000}}}))
+    outcome = calibrate(cal, folder / "out")
+    return cal, outcome, write_outputs(cal, outcome, folder / "out"), folder / "out"
+
+
+def test_an_infeasible_trial_is_never_the_best(constrained):
+    cal, outcome, _, _ = constrained
+    trials = finished_trials(outcome.study)
+    assert len(trials) == 8
+    base = trials[0]
+    assert base.user_attrs["baseline"] and not base.user_attrs["feasible"]
+    assert base.params == {"calibration.max_torque": 1200.0, "calibration.kp": 60.0}
+    best = outcome.best
+    assert best is not None and best.user_attrs["feasible"]
+    assert best.user_attrs["kpis"]["dry"]["peak_coupling_torque_Nm"] <= 1000
+    # the constraint decided it: an infeasible trial has a lower objective than the best
+    infeasible = [t.value for t in trials if not t.user_attrs["feasible"]]
+    assert min(infeasible) < best.value
+    # the best is the lowest objective among the feasible trials (the sense: minimised)
+    assert best.value == min(t.value for t in trials if t.user_attrs["feasible"])
+    # the sampler was told the violations (Trial.set_constraint), not only the report
+    assert base.constraints["peak_coupling_torque_Nm ≤ 1000"] > 0.0
+
+
+def test_outputs_exist_and_the_best_calibration_reproduces_its_trial(constrained):
+    cal, outcome, v, out = constrained
+    for name in ("best_calibration.yaml", "trials.parquet", "history.png", "importance.png",
+                 "report.md"):
+        assert (out / name).is_file(), name
+    rows = pq.read_table(out / "trials.parquet").to_pylist()
+    assert [r["index"] for r in rows] == list(range(8))
+    assert sum(r["feasible"] for r in rows) == sum(
+        t.user_attrs["feasible"] for t in finished_trials(outcome.study))
+    assert rows[outcome.best.number]["objective"] == outcome.best.value
+    report = (out / "report.md").read_text()
+    assert v.line in report and "Held-out cases" in report
+    # the file as `awd run --calibration` reads it, with no overrides: the same objective
+    best = out / "best_calibration.yaml"
+    assert yaml.safe_load(best.read_text())["max_torque"] == pytest.approx(
+        outcome.best.params["calibration.max_torque"])
+    spec = {"run_id": "again", "index": 0, "scenario": "launch", "layout": "haldex",
+            "ecu": "haldex", "calibration": str(best), "duration": 3.0}
+    row = run_one(spec)
+    assert row["status"] == "ok"
+    again = evaluate(cal.objective, {"dry": row}, cal.weights)
+    assert again.value == pytest.approx(outcome.best.value, abs=1e-12)
+
+
+def test_the_verdict_compares_the_held_out_objectives(constrained):
+    cal, outcome, v, _ = constrained
+    weights = {c.name: c.weight for c in cal.held_out}
+    shipped = evaluate(cal.objective, outcome.held_out["shipped"], weights).value
+    best = evaluate(cal.objective, outcome.held_out["best"], weights).value
+    assert shipped is not None and best is not None and best != shipped
+    assert v.beats == (best < shipped and v.best.feasible)
+    assert v.line.startswith("held-out: best beats shipped by" if v.beats else
+                             "held-out: best does NOT beat shipped")
+    if v.beats:
+        assert f"{shipped - best:.4g}" in v.line
+
+
+def sequence(folder: Path, seed: int) -> list[dict[str, float]]:
+    cal = load_calibration_study(write(folder, {"seed": seed, "trials": 5}))
+    outcome = calibrate(cal, folder / "out")
+    return [t.params for t in finished_trials(outcome.study)]
+
+
+def test_a_seed_gives_the_same_trials(tmp_path):
+    for name in ("a", "b", "c"):
+        (tmp_path / name).mkdir()
+    first, second = sequence(tmp_path / "a", 3), sequence(tmp_path / "b", 3)
+    assert first == second
+    assert sequence(tmp_path / "c", 4)[1:] != first[1:]  # another seed, other trials
+
+
+def test_a_resume_keeps_the_finished_trials_and_reruns_a_cut_one(tmp_path):
+    cal = load_calibration_study(write(tmp_path, {"trials": 3}))
+    out = tmp_path / "out"
+    first = calibrate(cal, out)
+    assert first.ran == 3
+    kept = [(t.number, t.params, t.value) for t in finished_trials(first.study)]
+    # a trial cut short (asked, never told: the process was killed while it ran)
+    study = open_study(out, cal, 1)
+    cut = study.ask()
+    cut_values = {"calibration.max_torque": cut.suggest_float("calibration.max_torque", 100,
+                                                                2500),
+                  "calibration.kp": cut.suggest_float("calibration.kp", 10, 300, log=True)}
+    second = calibrate(cal, out, trials=5)
+    assert second.ran == 2
+    trials = finished_trials(second.study)
+    assert [(t.number, t.params, t.value) for t in trials[:3]] == kept
+    assert len(trials) == 5
+    assert trials[3].params == pytest.approx(cut_values)  # asked for again, same values
+    states = {t.number: t.user_attrs.get("interrupted") for t in second.study.trials}
+    assert states[cut.number] is True
+
+
+def test_a_folder_holding_something_else_is_refused(tmp_path, capsys):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "mine.txt").write_text("keep me")
+    path = write(tmp_path)
+    assert main(["calibrate", str(path), "--out", str(tmp_path / "out"), "--serial"]) == 2
+    assert "holds no calibration" in capsys.readouterr().err
+    assert (tmp_path / "out" / "mine.txt").read_text() == "keep me"
+
+
+def test_on_a_two_worker_cluster_from_the_command_line(tmp_path, capsys):
+    """The command: 4 trials, 2 in flight on 2 local workers; the verdict on stdout."""
+    path = write(tmp_path, {"trials": 4})
+    assert main(["calibrate", str(path), "--out", str(tmp_path / "out"), "--workers", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "held-out: best" in out.splitlines()[-1]
+    rows = pq.read_table(tmp_path / "out" / "trials.parquet").to_pylist()
+    assert len(rows) == 4 and all(r["status"] == "complete" for r in rows)
+    assert all(math.isfinite(r["objective"]) for r in rows)
+    # the verdict printed is the one the folder's report holds
+    cal = load_calibration_study(path)
+    assert out.splitlines()[-1] in (tmp_path / "out" / "report.md").read_text()
+    assert cal.digest in (tmp_path / "out" / "calibration.json").read_text()
+
+
+def test_verdict_without_a_feasible_trial():
+    from awd_tools.studies.calibrate import Outcome  # noqa: PLC0415
+
+    v = verdict(None, Outcome(study=None, ran=0, wall=0.0, best=None, baseline=None))
+    assert not v.beats and "no feasible trial" in v.line
