@@ -159,7 +159,7 @@ def constrained(tmp_path_factory):
 
 
 def test_an_infeasible_trial_is_never_the_best(constrained):
-    cal, outcome, _, _ = constrained
+    _, outcome, _, _ = constrained
     trials = finished_trials(outcome.study)
     assert len(trials) == 8
     base = trials[0]
