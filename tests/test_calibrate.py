@@ -246,6 +246,8 @@ def test_a_resume_keeps_the_finished_trials_and_reruns_a_cut_one(tmp_path):
     assert [(t.number, t.params, t.value) for t in trials[:3]] == kept
     assert len(trials) == 5
     assert trials[3].params == pytest.approx(cut_values)  # asked for again, same values
+    # the resumed sampler does not draw its first random trials again
+    assert len({tuple(sorted(t.params.items())) for t in trials}) == 5
     states = {t.number: t.user_attrs.get("interrupted") for t in second.study.trials}
     assert states[cut.number] is True
 

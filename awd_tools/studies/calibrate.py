@@ -14,8 +14,10 @@ among the worst), and it is never the best. Trial 0 is the shipped calibration (
 The Optuna study lives in the output folder (``optuna.journal``, Optuna's JournalStorage on a
 file): a calibration stopped at any point resumes with the same command — finished trials are
 kept, a trial cut short is marked failed (user attribute ``interrupted``) and asked for again
-with the same values. The folder is claimed for its study (``calibration.json``) as a sweep's
-is: another study's folder, or one that holds something else, is refused.
+with the same values, and the sampler is seeded from the seed and the trials held (a resumed
+calibration is reproducible for the same interruption, not identical to an uninterrupted
+one). The folder is claimed for its study (``calibration.json``) as a sweep's is: another
+study's folder, or one that holds something else, is refused.
 
 With ``serial`` (no Dask) and a fixed seed the sequence of trials is reproducible; on a
 cluster the order in which trials finish, and so what the sampler has seen when it asks, is
@@ -24,6 +26,7 @@ the machines'.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import sys
@@ -100,9 +103,11 @@ def open_study(out: Path, cal: CalibrationStudy, parallel: int) -> Any:
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     storage = JournalStorage(JournalFileBackend(str(out / JOURNAL)))
-    sampler = optuna.samplers.TPESampler(seed=cal.seed, constant_liar=parallel > 1)
-    study = optuna.create_study(study_name=STUDY_NAME, storage=storage, sampler=sampler,
-                                direction="minimize", load_if_exists=True)
+    held = len(optuna.create_study(study_name=STUDY_NAME, storage=storage,
+                                   direction="minimize", load_if_exists=True).trials)
+    sampler = optuna.samplers.TPESampler(seed=sampler_seed(cal.seed, held),
+                                         constant_liar=parallel > 1)
+    study = optuna.load_study(study_name=STUDY_NAME, storage=storage, sampler=sampler)
     if not study.trials:
         study.enqueue_trial(_typed(cal.parameters, cal.shipped), user_attrs={"baseline": True})
         return study
@@ -114,6 +119,15 @@ def open_study(out: Path, cal: CalibrationStudy, parallel: int) -> Any:
         study.enqueue_trial(frozen.params, user_attrs={
             k: v for k, v in frozen.user_attrs.items() if k == "baseline"})
     return study
+
+
+def sampler_seed(seed: int, held: int) -> int:
+    """The sampler's seed for a study that holds ``held`` trials: the study's own when new; on
+    a resume one drawn from both (a sampler seeded afresh with the study's seed would draw its
+    first random trials again)."""
+    if held == 0:
+        return seed
+    return int(hashlib.sha256(f"{seed}:{held}".encode()).hexdigest()[:8], 16)
 
 
 def _typed(parameters: tuple[Parameter, ...], values: dict[str, float]) -> dict[str, Any]:
