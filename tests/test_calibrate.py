@@ -281,3 +281,15 @@ def test_verdict_without_a_feasible_trial():
 
     v = verdict(None, Outcome(study=None, ran=0, wall=0.0, best=None, baseline=None))
     assert not v.beats and "no feasible trial" in v.line
+
+
+def test_one_trial_is_the_shipped_calibration_and_has_no_importances(tmp_path):
+    cal = load_calibration_study(write(tmp_path, {"trials": 1}))
+    outcome = calibrate(cal, tmp_path / "out")
+    v = write_outputs(cal, outcome, tmp_path / "out")
+    assert outcome.best.number == 0 and outcome.best.user_attrs["baseline"]
+    assert not v.beats and "does NOT beat shipped" in v.line  # the same calibration
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "1 complete trial(s): the importances need at least 2" in report
+    assert not (tmp_path / "out" / "importance.png").exists()
+    assert (tmp_path / "out" / "history.png").is_file()

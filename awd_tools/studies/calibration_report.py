@@ -173,7 +173,9 @@ def _best_file(cal: CalibrationStudy, best: Any, out: Path) -> Path:
 def _number(value: Any) -> str:
     if isinstance(value, float):
         return f"{value:.4g}"
-    return "—" if value is None or value == "" else str(value)
+    if value == "":  # a list KPI with no entry (ecu_fault_codes: none)
+        return "none"
+    return "—" if value is None else str(value)
 
 
 def _comparison(cal: CalibrationStudy, shipped: Mapping[str, Mapping[str, Any]],
@@ -209,8 +211,8 @@ def _markdown(cal: CalibrationStudy, outcome: Outcome, v: Verdict,
              "Parameters: " + ", ".join(
                  f"{p.path} ∈ [{p.low:g}, {p.high:g}]{' log' if p.log else ''} (shipped "
                  f"{p.shipped:g})" for p in cal.parameters), "",
-             f"Trials: {len(finished)} (seed {cal.seed}; {outcome.ran} run now in "
-             f"{outcome.wall:.1f} s), "
+             f"Trials: {len(finished)} (seed {cal.seed}; {outcome.ran} run now, with the "
+             f"held-out check, in {outcome.wall:.1f} s), "
              f"{sum(1 for t in finished if t.user_attrs.get('feasible'))} feasible.", "",
              "## Result", "", f"**{v.line}**", ""]
     if best is None or base is None:
