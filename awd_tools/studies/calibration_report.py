@@ -27,7 +27,7 @@ from typing import Any
 import pyarrow.parquet as pq
 
 from .calibrate import Outcome
-from .calibration_file import CalibrationStudy
+from .calibration_file import CalibrationStudy, Case
 from .objective import Evaluation, constraint_names, evaluate
 from .results import table
 from .run import write_calibration
@@ -178,12 +178,13 @@ def _number(value: Any) -> str:
     return "—" if value is None else str(value)
 
 
-def _comparison(cal: CalibrationStudy, shipped: Mapping[str, Mapping[str, Any]],
-                best: Mapping[str, Mapping[str, Any]], per_case: tuple[Mapping, Mapping]
-                ) -> list[str]:
-    """A markdown table: per case, each KPI and the case's objective, shipped vs best."""
+def _comparison(cal: CalibrationStudy, cases: tuple[Case, ...],
+                shipped: Mapping[str, Mapping[str, Any]], best: Mapping[str, Mapping[str, Any]],
+                per_case: tuple[Mapping, Mapping]) -> list[str]:
+    """A markdown table: per case (the study's order), each KPI and the case's objective,
+    shipped vs best."""
     lines = ["| case | KPI | shipped | best | best − shipped |", "|---|---|---|---|---|"]
-    for case in shipped:
+    for case in (c.name for c in cases):
         for kpi in (*cal.objective.kpis, "objective"):
             a = per_case[0].get(case) if kpi == "objective" else shipped[case].get(kpi)
             b = per_case[1].get(case) if kpi == "objective" else best[case].get(kpi)
@@ -224,11 +225,12 @@ def _markdown(cal: CalibrationStudy, outcome: Outcome, v: Verdict,
               + (f", best − shipped = {_change(best.value, base.value)}"
                  if base.value is not None else "") + ".", "",
               "### Training cases", ""]
-    lines += _comparison(cal, base.user_attrs["kpis"], best.user_attrs["kpis"],
+    lines += _comparison(cal, cal.cases, base.user_attrs["kpis"], best.user_attrs["kpis"],
                          (base.user_attrs["per_case"], best.user_attrs["per_case"]))
     lines += ["", "### Held-out cases", ""]
     if v.shipped is not None and v.best is not None:
-        lines += _comparison(cal, outcome.held_out["shipped"], outcome.held_out["best"],
+        lines += _comparison(cal, cal.held_out, outcome.held_out["shipped"],
+                             outcome.held_out["best"],
                              (v.shipped.per_case, v.best.per_case))
         lines += ["", f"Held-out J: shipped {_number(v.shipped.value)}, best "
                       f"{_number(v.best.value)}; best feasible there: {v.best.feasible}."]
