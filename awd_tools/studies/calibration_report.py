@@ -160,7 +160,8 @@ def _plots(cal: CalibrationStudy, study: Any, out: Path) -> dict[str, float] | s
 def _best_file(cal: CalibrationStudy, best: Any, out: Path) -> Path:
     values = {p.inner: best.params[p.path] for p in cal.parameters}
     with tempfile.TemporaryDirectory(prefix="awd-calibrate-") as folder:
-        text = Path(write_calibration(cal.calibration, values, folder)).read_text("utf-8")
+        text = Path(write_calibration(cal.calibration, values, Path(folder) / BEST)
+                    ).read_text("utf-8")
     shown = ", ".join(f"{p.inner} = {best.params[p.path]:.6g} (shipped {p.shipped:g})"
                       for p in cal.parameters)
     header = (f"# awd calibrate {cal.name} (study {cal.file}): {cal.calibration} with the "
