@@ -97,7 +97,7 @@ class GenericEngine:
         w = speed / self.speed_at_max_power
         return self.max_power * (self.p1 * w + self.p2 * w * w - self.p3 * w**3)
 
-    @property
+    @cached_property  # frozen: built once (torque() reads it every control tick)
     def curve(self) -> tuple[float, ...]:
         """The torque curve's parameters, in :func:`engine_torque`'s order after (Ω, θ)."""
         return (self.max_power, self.speed_at_max_power, self.max_speed, self.stall_speed,

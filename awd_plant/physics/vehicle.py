@@ -152,6 +152,11 @@ class BodyState:
     pitch = _slot(10, "pitch θ, rad (> 0 nose down)")
     pitch_rate = _slot(11, "pitch rate, rad/s")
 
+    def values(self) -> list[float]:
+        """All twelve as floats, in the slots' order (x … pitch_rate): one read for a caller
+        that needs most of them (the sensor frame, every tick)."""
+        return self.a.tolist()
+
 
 class WheelState:
     """One wheel's row of the tyre state array, after the last step."""
@@ -200,6 +205,18 @@ class WheelState:
     @property
     def surface(self) -> str:
         return self._car._surface_names[int(self._get(kernel.SURFACE))]
+
+
+def _max(values: list[float]) -> float:
+    """The largest value, NaN if any is NaN (as ndarray.max gives; a plain loop over a few
+    floats, without numpy's reduction set-up, as it runs every 10 ms)."""
+    top = -math.inf
+    for v in values:
+        if v != v:  # noqa: PLR0124 - NaN: it propagates
+            return v
+        if v > top:  # noqa: PLR1730 - no builtin call per value
+            top = v
+    return top
 
 
 def gearbox_ratio(layout: Layout, overall: float) -> float:
@@ -387,7 +404,7 @@ class Vehicle:
         tcu.input_inertia = (self.params.engine.inertia if tc is None
                              else self.params.turbine_inertia
                              + (self.params.engine.inertia if lockup else 0.0))
-        fastest = float(omega[self._wheel_idx].max()) * self.params.tyre.radius
+        fastest = _max(omega[self._wheel_idx].tolist()) * self.params.tyre.radius
         spinning = fastest > 1.2 * abs(self.body.vx) + 1.0
         cmd = tcu.update(self._tcu_elapsed, throttle, float(omega[self._ring_idx]), turbine,
                          torque, self.body.vx, spinning)

@@ -85,17 +85,21 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     """The sensor frame of the present state: wheels, body, every shaft and coupling, and
     the bus signals of ``sensors`` (sampled once per call: call it once per control tick;
     None: the exact values, as ideal sensors give)."""
-    net, b = car.net, car.body
+    net = car.net
+    # the body's twelve values in one read, Python floats as its properties give them
+    x, y, yaw, vx, vy, r, ax, ay, roll, roll_rate, pitch, pitch_rate = car.body.values()
+    engine_speed, engine_torque, gear, t = car.engine_speed, car.engine_torque, car.gear, \
+        car.time
     names = [*net.shaft_names]
     speeds = net.omega.tolist()
     torques = [0.0] * len(speeds)
     # the engine (crankshaft): its speed and brake torque, on its shaft when it is one
     if ENGINE in names:
-        torques[names.index(ENGINE)] = car.engine_torque
+        torques[names.index(ENGINE)] = engine_torque
     else:
         names.append(ENGINE)
-        speeds.append(car.engine_speed)
-        torques.append(car.engine_torque)
+        speeds.append(engine_speed)
+        torques.append(engine_torque)
     names += couplings
     # the couplings' and the brakes' figures in one query
     slips, transmitted = net.clutch_slips_torques([*couplings, *BRAKES])
@@ -107,27 +111,26 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     wheel_speed = net.omega[car.wheel_index].tolist()
     wheel_angle = wheel[:, kernel.ANGLE].tolist()
     abs_active = car.abs_active
-    request = car.params.engine.torque(car.engine_speed, drive[0])
-    truth = Truth(car.time, tuple(wheel_angle), tuple(wheel_speed), b.ax,
-                  b.ay, b.r, b.roll, b.pitch, drive[2], car.engine_speed, car.engine_torque,
-                  request, car.gear, any(abs_active))
+    request = car.params.engine.torque(engine_speed, drive[0])
+    truth = Truth(t, tuple(wheel_angle), tuple(wheel_speed), ax, ay, r, roll, pitch, drive[2],
+                  engine_speed, engine_torque, request, gear, any(abs_active))
     bus = sensors.sample(truth) if sensors is not None else ideal_sample(truth)
     return Frame(
-        stamp=car.time, wheel_angle=wheel_angle,
+        stamp=t, wheel_angle=wheel_angle,
         wheel_speed=wheel_speed,
         hub_torque=car.hub_torques(),
         slip_ratio=wheel[:, kernel.KAPPA].tolist(),
         slip_angle=np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist(),
-        x=b.x, y=b.y, yaw=b.yaw, vx=b.vx, vy=b.vy, yaw_rate=b.r, ax=b.ax, ay=b.ay,
+        x=x, y=y, yaw=yaw, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay,
         driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
         throttle=drive[0], brake=drive[1], steering=drive[2],
-        gear=car.gear, tcs_reduction=car.tcs_reduction,
+        gear=gear, tcs_reduction=car.tcs_reduction,
         brake_pressure=car.brake_pressures, brake_torque=brake_torque.tolist(),
         abs_active=abs_active, edl_active=car.edl_active,
-        roll=b.roll, pitch=b.pitch, roll_rate=b.roll_rate, pitch_rate=b.pitch_rate,
+        roll=roll, pitch=pitch, roll_rate=roll_rate, pitch_rate=pitch_rate,
         road_mu=car.road_mu, bus=bus,
         **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
-           if _on_grid(car.time, TEMPERATURE_PERIOD) else {}))
+           if _on_grid(t, TEMPERATURE_PERIOD) else {}))
 
 
 def _on_grid(t: float, period: float) -> bool:

@@ -109,9 +109,17 @@ def record_frame(s: RunSeries, f: Frame) -> None:
     # the frame's driveline torques are 0 for the shafts, the engine's brake torque and the
     # transmitted torque of each coupling: the largest magnitude but the engine's is the most
     # loaded coupling's
-    s.coupling_torque.append(max((abs(t) for n, t in zip(f.driveline_names, f.driveline_torque,
-                                                         strict=True) if n != ENGINE),
-                                 default=0.0))
+    names, torques = f.driveline_names, f.driveline_torque
+    if len(names) != len(torques):
+        raise ValueError(f"frame at {f.stamp!r} s: driveline_torque has {len(torques)} values "
+                         f"for {len(names)} driveline_names")
+    engines = names.count(ENGINE)
+    if engines == 1:  # the frame's case: slice it out (no per-entry Python loop)
+        i = names.index(ENGINE)
+        torques = torques[:i] + torques[i + 1:]
+    elif engines:
+        torques = [t for n, t in zip(names, torques, strict=True) if n != ENGINE]
+    s.coupling_torque.append(max(map(abs, torques), default=0.0))
     # NaN and ±inf survive a sum, so one test covers every value
     s.finite = s.finite and math.isfinite(f.vx + f.vy + f.yaw_rate + sum(f.wheel_speed)
                                           + sum(f.slip_ratio))
