@@ -112,8 +112,9 @@ def run_direct(scenario: Scenario, *, layout: str | None = None,
         for k in range(ticks):
             inputs = driver(car.time, car.body, control_period)
             car.advance(dt, inputs, substeps)
+            # a lean frame when nothing records it (what the series and the ECU read only)
             frame = sensor_frame(car, couplings, (inputs.throttle, inputs.brake, inputs.steer),
-                                 suite)
+                                 suite, full=recorder is not None)
             record_frame(series, frame)
             # the ECU answers frame k; its commands apply from tick k + 1
             answer = core.answer_direct(frame)

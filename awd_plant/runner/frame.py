@@ -32,14 +32,19 @@ TEMPERATURE_PERIOD = 0.1  # s
 
 @dataclass
 class Frame:
-    """One sensor frame of the plant, in SI units (what the ROS node will publish)."""
+    """One sensor frame of the plant, in SI units (what the ROS node will publish).
+
+    A lean frame (:func:`sensor_frame` with ``full=False``: a direct run that records
+    nothing) leaves None the fields only a message or a recording carries — hub_torque,
+    slip_angle, driveline_speed, brake_pressure, brake_torque, edl_active, road_mu — and has
+    no clutch temperatures: what the run's series and the ECU read is the same in both."""
 
     stamp: float
     wheel_angle: list[float]
     wheel_speed: list[float]
-    hub_torque: list[float]
+    hub_torque: list[float] | None
     slip_ratio: list[float]
-    slip_angle: list[float]
+    slip_angle: list[float] | None
     x: float
     y: float
     yaw: float
@@ -49,7 +54,7 @@ class Frame:
     ax: float
     ay: float
     driveline_names: list[str]
-    driveline_speed: list[float]
+    driveline_speed: list[float] | None
     driveline_torque: list[float]
     throttle: float
     brake: float
@@ -60,10 +65,10 @@ class Frame:
     tcs_reduction: float = 0.0
     # the brake system (brakes.py): line pressure Pa, transmitted torque N·m, ABS and EDL
     # active, per wheel (fl, fr, rl, rr)
-    brake_pressure: list[float] = field(default_factory=lambda: [0.0] * 4)
-    brake_torque: list[float] = field(default_factory=lambda: [0.0] * 4)
+    brake_pressure: list[float] | None = field(default_factory=lambda: [0.0] * 4)
+    brake_torque: list[float] | None = field(default_factory=lambda: [0.0] * 4)
     abs_active: list[bool] = field(default_factory=lambda: [False] * 4)
-    edl_active: list[bool] = field(default_factory=lambda: [False] * 4)
+    edl_active: list[bool] | None = field(default_factory=lambda: [False] * 4)
     # the layout's clutch packs and their temperatures (°C, plant state: clutch_thermal.py),
     # in the frames on the TEMPERATURE_PERIOD grid (empty in the others)
     clutch_names: list[str] = field(default_factory=list)
@@ -75,38 +80,42 @@ class Frame:
     roll_rate: float = 0.0
     pitch_rate: float = 0.0
     # the peak friction coefficient of the surface under each wheel (the road's truth)
-    road_mu: list[float] = field(default_factory=lambda: [1.0] * 4)
+    road_mu: list[float] | None = field(default_factory=lambda: [1.0] * 4)
     # what the production sensors put on the bus at this tick (the ECU's only vehicle input)
     bus: BusSample = field(default_factory=BusSample)
 
 
 def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, float],
-                 sensors: SensorSuite | None = None) -> Frame:
+                 sensors: SensorSuite | None = None, full: bool = True) -> Frame:
     """The sensor frame of the present state: wheels, body, every shaft and coupling, and
     the bus signals of ``sensors`` (sampled once per call: call it once per control tick;
-    None: the exact values, as ideal sensors give)."""
+    None: the exact values, as ideal sensors give). ``full=False``: a lean frame (see
+    :class:`Frame`), for a run whose frames go to no message or recording."""
     net = car.net
     # the body's twelve values in one read, Python floats as its properties give them
     x, y, yaw, vx, vy, r, ax, ay, roll, roll_rate, pitch, pitch_rate = car.body.values()
     engine_speed, engine_torque, gear, t = car.engine_speed, car.engine_torque, car.gear, \
         car.time
     names = [*net.shaft_names]
-    speeds = net.omega.tolist()
-    torques = [0.0] * len(speeds)
+    torques = [0.0] * len(names)
+    speeds = net.omega.tolist() if full else None
     # the engine (crankshaft): its speed and brake torque, on its shaft when it is one
     if ENGINE in names:
         torques[names.index(ENGINE)] = engine_torque
     else:
         names.append(ENGINE)
-        speeds.append(engine_speed)
         torques.append(engine_torque)
+        if speeds is not None:
+            speeds.append(engine_speed)
     names += couplings
-    # the couplings' and the brakes' figures in one query
-    slips, transmitted = net.clutch_slips_torques([*couplings, *BRAKES])
     n = len(couplings)
-    speeds += slips[:n].tolist()
+    if speeds is not None:
+        # the couplings' and the brakes' figures in one query
+        slips, transmitted = net.clutch_slips_torques([*couplings, *BRAKES])
+        speeds += slips[:n].tolist()
+    else:
+        transmitted = net.clutch_torques(couplings)
     torques += transmitted[:n].tolist()
-    brake_torque = transmitted[n:]
     wheel = car.wheel_array
     wheel_speed = net.omega[car.wheel_index].tolist()
     wheel_angle = wheel[:, kernel.ANGLE].tolist()
@@ -115,22 +124,27 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     truth = Truth(t, tuple(wheel_angle), tuple(wheel_speed), ax, ay, r, roll, pitch, drive[2],
                   engine_speed, engine_torque, request, gear, any(abs_active))
     bus = sensors.sample(truth) if sensors is not None else ideal_sample(truth)
-    return Frame(
-        stamp=t, wheel_angle=wheel_angle,
-        wheel_speed=wheel_speed,
-        hub_torque=car.hub_torques(),
-        slip_ratio=wheel[:, kernel.KAPPA].tolist(),
-        slip_angle=np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist(),
+    frame = Frame(
+        stamp=t, wheel_angle=wheel_angle, wheel_speed=wheel_speed, hub_torque=None,
+        slip_ratio=wheel[:, kernel.KAPPA].tolist(), slip_angle=None,
         x=x, y=y, yaw=yaw, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay,
         driveline_names=names, driveline_speed=speeds, driveline_torque=torques,
         throttle=drive[0], brake=drive[1], steering=drive[2],
-        gear=gear, tcs_reduction=car.tcs_reduction,
-        brake_pressure=car.brake_pressures, brake_torque=brake_torque.tolist(),
-        abs_active=abs_active, edl_active=car.edl_active,
-        roll=roll, pitch=pitch, roll_rate=roll_rate, pitch_rate=pitch_rate,
-        road_mu=car.road_mu, bus=bus,
-        **(dict(clutch_names=list(car.pack_names), clutch_temperature=car.pack_temperatures)
-           if _on_grid(t, TEMPERATURE_PERIOD) else {}))
+        gear=gear, tcs_reduction=car.tcs_reduction, brake_pressure=None, brake_torque=None,
+        abs_active=abs_active, edl_active=None,
+        roll=roll, pitch=pitch, roll_rate=roll_rate, pitch_rate=pitch_rate, road_mu=None,
+        bus=bus)
+    if full:
+        frame.hub_torque = car.hub_torques()
+        frame.slip_angle = np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist()
+        frame.brake_pressure = car.brake_pressures
+        frame.brake_torque = transmitted[n:].tolist()
+        frame.edl_active = car.edl_active
+        frame.road_mu = car.road_mu
+        if _on_grid(t, TEMPERATURE_PERIOD):
+            frame.clutch_names = list(car.pack_names)
+            frame.clutch_temperature = car.pack_temperatures
+    return frame
 
 
 def _on_grid(t: float, period: float) -> bool:

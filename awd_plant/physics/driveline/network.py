@@ -658,15 +658,26 @@ class Network:
     def clutch_slips_torques(self, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
         """The named clutches' slips ω_a − ω_b (rad/s, now) and the torques they transmitted
         a → b in the last step (N·m): :meth:`clutch`'s figures for many at once."""
+        index = self._clutch_rows(names)
+        slips = self._cl[index] @ self.omega
+        if self._last.lam is None:
+            return slips, np.zeros(len(index))
+        return slips, self._transmitted()[index]
+
+    def clutch_torques(self, names: list[str]) -> np.ndarray:
+        """The torques of :meth:`clutch_slips_torques` alone (the same figures)."""
+        index = self._clutch_rows(names)
+        if self._last.lam is None:
+            return np.zeros(len(index))
+        return self._transmitted()[index]
+
+    def _clutch_rows(self, names: list[str]) -> np.ndarray:
         key = tuple(names)
         index = self._clutch_queries.get(key)
         if index is None:  # a frame asks the same names every tick: their rows once
             index = self._clutch_queries[key] = np.array(
                 [self._clutch_index[name] for name in names], dtype=np.int64)
-        slips = self._cl[index] @ self.omega
-        if self._last.lam is None:
-            return slips, np.zeros(len(index))
-        return slips, self._transmitted()[index]
+        return index
 
     def clutch(self, name: str) -> ClutchStatus:
         i = self._clutch_index[name]
