@@ -39,8 +39,16 @@ T = TypeVar("T")
 
 def _segment(axis: tuple[float, ...], x: float) -> tuple[int, float]:
     """(i, t): x clamped to the axis lies t ∈ [0, 1] of the way from axis[i] to axis[i + 1]."""
-    x = min(max(x, axis[0]), axis[-1])
-    i = min(bisect_right(axis, x) - 1, len(axis) - 2)
+    # min(max(x, lo), hi) as two tests (no builtin calls: every map, every frame); NaN and
+    # a signed zero pass both as they pass min and max
+    if x < axis[0]:  # noqa: PLR1730 - see above
+        x = axis[0]
+    if x > axis[-1]:  # noqa: PLR1730
+        x = axis[-1]
+    i = bisect_right(axis, x) - 1
+    last = len(axis) - 2
+    if i > last:  # noqa: PLR1730
+        i = last
     return i, (x - axis[i]) / (axis[i + 1] - axis[i])
 
 

@@ -58,6 +58,7 @@ from .strategy import ActuatorRange, FixedStrategy, Strategy
 # it drops those of the last 64 frames it answered, 0.64 s at 10 ms)
 RESTART_JUMP = 1.0
 CALIBRATION, FIXED = "calibration.", "fixed_values."
+ALL_TOPICS = frozenset(CODES)  # a frame of the direct transport: every topic fresh
 
 
 @dataclass(frozen=True)
@@ -286,7 +287,7 @@ class EcuCore:
         # the strategy's own guards (estimator, thermal model), found in this step
         checks.update(getattr(self.strategy, "faults", {}))
         checks.update(found or {})
-        factor = self.monitor.update(t, set(CODES) if fresh is None else fresh, checks)
+        factor = self.monitor.update(t, ALL_TOPICS if fresh is None else fresh, checks)
         return self._scaled(factor)
 
     def _scaled(self, factor: float) -> dict[str, float]:

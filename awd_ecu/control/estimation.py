@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 from .frame import WHEELS, SensorFrame
 from .plausibility import SCALAR_RANGES, PlausibilityLimits
@@ -99,7 +100,7 @@ class VehicleModel:
     # Magic Formula B·C·D at μ = 1 gives about 15): a driving wheel slips κ ≈ (a_x/g)/S
     slip_stiffness: float = 13.0
 
-    @property
+    @cached_property  # frozen: the sum once (the estimator reads it every frame)
     def wheelbase(self) -> float:
         return self.cg_to_front + self.cg_to_rear
 
@@ -240,6 +241,6 @@ class Estimator:
         load_front = min(max(load_front, 0.0), car.mass * G)
         return Estimate(
             speed=speed, lateral_speed=lateral,
-            slip=tuple((g - speed) / den for g in ground),  # type: ignore[arg-type]
+            slip=tuple([(g - speed) / den for g in ground]),  # type: ignore[arg-type]
             axle_difference=front * cos_d - rear, mu=mu, load_front=load_front,
             load_rear=car.mass * G - load_front, ax=ax, ay=ay)

@@ -179,18 +179,23 @@ class InputConditioner:
     def _wheel_speeds(self, f: SensorFrame) -> tuple[tuple[float, ...], dict[int, str]]:
         lim = self.limits
         bad: dict[int, str] = {}
-        others = _others(f.wheel_speed) if f.brake < 0.05 else None
-        for i, w in enumerate(f.wheel_speed):
-            h = f.stamp - self._wheel_stamps[i]  # NaN before the first plausible reading
-            if not math.isfinite(w) or abs(w) > lim.wheel_speed_max:
+        speeds, stamp = f.wheel_speed, f.stamp
+        refs, stamps = self._wheels, self._wheel_stamps
+        top, accel, radius = lim.wheel_speed_max, lim.wheel_accel_max, lim.wheel_radius
+        others = _others(speeds) if f.brake < 0.05 else None
+        for i, w in enumerate(speeds):
+            h = stamp - stamps[i]  # NaN before the first plausible reading
+            if not math.isfinite(w) or abs(w) > top:
                 bad[i] = f"{w!r} rad/s"
-            elif h > 0.0 and abs(w - self._wheels[i]) > lim.wheel_accel_max * h:
-                bad[i] = f"jump of {w - self._wheels[i]:+.1f} rad/s in {h * 1e3:.0f} ms"
-            elif others is not None and (ground := others[i] * lim.wheel_radius
+            elif h > 0.0 and abs(w - refs[i]) > accel * h:
+                bad[i] = f"jump of {w - refs[i]:+.1f} rad/s in {h * 1e3:.0f} ms"
+            elif others is not None and (ground := others[i] * radius
                                          ) > lim.dropout_speed and (
-                    w * lim.wheel_radius < lim.dropout_ratio * ground):
-                bad[i] = f"{w * lim.wheel_radius:.1f} m/s with the others at {ground:.1f} m/s"
-        wheels = list(f.wheel_speed)
+                    w * radius < lim.dropout_ratio * ground):
+                bad[i] = f"{w * radius:.1f} m/s with the others at {ground:.1f} m/s"
+        if not bad:  # the common case: the readings as they are
+            return speeds, bad
+        wheels = list(speeds)
         if len(bad) == 1:
             (i, _), = bad.items()
             wheels[i] = f.wheel_speed[PARTNER[i]]

@@ -24,6 +24,7 @@ no late frame but a restarted plant: the core starts again from scratch (core.py
 from __future__ import annotations
 
 import math
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
 from .plausibility import ERROR, WARN, Faults
@@ -64,7 +65,8 @@ class SafetyMonitor:
         last = self._last_stamp
         return last is None or last < stamp <= last + self.max_step
 
-    def update(self, stamp: float, fresh: set[str], checks: Faults | None = None) -> float:
+    def update(self, stamp: float, fresh: AbstractSet[str],
+               checks: Faults | None = None) -> float:
         """Record which topics arrived for the frame at ``stamp`` (in order: see
         :meth:`accepts`) and the conditioner's and strategy's faults for it; return the
         command factor [0, 1]."""

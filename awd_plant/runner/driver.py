@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from awd_plant.physics.vehicle import BodyState, DriverInput
 
@@ -24,8 +24,10 @@ from .config import PathSpec, Scenario, Table
 MAX_STEER = 0.6
 
 
-def sample(table: Table, t: float) -> float:
-    times = [p[0] for p in table]
+def sample(table: Table, t: float, times: list[float] | None = None) -> float:
+    """The table's value at ``t``; ``times``: its first column, when the caller keeps it."""
+    if times is None:
+        times = [p[0] for p in table]
     if t <= times[0]:
         return table[0][1]
     if t >= times[-1]:
@@ -55,15 +57,24 @@ class Driver:
     kp: float = 0.5
     ki: float = 0.2
     _integral: float = 0.0
+    # each profile's times, read once (the driver samples its profiles every tick)
+    _times: dict[str, list[float]] = field(default_factory=dict)
+
+    def _sample(self, name: str, t: float) -> float:
+        table = getattr(self.scenario, name)
+        times = self._times.get(name)
+        if times is None:
+            times = self._times[name] = [p[0] for p in table]
+        return sample(table, t, times)
 
     def __call__(self, t: float, body: BodyState, dt: float) -> DriverInput:
         sc = self.scenario
         if sc.speed_target is not None:
-            throttle, brake = self._speed(sample(sc.speed_target, t), body.vx, dt)
+            throttle, brake = self._speed(self._sample("speed_target", t), body.vx, dt)
         else:
-            throttle, brake = sample(sc.throttle, t), sample(sc.brake, t)
+            throttle, brake = self._sample("throttle", t), self._sample("brake", t)
         steer = (self._pursuit(sc.path, body) if sc.path.kind != "none"
-                 else sample(sc.steer, t))
+                 else self._sample("steer", t))
         return DriverInput(throttle=throttle, brake=brake, steer=steer)
 
     def _speed(self, target: float, speed: float, dt: float) -> tuple[float, float]:
