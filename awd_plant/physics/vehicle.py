@@ -381,21 +381,24 @@ class Vehicle:
         self._apply_shift(self.tcu.pressures, self.tcu.lockup)
 
     def _apply_shift(self, pressures: dict[str, float], lockup: float) -> None:
-        for e, p in pressures.items():
-            self.net.set_pack_pressure(self._shift_idx[e], p)
+        index = self._shift_idx
+        packs, values = [index[e] for e in pressures], list(pressures.values())
         if self._lockup_idx >= 0:
-            self.net.set_pack_pressure(self._lockup_idx, lockup)
+            packs.append(self._lockup_idx)
+            values.append(lockup)
+        self.net.set_pack_pressures(packs, values)
 
     def _update_gearbox(self, throttle: float) -> None:
         """The TCU's update (every step during a shift, every 10 ms otherwise)."""
         if self._pending_selector is not None and abs(self.body.vx) <= SELECT_SPEED:
             self.select(self._pending_selector)
-        tcu, omega = self.tcu, self.net.omega
+        # the speeds as floats in one read (float(omega[i]) gives the same numbers)
+        tcu, omega = self.tcu, self.net.omega.tolist()
         engine, pump = self._pt_state[1], omega[self._engine_idx]
-        turbine = float(omega[self._input_idx])
+        turbine = omega[self._input_idx]
         tc = self.params.torque_converter
         if tc is not None and self.tcu.lockup <= 0.0:
-            torque = tc.torques(float(pump), turbine)[1]
+            torque = tc.torques(pump, turbine)[1]
         else:
             torque = float(engine)
         # what the on-coming element synchronises: the turbine, and the engine once the
@@ -404,10 +407,11 @@ class Vehicle:
         tcu.input_inertia = (self.params.engine.inertia if tc is None
                              else self.params.turbine_inertia
                              + (self.params.engine.inertia if lockup else 0.0))
-        fastest = _max(omega[self._wheel_idx].tolist()) * self.params.tyre.radius
-        spinning = fastest > 1.2 * abs(self.body.vx) + 1.0
-        cmd = tcu.update(self._tcu_elapsed, throttle, float(omega[self._ring_idx]), turbine,
-                         torque, self.body.vx, spinning)
+        fastest = _max([omega[i] for i in self._wheel_list]) * self.params.tyre.radius
+        vx = self.body.vx
+        spinning = fastest > 1.2 * abs(vx) + 1.0
+        cmd = tcu.update(self._tcu_elapsed, throttle, omega[self._ring_idx], turbine,
+                         torque, vx, spinning)
         self._tcu_elapsed = 0.0
         self._apply_shift(cmd.pressures, cmd.lockup)
         self._torque_factor = cmd.torque_factor
@@ -443,6 +447,7 @@ class Vehicle:
         self._load = np.zeros(4)
         self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
                                     for w in WHEELS])
+        self._wheel_list = self._wheel_idx.tolist()  # the same, for indexing Python lists
         self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
 
     def _pack_kernel_args(self) -> None:
@@ -702,10 +707,10 @@ class Vehicle:
     def _update_packs(self) -> None:
         """The packs take in their heat since the last update; μ follows (from the next
         step)."""
-        total = self.net.clutch_heat
-        heat = [float(total[i]) - seen for i, seen in zip(self._pack_idx, self._heat_seen,
-                                                          strict=True)]
-        self._heat_seen = [float(total[i]) for i in self._pack_idx]
+        total = self.net.clutch_heat.tolist()  # one read, the floats float(total[i]) gives
+        now = [total[i] for i in self._pack_idx]
+        heat = [q - seen for q, seen in zip(now, self._heat_seen, strict=True)]
+        self._heat_seen = now
         factors = self.packs.update(heat, self._thermal_elapsed)
         for k, (i, f) in enumerate(zip(self._pack_idx, factors, strict=True)):
             if f != self._factors[k]:

@@ -492,6 +492,16 @@ class Network:
             self._cl_par[clutch, 1] = pressure
             self._istate[0] = 1
 
+    def set_pack_pressures(self, clutches: list[int], pressures: list[float]) -> None:
+        """:meth:`set_pack_pressure` of several clutches in one call."""
+        par, changed = self._cl_par, False
+        for clutch, pressure in zip(clutches, pressures, strict=True):
+            if par[clutch, 1] != pressure:
+                par[clutch, 1] = pressure
+                changed = True
+        if changed:
+            self._istate[0] = 1
+
     @property
     def clutch_names(self) -> list[str]:
         return [c.name for c in self._clutches]
