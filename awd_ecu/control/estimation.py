@@ -58,6 +58,8 @@ G = 9.81
 ESTIMATE_FAULT = "E112"
 ESTIMATOR_INPUTS = ("yaw_rate", "ax", "ay", "steering", "brake", "throttle")
 WHEEL_SPEED_MAX = PlausibilityLimits().wheel_speed_max  # rad/s, the plausibility checks'
+# (name, lo, hi) of each estimator input, looked up once
+_INPUT_RANGES = tuple((name, *SCALAR_RANGES[name]) for name in ESTIMATOR_INPUTS)
 
 
 def _implausible(f: SensorFrame) -> str:
@@ -67,8 +69,8 @@ def _implausible(f: SensorFrame) -> str:
     for name, w in zip(WHEELS, f.wheel_speed, strict=True):
         if not (math.isfinite(w) and abs(w) <= top):
             return f"{name} = {w!r}"
-    for name in ESTIMATOR_INPUTS:
-        value, (lo, hi) = getattr(f, name), SCALAR_RANGES[name]
+    for name, lo, hi in _INPUT_RANGES:
+        value = getattr(f, name)
         if not (math.isfinite(value) and lo <= value <= hi):
             return f"{name} = {value!r}"
     return ""

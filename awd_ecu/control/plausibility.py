@@ -75,8 +75,9 @@ def _in_range(value: float, lo: float, hi: float) -> bool:
 def _all_in_range(frame: SensorFrame) -> bool:
     """Every scalar input finite and within its range (plain loops: this runs
     for every frame)."""
-    for name, (lo, hi) in SCALAR_RANGES.items():  # noqa: SIM110 - a loop: no generator per frame
-        if not _in_range(getattr(frame, name), lo, hi):
+    for name, (lo, hi) in SCALAR_RANGES.items():  # a loop: no generator per frame
+        value = getattr(frame, name)
+        if not (math.isfinite(value) and lo <= value <= hi):  # _in_range, inline
             return False
     return True
 

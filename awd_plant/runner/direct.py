@@ -60,8 +60,9 @@ def apply_commands(car: Vehicle, commands: dict[str, float]) -> int:
     """Apply ECU commands; a non-finite or out-of-range value is refused (the last valid
     command stays). Returns how many were refused."""
     refused = 0
+    actuators = car.actuators  # a merged dict: built once per call, not per command
     for name, value in commands.items():
-        act = car.actuators.get(name)
+        act = actuators.get(name)
         if act is None or not math.isfinite(value) or not act.minimum <= value <= act.maximum:
             refused += 1
             continue
