@@ -495,9 +495,10 @@ class Network:
     def set_pack_pressures(self, clutches: list[int], pressures: list[float]) -> None:
         """:meth:`set_pack_pressure` of several clutches in one call."""
         par, changed = self._cl_par, False
+        now = par[:, 1].tolist()  # one read: comparing floats, not array elements
         for clutch, pressure in zip(clutches, pressures, strict=True):
-            if par[clutch, 1] != pressure:
-                par[clutch, 1] = pressure
+            if now[clutch] != pressure:
+                par[clutch, 1] = now[clutch] = pressure
                 changed = True
         if changed:
             self._istate[0] = 1
