@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 from .frame import WHEELS, SensorFrame
 from .plausibility import SCALAR_RANGES, PlausibilityLimits
@@ -57,6 +58,8 @@ G = 9.81
 ESTIMATE_FAULT = "E112"
 ESTIMATOR_INPUTS = ("yaw_rate", "ax", "ay", "steering", "brake", "throttle")
 WHEEL_SPEED_MAX = PlausibilityLimits().wheel_speed_max  # rad/s, the plausibility checks'
+# (name, lo, hi) of each estimator input, looked up once
+_INPUT_RANGES = tuple((name, *SCALAR_RANGES[name]) for name in ESTIMATOR_INPUTS)
 
 
 def _implausible(f: SensorFrame) -> str:
@@ -66,8 +69,8 @@ def _implausible(f: SensorFrame) -> str:
     for name, w in zip(WHEELS, f.wheel_speed, strict=True):
         if not (math.isfinite(w) and abs(w) <= top):
             return f"{name} = {w!r}"
-    for name in ESTIMATOR_INPUTS:
-        value, (lo, hi) = getattr(f, name), SCALAR_RANGES[name]
+    for name, lo, hi in _INPUT_RANGES:
+        value = getattr(f, name)
         if not (math.isfinite(value) and lo <= value <= hi):
             return f"{name} = {value!r}"
     return ""
@@ -99,7 +102,7 @@ class VehicleModel:
     # Magic Formula B·C·D at μ = 1 gives about 15): a driving wheel slips κ ≈ (a_x/g)/S
     slip_stiffness: float = 13.0
 
-    @property
+    @cached_property  # frozen: the sum once (the estimator reads it every frame)
     def wheelbase(self) -> float:
         return self.cg_to_front + self.cg_to_rear
 
@@ -240,6 +243,6 @@ class Estimator:
         load_front = min(max(load_front, 0.0), car.mass * G)
         return Estimate(
             speed=speed, lateral_speed=lateral,
-            slip=tuple((g - speed) / den for g in ground),  # type: ignore[arg-type]
+            slip=tuple([(g - speed) / den for g in ground]),  # type: ignore[arg-type]
             axle_difference=front * cos_d - rear, mu=mu, load_front=load_front,
             load_rear=car.mass * G - load_front, ax=ax, ay=ay)

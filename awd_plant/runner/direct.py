@@ -60,8 +60,9 @@ def apply_commands(car: Vehicle, commands: dict[str, float]) -> int:
     """Apply ECU commands; a non-finite or out-of-range value is refused (the last valid
     command stays). Returns how many were refused."""
     refused = 0
+    actuators = car.actuators  # a merged dict: built once per call, not per command
     for name, value in commands.items():
-        act = car.actuators.get(name)
+        act = actuators.get(name)
         if act is None or not math.isfinite(value) or not act.minimum <= value <= act.maximum:
             refused += 1
             continue
@@ -113,8 +114,9 @@ def run_direct(scenario: Scenario, *, layout: str | None = None,
         for k in range(ticks):
             inputs = driver(car.time, car.body, control_period)
             car.advance(dt, inputs, substeps)
+            # a lean frame when nothing records it (what the series and the ECU read only)
             frame = sensor_frame(car, couplings, (inputs.throttle, inputs.brake, inputs.steer),
-                                 suite)
+                                 suite, full=recorder is not None)
             record_frame(series, frame)
             # the ECU answers frame k; its commands apply from tick k + 1
             answer = core.answer_direct(frame)
