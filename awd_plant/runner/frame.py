@@ -36,8 +36,9 @@ class Frame:
 
     A lean frame (:func:`sensor_frame` with ``full=False``: a direct run that records
     nothing) leaves None the fields only a message or a recording carries — hub_torque,
-    slip_angle, driveline_speed, brake_pressure, brake_torque, edl_active, road_mu — and has
-    no clutch temperatures: what the run's series and the ECU read is the same in both."""
+    slip_angle, brake_pressure, brake_torque, edl_active, road_mu: what the run's series (the
+    couplings' slips and the packs' temperatures included) and the ECU read is the same in
+    both."""
 
     stamp: float
     wheel_angle: list[float]
@@ -54,7 +55,7 @@ class Frame:
     ax: float
     ay: float
     driveline_names: list[str]
-    driveline_speed: list[float] | None
+    driveline_speed: list[float]
     driveline_torque: list[float]
     throttle: float
     brake: float
@@ -98,23 +99,19 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         car.time
     names = [*net.shaft_names]
     torques = [0.0] * len(names)
-    speeds = net.omega.tolist() if full else None
+    speeds = net.omega.tolist()
     # the engine (crankshaft): its speed and brake torque, on its shaft when it is one
     if ENGINE in names:
         torques[names.index(ENGINE)] = engine_torque
     else:
         names.append(ENGINE)
         torques.append(engine_torque)
-        if speeds is not None:
-            speeds.append(engine_speed)
+        speeds.append(engine_speed)
     names += couplings
     n = len(couplings)
-    if speeds is not None:
-        # the couplings' and the brakes' figures in one query
-        slips, transmitted = net.clutch_slips_torques([*couplings, *BRAKES])
-        speeds += slips[:n].tolist()
-    else:
-        transmitted = net.clutch_torques(couplings)
+    # the couplings' (and for a full frame the brakes') figures in one query
+    slips, transmitted = net.clutch_slips_torques([*couplings, *BRAKES] if full else couplings)
+    speeds += slips[:n].tolist()
     torques += transmitted[:n].tolist()
     wheel = car.wheel_array
     wheel_speed = net.omega[car.wheel_index].tolist()
@@ -141,9 +138,9 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         frame.brake_torque = transmitted[n:].tolist()
         frame.edl_active = car.edl_active
         frame.road_mu = car.road_mu
-        if _on_grid(t, TEMPERATURE_PERIOD):
-            frame.clutch_names = list(car.pack_names)
-            frame.clutch_temperature = car.pack_temperatures
+    if _on_grid(t, TEMPERATURE_PERIOD):  # the series' peak pack temperature reads them
+        frame.clutch_names = list(car.pack_names)
+        frame.clutch_temperature = car.pack_temperatures
     return frame
 
 

@@ -675,13 +675,6 @@ class Network:
             return slips, np.zeros(len(index))
         return slips, self._transmitted()[index]
 
-    def clutch_torques(self, names: list[str]) -> np.ndarray:
-        """The torques of :meth:`clutch_slips_torques` alone (the same figures)."""
-        index = self._clutch_rows(names)
-        if self._last.lam is None:
-            return np.zeros(len(index))
-        return self._transmitted()[index]
-
     def _clutch_rows(self, names: list[str]) -> np.ndarray:
         key = tuple(names)
         index = self._clutch_queries.get(key)
