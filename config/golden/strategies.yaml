@@ -142,6 +142,8 @@ cases:
     layout: haldex
     ecu: haldex
     kpis:
+      clutch_slip_energy_kJ: {value: 5.053, tolerance: 0.001}
+      peak_pack_temperature_C: {value: 41.25, tolerance: 0.01}
       peak_front_slip: {value: 2.9616, tolerance: 0.0001}
       peak_rear_slip: {value: 2.918, tolerance: 0.0001}
       mean_accel_mps2: {value: 2.0933, tolerance: 0.0001}
@@ -156,6 +158,8 @@ cases:
     layout: haldex
     ecu: haldex
     kpis:
+      clutch_slip_energy_kJ: {value: 6.621, tolerance: 0.001}
+      peak_pack_temperature_C: {value: 41.6, tolerance: 0.01}
       time_0_50_kmh_s: {value: 2.15, tolerance: 0.01}
       time_0_100_kmh_s: {value: 5.17, tolerance: 0.01}
       mean_accel_mps2: {value: 3.9129, tolerance: 0.0001}
@@ -169,6 +173,8 @@ cases:
     layout: active_torque_bias
     ecu: active_torque_bias
     kpis:
+      clutch_slip_energy_kJ: {value: 0.0, tolerance: 0.001}
+      peak_pack_temperature_C: {value: 40.0, tolerance: 0.01}
       peak_front_slip: {value: 5.2659, tolerance: 0.0001}
       peak_rear_slip: {value: 5.2644, tolerance: 0.0001}
       mean_accel_mps2: {value: 0.7573, tolerance: 0.0001}
@@ -183,6 +189,8 @@ cases:
     layout: haldex
     ecu: haldex
     kpis:
+      clutch_slip_energy_kJ: {value: 1.251, tolerance: 0.001}
+      peak_pack_temperature_C: {value: 40.3, tolerance: 0.01}
       peak_coupling_torque_Nm: {value: 66.698, tolerance: 0.001}
       turn_scrub: {value: 0.00933, tolerance: 1.0e-05}
       peak_front_slip: {value: 4.4933, tolerance: 0.0001}
@@ -197,6 +205,8 @@ cases:
     ecu: fixed
     commands: {haldex: "3 MPa"}
     kpis:
+      clutch_slip_energy_kJ: {value: 0.326, tolerance: 0.001}
+      peak_pack_temperature_C: {value: 40.03, tolerance: 0.01}
       peak_coupling_torque_Nm: {value: 1209.216, tolerance: 0.001}
       turn_scrub: {value: 0.07886, tolerance: 1.0e-05}
       peak_front_slip: {value: 1.1448, tolerance: 0.0001}
