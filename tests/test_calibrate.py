@@ -21,7 +21,7 @@ from awd_tools.cli import main
 from awd_tools.studies.calibrate import calibrate, finished_trials, open_study
 from awd_tools.studies.calibration_file import CalibrationError, load_calibration_study
 from awd_tools.studies.calibration_report import verdict, write_outputs
-from awd_tools.studies.objective import Constraint, Objective, Term, evaluate
+from awd_tools.studies.objective import Constraint, Objective, Term, constraint_names, evaluate
 from awd_tools.studies.run import run_one
 
 STUDY = {
@@ -293,3 +293,62 @@ def test_one_trial_is_the_shipped_calibration_and_has_no_importances(tmp_path):
     assert "1 complete trial(s): the importances need at least 2" in report
     assert not (tmp_path / "out" / "importance.png").exists()
     assert (tmp_path / "out" / "history.png").is_file()
+
+
+# --- a case's own constraints (a guard case) ------------------------------------------------
+
+def test_a_cases_own_constraints_hold_in_that_case_alone():
+    objective = Objective((Term("t", 1.0, missing=30.0),), (Constraint("codes", "none"),))
+    rows = {"a": {"status": "ok", "t": 13.0, "codes": "", "temp": 130.0},
+            "guard": {"status": "ok", "t": None, "codes": "", "temp": 118.0}}
+    own = {"guard": (Constraint("temp", "max", 120.0),)}
+    ev = evaluate(objective, rows, {"a": 1.0, "guard": 0.0}, own)
+    # a's 130 °C is not the guard's business; the guard's 118 meets its bound; weight 0: the
+    # guard's missing time (30) costs nothing
+    assert ev.violations == pytest.approx([0.0, -2.0, 0.0]) and ev.feasible
+    assert ev.value == pytest.approx(13.0)
+    hot = evaluate(objective, {**rows, "guard": {**rows["guard"], "temp": 126.0}},
+                   {"a": 1.0, "guard": 0.0}, own)
+    assert hot.violations == pytest.approx([0.0, 6.0, 0.0]) and not hot.feasible
+    assert constraint_names(objective, own) == ["codes: none", "guard: temp ≤ 120",
+                                                "run_failed"]
+
+
+def test_guard_cases_are_checked_like_the_studys_constraints(tmp_path, capsys):
+    guard = {"scenario": "launch", "duration": 2.5, "weight": 0, "name": "guard",
+             "constraints": {"peak_coupling_torque_Nm": {"max": 1000}}}
+    cal = load_calibration_study(write(tmp_path, {"scenarios": [*STUDY["scenarios"], guard]}))
+    assert cal.own_constraints == {"guard": (Constraint("peak_coupling_torque_Nm", "max",
+                                                        1000.0),)}
+    assert "peak_coupling_torque_Nm" in cal.kpis
+    exc = refused(tmp_path, {"scenarios": [{**guard, "name": "only"}]})
+    assert exc.field == "scenarios" and "every case weighs 0" in str(exc)
+    exc = refused(tmp_path, {"scenarios": [*STUDY["scenarios"], {
+        **guard, "constraints": {"peak_coupling_torque_Nm": {"above": 3}}}]})
+    assert (exc.element, exc.field) == ("scenarios[1].constraints", "peak_coupling_torque_Nm")
+    path = write(tmp_path, {"scenarios": [*STUDY["scenarios"], {
+        **guard, "constraints": {"torque_of_doom": {"max": 1}}}]})
+    assert main(["calibrate", str(path), "--out", str(tmp_path / "out"), "--serial"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "scenarios[1].constraints" in err and "torque_of_doom" in err
+
+
+def test_a_guard_case_decides_feasibility_without_scoring(tmp_path):
+    """The constrained study's torque bound moved into a weight-0 guard case (the dry launch
+    for 2.5 s): the same verdict on feasibility, and J is the scored case's alone."""
+    guard = {"scenario": "launch", "duration": 2.5, "weight": 0, "name": "guard",
+             "constraints": {"peak_coupling_torque_Nm": {"max": 1000}}}
+    cal = load_calibration_study(write(tmp_path, {"trials": 6, "scenarios": [
+        *STUDY["scenarios"], guard]}))
+    outcome = calibrate(cal, tmp_path / "out")
+    trials = finished_trials(outcome.study)
+    base = trials[0]
+    assert base.constraints["guard: peak_coupling_torque_Nm ≤ 1000"] > 0.0
+    assert not base.user_attrs["feasible"]
+    for t in trials:
+        kpis = t.user_attrs["kpis"]
+        assert t.user_attrs["feasible"] == (kpis["guard"]["peak_coupling_torque_Nm"] <= 1000)
+        assert t.value == pytest.approx(t.user_attrs["per_case"]["dry"])
+    best = outcome.best
+    assert best is not None and best.user_attrs["kpis"]["guard"]["peak_coupling_torque_Nm"] \
+        <= 1000

@@ -240,8 +240,8 @@ def optimise(cal: CalibrationStudy, study: Any, client: Any, trials: int, parall
     from optuna.trial import TrialState  # noqa: PLC0415
 
     remaining = trials - len(finished_trials(study))
-    kpis = cal.objective.kpis
-    names = list(constraint_names(cal.objective))
+    kpis = cal.kpis
+    names = list(constraint_names(cal.objective, cal.own_constraints))
 
     def launch() -> Pending:
         trial = study.ask()
@@ -251,7 +251,7 @@ def optimise(cal: CalibrationStudy, study: Any, client: Any, trials: int, parall
         return Pending(trial, values, specs)
 
     def finish(p: Pending) -> None:
-        ev = evaluate(cal.objective, p.rows, cal.weights)
+        ev = evaluate(cal.objective, p.rows, cal.weights, cal.own_constraints)
         record(p.trial, ev, p.rows, names, kpis)
         if ev.value is None:
             study.tell(p.trial, state=TrialState.FAIL)
@@ -330,8 +330,11 @@ def check_kpis(cal: CalibrationStudy) -> None:
                                "scenarios[0]")
     known = sorted(k for k in row if k not in ("run_id", "index", "status", "error", "case",
                                                *cal.shipped))
+    own = [(f"{section}[{i}].constraints", [c.kpi for c in case.constraints])
+           for section, cases in (("scenarios", cal.cases), ("held_out", cal.held_out))
+           for i, case in enumerate(cases)]
     for section, kpis in (("objective", [t.kpi for t in cal.objective.terms]),
-                          ("constraints", [c.kpi for c in cal.objective.constraints])):
+                          ("constraints", [c.kpi for c in cal.objective.constraints]), *own):
         for kpi in kpis:
             if kpi not in row:
                 raise CalibrationError(cal.file, f"unknown KPI: expected one of "

@@ -9,9 +9,12 @@ A calibration study names the run settings as a study does (``scenario``, ``layo
   in the shipped calibration file, inside its range (the shipped calibration is trial 0), and
   both ends of its range are checked by the ECU's own reader (its ranges, its known keys);
 * ``scenarios``: the training cases, a list of ``{scenario, set: {path: value}, weight, name,
-  duration}`` (or a scenario name alone): the scenario (default the study's), fixed overrides
-  of the scenario or vehicle (never ``calibration.*``: that is what is optimised), the case's
-  weight in the objective (default 1), a label, its duration (default the study's);
+  duration, constraints}`` (or a scenario name alone): the scenario (default the study's),
+  fixed overrides of the scenario or vehicle (never ``calibration.*``: that is what is
+  optimised), the case's weight in the objective (default 1; 0: a guard case, run with every
+  trial for its constraints only; at least one case weighs more), a label, its duration
+  (default the study's) and constraints of its own (the form of ``constraints`` below, held in
+  this case alone);
 * ``held_out``: cases of the same form that the optimisation never sees, each a different run
   from every training case: the check of the result;
 * ``objective``: ``{kpi: weight | {weight, missing}}`` and ``constraints``: ``{kpi: none |
@@ -70,6 +73,7 @@ class Case:
     name: str
     weight: float
     spec: dict[str, Any]  # the run without the trial's values (run.py), its overrides checked
+    constraints: tuple[Constraint, ...] = ()  # held in this case alone
 
 
 @dataclass(frozen=True)
@@ -96,6 +100,17 @@ class CalibrationStudy:
     def weights(self) -> dict[str, float]:
         return {c.name: c.weight for c in self.cases}
 
+    @property
+    def own_constraints(self) -> dict[str, tuple[Constraint, ...]]:
+        """The training cases' own constraints, {case: constraints} (objective.evaluate)."""
+        return own_constraints(self.cases)
+
+    @property
+    def kpis(self) -> tuple[str, ...]:
+        """Every KPI a trial reads: the objective's, its constraints' and the cases' own."""
+        return tuple(dict.fromkeys([*self.objective.kpis, *(
+            c.kpi for case in (*self.cases, *self.held_out) for c in case.constraints)]))
+
     def spec(self, case: Case, values: dict[str, float], index: int, tag: str
              ) -> dict[str, Any]:
         """The run of ``case`` with the calibration ``values`` ({path: value}); ``tag`` and
@@ -106,6 +121,11 @@ class CalibrationStudy:
         spec["index"] = index
         spec["run_id"] = f"{tag}-{case.name}"
         return spec
+
+
+def own_constraints(cases: tuple[Case, ...]) -> dict[str, tuple[Constraint, ...]]:
+    """{case: its own constraints} for the cases that have some, in the cases' order."""
+    return {c.name: c.constraints for c in cases if c.constraints}
 
 
 def _number(f: Fields, key: str, value: Any) -> float:
@@ -173,7 +193,8 @@ def _case(entry: Any, index: int, section: str, source: str, settings: dict[str,
     if c.has("duration"):
         case_settings["duration"] = c.number("duration", u.TIME, lo=MIN_DURATION,
                                              hi=MAX_DURATION)
-    weight = c.number("weight", u.DIMENSIONLESS, 1.0, lo=0.0, lo_open=True)
+    weight = c.number("weight", u.DIMENSIONLESS, 1.0, lo=0.0)
+    constraints = _constraints(c)
     s = c.section("set", "the case's overrides")
     for key in s.data:
         if key in SETTINGS:
@@ -194,7 +215,7 @@ def _case(entry: Any, index: int, section: str, source: str, settings: dict[str,
     except (ValueError, KeyError, TypeError) as exc:
         raise CalibrationError(source, str(exc), element, "set" if fixed else "scenario"
                                ) from None
-    return Case(name, weight, spec)
+    return Case(name, weight, spec, constraints)
 
 
 def _cases(f: Fields, key: str, settings: dict[str, Any], study_dir: Path) -> list[Case]:
@@ -203,6 +224,9 @@ def _cases(f: Fields, key: str, settings: dict[str, Any], study_dir: Path) -> li
         raise f.error(key, f"expected a list of at least one case ({{scenario, set, weight}} "
                            f"or a scenario name), got {u.short(entries)}")
     cases = [_case(e, i, key, f.source, settings, study_dir) for i, e in enumerate(entries)]
+    if not any(c.weight > 0.0 for c in cases):
+        raise f.error(key, "every case weighs 0 (guards only): expected at least one case "
+                           "with a weight > 0, for the objective")
     names = [c.name for c in cases]
     for i, name in enumerate(names):
         if name in names[:i]:
@@ -231,6 +255,11 @@ def _objective(f: Fields) -> Objective:
         if weight == 0.0:
             raise o.error(kpi, "a weight of 0: expected a nonzero weight (or leave it out)")
         terms.append(Term(kpi, weight, missing))
+    return Objective(tuple(terms), _constraints(f))
+
+
+def _constraints(f: Fields) -> tuple[Constraint, ...]:
+    """``constraints: {kpi: none | {max: X} | {min: X}}`` of a study or of one case."""
     c = f.section("constraints", "the constraints")
     constraints = []
     for kpi in c.data:
@@ -243,7 +272,7 @@ def _objective(f: Fields) -> Objective:
             raise c.error(kpi, f"expected none, {{max: X}} or {{min: X}}, got {u.short(spec)}")
         kind, bound = next(iter(spec.items()))
         constraints.append(Constraint(kpi, kind, _number(c, kpi, bound)))
-    return Objective(tuple(terms), tuple(constraints))
+    return tuple(constraints)
 
 
 def load_calibration_study(path: str | Path) -> CalibrationStudy:
@@ -301,8 +330,9 @@ def load_calibration_study(path: str | Path) -> CalibrationStudy:
         raise CalibrationError(exc.source, exc.message, exc.element, exc.field) from None
     digest = hashlib.sha256(json.dumps({
         "parameters": [vars(p) for p in parameters],
-        "cases": [[c.name, c.weight, _identity(c)] for c in cases],
-        "held_out": [[c.name, c.weight, _identity(c)] for c in held_out],
+        "cases": [[c.name, c.weight, _identity(c), repr(c.constraints)] for c in cases],
+        "held_out": [[c.name, c.weight, _identity(c), repr(c.constraints)]
+                     for c in held_out],
         "objective": repr(objective), "seed": seed, "calibration": calibration},
         sort_keys=True).encode()).hexdigest()[:16]
     study = CalibrationStudy(name, source, parameters, tuple(cases), tuple(held_out), objective,

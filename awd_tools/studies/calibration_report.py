@@ -27,7 +27,7 @@ from typing import Any
 import pyarrow.parquet as pq
 
 from .calibrate import Outcome
-from .calibration_file import CalibrationStudy, Case
+from .calibration_file import CalibrationStudy, Case, own_constraints
 from .objective import Evaluation, constraint_names, evaluate
 from .results import table
 from .run import write_calibration
@@ -64,8 +64,9 @@ def verdict(cal: CalibrationStudy, outcome: Outcome) -> Verdict:
     if outcome.best is None:
         return Verdict("held-out: no feasible trial, nothing to check", False)
     weights = {c.name: c.weight for c in cal.held_out}
-    shipped = evaluate(cal.objective, outcome.held_out["shipped"], weights)
-    best = evaluate(cal.objective, outcome.held_out["best"], weights)
+    own = own_constraints(cal.held_out)
+    shipped = evaluate(cal.objective, outcome.held_out["shipped"], weights, own)
+    best = evaluate(cal.objective, outcome.held_out["best"], weights, own)
     if shipped.value is None or best.value is None:
         why = best.reason or shipped.reason
         return Verdict(f"held-out: best does NOT beat shipped (objective undefined: {why})",
@@ -81,7 +82,7 @@ def verdict(cal: CalibrationStudy, outcome: Outcome) -> Verdict:
 
 
 def trial_rows(cal: CalibrationStudy, study: Any) -> list[dict[str, Any]]:
-    names = constraint_names(cal.objective)
+    names = constraint_names(cal.objective, cal.own_constraints)
     rows = []
     for t in study.get_trials(deepcopy=False):
         a = t.user_attrs
@@ -185,8 +186,10 @@ def _comparison(cal: CalibrationStudy, cases: tuple[Case, ...],
     """A markdown table: per case (the study's order), each KPI and the case's objective,
     shipped vs best."""
     lines = ["| case | KPI | shipped | best | best − shipped |", "|---|---|---|---|---|"]
-    for case in (c.name for c in cases):
-        for kpi in (*cal.objective.kpis, "objective"):
+    for entry in cases:
+        case = entry.name
+        for kpi in dict.fromkeys((*cal.objective.kpis, *(c.kpi for c in entry.constraints),
+                                  "objective")):
             a = per_case[0].get(case) if kpi == "objective" else shipped[case].get(kpi)
             b = per_case[1].get(case) if kpi == "objective" else best[case].get(kpi)
             both = all(isinstance(x, int | float) and not isinstance(x, bool) for x in (a, b))
@@ -207,6 +210,10 @@ def _markdown(cal: CalibrationStudy, outcome: Outcome, v: Verdict,
              "Constraints (every case): " + (", ".join(c.text() for c in o.constraints)
                                             or "none") + "; a failed run makes its trial "
              "failed.", "",
+             *([("Constraints of one case: " + ", ".join(
+                 f"{c.name}: {k.text()}" for c in (*cal.cases, *cal.held_out)
+                 for k in c.constraints)), ""]
+               if any(c.constraints for c in (*cal.cases, *cal.held_out)) else []),
              "Training cases: " + ", ".join(f"{c.name} (w {c.weight:g})" for c in cal.cases),
              "", "Held-out cases (never optimised on): "
              + ", ".join(f"{c.name} (w {c.weight:g})" for c in cal.held_out), "",

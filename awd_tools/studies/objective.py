@@ -18,6 +18,11 @@ A constraint holds in every case; its violation (> 0: violated, ≤ 0: met, as O
 * ``{max: X}``: value − X; ``{min: X}``: X − value;
 * a KPI the run leaves out: 1 (violated: a bound on a figure that is not there is not met).
 
+A case may add its own constraints, which hold in that case alone (a guard case: ``tight_turn``
+with ``clutch_slip_energy_kJ: {max: 1.5}`` and weight 0 keeps a launch calibration from winding
+the coupling up in turns without scoring the turn); their violations follow the study's, case
+by case, named ``<case>: <constraint>``.
+
 A failed run (its row's ``status: failed``) adds the violation ``run_failed`` = 1 and no value:
 its trial is infeasible.
 """
@@ -114,12 +119,21 @@ def case_value(objective: Objective, row: Mapping[str, Any]) -> tuple[float | No
     return total, None
 
 
+CaseConstraints = Mapping[str, Sequence[Constraint]]  # {case: its own constraints}, in order
+
+
 def evaluate(objective: Objective, rows: Mapping[str, Mapping[str, Any]],
-             weights: Mapping[str, float]) -> Evaluation:
-    """The objective of the rows ``{case: row}`` with the case weights ``{case: w_c}``."""
+             weights: Mapping[str, float], own: CaseConstraints | None = None) -> Evaluation:
+    """The objective of the rows ``{case: row}`` with the case weights ``{case: w_c}`` and
+    the cases' own constraints ``own`` (:func:`constraint_names` gives the violations'
+    order)."""
     violations = [max(c.violation(row.get(c.kpi)) if row.get("status") == "ok" else 0.0
                       for row in rows.values()) if rows else 0.0
                   for c in objective.constraints]
+    for case, constraints in (own or {}).items():
+        row = rows.get(case, {})
+        violations += [c.violation(row.get(c.kpi)) if row.get("status") == "ok" else 0.0
+                       for c in constraints]
     failed = [case for case, row in rows.items() if row.get("status") != "ok"]
     violations.append(1.0 if failed else 0.0)
     per_case: dict[str, float | None] = {}
@@ -136,6 +150,9 @@ def evaluate(objective: Objective, rows: Mapping[str, Mapping[str, Any]],
     return Evaluation(total, violations, reason, per_case)
 
 
-def constraint_names(objective: Objective) -> Sequence[str]:
+def constraint_names(objective: Objective, own: CaseConstraints | None = None
+                     ) -> Sequence[str]:
     """The names of the violations :func:`evaluate` gives, in its order."""
-    return [c.text() for c in objective.constraints] + ["run_failed"]
+    return ([c.text() for c in objective.constraints]
+            + [f"{case}: {c.text()}" for case, cs in (own or {}).items() for c in cs]
+            + ["run_failed"])
