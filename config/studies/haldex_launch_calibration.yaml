@@ -2,7 +2,7 @@
 # coupling's controller (config/ecu/haldex.yaml, awd_ecu/control/hang_on.py) tuned for the
 # full-throttle start of mu_transition, checked on starts it was not tuned on.
 name: haldex_launch_calibration
-description: "haldex: minimise time to 100 km/h plus a clutch slip-energy penalty on mu_transition (ice and snow starts), no fault codes; held out: the wet start and the dry launch"
+description: "haldex: minimise time to 100 km/h plus a clutch slip-energy penalty on mu_transition (ice and snow starts), no fault codes, no more wind-up in tight_turn; held out: the wet start and the dry launch"
 layout: haldex
 ecu: haldex               # its calibration: config/ecu/haldex.yaml, the shipped one (trial 0)
 # 100 km/h comes at 13.3 s with the shipped calibration on the ice start (9.2 s on snow): 16 s
@@ -26,12 +26,24 @@ parameters:
 scenarios:
   - {scenario: mu_transition, name: mu_transition_ice}
   - {scenario: mu_transition, set: {road.default: snow}, name: mu_transition_snow}
+  # a guard, not scored (weight 0): the walking-pace full-lock turn, where a coupling that
+  # locks sooner winds the driveline up. Unguarded, the best launch calibration raised its
+  # slip energy 1.25 → 1.86 kJ and its peak coupling torque 67 → 117 N·m; the bounds allow the
+  # shipped calibration's figures (1.25 kJ, 67 N·m) plus 20 % (chosen)
+  - scenario: tight_turn
+    name: tight_turn_guard
+    duration: 15                            # s: the whole scenario
+    weight: 0
+    constraints:
+      clutch_slip_energy_kJ: {max: 1.5}       # kJ
+      peak_coupling_torque_Nm: {max: 80}      # N·m
 # never optimised on: the same track from a wet start, and the dry 0-100 km/h launch (its own
 # scenario, 10 s): the check that the result generalises beyond the two training surfaces
 held_out:
   - {scenario: mu_transition, set: {road.default: wet}, name: mu_transition_wet}
   - {scenario: launch, duration: 10, name: launch_dry}
-# J = Σ_case (time_0_100_kmh_s + 0.05 · clutch_slip_energy_kJ), minimised
+# J = Σ_case w_case · (time_0_100_kmh_s + 0.05 · clutch_slip_energy_kJ), minimised (the guard
+# weighs 0)
 objective:
   # s; a run that never reaches 100 km/h counts 30 s (chosen: more than any run's duration,
   # so it is always worse than one that gets there)
