@@ -67,7 +67,6 @@ from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
 
 from . import wire
-from .messages import command_message
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
@@ -161,6 +160,9 @@ class EcuNode(Node):
         self.ack = self.create_publisher(Header, "ecu/ack", QOS)
         self.estimate = self.create_publisher(JointState, "ecu/estimate", QOS)
         self.diag = self.create_publisher(DiagnosticArray, "diagnostics", QOS)
+        # the resolved names the tags cover (rclpy asks rcl for them at every call)
+        self._names = {**{n: pub.topic_name for n, pub in self.pub.items()},
+                       "ecu/ack": self.ack.topic_name}
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
         self.missing: set[str] = set()  # topics absent from the last answered frame
@@ -316,19 +318,21 @@ class EcuNode(Node):
         answer = self.core.answer_values(frame, seconds(stamp))
         if self.core.restarts != restarts:  # a new run: the old one's stamps are not late
             self._done = deque([stamp.sec * 10**9 + stamp.nanosec], maxlen=64)
-        for name, value in answer.items():
-            pub = self.pub[name]
-            msg = command_message(self.core.ranges[name].kind, stamp, value)
-            msg.header.frame_id = self._tag(pub.topic_name, stamp, float(value).hex())
-            pub.publish(msg)
+        # serialized here (wire.py) and published as they are: rclpy's message classes cost
+        # more than the encoding
+        for name, command in answer.items():
+            value = float(command)
+            tag = self._tag(self._names[name], stamp, value.hex())
+            encode = (wire.wrench_torque_z if self.core.ranges[name].kind == "torque"
+                      else wire.fluid_pressure)
+            self.pub[name].publish(encode(stamp, tag, value))
         estimate = self.core.estimate
         if estimate:
-            self.estimate.publish(JointState(header=Header(stamp=stamp), name=list(estimate),
-                                             position=list(estimate.values())))
+            self.estimate.publish(wire.joint_positions(stamp, estimate))
         # topics are not ordered among themselves: the ack says how many commands to expect
         count = f"{self.core.strategy.name}:{len(answer)}"
-        tag = self._tag(self.ack.topic_name, stamp, count)  # resolved, as the commands'
-        self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
+        tag = self._tag(self._names["ecu/ack"], stamp, count)  # resolved, as the commands'
+        self.ack.publish(wire.header_bytes(stamp, f"{count}:{tag}" if tag else count))
         self.answered += 1
         self._report(stamp)
 
