@@ -18,7 +18,7 @@ import pytest
 import yaml
 
 from awd_tools.cli import main
-from awd_tools.studies.calibrate import calibrate, finished_trials, open_study
+from awd_tools.studies.calibrate import calibrate, finished_trials, interrupted, open_study
 from awd_tools.studies.calibration_file import CalibrationError, load_calibration_study
 from awd_tools.studies.calibration_report import verdict, write_outputs
 from awd_tools.studies.objective import Constraint, Objective, Term, constraint_names, evaluate
@@ -248,8 +248,7 @@ def test_a_resume_keeps_the_finished_trials_and_reruns_a_cut_one(tmp_path):
     assert trials[3].params == pytest.approx(cut_values)  # asked for again, same values
     # the resumed sampler does not draw its first random trials again
     assert len({tuple(sorted(t.params.items())) for t in trials}) == 5
-    states = {t.number: t.user_attrs.get("interrupted") for t in second.study.trials}
-    assert states[cut.number] is True
+    assert interrupted(second.study) == {cut.number}
 
 
 def test_a_folder_holding_something_else_is_refused(tmp_path, capsys):

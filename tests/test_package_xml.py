@@ -36,6 +36,8 @@ LIBRARIES = {
     "distributed": ("distributed", None),
     "pyarrow": ("pyarrow", None),  # awd sweep's Parquet table
     "optuna": ("optuna", None),  # awd calibrate's sampler
+    # not imported here: rosbags' ruamel.yaml loads its C emitter for every bag's metadata
+    "ruamel": ("ruamel.yaml.clib", None),
 }
 # the ROS 2 Python packages come from the ros-jazzy-* wheels; their rosdep key is their name
 ROS = {"rclpy", "builtin_interfaces", "rcl_interfaces"}

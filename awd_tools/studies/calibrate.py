@@ -13,7 +13,8 @@ among the worst), and it is never the best. Trial 0 is the shipped calibration (
 
 The Optuna study lives in the output folder (``optuna.journal``, Optuna's JournalStorage on a
 file): a calibration stopped at any point resumes with the same command — finished trials are
-kept, a trial cut short is marked failed (user attribute ``interrupted``) and asked for again
+kept, a trial cut short is marked failed (listed in the study's user attribute
+``interrupted``: :func:`interrupted`) and asked for again
 with the same values, and the sampler is seeded from the seed and the trials held (a resumed
 calibration is reproducible for the same interruption, not identical to an uninterrupted
 one). The folder is claimed for its study (``calibration.json``) as a sweep's is: another
@@ -111,11 +112,11 @@ def open_study(out: Path, cal: CalibrationStudy, parallel: int) -> Any:
     if not study.trials:
         study.enqueue_trial(_typed(cal.parameters, cal.shipped), user_attrs={"baseline": True})
         return study
-    for frozen in study.get_trials(deepcopy=False,
-                                   states=(optuna.trial.TrialState.RUNNING,)):
-        trial = optuna.Trial(study, frozen._trial_id)
-        trial.set_user_attr("interrupted", True)
-        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+    cut = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
+    if cut:
+        study.set_user_attr(INTERRUPTED, sorted(interrupted(study) | {t.number for t in cut}))
+    for frozen in cut:
+        study.tell(frozen.number, state=optuna.trial.TrialState.FAIL)
         study.enqueue_trial(frozen.params, user_attrs={
             k: v for k, v in frozen.user_attrs.items() if k == "baseline"})
     return study
@@ -135,13 +136,22 @@ def _typed(parameters: tuple[Parameter, ...], values: dict[str, float]) -> dict[
             for p in parameters}
 
 
+INTERRUPTED = "interrupted"  # the study's user attribute: the numbers of the trials cut short
+
+
+def interrupted(study: Any) -> set[int]:
+    """The numbers of the trials cut short (by Ctrl-C or a kill), asked for again since."""
+    return set(study.user_attrs.get(INTERRUPTED, ()))
+
+
 def finished_trials(study: Any) -> list[Any]:
     """The trials that count: complete, or failed by their runs (not cut short)."""
     from optuna.trial import TrialState  # noqa: PLC0415
 
+    cut = interrupted(study)
     return [t for t in study.get_trials(deepcopy=False)
             if t.state == TrialState.COMPLETE
-            or (t.state == TrialState.FAIL and not t.user_attrs.get("interrupted"))]
+            or (t.state == TrialState.FAIL and t.number not in cut)]
 
 
 def best_trial(study: Any) -> Any | None:

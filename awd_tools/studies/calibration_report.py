@@ -26,7 +26,7 @@ from typing import Any
 
 import pyarrow.parquet as pq
 
-from .calibrate import Outcome
+from .calibrate import Outcome, interrupted
 from .calibration_file import CalibrationStudy, Case, own_constraints
 from .objective import Evaluation, constraint_names, evaluate
 from .results import table
@@ -84,13 +84,14 @@ def verdict(cal: CalibrationStudy, outcome: Outcome) -> Verdict:
 def trial_rows(cal: CalibrationStudy, study: Any) -> list[dict[str, Any]]:
     names = constraint_names(cal.objective, cal.own_constraints)
     rows = []
+    cut = interrupted(study)
     for t in study.get_trials(deepcopy=False):
         a = t.user_attrs
         row: dict[str, Any] = {"run_id": f"trial-{t.number}", "index": t.number,
                                **{p.path: t.params.get(p.path) for p in cal.parameters},
                                "status": t.state.name.lower(),
                                "error": a.get("reason") or ("interrupted" if
-                                                            a.get("interrupted") else None),
+                                                            t.number in cut else None),
                                "objective": t.value, "feasible": bool(a.get("feasible")),
                                "baseline": bool(a.get("baseline"))}
         for name, v in zip(names, a.get("violations", []), strict=False):
@@ -131,8 +132,9 @@ def _plots(cal: CalibrationStudy, study: Any, out: Path) -> dict[str, float] | s
     for t in ok:
         if t.user_attrs.get("baseline"):
             ax.axhline(t.value, color="grey", ls=":", label="shipped calibration")
+    cut = interrupted(study)
     failed = [t.number for t in study.get_trials(deepcopy=False)
-              if t.state == TrialState.FAIL and not t.user_attrs.get("interrupted")]
+              if t.state == TrialState.FAIL and t.number not in cut]
     for n in failed:
         ax.axvline(n, color="tab:red", alpha=0.2)
     ax.set(xlabel="trial", ylabel="objective (minimised)", title=f"{cal.name}: history")
@@ -201,8 +203,8 @@ def _comparison(cal: CalibrationStudy, cases: tuple[Case, ...],
 def _markdown(cal: CalibrationStudy, outcome: Outcome, v: Verdict,
               importance: dict[str, float] | str) -> str:
     o, best, base = cal.objective, outcome.best, outcome.baseline
-    finished = [t for t in outcome.study.get_trials(deepcopy=False)
-                if not t.user_attrs.get("interrupted")]
+    cut = interrupted(outcome.study)
+    finished = [t for t in outcome.study.get_trials(deepcopy=False) if t.number not in cut]
     lines = [f"# Calibration: {cal.name}", "", cal.description, "",
              f"Study file `{cal.file}`, shipped calibration `{cal.calibration}`.", "",
              "## Objective (minimised)", "",
