@@ -72,6 +72,9 @@ def refused(tmp_path: Path, changes: dict) -> CalibrationError:
     # the ECU's own reader: max_torque is at most 1e4 N·m (awd_ecu/control/hang_on.py)
     ({"calibration.max_torque": [100, 20000]}, "calibration.max_torque", "20000"),
     ({}, "parameters", "at least one"),
+    # the strategy's fixed fields (hang_on.py): which axle the coupling feeds is the car's
+    ({"calibration.primary_front": [0, 1]}, "calibration.primary_front", "hardware"),
+    ({"calibration.torque_ratio": [0.5, 2]}, "calibration.torque_ratio", "hardware"),
 ])
 def test_a_bad_parameter_is_refused_naming_its_field(tmp_path, parameters, field, words):
     exc = refused(tmp_path, {"parameters": parameters})
@@ -351,3 +354,23 @@ def test_a_guard_case_decides_feasibility_without_scoring(tmp_path):
     best = outcome.best
     assert best is not None and best.user_attrs["kpis"]["guard"]["peak_coupling_torque_Nm"] \
         <= 1000
+
+
+@pytest.mark.parametrize(("changes", "section", "kpi", "words"), [
+    ({"objective": {"ecu_fault_codes": 1.0}}, "objective", "ecu_fault_codes", "not a number"),
+    ({"objective": {"finite": 1.0}}, "objective", "finite", "not a number (a flag)"),
+    ({"objective": {"wall_time_s": 1.0}}, "objective", "wall_time_s", "unknown KPI"),
+    ({"constraints": {"final_speed_mps": "none"}}, "constraints", "final_speed_mps",
+     "'none' bounds a list KPI"),
+    ({"constraints": {"ecu_fault_codes": {"max": 0}}}, "constraints", "ecu_fault_codes",
+     "bounded by 'none'"),
+])
+def test_a_kpi_that_cannot_be_scored_is_refused(tmp_path, capsys, changes, section, kpi,
+                                                words):
+    """The machine's columns (wall time: noise, not the calibration's doing) are no KPIs, a
+    list or a flag is no number, and 'none' bounds lists only."""
+    path = write(tmp_path, changes)
+    assert main(["calibrate", str(path), "--out", str(tmp_path / "out"), "--serial"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"element '{section}': field '{kpi}': " in err and words in err
+    assert "wall_time_s" not in err.split("expected one of")[-1]

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from awd_tools.cli import main
-from conftest import LAYOUTS
+from conftest import LAYOUTS, ROOT
 
 REQUIRED = {"layout", "input_torque", "dw", "torque_front", "torque_rear", "split_front_pct",
             "b", "tbr"}
@@ -223,3 +223,17 @@ def test_a_reader_that_goes_away_ends_the_listing_quietly():
                           "echo ${PIPESTATUS[0]}", shell=True, executable="/bin/bash",
                           capture_output=True, text=True, timeout=60, check=False)
     assert proc.stdout.strip() == "0" and proc.stderr == "", proc.stderr
+
+
+@pytest.mark.parametrize(("ecu", "calibration", "words"), [
+    ("passive", "config/ecu/haldex.yaml", "the passive ECU takes no calibration"),
+    ("fixed", "config/ecu/haldex.yaml", "the fixed ECU takes no calibration"),
+    ("haldex", "no/such/calibration.yaml", "no such file"),
+])
+def test_run_refuses_a_calibration_it_would_not_use(capsys, ecu, calibration, words):
+    """A calibration given to an ECU without one is refused, not silently ignored (a run of
+    the passive car would otherwise pass for the calibrated one)."""
+    assert main(["run", "coast_down", "--transport", "direct", "--duration", "0.1", "--no-bag",
+                 "--ecu", ecu, "--calibration", str(ROOT / calibration)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"--calibration {ROOT / calibration}: {words}" in err

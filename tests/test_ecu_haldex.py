@@ -46,6 +46,16 @@ def test_bad_calibration_fails_naming_file_and_field(tmp_path, change, drop, fie
     assert info.value.field == field and str(path) in str(info.value) and words in str(info.value)
 
 
+@pytest.mark.parametrize("axle", [0.5, 0.49])
+def test_the_primary_axle_is_one_of_the_two(tmp_path, axle):
+    """primary_front is 1 or 0: a fraction would silently pick an axle (>= 0.5 is front)."""
+    path = _with(tmp_path, {"primary_front": axle})
+    with pytest.raises(ValueError, match=rf"^{path}: primary_front: expected 1 .* or 0 "):
+        HaldexStrategy.from_file(ACTS, path)
+    for ok in (0, 1):
+        HaldexStrategy.from_file(ACTS, _with(tmp_path, {"primary_front": ok}))
+
+
 finite = st.floats(-1e3, 1e3, allow_nan=False)
 anything = st.floats(allow_nan=True, allow_infinity=True)
 

@@ -89,7 +89,11 @@ RANGES = {
 
 
 def _thermal_params(c: HangOnCalibration) -> ThermalParams:
-    """The pack's thermal model of calibration ``c`` (its three temperatures in order)."""
+    """The pack's thermal model of calibration ``c`` (its three temperatures in order), once
+    ``c`` is checked: its primary axle is one of the two (a 0.5 would silently pick one)."""
+    if c.primary_front not in (0.0, 1.0):
+        raise ValueError(f"calibration: primary_front: expected 1 (front-driven, the coupling "
+                         f"feeds the rear) or 0 (rear-driven), got {c.primary_front:g}")
     if not c.recover_temperature < c.derate_temperature < c.cutoff_temperature:
         raise ValueError("calibration: expected recover_temperature < derate_temperature < "
                          f"cutoff_temperature, got {c.recover_temperature:g}, "
@@ -136,7 +140,12 @@ class HangOnStrategy:
     @classmethod
     def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path,
                   name: str = "haldex") -> HangOnStrategy:
-        return cls(actuators, load_calibration(HangOnCalibration, path, RANGES), name=name)
+        try:
+            return cls(actuators, load_calibration(HangOnCalibration, path, RANGES), name=name)
+        except ValueError as exc:  # the fields' agreement (_thermal_params): name the file
+            if not str(exc).startswith("calibration:"):
+                raise
+            raise ValueError(str(exc).replace("calibration:", f"{path}:", 1)) from None
 
     @classmethod
     def create(cls, name: str, actuators: dict[str, ActuatorRange],

@@ -187,6 +187,9 @@ def _serve_on(view: Any) -> None:
     except KeyboardInterrupt:
         pass
 
+UNCALIBRATED = ("passive", "fixed")  # the command sources without a calibration file
+
+
 def _check_run_options(args: argparse.Namespace) -> None:
     """What the options of ``awd run`` say together: one meaning each, or refused."""
     if args.no_bag and args.out is not None:
@@ -201,6 +204,12 @@ def _check_run_options(args: argparse.Namespace) -> None:
             ord(c) < 32 or ord(c) == 127 for c in args.out)):
         raise UsageError(f"--out {args.out!r}: expected a folder name without control "
                          f"characters")
+    if args.calibration is not None and args.ecu in UNCALIBRATED:
+        raise UsageError(f"--calibration {args.calibration}: the {args.ecu} ECU takes no "
+                         f"calibration (give --ecu with a strategy that has one, e.g. --ecu "
+                         f"haldex)")
+    if args.calibration is not None and not Path(args.calibration).is_file():
+        raise UsageError(f"--calibration {args.calibration}: no such file")
     names = [name for name, _ in args.command]
     if args.command and args.ecu != "fixed":
         raise UsageError(f"--command is what the fixed ECU commands: give --ecu fixed "

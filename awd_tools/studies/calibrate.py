@@ -42,6 +42,7 @@ from awd_tools.outputs import OutputError, check_directory, create_new
 
 from .calibration_file import CalibrationError, CalibrationStudy, Parameter
 from .objective import Evaluation, constraint_names, evaluate
+from .results import NOT_KPIS
 from .run import failed_row, run_one
 
 CLAIM, JOURNAL = "calibration.json", "optuna.journal"
@@ -338,17 +339,37 @@ def check_kpis(cal: CalibrationStudy) -> None:
     if row.get("status") != "ok":
         raise CalibrationError(cal.file, f"the first case does not run: {row.get('error')}",
                                "scenarios[0]")
-    known = sorted(k for k in row if k not in ("run_id", "index", "status", "error", "case",
-                                               *cal.shipped))
-    own = [(f"{section}[{i}].constraints", [c.kpi for c in case.constraints])
+    not_kpis = {*NOT_KPIS, "case", *cal.shipped}
+    known = sorted(k for k in row if k not in not_kpis)
+    own = [(f"{section}[{i}].constraints", case.constraints)
            for section, cases in (("scenarios", cal.cases), ("held_out", cal.held_out))
            for i, case in enumerate(cases)]
-    for section, kpis in (("objective", [t.kpi for t in cal.objective.terms]),
-                          ("constraints", [c.kpi for c in cal.objective.constraints]), *own):
-        for kpi in kpis:
-            if kpi not in row:
+    for section, wanted in (("objective", [(t.kpi, "number") for t in cal.objective.terms]),
+                            *((where, [(c.kpi, c.kind) for c in constraints]) for where,
+                              constraints in (("constraints", cal.objective.constraints),
+                                              *own))):
+        for kpi, kind in wanted:
+            if kpi not in row or kpi in not_kpis:
                 raise CalibrationError(cal.file, f"unknown KPI: expected one of "
                                                  f"{', '.join(known)}", section, kpi)
+            problem = _kind_problem(kind, row[kpi])
+            if problem:
+                raise CalibrationError(cal.file, problem, section, kpi)
+
+
+def _kind_problem(kind: str, value: Any) -> str | None:
+    """Why a KPI of the probe row's ``value`` cannot be scored as ``kind`` (number: an
+    objective term, max or min: a bound; none: a list such as the fault codes), or None. A
+    number may be None in a one-frame run (a time not reached yet)."""
+    listed = isinstance(value, str)  # a list KPI, comma-joined in the row (run.flatten)
+    number = value is None or (isinstance(value, int | float) and not isinstance(value, bool))
+    if kind == "none" and not listed:
+        return "'none' bounds a list KPI (e.g. ecu_fault_codes): this one is a number or a flag"
+    if kind != "none" and not number:
+        return (f"not a number ({'a list' if listed else 'a flag'}): expected a numeric KPI "
+                f"for {'an objective term' if kind == 'number' else 'a bound'}"
+                + (" (a list is bounded by 'none')" if listed else ""))
+    return None
 
 
 def calibrate(cal: CalibrationStudy, out: str | Path, client: Any = None, *,

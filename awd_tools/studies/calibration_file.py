@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from awd_ecu.control.registry import strategy_class
 from awd_plant.physics.driveline import units as u
 from awd_plant.physics.driveline.layout import Fields
 from awd_plant.physics.yaml_io import ConfigError, read_yaml
@@ -150,11 +151,15 @@ def _shipped_value(f: Fields, key: str, calibration: str) -> float:
     return float(node)
 
 
-def _parameter(f: Fields, key: str, calibration: str) -> Parameter:
+def _parameter(f: Fields, key: str, calibration: str, hardware: tuple[str, ...]) -> Parameter:
     if not key.startswith(ROOT) or key == ROOT:
         raise f.error(key, "expected a calibration.<field> path (the ECU calibration's field: "
                            "what awd calibrate varies)")
     check_path(f, key)
+    if key[len(ROOT):] in hardware:  # the strategy's fixed_fields: what the car is, not tuned
+        raise f.error(key, f"describes the hardware (the strategy's fixed fields: "
+                           f"{', '.join(hardware)}), not a calibration: expected one of the "
+                           f"tunable fields")
     spec = f.raw(key)
     log = integer = False
     if isinstance(spec, dict):
@@ -312,7 +317,8 @@ def load_calibration_study(path: str | Path) -> CalibrationStudy:
         if not p.data:
             raise f.error("parameters", "expected {calibration.<field>: [low, high]}, at "
                                         "least one")
-        parameters = tuple(_parameter(p, key, calibration) for key in p.data)
+        hardware = tuple(getattr(strategy_class(settings["ecu"]), "fixed_fields", ()))
+        parameters = tuple(_parameter(p, key, calibration, hardware) for key in p.data)
         f.finish()
         for param in parameters:  # both ends of each range as the ECU's reader checks them
             for value in (param.low, param.high):

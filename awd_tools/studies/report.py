@@ -33,12 +33,8 @@ import pyarrow.parquet as pq
 from awd_tools.outputs import OutputError, check_directory, create_new, safe_name
 
 from .engine import CLAIM
-from .results import HEAD, STATUS, TABLE, TAIL
-from .run import MACHINE_COLUMNS
-from .study import SETTINGS
+from .results import NOT_KPIS, TABLE
 
-# columns that describe the run, not its outcome
-NOT_KPIS = (*HEAD, *STATUS, *TAIL, *MACHINE_COLUMNS, *SETTINGS, "bag", "sim_time")
 SENSES = ("min", "max")
 FEW_VALUES = 12  # a numeric parameter with at most this many values is drawn as lines
 STATS = ("count", "mean", "std", "min", "median", "max")

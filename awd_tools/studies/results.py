@@ -19,11 +19,17 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .run import MACHINE_COLUMNS
+from .study import SETTINGS
+
 JOURNAL, TABLE = "runs.jsonl", "results.parquet"
 # the columns after the varied values and before the KPIs, and those at the end
 HEAD = ("run_id", "index")
 STATUS = ("status", "error")
 TAIL = ("config_hash", "wall_time_s", "cpu_time_s", "worker")
+# columns that describe the run, not its outcome (no objective, figure or summary is made of
+# them: the machine's times are not the run's)
+NOT_KPIS = (*HEAD, *STATUS, *TAIL, *MACHINE_COLUMNS, *SETTINGS, "bag", "sim_time")
 
 
 class Journal:

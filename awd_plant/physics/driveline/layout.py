@@ -98,7 +98,7 @@ class Fields:
             bracket = "(" if lo_open else "["
             lo_txt = "-inf" if lo is None else f"{lo:g}"
             hi_txt = "inf" if hi is None else f"{hi:g}"
-            raise self.error(key, f"expected a value in {bracket}{lo_txt}, {hi_txt}] {dim.si}, "
+            raise self.error(key, f"expected a value in {bracket}{lo_txt}, {hi_txt}]{dim.unit}, "
                                   f"got {u.short(value)}")
         return x
 

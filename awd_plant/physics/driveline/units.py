@@ -29,6 +29,8 @@ class Dimension:
         return "" if self.si == "-" else f" {self.si}"
 
     def describe(self) -> str:
+        if self.si == "-":  # a pure number: its spellings would read "(, -, %)"
+            return "number (or a percentage, e.g. '80 %')"
         return f"{self.name} ({', '.join(self.units)})"
 
 
