@@ -97,3 +97,15 @@ def test_a_cut_bag_is_compared_up_to_its_last_good_chunk(capsys, tmp_path):
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith(f"warning: {bag}: no metadata.yaml") and "chunk 3" in line
     assert "readable up to t = " in line
+
+
+def test_the_shipped_sample_bag_regresses_exactly(capsys):
+    """bags/sample_mu_transition_haldex_3s (recorded in lockstep on another checkout): its
+    calibration is found in this one's config/ecu, said in a warning when the recorded path
+    is not there, and today's haldex ECU answers its 300 frames exactly as recorded."""
+    sample = ROOT / "bags" / "sample_mu_transition_haldex_3s"
+    assert main(["regress", str(sample), "--tolerance", "0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["within"] and out["calibration"].endswith("config/ecu/haldex.yaml")
+    assert [(a["actuator"], a["frames"], a["max_abs"]) for a in out["actuators"]] == [
+        ("haldex", 300, 0.0)]

@@ -268,6 +268,14 @@ def test_a_recorded_run_keeps_the_calibration_its_bag_names(tmp_path):
     assert [read_yaml(p)["max_torque"] for p in named] == [300, 900]
     assert read_yaml(named[0])["kp"] == read_yaml(config_dir() / "ecu" / "haldex.yaml")["kp"]
     assert run_study(study, tmp_path / "out", serial=True).ran == 0
+    # the study folder moved elsewhere: regress finds the calibration beside the bag, says so
+    from awd_tools.bags.regress import regress  # noqa: PLC0415
+
+    (tmp_path / "out").rename(tmp_path / "moved")
+    moved = tmp_path / "moved" / "bags" / bags[1].name
+    result = regress(moved)
+    assert result.calibration == str(moved.with_name(moved.name + ".calibration.yaml"))
+    assert result.within(0.0) and "is not there: using" in result.warning
 
 
 def test_a_malformed_cluster_address_is_one_line(tmp_path, capsys):

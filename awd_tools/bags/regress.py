@@ -31,7 +31,7 @@ from awd_plant.runner.build import (
     ecu_actuators,
 )
 from awd_plant.runner.config import load_scenario
-from awd_plant.runner.paths import find_layout
+from awd_plant.runner.paths import config_dir, find_layout
 from awd_plant.runner.plugins import load_ecu_class
 
 from .info import info_of
@@ -89,8 +89,9 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
         why = f" ({info.warning})" if info.warning else ""
         raise BagError(f"{one_line(bag)}: the bag does not say which ECU and layout recorded "
                        f"it{why}: give --ecu and --layout")
-    if calibration is None and ecu == meta.get("ecu"):
-        calibration = meta.get("calibration") or None
+    moved = None
+    if calibration is None and ecu == meta.get("ecu") and meta.get("calibration"):
+        calibration, moved = recorded_calibration(found.path, meta["calibration"])
     if calibration is None:
         calibration = default_calibration(ecu)
     acts = _actuators(meta, layout_name)
@@ -149,4 +150,21 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
     differences = [ActuatorDifference(name, int(n), mx, math.sqrt(sq / n) if n else 0.0)
                    for name, (n, mx, sq) in sums.items()
                    if recorded[name] or not name.startswith("brake_")]
-    return Regression(Path(bag), ecu, calibration, differences, info.warning)
+    warning = "; ".join(w for w in (info.warning, moved) if w) or None
+    return Regression(Path(bag), ecu, calibration, differences, warning)
+
+
+def recorded_calibration(bag: Path, recorded: str) -> tuple[str, str | None]:
+    """The calibration file a bag names, and a warning when it is not where it was recorded
+    (a study folder copied elsewhere, a bag from another checkout): then the file of that name
+    beside the bag's folder (a sweep keeps ``bags/<run>.calibration.yaml`` there), else the
+    configuration's own ``ecu/<name>``; else the recorded path, for the ECU to refuse."""
+    path = Path(recorded)
+    if path.is_file():
+        return recorded, None
+    folder = bag if bag.is_dir() else bag.parent
+    for candidate in (folder.parent / path.name, config_dir() / "ecu" / path.name):
+        if candidate.is_file():
+            return str(candidate), (f"the calibration it names, {recorded}, is not there: "
+                                    f"using {candidate}")
+    return recorded, None
