@@ -89,6 +89,15 @@ def test_a_held_out_case_that_is_a_training_case_is_refused(tmp_path):
     # the same scenario with another start surface is another run: accepted
     load_calibration_study(write(tmp_path, {"held_out": [
         {"scenario": "launch", "set": {"road.default": "snow"}, "name": "snow"}]}))
+    # a 'set' restating the scenario's own surface (launch is dry) is the training run again
+    exc = refused(tmp_path, {"held_out": [
+        {"scenario": "launch", "set": {"road.default": "dry"}, "name": "dry_again"}]})
+    assert exc.element == "held_out[0]" and "same run as scenarios[0]" in str(exc)
+    # two held-out cases that are one run
+    exc = refused(tmp_path, {"held_out": [
+        {"scenario": "launch", "set": {"road.default": "snow"}, "name": "snow"},
+        {"scenario": "launch", "set": {"road.default": "snow"}, "name": "snow2"}]})
+    assert exc.element == "held_out[1]" and "same run as held_out[0]" in str(exc)
 
 
 @pytest.mark.parametrize(("changes", "element", "field"), [

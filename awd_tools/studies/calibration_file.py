@@ -243,6 +243,17 @@ def _identity(case: Case) -> str:
     return run_id({k: v for k, v in case.spec.items() if k != "varied"})
 
 
+def _same_run(case: Case) -> str:
+    """What the case runs, as loaded: the scenario and vehicle after the case's overrides
+    (so ``road.default: ice`` on a scenario that starts on ice is the scenario itself), the
+    layout, the ECU, the duration and the sensors; its digest."""
+    with resolved(case.spec, check_ecu=False) as run:
+        scenario = replace(run.scenario, digest="")
+        return hashlib.sha256(repr((scenario, run.vehicle.params, run.layout,
+                                    case.spec.get("ecu"), case.spec.get("duration"),
+                                    case.spec.get("sensors"))).encode()).hexdigest()[:16]
+
+
 def _objective(f: Fields) -> Objective:
     o = f.section("objective", "the objective")
     if not o.data:
@@ -298,13 +309,20 @@ def load_calibration_study(path: str | Path) -> CalibrationStudy:
         objective = _objective(f)
         cases = _cases(f, "scenarios", settings, study_dir)
         held_out = _cases(f, "held_out", settings, study_dir)
-        training = {_identity(c): i for i, c in enumerate(cases)}
-        for i, case in enumerate(held_out):
-            if _identity(case) in training:
-                raise CalibrationError(
-                    source, f"the same run as scenarios[{training[_identity(case)]}]: a "
-                            f"held-out case must differ from every training case (its "
-                            f"scenario, 'set' or duration)", f"held_out[{i}]", "set")
+        seen: dict[str, str] = {}  # the run a case makes → the first case making it
+        for section, group in (("scenarios", cases), ("held_out", held_out)):
+            for i, case in enumerate(group):
+                run = _same_run(case)
+                if run in seen:
+                    where = seen[run]
+                    rule = ("a held-out case must differ from every training case"
+                            if where.startswith("scenarios") and section == "held_out"
+                            else "each case must be a run of its own")
+                    raise CalibrationError(
+                        source, f"the same run as {where}: {rule} (its scenario, 'set' or "
+                                f"duration; a 'set' that restates the scenario's own value "
+                                f"changes nothing)", f"{section}[{i}]", "set")
+                seen.setdefault(run, f"{section}[{i}]")
         if any(c.name in {t.name for t in cases} for c in held_out):
             raise f.error("held_out", "a case named as a training case: give it its own "
                                       "'name'")
