@@ -266,6 +266,12 @@ def test_a_recorded_run_keeps_the_calibration_its_bag_names(tmp_path):
     named = [Path(read_info(b).metadata["calibration"]) for b in bags]
     assert named == [b.with_name(b.name + ".calibration.yaml") for b in bags]
     assert [read_yaml(p)["max_torque"] for p in named] == [300, 900]
+    # and what the study changed, in its metadata: the overrides by file and the run's id
+    infos = [read_info(b).metadata for b in bags]
+    assert [json.loads(i["overrides"])["calibration"] for i in infos] == [
+        {"max_torque": 300}, {"max_torque": 900}]
+    assert [i["study_run"] for i in infos] == [r["run_id"] for r in sorted(
+        table(tmp_path / "out"), key=lambda r: r["index"])]
     assert read_yaml(named[0])["kp"] == read_yaml(config_dir() / "ecu" / "haldex.yaml")["kp"]
     assert run_study(study, tmp_path / "out", serial=True).ran == 0
     # the study folder moved elsewhere: regress finds the calibration beside the bag, says so

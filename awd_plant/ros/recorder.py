@@ -333,9 +333,12 @@ class BagRecorder:
 
     def __init__(self, path: str | Path, metadata: dict[str, str] | None = None,
                  actuators: dict[str, str] | None = None,
-                 sinks: Iterable[MessageSink] = ()) -> None:
+                 sinks: Iterable[MessageSink] = (), extra: dict[str, str] | None = None
+                 ) -> None:
         self.path = Path(path)
         self.sinks = tuple(sinks)  # copies of the recording (open_bag)
+        # what the caller knows of the run beyond the runner's metadata (a study's overrides)
+        self.extra = dict(extra or {})
         if self.path.exists() and not (self.path / CLAIM).exists():
             raise BagExistsError(self.path)
         self.contract = load_contract()
@@ -350,7 +353,7 @@ class BagRecorder:
     def open(self, metadata: dict[str, str], actuators: dict[str, str]) -> None:
         """Create the bag with the run's metadata and one command topic per actuator
         ({name: "pressure" | "torque"})."""
-        self.writer = open_bag(self.path, metadata, self.sinks)
+        self.writer = open_bag(self.path, {**metadata, **self.extra}, self.sinks)
         self.conn = {}
         for key, spec in self.contract["topics"].items():
             self.conn[key] = add_topic(self.writer, spec["name"], spec["type"], self.ts)

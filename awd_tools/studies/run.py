@@ -13,6 +13,7 @@ rather than answer another question).
 from __future__ import annotations
 
 import contextlib
+import json
 import math
 import os
 import socket
@@ -180,7 +181,10 @@ def run_one(spec: dict[str, Any]) -> dict[str, Any]:
             if spec.get("bag"):
                 from awd_plant.ros.recorder import BagRecorder  # noqa: PLC0415 - rosbags
 
-                recorder = BagRecorder(spec["bag"])
+                # the bag says what the study changed (the files it names are unchanged)
+                recorder = BagRecorder(spec["bag"], extra={
+                    "study_run": spec["run_id"],
+                    "overrides": json.dumps(spec.get("overrides", {}), sort_keys=True)})
             kpis = run_direct(run.scenario, layout=run.layout, vehicle=run.vehicle,
                               duration=spec.get("duration"), recorder=recorder,
                               ecu=spec.get("ecu", "passive"), calibration=run.calibration,
