@@ -28,7 +28,6 @@ the machines'.
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 import sys
 import time
@@ -38,9 +37,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-from awd_tools.outputs import OutputError, check_directory, create_new
-
 from .calibration_file import CalibrationError, CalibrationStudy, Parameter
+from .engine import claim_folder
 from .objective import Evaluation, constraint_names, evaluate
 from .results import NOT_KPIS
 from .run import failed_row, run_one
@@ -72,28 +70,9 @@ class Outcome:
 def claim(out: str | Path, study: CalibrationStudy) -> bool:
     """Claim ``out`` for ``study``; True when it already holds it (a resume). OutputError for
     a folder that holds another calibration, or anything else."""
-    out = Path(out)
-    marker = out / CLAIM
-    if out.exists():
-        if not marker.is_file():
-            raise OutputError(f"--out {out}: exists and holds no calibration ({CLAIM}): "
-                              f"refusing to write into it")
-        try:
-            held = json.loads(marker.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
-            raise OutputError(f"--out {out}: unreadable {CLAIM} ({exc})") from None
-        if held.get("digest") != study.digest:
-            raise OutputError(f"--out {out}: holds another calibration ({held.get('name')!r}, "
-                              f"digest {held.get('digest')}; this is {study.name!r}, digest "
-                              f"{study.digest}): give a new folder")
-        return True
-    check_directory(out, "--out")
-    about = {"name": study.name, "file": str(Path(study.file).resolve()),
-             "digest": study.digest, "parameters": [p.path for p in study.parameters]}
-    create_new(marker, lambda f: f.write(json.dumps(about, indent=1).encode()), "--out")
-    create_new(out / "calibration_study.yaml",
-               lambda f: f.write(Path(study.file).read_bytes()), "--out")
-    return False
+    return claim_folder(Path(out), CLAIM, "calibration", study.name, study.digest,
+                        Path(study.file), "calibration_study.yaml",
+                        parameters=[p.path for p in study.parameters])
 
 
 def open_study(out: Path, cal: CalibrationStudy, parallel: int) -> Any:

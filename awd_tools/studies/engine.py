@@ -47,27 +47,35 @@ class Summary:
 def claim(out: str | Path, study: Study) -> bool:
     """Claim ``out`` for ``study``; True when it already holds it (a resume). OutputError
     for a folder that holds another study, or anything but a study."""
-    out = Path(out)
-    marker = out / CLAIM
+    return claim_folder(Path(out), CLAIM, "study", study.name, study.digest, Path(study.file),
+                        "study.yaml", runs=len(study.runs), varied=list(study.varied))
+
+
+def claim_folder(out: Path, marker_name: str, kind: str, name: str, digest: str, file: Path,
+                 copy: str, **about: Any) -> bool:
+    """Claim the output folder ``out`` for the ``kind`` (a study, a calibration) ``name`` of
+    ``digest``: new, it gets the marker ``marker_name`` (name, file, digest and ``about``)
+    and a copy of ``file`` named ``copy``, True; holding the same digest, a resume, False;
+    holding anything else, OutputError naming both."""
+    marker = out / marker_name
     if out.exists():
         if not marker.is_file():
-            raise OutputError(f"--out {out}: exists and holds no study ({CLAIM}): refusing to "
-                              f"write into it")
+            raise OutputError(f"--out {out}: exists and holds no {kind} ({marker_name}): "
+                              f"refusing to write into it")
         try:
             held = json.loads(marker.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
-            raise OutputError(f"--out {out}: unreadable {CLAIM} ({exc})") from None
-        if held.get("digest") != study.digest:
-            raise OutputError(f"--out {out}: holds another study ({held.get('name')!r}, "
-                              f"{held.get('runs')} runs, digest {held.get('digest')}; this is "
-                              f"{study.name!r}, {len(study.runs)} runs, digest "
-                              f"{study.digest}): give a new folder")
+            raise OutputError(f"--out {out}: unreadable {marker_name} ({exc})") from None
+        if held.get("digest") != digest:
+            raise OutputError(f"--out {out}: holds another {kind} ({held.get('name')!r}, "
+                              f"digest {held.get('digest')}; this is {name!r}, digest "
+                              f"{digest}): give a new folder")
         return True
     check_directory(out, "--out")
-    about = {"name": study.name, "file": str(Path(study.file).resolve()),
-             "digest": study.digest, "runs": len(study.runs), "varied": list(study.varied)}
-    create_new(marker, lambda f: f.write(json.dumps(about, indent=1).encode()), "--out")
-    create_new(out / "study.yaml", lambda f: f.write(Path(study.file).read_bytes()), "--out")
+    text = json.dumps({"name": name, "file": str(file.resolve()), "digest": digest, **about},
+                      indent=1)
+    create_new(marker, lambda f: f.write(text.encode()), "--out")
+    create_new(out / copy, lambda f: f.write(file.read_bytes()), "--out")
     return False
 
 
