@@ -4,13 +4,13 @@ its report and verdict."""
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 from pathlib import Path
 from typing import Any
 
 from ..outputs import safe_name
 from .options import UsageError
+from .studies import Interrupts, add_cluster_options, check_workers, cluster
 
 
 def register(sub: Any) -> None:
@@ -35,14 +35,7 @@ def register(sub: Any) -> None:
                         "resume it (default studies/<name>)")
     p.add_argument("--trials", type=int, metavar="N",
                    help="the trials to finish (default the study's 'trials')")
-    p.add_argument("--address", metavar="tcp://HOST:PORT",
-                   help="join the running Dask scheduler there instead of starting a local "
-                        "cluster")
-    p.add_argument("--workers", type=int, metavar="N",
-                   help="the local cluster's worker processes (default one per core)")
-    p.add_argument("--serial", action="store_true",
-                   help="run in this process, one run after another, without Dask "
-                        "(reproducible: the same seed gives the same trials)")
+    add_cluster_options(p, " (reproducible: the same seed gives the same trials)")
     p.set_defaults(func=cmd_calibrate)
 
 
@@ -51,29 +44,21 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     from ..studies.calibrate import Progress, calibrate, claim  # noqa: PLC0415
     from ..studies.calibration_file import load_calibration_study  # noqa: PLC0415
     from ..studies.calibration_report import write_outputs  # noqa: PLC0415
-    from ..studies.engine import close, connect  # noqa: PLC0415
+    from ..studies.engine import close  # noqa: PLC0415
 
-    def on_signal(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt  # Ctrl-C or a kill: stop, cancel, keep the trials (resumable)
-
-    for sig in (signal.SIGTERM, signal.SIGINT):  # SIGINT too: a background job ignores it
-        signal.signal(sig, on_signal)
-    if args.workers is not None and (args.workers < 1 or args.address or args.serial):
-        raise UsageError(f"--workers {args.workers}: expected a count ≥ 1 of local workers "
-                         f"(not with --address or --serial)")
+    interrupts = Interrupts()
+    check_workers(args)
     if args.trials is not None and args.trials < 1:
         raise UsageError(f"--trials {args.trials}: expected a count ≥ 1")
     cal = load_calibration_study(args.study)
     out = Path(args.out or Path("studies") / safe_name(cal.name))
     if claim(out, cal):
         print(f"resuming {out}", file=sys.stderr)
+    client = cluster(args, interrupts)
     try:
-        client = None if args.serial else connect(args.address, args.workers)
-    except ConnectionError as exc:
-        raise UsageError(str(exc)) from None
-    parallel = cal.parallel or (1 if client is None else
-                                max(1, len(client.scheduler_info()["workers"])))
-    try:
+        interrupts.raise_held()
+        parallel = cal.parallel or (1 if client is None else
+                                    max(1, len(client.scheduler_info()["workers"])))
         outcome = calibrate(cal, out, client, trials=args.trials, parallel=parallel,
                             progress=lambda total, done: Progress(cal.name, total, done))
     except KeyboardInterrupt:

@@ -45,13 +45,7 @@ def register(sub: Any) -> None:
     p.add_argument("--out", metavar="DIR",
                    help="the study's folder: new, or holding this study to resume it "
                         "(default studies/<name>)")
-    p.add_argument("--address", metavar="tcp://HOST:PORT",
-                   help="join the running Dask scheduler there instead of starting a local "
-                        "cluster")
-    p.add_argument("--workers", type=int, metavar="N",
-                   help="the local cluster's worker processes (default one per core)")
-    p.add_argument("--serial", action="store_true",
-                   help="run in this process, one run after another, without Dask")
+    add_cluster_options(p)
     p.set_defaults(func=cmd_sweep)
     p = sub.add_parser(
         "report", help="a study's summary table and figures (KPI vs parameter, histograms, "
@@ -83,38 +77,21 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     # dask and numba load here only: the other commands start without them
-    from ..studies.engine import Progress, claim, close, connect, run_study  # noqa: PLC0415
+    from ..studies.engine import Progress, claim, close, run_study  # noqa: PLC0415
     from ..studies.results import Journal, finished  # noqa: PLC0415
     from ..studies.study import load_study  # noqa: PLC0415
 
-    starting = {"now": False, "stopped": False}
-
-    def on_signal(signum: int, frame: object) -> None:
-        if starting["now"]:  # distributed cannot close a half-started cluster: stop after
-            starting["stopped"] = True
-            return
-        raise KeyboardInterrupt  # Ctrl-C or a kill: stop, cancel, keep the rows (resumable)
-
-    for sig in (signal.SIGTERM, signal.SIGINT):  # SIGINT too: a background job ignores it
-        signal.signal(sig, on_signal)
-    if args.workers is not None and (args.workers < 1 or args.address or args.serial):
-        raise UsageError(f"--workers {args.workers}: expected a count ≥ 1 of local workers "
-                         f"(not with --address or --serial)")
+    interrupts = Interrupts()
+    check_workers(args)
     study = load_study(args.study)
     out = Path(args.out or Path("studies") / safe_name(study.name))
     if claim(out, study):
         print(f"resuming {out}", file=sys.stderr)
     done = finished(Journal(out).rows()) & {spec["run_id"] for spec in study.runs}
     progress = Progress(study.name, len(study.runs), len(done))
-    starting["now"] = True
+    client = cluster(args, interrupts)
     try:
-        client = None if args.serial else connect(args.address, args.workers)
-    except ConnectionError as exc:
-        raise UsageError(str(exc)) from None
-    starting["now"] = False
-    try:
-        if starting["stopped"]:
-            raise KeyboardInterrupt
+        interrupts.raise_held()
         summary = run_study(study, out, client, serial=args.serial, on_row=progress.update)
     except KeyboardInterrupt:
         print(f"\ninterrupted: the finished runs are kept in {out}; the same command "
@@ -126,6 +103,63 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     progress.finish(summary)
     print(f"results: {summary.table}")
     return 0
+
+def add_cluster_options(p: argparse.ArgumentParser, serial_note: str = "") -> None:
+    """--address, --workers and --serial: where a study's runs go (cluster below)."""
+    p.add_argument("--address", metavar="tcp://HOST:PORT",
+                   help="join the running Dask scheduler there instead of starting a local "
+                        "cluster")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="the local cluster's worker processes (default one per core)")
+    p.add_argument("--serial", action="store_true",
+                   help="run in this process, one run after another, without Dask"
+                        + serial_note)
+
+
+class Interrupts:
+    """SIGINT and SIGTERM as KeyboardInterrupt (SIGINT too: a background job ignores it), so
+    that a study stops, cancels its tasks and keeps what finished (resumable) — but held while
+    a Dask cluster starts (distributed cannot close a half-started one) and raised after."""
+
+    def __init__(self) -> None:
+        self.starting = self.held = False
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            signal.signal(sig, self._on_signal)
+
+    def _on_signal(self, signum: int, frame: object) -> None:
+        if self.starting:
+            self.held = True
+            return
+        raise KeyboardInterrupt
+
+    def raise_held(self) -> None:
+        """A signal that came while the cluster started, now."""
+        if self.held:
+            raise KeyboardInterrupt
+
+
+def check_workers(args: argparse.Namespace) -> None:
+    """``--workers`` is a count of local workers: not with --address or --serial."""
+    if args.workers is not None and (args.workers < 1 or args.address or args.serial):
+        raise UsageError(f"--workers {args.workers}: expected a count ≥ 1 of local workers "
+                         f"(not with --address or --serial)")
+
+
+def cluster(args: argparse.Namespace, interrupts: Interrupts) -> Any:
+    """The Dask client the options ask for: None with --serial, else the cluster at
+    --address or a new local one of --workers (its start shielded by ``interrupts``)."""
+    from ..studies.engine import connect  # noqa: PLC0415 - dask here only
+
+    if args.serial:
+        return None
+    interrupts.starting = True
+    try:
+        return connect(args.address, args.workers)
+    except ConnectionError as exc:
+        raise UsageError(str(exc)) from None
+    finally:
+        interrupts.starting = False
+
 
 def cmd_report(args: argparse.Namespace) -> int:
     from ..studies.report import ReportError, report  # noqa: PLC0415 - pyarrow here only
