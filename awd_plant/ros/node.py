@@ -409,7 +409,19 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             executor.spin_once(timeout_sec=0.05)
             check_interrupted()
-        while node.pub["wheel_speed_sensors"].get_subscription_count() == 0:
+        # every ECU input subscribed and every command publisher matched, not the first of
+        # them: discovery matches topic by topic, and a frame message sent before its
+        # subscription matched is lost to it (volatile), leaving that frame unanswered
+        inputs = [node.pub[k] for k in node.contract["ecu_inputs"]]
+        commands = [node.command_subscriptions[a] for a in node.actuators]
+        deadline = time.monotonic() + wait
+        while not (all(p.get_subscription_count() for p in inputs)
+                   and all(s.get_publisher_count() for s in commands)):
+            if time.monotonic() > deadline:
+                print(f"plant: the ECU on {node.ack_subscription.topic_name} did not subscribe "
+                      f"to every sensor topic and command every actuator within {wait:g} s",
+                      file=sys.stderr)
+                return 1
             executor.spin_once(timeout_sec=0.05)
             check_interrupted()
         print(f"plant: ECU found, running {node.ticks} frames of {node.scenario.name}",
