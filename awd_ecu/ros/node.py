@@ -44,11 +44,9 @@ import sys
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
 from typing import Any
 
 import rclpy
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
@@ -66,15 +64,14 @@ from awd_ecu.control.core import FIXED, EcuCore
 from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
 
-from . import wire
+from .messages import command_message
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
 _TYPES = {"sensor_msgs/msg/JointState": JointState, "sensor_msgs/msg/Imu": Imu}
 # what the ECU subscribes to: the production sensors' bus and the pedals (frame.TOPICS),
-# never the plant's true state (/vehicle/odometry, /vehicle/wheel_slip ...); each as its
-# serialized bytes, decoded by wire.py (its docstring says why)
-SENSORS = {key: (name, _TYPES[kind], wire.DECODERS[kind]) for key, (name, kind) in TOPICS.items()}
+# never the plant's true state (/vehicle/odometry, /vehicle/wheel_slip ...)
+SENSORS = {key: (name, _TYPES[kind]) for key, (name, kind) in TOPICS.items()}
 
 
 class EcuParameterError(ValueError):
@@ -160,17 +157,12 @@ class EcuNode(Node):
         self.ack = self.create_publisher(Header, "ecu/ack", QOS)
         self.estimate = self.create_publisher(JointState, "ecu/estimate", QOS)
         self.diag = self.create_publisher(DiagnosticArray, "diagnostics", QOS)
-        # the resolved names the tags cover (rclpy asks rcl for them at every call)
-        self._names = {**{n: pub.topic_name for n, pub in self.pub.items()},
-                       "ecu/ack": self.ack.topic_name}
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
         self.missing: set[str] = set()  # topics absent from the last answered frame
-        self.undecodable = 0  # serialized sensor messages that were no such message
-        for key, (topic, msg_type, decode) in SENSORS.items():
+        for key, (topic, msg_type) in SENSORS.items():
             self.create_subscription(msg_type, topic.lstrip("/"),
-                                     lambda raw, k=key, d=decode: self._on_raw(k, d, raw), QOS,
-                                     raw=True)
+                                     lambda m, k=key: self._on_sensor(k, m), QOS)
         self.answered = 0
         # the frames answered last: a message stamped with one of them is late and dropped
         # (counted), never a frame of its own (stamps out of order are the core's: E111)
@@ -259,16 +251,6 @@ class EcuNode(Node):
         text = f"{topic}|{stamp.sec}|{stamp.nanosec}|{payload}"
         return hmac.new(self._key, text.encode(), "sha256").hexdigest()[:16]
 
-    def _on_raw(self, key: str, decode: Callable[[bytes], Any], raw: bytes) -> None:
-        try:
-            msg = decode(raw)
-        except wire.WireError as exc:  # bytes no typed subscription would have taken either
-            self.undecodable += 1
-            self.get_logger().warning(f"dropped a message on {SENSORS[key][0]}: {exc}",
-                                      throttle_duration_sec=1.0)
-            return
-        self._on_sensor(key, msg)
-
     def _on_sensor(self, key: str, msg: Any) -> None:
         stamp_ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
         if stamp_ns in self._done:  # a topic late for a frame answered without it
@@ -300,8 +282,7 @@ class EcuNode(Node):
         for old in [s for s in self.frames if s < stamp_ns]:  # incomplete, superseded
             del self.frames[old]
             self.first_seen.pop(old, None)
-        stamp = next(iter(frame.values())).header.stamp  # the commands' stamp, as a message's
-        frame["_stamp"] = Time(sec=stamp.sec, nanosec=stamp.nanosec)
+        frame["_stamp"] = next(iter(frame.values())).header.stamp
         if self._timer is None:
             self._answer(frame)
         else:
@@ -318,21 +299,19 @@ class EcuNode(Node):
         answer = self.core.answer_values(frame, seconds(stamp))
         if self.core.restarts != restarts:  # a new run: the old one's stamps are not late
             self._done = deque([stamp.sec * 10**9 + stamp.nanosec], maxlen=64)
-        # serialized here (wire.py) and published as they are: rclpy's message classes cost
-        # more than the encoding
-        for name, command in answer.items():
-            value = float(command)
-            tag = self._tag(self._names[name], stamp, value.hex())
-            encode = (wire.wrench_torque_z if self.core.ranges[name].kind == "torque"
-                      else wire.fluid_pressure)
-            self.pub[name].publish(encode(stamp, tag, value))
+        for name, value in answer.items():
+            pub = self.pub[name]
+            msg = command_message(self.core.ranges[name].kind, stamp, value)
+            msg.header.frame_id = self._tag(pub.topic_name, stamp, float(value).hex())
+            pub.publish(msg)
         estimate = self.core.estimate
         if estimate:
-            self.estimate.publish(wire.joint_positions(stamp, estimate))
+            self.estimate.publish(JointState(header=Header(stamp=stamp), name=list(estimate),
+                                             position=list(estimate.values())))
         # topics are not ordered among themselves: the ack says how many commands to expect
         count = f"{self.core.strategy.name}:{len(answer)}"
-        tag = self._tag(self._names["ecu/ack"], stamp, count)  # resolved, as the commands'
-        self.ack.publish(wire.header_bytes(stamp, f"{count}:{tag}" if tag else count))
+        tag = self._tag(self.ack.topic_name, stamp, count)  # resolved, as the commands'
+        self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
         self.answered += 1
         self._report(stamp)
 

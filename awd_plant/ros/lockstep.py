@@ -162,26 +162,21 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
             nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params,
                                                session_key=key, namespace=namespace))
         if out is not None:
-            names = {key: topic(plant.contract, key) for key in [*plant.topic_keys,
-                                                                 *plant.contract["ecu_outputs"]]}
-            topics = dict(names.values())
-            # subscribed: the ECU's outputs and /diagnostics (the ECU's and the plant's); the
-            # plant hands over its frame messages and the commands it accepted as its ECU's
-            # (recorder_node.py says why)
-            subscribed = [names[key][0] for key in ["diagnostics", *plant.contract["ecu_outputs"]]]
+            topics = dict(topic(plant.contract, key) for key in [*plant.topic_keys,
+                                                                 *plant.contract["ecu_outputs"]])
+            commands = {}  # what the plant accepted as its ECU's, handed to the recorder
             for name, act in plant.commandable.items():
                 kind = "torque" if act.kind == "torque" else "pressure"
-                topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
+                commands[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
             # the namespace only when there is one: a root run's metadata stays as it was
             meta = run_metadata(plant.scenario, car, ecu, transport,
                                 calibration or default_calibration(ecu),
                                 processes=str(processes), sensors=plant.sensors.params.mode,
                                 **({"namespace": namespace} if namespace != ROOT else {}))
-            recorder = RecorderNode(out, topics, meta, subscribed=subscribed, sinks=sinks,
+            recorder = RecorderNode(out, topics, meta, pushed=commands, sinks=sinks,
                                     context=ctx, namespace=namespace)
             plant.record_command = recorder.push
-            plant.record_raw = recorder.push_raw
             nodes.append(recorder)
         executor = events_executor(ctx)
         for node in nodes:
@@ -275,20 +270,16 @@ def _ros_value(value: object) -> str:
 
 def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderNode | None,
                        timeout: float) -> None:
-    """Wait until every sensor topic has the ECU subscribed, the ECU's command and ack
-    publishers reach the plant, and the recorder's subscriptions have their publishers (the
-    ECU's; on /diagnostics the plant's and the ECU's): with volatile durability a message sent
+    """Wait until every sensor topic has the ECU (and the recorder) subscribed, and the ECU's
+    command and ack publishers reach the plant: with volatile durability a message sent
     before its subscriber matched is lost (no sleeping: spin and check)."""
+    recording = 1 if recorder is not None else 0
     inputs = set(plant.contract["ecu_inputs"])
     commands = [plant.command_subscriptions[a] for a in plant.actuators]
-    recorded = recorder.subscriptions_by_topic if recorder is not None else {}
-    diagnostics = plant.topic_names["diagnostics"]
     deadline = time.monotonic() + timeout
     while True:
-        ok = all(plant.pub[k].get_subscription_count() >= (k in inputs)
-                 + (plant.topic_names[k] in recorded) for k in plant.topic_keys)
-        ok = ok and all(sub.get_publisher_count() >= 1 + (name == diagnostics)
-                        for name, sub in recorded.items())
+        ok = all(plant.pub[k].get_subscription_count() >= recording + (k in inputs)
+                 for k in plant.topic_keys)
         ok = ok and plant.ack_subscription.get_publisher_count() >= 1
         ok = ok and all(sub.get_publisher_count() >= 1 for sub in commands)
         if ok:

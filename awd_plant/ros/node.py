@@ -47,7 +47,6 @@ from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Header
@@ -188,8 +187,6 @@ class PlantNode(Node):
         # the contract's topics and one temperature topic per clutch pack
         self.topic_keys = [*self.contract["topics"],
                            *(f"{CLUTCH_TEMPERATURE}{name}" for name in self.car.pack_names)]
-        # the contract's name of each (the bag's: at the root namespace)
-        self.topic_names = {key: topic(self.contract, key)[0] for key in self.topic_keys}
         self.pub = {}
         for key in self.topic_keys:
             name, msg_type = topic(self.contract, key)
@@ -203,9 +200,6 @@ class PlantNode(Node):
         self.foreign = 0  # of which not the run's ECU answering a frame (and foreign acks)
         # what the recorder keeps of each authentic command: (topic, message) → None
         self.record_command: Callable[[str, Any], None] | None = None
-        # what the recorder keeps of each message published but /diagnostics: (topic, CDR
-        # bytes) → None
-        self.record_raw: Callable[[str, bytes], None] | None = None
         self._frames: OrderedDict[int, int] = OrderedDict()  # sent frames: stamp (ns) → tick
         self._last_answer: dict[str, int] = {}  # actuator (or "/ecu/ack") → tick answered
         self.closed = False  # the run is over: what still arrives is not taken or counted
@@ -343,11 +337,6 @@ class PlantNode(Node):
     def _publish(self, key: str, msg: Any) -> None:
         self.pub[key].publish(msg)
         self.published[key] = self.published.get(key, 0) + 1
-        # the recorder takes what the plant publishes from here (recorder_node.py says why),
-        # but /diagnostics from its subscription: the ECU's statuses are on it too
-        if self.record_raw is not None and key != "diagnostics":
-            self.record_raw(self.topic_names[key],
-                            msg if isinstance(msg, bytes) else serialize_message(msg))
 
     def tick(self) -> float:
         """Advance one control period and publish its frame; returns its sim time."""
@@ -361,16 +350,14 @@ class PlantNode(Node):
         if len(self._frames) > _FRAMES_KEPT:
             self._frames.popitem(last=False)
         record_frame(self.series, frame)
-        # the status first: an ECU in another process answers the frame (its own status too)
-        # as soon as it has it, and the recorder gets the two in this order either way
+        for key, data in frame_messages(frame, self.contract).items():
+            self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
         if frame.stamp - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = frame.stamp
             self._publish("diagnostics", plant_diagnostics(
                 frame.stamp, 0, "running", {"layout": self.car.layout.name,
                                             "refused_commands": str(self.refused),
                                             "foreign_messages": str(self.foreign)}))
-        for key, data in frame_messages(frame, self.contract).items():
-            self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
         return frame.stamp
 
 
