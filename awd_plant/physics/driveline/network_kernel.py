@@ -278,6 +278,38 @@ def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndar
 
 
 @njit(cache=True)
+def _product(f: np.ndarray, x: np.ndarray, n_x: int, targets: np.ndarray,
+             target_rows: np.ndarray, first: int, last: int, sol: np.ndarray) -> None:
+    """sol[r] = f[r, :n_x]·x + Σ f[r, n_x + row]·targets[row] for rows first…last−1, four
+    rows at a time: each row's sum takes its terms in the order of its dot product (the same
+    result bit for bit), and the four independent sums do not wait on one another."""
+    r = first
+    while r + 4 <= last:
+        v0 = v1 = v2 = v3 = 0.0
+        for j in range(n_x):
+            xj = x[j]
+            v0 += f[r, j] * xj
+            v1 += f[r + 1, j] * xj
+            v2 += f[r + 2, j] * xj
+            v3 += f[r + 3, j] * xj
+        for row in target_rows:
+            j, tj = n_x + row, targets[row]
+            v0 += f[r, j] * tj
+            v1 += f[r + 1, j] * tj
+            v2 += f[r + 2, j] * tj
+            v3 += f[r + 3, j] * tj
+        sol[r], sol[r + 1], sol[r + 2], sol[r + 3] = v0, v1, v2, v3
+        r += 4
+    for rest in range(r, last):
+        v = 0.0
+        for j in range(n_x):
+            v += f[rest, j] * x[j]
+        for row in target_rows:
+            v += f[rest, n_x + row] * targets[row]
+        sol[rest] = v
+
+
+@njit(cache=True)
 def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarray,
                  drive: np.ndarray, targets: np.ndarray, end: np.ndarray, dims: np.ndarray,
                  eta: np.ndarray, cl_par: np.ndarray, vc_par: np.ndarray,
@@ -291,6 +323,7 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
     n, n_l, n_cl, n_vc, n_d = dims[N], dims[N_LOSSY], dims[N_CLUTCH], dims[N_VISCOUS], \
         dims[N_DRIVE]
     n_key = n_l + n_cl
+    m_max = dims[M_MAX]
     sense = dims[len(DIMS):len(DIMS) + 2 * n_cl].reshape(n_cl, 2)
     target_rows = dims[len(DIMS) + 2 * n_cl:]
     rows = cfg_f.shape[1] - dims[M_MAX]
@@ -349,13 +382,10 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
                 out[1 + n_l + i] = 1 if stuck_l[i] else 0
             return MISS
         f = cfg_f[c]
-        for r in range(rows):
-            v = 0.0
-            for j in range(n_x):
-                v += f[r, j] * x[j]
-            for row in target_rows:
-                v += f[r, n_x + row] * targets[row]
-            sol[r] = v
+        m = cfg_i[c, 0]
+        _product(f, x, n_x, targets, target_rows, 0, n + m, sol)
+        sol[n + m:n + m_max] = 0.0  # λ's padding
+        _product(f, x, n_x, targets, target_rows, n + m_max, rows, sol)
         changed = False
         if n_cl:
             changed = _update_clutches(dims, c, sol, dt, tol, caps, live, stuck_l, dir_l,
