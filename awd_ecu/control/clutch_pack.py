@@ -70,27 +70,10 @@ MAX_BYTES = 1_000_000  # a calibration (or the layout it names) larger than this
 MAX_NODES = 100_000  # YAML nodes once aliases are expanded
 
 
-class _BoundedLoader(yaml.SafeLoader):
-    """The safe subset, with aliases expanded to at most :data:`MAX_NODES` nodes (counted as
-    the document is composed, so an alias bomb is refused before anything walks it)."""
-
-    def __init__(self, stream: str) -> None:
-        super().__init__(stream)
-        self.nodes = 0
-        self.sizes: dict[str, int] = {}  # anchor → nodes under it
-
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        event = self.peek_event()
-        start = self.nodes
-        self.nodes += self.sizes.get(event.anchor, 1) if isinstance(
-            event, yaml.AliasEvent) else 1
-        if self.nodes > MAX_NODES:
-            raise yaml.YAMLError(f"more than {MAX_NODES} nodes once its aliases are expanded "
-                                 "(an alias bomb?)")
-        node = super().compose_node(parent, index)
-        if not isinstance(event, yaml.AliasEvent) and getattr(event, "anchor", None):
-            self.sizes[event.anchor] = self.nodes - start
-        return node
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """The safe subset, parsed and composed by libyaml's C parser when PyYAML has it (a
+    layout in a millisecond or two instead of tens: the ECU reads one at every start, and a
+    study starts thousands); a repeated key is refused."""
 
     def construct_mapping(self, node: Any, deep: bool = False) -> Any:
         """A mapping; a repeated key is refused (YAML forbids it; PyYAML keeps the last)."""
@@ -105,6 +88,38 @@ class _BoundedLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
+def expanded_size(root: yaml.Node) -> int:
+    """The nodes under ``root`` with every alias expanded, without expanding them: the
+    composer makes an alias the very node its anchor names, so each node's size is counted
+    once and reused (linear in the document, however far its aliases would expand). An
+    alias met inside its own anchor (a recursive document) counts 1, as it is built once.
+    Stops at the first node past :data:`MAX_NODES` and returns its size."""
+    sizes: dict[int, int] = {}
+    ancestors: set[int] = set()  # open on the walk's path: an alias to one is a cycle
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, closing = stack.pop()
+        key = id(node)
+        if isinstance(node, yaml.ScalarNode):
+            sizes[key] = 1
+        elif closing:
+            ancestors.discard(key)
+            sizes[key] = 1 + sum(sizes.get(id(c), 1) for c in _children(node))
+            if sizes[key] > MAX_NODES:
+                return sizes[key]
+        elif key not in sizes and key not in ancestors:
+            ancestors.add(key)
+            stack.append((node, True))
+            stack.extend((c, False) for c in _children(node))
+    return sizes[id(root)]
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [x for pair in node.value for x in pair]
+    return list(node.value)
+
+
 def read_yaml(path: Path) -> Any:
     """The document in the file ``path``: safe subset, aliases bounded, UTF-8, at most
     :data:`MAX_BYTES`; every failure a ValueError of one line naming the file."""
@@ -116,7 +131,15 @@ def read_yaml(path: Path) -> Any:
     if len(raw) > MAX_BYTES:
         raise ClutchPackError(f"{path}: expected a YAML file of at most {MAX_BYTES} bytes")
     try:
-        return yaml.load(raw.decode("utf-8"), Loader=_BoundedLoader)
+        loader = _Loader(raw.decode("utf-8"))
+        try:
+            root = loader.get_single_node()
+            if root is not None and expanded_size(root) > MAX_NODES:
+                raise yaml.YAMLError(f"more than {MAX_NODES} nodes once its aliases are "
+                                     "expanded (an alias bomb?)")
+            return None if root is None else loader.construct_document(root)
+        finally:
+            loader.dispose()
     except UnicodeDecodeError as exc:
         raise ClutchPackError(f"{path}: expected UTF-8 text, got byte 0x{raw[exc.start]:02x} "
                               f"at offset {exc.start} (a binary file?)") from None
