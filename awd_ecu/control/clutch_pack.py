@@ -10,7 +10,8 @@ else 0 (ΔP = 5 kPa, 2 N·m on the haldex pack, so the lagging actuator crosses 
 below the kiss point's own torque T_kiss = μ_k·N·r_eff·A·P_kiss the pack gives 0 or T_kiss,
 nothing between (D the layout's de-rating, 1 unless it says otherwise; radii or diameters as
 the layout gives them). A calibration names it as ``{layout: <file, relative to the calibration>,
-element: <the clutch's name>}``; lengths (m, cm, mm), areas (m^2, cm^2, mm^2) and pressures
+element: <the clutch's name>}``: the pack's reference layout, whose actuator driving the element
+is kept with the pack (the ECU refuses to command another one: hang_on.py); lengths (m, cm, mm), areas (m^2, cm^2, mm^2) and pressures
 (Pa, kPa, bar, MPa) are read as the layout writes them.
 """
 
@@ -42,6 +43,10 @@ class ClutchPack:
     piston_area: float  # m²
     kiss_pressure: float  # Pa
     source: str = ""  # the layout file and element it was read from
+    # the actuator that commands this pack in that layout (None: its pressure is not an
+    # actuator's, e.g. a torque-sensing law), so that an ECU commanding another actuator knows
+    # its calibration was made for another layout
+    actuator: str | None = None
 
     @property
     def torque_per_pascal(self) -> float:
@@ -173,6 +178,9 @@ def read_clutch_pack(layout: Path, element: str) -> ClutchPack:
         raise ClutchPackError(f"{where}: expected 0 <= inner_radius < outer_radius")
     derating = _quantity(spec.get("derating", 1.0), "number", f"{where}.derating", 0.0, 1.0,
                          lo_open=True)
+    law = spec.get("pressure")
+    actuator = law.get("actuator") if isinstance(law, dict) and law.get("law") == "actuator" \
+        else None
     return ClutchPack(
         # the worn-disc de-rating D scales the capacity as the plant's does
         mu_kinetic=derating * _quantity(spec.get("mu_kinetic"), "number",
@@ -183,4 +191,5 @@ def read_clutch_pack(layout: Path, element: str) -> ClutchPack:
                               1.0),
         kiss_pressure=_quantity(spec.get("threshold_pressure", 0.0), "pressure",
                                 f"{where}.threshold_pressure", 0.0, 1e9),
-        source=f"{layout}#{element}")
+        source=f"{layout}#{element}",
+        actuator=str(actuator) if actuator is not None else None)

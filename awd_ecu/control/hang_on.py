@@ -28,6 +28,14 @@ the primary one and −1 when it is the rear:
     p     = max(T_CL/(μ_k·N·r_eff·A), p_kiss) + ΔP  for T_CL > 0, else 0   inverse clutch model
             of the pack the layout file defines (clutch_pack.py: the plant's own kiss point)
 
+The fields that describe the driveline, not the tuning — the pack (and the actuator that
+commands it in its reference layout), ``primary_front``, ``torque_ratio`` and ``slip_ratio`` —
+are fixed while the ECU runs. A calibration whose pack is commanded, in its reference layout, by
+another actuator than the one this ECU is given is refused (the file, ``pack``, both names):
+the ECU cannot see the layout it runs on, only its actuators. What it assumes of that layout is
+:meth:`HangOnStrategy.driveline`, for a tool that reads the layout to compare
+(awd_tools/calibration_layout.py).
+
 Δω_c is the front-over-rear speed difference compensated for cornering, so a turning car does
 not engage the coupling for its geometry alone. A frame with a non-finite input gives the safe
 state (pressure 0) and restarts the estimates.
@@ -40,7 +48,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
 
-from .calibration import Map1D, Map2D, load_calibration
+from .calibration import CalibrationError, Map1D, Map2D, load_calibration
 from .clutch_pack import ClutchPack
 from .estimation import Estimator, VehicleModel
 from .frame import SensorFrame
@@ -102,12 +110,37 @@ def _thermal_params(c: HangOnCalibration) -> ThermalParams:
                          c.derate_temperature, c.cutoff_temperature, c.recover_temperature)
 
 
+@dataclass(frozen=True)
+class CouplingAssumptions:
+    """What a hang-on calibration assumes of the driveline it runs on (plain data)."""
+
+    actuator: str  # the actuator the ECU commands (the run's)
+    pack: ClutchPack  # the pack's model, from its reference layout
+    primary_front: bool  # the front axle is driven, the coupling feeds the rear
+    torque_ratio: float  # secondary propeller-shaft torque per N·m of clutch torque
+    slip_ratio: float  # clutch slip per rad/s of front-over-rear axle speed difference
+
+
 def _all_finite(values: tuple[float, ...]) -> bool:
     """Every value finite (a plain loop: this runs for every frame)."""
     for v in values:  # noqa: SIM110 - a loop: no generator per frame
         if not math.isfinite(v):
             return False
     return True
+
+
+def _check_pack_actuator(pack: ClutchPack, actuator: str, source: str) -> None:
+    """Refuse a pack that its reference layout commands by another actuator than the ECU's:
+    the calibration was made for another driveline (its inverse clutch model, its kiss point
+    and its thermal model are another pack's)."""
+    if pack.actuator == actuator:
+        return
+    has = (f"is commanded by actuator '{pack.actuator}'" if pack.actuator is not None else
+           "is commanded by no actuator (its pressure law is not 'actuator')")
+    raise CalibrationError(source, "pack", f"{pack.source} {has} in its layout, but this ECU "
+                           f"commands '{actuator}': the calibration was made for another "
+                           f"layout (give the calibration of the layout that is run, whose "
+                           f"pack is the clutch '{actuator}' commands there)")
 
 
 @dataclass
@@ -119,7 +152,7 @@ class HangOnStrategy:
     name: str = "haldex"
     ranges: ClassVar = RANGES
     # what the hardware is, not a tuning: which axle is driven and the coupling's gearing
-    fixed_fields: ClassVar = ("primary_front", "torque_ratio")
+    fixed_fields: ClassVar = ("primary_front", "torque_ratio", "slip_ratio")
 
     def __post_init__(self) -> None:
         self.actuator = single_actuator(self.actuators, "pressure", self.name)
@@ -137,15 +170,24 @@ class HangOnStrategy:
         """Raise ValueError unless ``calibration``'s fields agree with each other."""
         _thermal_params(calibration)
 
+    def driveline(self) -> CouplingAssumptions:
+        """What the calibration assumes of the layout (module docstring)."""
+        c = self.calibration
+        return CouplingAssumptions(self.actuator.name, c.pack, c.primary_front >= 0.5,
+                                   c.torque_ratio, c.slip_ratio)
+
     @classmethod
     def from_file(cls, actuators: dict[str, ActuatorRange], path: str | Path,
                   name: str = "haldex") -> HangOnStrategy:
         try:
-            return cls(actuators, load_calibration(HangOnCalibration, path, RANGES), name=name)
+            strategy = cls(actuators, load_calibration(HangOnCalibration, path, RANGES),
+                           name=name)
         except ValueError as exc:  # the fields' agreement (_thermal_params): name the file
             if not str(exc).startswith("calibration:"):
                 raise
             raise ValueError(str(exc).replace("calibration:", f"{path}:", 1)) from None
+        _check_pack_actuator(strategy.calibration.pack, strategy.actuator.name, str(path))
+        return strategy
 
     @classmethod
     def create(cls, name: str, actuators: dict[str, ActuatorRange],
