@@ -11,8 +11,9 @@ below the kiss point's own torque T_kiss = μ_k·N·r_eff·A·P_kiss the pack gi
 nothing between (D the layout's de-rating, 1 unless it says otherwise; radii or diameters as
 the layout gives them). A calibration names it as ``{layout: <file, relative to the calibration>,
 element: <the clutch's name>}``: the pack's reference layout, whose actuator driving the element
-is kept with the pack (the ECU refuses to command another one: hang_on.py); lengths (m, cm, mm), areas (m^2, cm^2, mm^2) and pressures
-(Pa, kPa, bar, MPa) are read as the layout writes them.
+is kept with the pack (the ECU refuses to command another one: hang_on.py); lengths (m, cm,
+mm), areas (m^2, cm^2, mm^2) and pressures (Pa, kPa, bar, MPa) are read as the layout writes
+them.
 """
 
 from __future__ import annotations

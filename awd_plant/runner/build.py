@@ -11,7 +11,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from awd_plant.physics.brakes import BrakeTractionControl
-from awd_plant.physics.driveline.elements import Actuator, Clutch
+from awd_plant.physics.driveline.elements import Actuator, Clutch, Layout
 from awd_plant.physics.handling import understeer_gradient
 from awd_plant.physics.sensors import SensorSuite
 from awd_plant.physics.traction_control import TractionControl
@@ -55,8 +55,16 @@ def run_actuators(scenario: Scenario, layout: str | None = None,
     from the files alone: for checking commands before the run starts."""
     cfg = vehicle if isinstance(vehicle, VehicleConfig) else load_vehicle(vehicle or
                                                                           scenario.vehicle)
-    lay = find_layout(layout or scenario.layout or cfg.layout)
-    return {**lay.actuators, **brake_actuators(cfg.params)}
+    return {**run_layout(scenario, layout, cfg).actuators, **brake_actuators(cfg.params)}
+
+
+def run_layout(scenario: Scenario, layout: str | None = None,
+               vehicle: str | VehicleConfig | None = None) -> Layout:
+    """The layout a run of ``scenario`` is built on (``layout``, else the scenario's, else
+    the vehicle's), from the files alone: for checking what depends on it before the run."""
+    cfg = vehicle if isinstance(vehicle, VehicleConfig) else load_vehicle(vehicle or
+                                                                          scenario.vehicle)
+    return find_layout(layout or scenario.layout or cfg.layout)
 
 
 def run_clutches(scenario: Scenario, layout: str | None = None,

@@ -106,11 +106,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     if layout is not None:
         find_layout(layout)  # fail before the run on an unknown layout
     check_commands(args.command, run_actuators(scenario, args.layout, args.vehicle))
+    _check_calibration(scenario, args.layout, args.vehicle, args.ecu, args.calibration)
     if args.baseline is not None:
         try:
             find_layout(args.baseline[0])
         except LayoutError as exc:
             raise UsageError(f"--baseline: {exc}") from None
+        _check_calibration(scenario, args.baseline[0], args.vehicle, args.baseline[1],
+                           option="--baseline: ")
     view = _start_view(args, scenario) if args.foxglove else None
     try:
         out = None if args.no_bag else bag_folder(args, scenario.name, layout)
@@ -217,6 +220,25 @@ def _check_run_options(args: argparse.Namespace) -> None:
     if len(set(names)) < len(names):
         twice = sorted({n for n in names if names.count(n) > 1})
         raise UsageError(f"--command {', '.join(twice)}: given more than once")
+
+def _check_calibration(scenario: Any, layout: str | None, vehicle: str | None, ecu: str,
+                       calibration: str | None = None, option: str = "") -> None:
+    """Refuse, before the run, a calibration of ``ecu`` (``calibration``, else the strategy's
+    default) made for another driveline than the run's (awd_tools/calibration_layout.py): one
+    line naming the file, its field, its value and what the layout has (after ``option``, the
+    option the run is given by)."""
+    if ecu in UNCALIBRATED:
+        return
+    from awd_plant.runner.build import default_calibration, run_layout  # noqa: PLC0415
+
+    from ..calibration_layout import check_run  # noqa: PLC0415
+
+    try:
+        check_run(ecu, calibration or default_calibration(ecu),
+                  run_layout(scenario, layout, vehicle),
+                  run_actuators(scenario, layout, vehicle))
+    except (ValueError, KeyError) as exc:  # the ECU's refusals and the layout check's
+        raise UsageError(f"{option}{error_text(exc)}") from None
 
 def bag_folder(args: argparse.Namespace, scenario: str, layout: str | None) -> Path:
     """The run's bag directory, created now (before the run): ``--out``, refused if it exists

@@ -28,13 +28,13 @@ from typing import Any
 import yaml
 
 from awd_plant.physics.yaml_io import read_yaml
-from awd_plant.runner.build import actuator_ranges, config_hash, run_actuators
+from awd_plant.runner.build import config_hash, run_actuators, run_layout
 from awd_plant.runner.config import Scenario, VehicleConfig, load_scenario, load_vehicle
 from awd_plant.runner.config import vehicle_data as read_vehicle
 from awd_plant.runner.paths import find_layout, named_file
-from awd_plant.runner.plugins import load_ecu_class
 from awd_tools.outputs import OutputError
 
+from ..calibration_layout import check_run
 from . import overrides
 
 # the KPIs that measure the machine, not the run: kept out of the determinism comparison
@@ -85,11 +85,12 @@ def kept_calibration(bag: str) -> Path:
 
 def _check_ecu(ecu: str, scenario: Scenario, layout: str | None, vehicle: VehicleConfig,
                used: str | None, calibration: str | None) -> None:
-    """Build the ECU as run_direct does: its calibration checked by its own rules (an error
-    naming the original calibration file, not the temporary one with the overrides)."""
-    acts = actuator_ranges(run_actuators(scenario, layout, vehicle).values())
+    """Build the ECU as run_direct does: its calibration checked by its own rules and against
+    the run's layout (calibration_layout.py; an error naming the original calibration file,
+    not the temporary one with the overrides)."""
     try:
-        load_ecu_class()(ecu, acts, {}, used)
+        check_run(ecu, used, run_layout(scenario, layout, vehicle),
+                  run_actuators(scenario, layout, vehicle))
     except ValueError as exc:
         if used == calibration:
             raise
