@@ -143,7 +143,7 @@ def coupling_facts(layout: Layout, actuator: str) -> CouplingFacts:
         if x is None or not math.isclose(x[0], -x[1], rel_tol=1e-9, abs_tol=1e-12):
             raise LayoutShapeError(f"its clutch '{clutch.name}' does not slip in proportion "
                                    f"to the speed difference of {where}")
-        ratios.append(abs(float(x[1 if primary_front else 0])))
+        ratios.append(abs(float(x[1])))  # |c_s| = |c_p|: either axle's
     return CouplingFacts(clutch, primary_front, torque_ratio=ratios[1], slip_ratio=ratios[0])
 
 

@@ -7,6 +7,11 @@ Parameters (``config/ecu.yaml``, ``/**/ecu: ros__parameters:``), declared with d
     fixed_values (the fixed strategy's commands, parallel to actuator_names; NaN: none),
     reset_thermal_on_time_jump (bool), and ``calibration.<field>`` for each number of the
     strategy's calibration (EcuCore.tunables, initialised from the file).
+A hang-on calibration whose pack its reference layout commands by another actuator than the
+one ``actuator_names`` gives is refused at start-up naming ``calibration`` (hang_on.py): the
+node is given its actuators, not the plant's layout, so the pack's geometry, the driven axle
+and the gearing are checked against the layout by the awd commands before a run
+(awd_tools/calibration_layout.py), not here.
 A double parameter takes an integer too (``-p period:=1``, ``[0, 3000000]``), at start-up and
 when set. The calibration's numbers and ``fixed_values`` (fixed strategy) can be set while it
 runs (``ros2 param set``): checked by the calibration's own rules (a refusal names the range),

@@ -40,7 +40,9 @@ def register(sub: Any) -> None:
                    help="ECU strategy: passive (actuators at rest), fixed (the scenario's "
                         "commands and --command), haldex, ... (the installed awd.strategies)")
     p.add_argument("--calibration", metavar="FILE",
-                   help="the strategy's calibration (default config/ecu/<strategy>.yaml)")
+                   help="the strategy's calibration (default config/ecu/<strategy>.yaml); "
+                        "refused if it was made for another driveline than the run's layout "
+                        "(its clutch pack, driven axle, torque or slip ratio)")
     p.add_argument("--command", action="append", type=assignment_type, default=[],
                    metavar="ACTUATOR=VALUE", help="a fixed command (with --ecu fixed)")
     p.add_argument("--transport", default="lockstep",
