@@ -115,7 +115,8 @@ LAYOUT_ACTUATORS = {
     # every ECU is given the wheel brakes besides the layout's actuators
     "haldex": {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6), **BRAKES},
     "brake_yaw": {"tv": ActuatorRange("tv", "torque", -800.0, 800.0), **BRAKES},
-    "active_torque_bias": {"atb": ActuatorRange("atb", "pressure", 0.0, 3e6)},
+    # CL: the actuator of the pack in its layout (a pack commanded by another one is refused)
+    "active_torque_bias": {"CL": ActuatorRange("CL", "pressure", 0.0, 2e6)},
     "torque_vectoring": {"tv": ActuatorRange("tv", "torque", -800.0, 800.0)},
     "passive": {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)},
     "fixed": {"haldex": ActuatorRange("haldex", "pressure", 0.0, 3e6)},
