@@ -136,6 +136,14 @@ def test_a_parameter_the_node_does_not_have_is_warned_of(env, tmp_path, node, te
      "got 1 for 0"),
     ("ecu", "ecu:\n  ros__parameters:\n    strategy: haldex\n    calibration: /nonexist.yaml\n",
      "ecu: parameter 'calibration': /nonexist.yaml: cannot read"),
+    # a calibration made for another layout: its pack is commanded by 'haldex' there
+    ("ecu", f"ecu:\n  ros__parameters:\n    strategy: haldex\n    calibration: "
+            f"{ROOT / 'config' / 'ecu' / 'haldex.yaml'}\n    actuator_names: [CL]\n"
+            f"    actuator_kinds: [pressure]\n    actuator_min: [0.0]\n"
+            f"    actuator_max: [2.0e+6]\n",
+     f"ecu: parameter 'calibration': {ROOT / 'config' / 'ecu' / 'haldex.yaml'}: field 'pack': "
+     f"{ROOT / 'config' / 'ecu' / '..' / 'drivelines' / 'haldex.yaml'}#coupling is commanded "
+     f"by actuator 'haldex' in its layout, but this ECU commands 'CL'"),
     ("plant", "plant:\n  ros__parameters:\n    sensors: bogus\n",
      "plant: parameter 'sensors': expected one of '', production, ideal"),
 ])
