@@ -10,6 +10,8 @@ expected>``.
 
 from __future__ import annotations
 
+import copy
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -102,12 +104,10 @@ def read_yaml(path: str | Path) -> Any:
     if len(raw) > MAX_BYTES:
         raise ConfigError(str(path), f"expected a YAML file of at most {MAX_BYTES} bytes")
     try:
-        text = raw.decode("utf-8")
+        return copy.deepcopy(_parsed(raw))  # a copy: the caller may change what it gets
     except UnicodeDecodeError as exc:
         raise ConfigError(str(path), f"expected UTF-8 text, got byte 0x{raw[exc.start]:02x} "
                                      f"at offset {exc.start} (a binary file?)") from None
-    try:
-        return load_yaml(text)
     except YamlLimitError as exc:
         raise ConfigError(str(path), f"not a usable YAML file: {exc} (an alias bomb?)"
                           ) from None
@@ -118,3 +118,11 @@ def read_yaml(path: str | Path) -> Any:
         raise ConfigError(str(path), f"not valid YAML{where}: {problem}") from None
     except RecursionError:
         raise ConfigError(str(path), "not a usable YAML file: nested too deeply") from None
+
+
+@functools.lru_cache(maxsize=32)
+def _parsed(raw: bytes) -> Any:
+    """The document in a file's bytes, parsed once per content: a run reads its vehicle and
+    layout files several times (checks, the build, the config hash), and a study's worker
+    thousands of times; keyed on the bytes themselves, so an edited file is read anew."""
+    return load_yaml(raw.decode("utf-8"))
