@@ -272,3 +272,23 @@ def test_an_endless_file_and_a_repeated_key_are_refused_in_one_line(tmp_path, re
     merged = tmp_path / "merge.yaml"  # merge keys are not repeats
     merged.write_text("a: &x {p: 1}\nb: {<<: *x, q: 2}\n")
     assert read(merged) == {"a": {"p": 1}, "b": {"p": 1, "q": 2}}
+
+
+def test_the_plant_reader_parses_a_content_once_and_never_hands_out_a_stale_or_shared_copy(
+        tmp_path):
+    """read_yaml keeps each content's parse (a run reads its files several times): an edited
+    file, even of the same size at once, is read anew, and what a caller changes in its
+    copy is not what the next caller gets."""
+    from awd_plant.physics.yaml_io import read_yaml  # noqa: PLC0415
+
+    path = tmp_path / "car.yaml"
+    path.write_text("mass: 1500\ntyre: {radius: 0.31}\n")
+    first = read_yaml(path)
+    first["tyre"]["radius"] = 9.0
+    assert read_yaml(path) == {"mass": 1500, "tyre": {"radius": 0.31}}
+    path.write_text("mass: 1600\ntyre: {radius: 0.31}\n")  # same size, same instant
+    assert read_yaml(path)["mass"] == 1600
+    shared = tmp_path / "shared.yaml"  # an alias stays one object in each copy
+    shared.write_text("a: &x {p: 1}\nb: *x\n")
+    doc = read_yaml(shared)
+    assert doc["a"] is doc["b"] and read_yaml(shared)["a"] is not doc["a"]
