@@ -18,7 +18,7 @@ import pytest
 import yaml
 
 from awd_tools.cli import main
-from awd_tools.studies.calibrate import calibrate, finished_trials, interrupted, open_study
+from awd_tools.studies.calibrate import calibrate, claim, finished_trials, interrupted, open_study
 from awd_tools.studies.calibration_file import CalibrationError, load_calibration_study
 from awd_tools.studies.calibration_report import verdict, write_outputs
 from awd_tools.studies.objective import Constraint, Objective, Term, constraint_names, evaluate
@@ -261,6 +261,64 @@ def test_a_resume_keeps_the_finished_trials_and_reruns_a_cut_one(tmp_path):
     # the resumed sampler does not draw its first random trials again
     assert len({tuple(sorted(t.params.items())) for t in trials}) == 5
     assert interrupted(second.study) == {cut.number}
+
+
+def test_a_resume_after_a_kill_9_fails_the_stale_trials_and_reports_them(tmp_path, capsys):
+    """kill -9 leaves trials RUNNING in the journal: here the baseline cut while Optuna's ask
+    sampled its parameters one by one (only max_torque drawn) and a second trial fully
+    sampled, both in flight. The same command again fails both, names them on stdout, keeps
+    them in the study's ``interrupted`` attribute, asks for them again — the baseline with
+    every shipped value, not the one drawn before the kill — and finishes the total."""
+    path = write(tmp_path, {"trials": 3})
+    cal = load_calibration_study(path)
+    out = tmp_path / "out"
+    claim(out, cal)
+    study = open_study(out, cal, 2)
+    base = study.ask()  # trial 0, the enqueued shipped calibration: killed mid-sampling
+    base.suggest_float("calibration.max_torque", 100, 2500)
+    other = study.ask()
+    other_values = {"calibration.max_torque": other.suggest_float("calibration.max_torque",
+                                                                  100, 2500),
+                    "calibration.kp": other.suggest_float("calibration.kp", 10, 300, log=True)}
+    del study, base, other  # the process is gone: nothing told
+    assert main(["calibrate", str(path), "--out", str(out), "--serial"]) == 0
+    stdout = capsys.readouterr().out
+    assert [line for line in stdout.splitlines() if "cut short" in line] == [
+        f"resumed {out}: trials 0, 1 were running when the calibration stopped (cut short): "
+        f"marked failed, asked for again"]
+    resumed = open_study(out, cal, 1)
+    assert interrupted(resumed) == {0, 1}
+    trials = finished_trials(resumed)
+    assert len(trials) == 3 and {t.number for t in trials}.isdisjoint({0, 1})
+    assert all(set(t.params) == set(cal.shipped) for t in trials)  # none partly sampled
+    baselines = [t for t in trials if t.user_attrs.get("baseline")]
+    assert len(baselines) == 1 and baselines[0].params == pytest.approx(cal.shipped)
+    assert [t.params for t in trials if t.params == pytest.approx(other_values)]
+    rows = {r["index"]: r for r in pq.read_table(out / "trials.parquet").to_pylist()}
+    assert [(rows[n]["status"], rows[n]["error"]) for n in (0, 1)] == [("fail", "interrupted")] * 2
+    # a second resume finds nothing stale and runs nothing more
+    again = calibrate(cal, out, trials=3)
+    assert again.ran == 0 and again.cut == []
+
+
+def test_failing_cut_trials_stopped_halfway_is_finished_once_next_time():
+    """A stop inside fail_cut_trials itself (the retry enqueued, the FAIL not yet told): the
+    next call fails the trial without enqueueing it a second time."""
+    import optuna  # noqa: PLC0415
+    from optuna.trial import TrialState  # noqa: PLC0415
+
+    from awd_tools.studies.calibrate import RETRY_OF, fail_cut_trials  # noqa: PLC0415
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study()
+    cut = study.ask()
+    cut.suggest_float("x", 0, 1)
+    study.enqueue_trial(cut.params, user_attrs={RETRY_OF: cut.number})  # then the stop
+    assert fail_cut_trials(study) == [cut.number]
+    assert interrupted(study) == {cut.number}
+    states = [t.state for t in study.get_trials(deepcopy=False)]
+    assert states == [TrialState.FAIL, TrialState.WAITING]
+    assert fail_cut_trials(study) == []
 
 
 def test_a_folder_holding_something_else_is_refused(tmp_path, capsys):

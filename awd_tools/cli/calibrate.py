@@ -68,7 +68,17 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     finally:
         if client is not None:
             close(client)
+    if outcome.cut:
+        print(f"resumed {out}: {cut_short(outcome.cut)} running when the calibration stopped "
+              f"(cut short): marked failed, asked for again")
     verdict = write_outputs(cal, outcome, out)
     print(f"report: {out / 'report.md'}")
     print(verdict.line)
     return 0
+
+
+def cut_short(numbers: list[int]) -> str:
+    """'trial 3 was' or 'trials 3, 4 were'."""
+    if len(numbers) == 1:
+        return f"trial {numbers[0]} was"
+    return f"trials {', '.join(map(str, numbers))} were"

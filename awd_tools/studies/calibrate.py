@@ -12,13 +12,14 @@ constraint, objective.py), so an infeasible trial is known to the sampler as suc
 among the worst), and it is never the best. Trial 0 is the shipped calibration (enqueued).
 
 The Optuna study lives in the output folder (``optuna.journal``, Optuna's JournalStorage on a
-file): a calibration stopped at any point resumes with the same command — finished trials are
-kept, a trial cut short is marked failed (listed in the study's user attribute
-``interrupted``: :func:`interrupted`) and asked for again
-with the same values, and the sampler is seeded from the seed and the trials held (a resumed
-calibration is reproducible for the same interruption, not identical to an uninterrupted
-one). The folder is claimed for its study (``calibration.json``) as a sweep's is: another
-study's folder, or one that holds something else, is refused.
+file): a calibration stopped at any point (Ctrl-C, or kill -9 while runs were out or while
+Optuna's ask drew a trial's parameters one by one) resumes with the same command — finished
+trials are kept, a trial cut short (left RUNNING in the journal: :func:`fail_cut_trials`) is
+marked failed, listed in the study's user attribute ``interrupted`` (:func:`interrupted`) and
+asked for again with the values it had, and the sampler is seeded from the seed and the
+trials held (a resumed calibration is reproducible for the same interruption, not identical
+to an uninterrupted one). The folder is claimed for its study (``calibration.json``) as a
+sweep's is: another study's folder, or one that holds something else, is refused.
 
 With ``serial`` (no Dask) and a fixed seed the sequence of trials is reproducible; on a
 cluster the order in which trials finish, and so what the sampler has seen when it asks, is
@@ -64,6 +65,7 @@ class Outcome:
     wall: float  # s
     best: Any | None  # the best feasible FrozenTrial, None if none
     baseline: Any | None  # trial 0, the shipped calibration
+    cut: list[int] = field(default_factory=list)  # trials found cut short now, marked failed
     held_out: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)  # which→case→row
 
 
@@ -76,8 +78,8 @@ def claim(out: str | Path, study: CalibrationStudy) -> bool:
 
 
 def open_study(out: Path, cal: CalibrationStudy, parallel: int) -> Any:
-    """The Optuna study of ``out`` (new: trial 0 the shipped calibration, enqueued; resumed:
-    the trials cut short marked failed and enqueued again)."""
+    """The Optuna study of ``out`` (new: trial 0 the shipped calibration, enqueued), its
+    sampler seeded for the trials it holds (:func:`sampler_seed`)."""
     import optuna  # noqa: PLC0415 - awd calibrate only
     from optuna.storages import JournalStorage  # noqa: PLC0415
     from optuna.storages.journal import JournalFileBackend  # noqa: PLC0415
@@ -91,15 +93,41 @@ def open_study(out: Path, cal: CalibrationStudy, parallel: int) -> Any:
     study = optuna.load_study(study_name=STUDY_NAME, storage=storage, sampler=sampler)
     if not study.trials:
         study.enqueue_trial(_typed(cal.parameters, cal.shipped), user_attrs={"baseline": True})
-        return study
-    cut = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
-    if cut:
-        study.set_user_attr(INTERRUPTED, sorted(interrupted(study) | {t.number for t in cut}))
-    for frozen in cut:
-        study.tell(frozen.number, state=optuna.trial.TrialState.FAIL)
-        study.enqueue_trial(frozen.params, user_attrs={
-            k: v for k, v in frozen.user_attrs.items() if k == "baseline"})
     return study
+
+
+RETRY_OF = "retry_of"  # an enqueued trial's user attribute: the cut trial it asks for again
+
+
+def fail_cut_trials(study: Any) -> list[int]:
+    """Fail the trials cut short and ask for them again; their numbers (none: []).
+
+    A trial still RUNNING when a calibration starts was left so by a process that stopped
+    without telling it: Ctrl-C, or kill -9 while its runs were out, while its constraints and
+    KPIs were being recorded, or while Optuna's ask drew its parameters one by one (a trial
+    with some parameters only). Each is told FAIL (so never complete, never the best, never
+    counted among the finished trials: :func:`finished_trials`), added to ``interrupted``, and
+    enqueued again with the values it had: the fixed ones it was enqueued with (the shipped
+    calibration's, for the baseline) and those drawn before the stop; the sampler draws the
+    rest. Safe to stop at any point itself: ``interrupted`` is written first, the retry is
+    enqueued once (``retry_of``), the FAIL last, so a stop in between is finished next time."""
+    from optuna.trial import TrialState  # noqa: PLC0415
+
+    cut = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+    if not cut:
+        return []
+    numbers = [t.number for t in cut]
+    study.set_user_attr(INTERRUPTED, sorted(interrupted(study) | set(numbers)))
+    asked_again = {t.user_attrs.get(RETRY_OF) for t in study.get_trials(deepcopy=False)}
+    for frozen in cut:
+        if frozen.number not in asked_again:
+            # an enqueued trial holds its values as fixed params until each is suggested
+            values = {**frozen.system_attrs.get("fixed_params", {}), **frozen.params}
+            study.enqueue_trial(values, user_attrs={
+                RETRY_OF: frozen.number,
+                **{k: v for k, v in frozen.user_attrs.items() if k == "baseline"}})
+        study.tell(frozen.number, state=TrialState.FAIL)
+    return numbers
 
 
 def sampler_seed(seed: int, held: int) -> int:
@@ -354,14 +382,16 @@ def _kind_problem(kind: str, value: Any) -> str | None:
 def calibrate(cal: CalibrationStudy, out: str | Path, client: Any = None, *,
               trials: int | None = None, parallel: int | None = None,
               progress: Callable[[int, int], Progress] | None = None) -> Outcome:
-    """Calibrate into ``out`` (claimed or resumed) on ``client``'s cluster, or in this process
-    when None: the trials, then the held-out check of the best."""
+    """Calibrate into ``out`` (claimed or resumed: the trials cut short failed and asked for
+    again, :func:`fail_cut_trials`) on ``client``'s cluster, or in this process when None: the
+    trials, then the held-out check of the best."""
     out = Path(out).resolve()
     claim(out, cal)
     check_kpis(cal)
     total = trials or cal.trials
     in_flight = parallel or cal.parallel or 1
     study = open_study(out, cal, in_flight)
+    cut = fail_cut_trials(study)
     start = time.perf_counter()
     shown = progress(total, len(finished_trials(study))) if progress else None
     ran = optimise(cal, study, client, total, in_flight, shown)
@@ -369,4 +399,5 @@ def calibrate(cal: CalibrationStudy, out: str | Path, client: Any = None, *,
         shown.finish()
     best = best_trial(study)
     held = held_out_check(cal, best, client) if best is not None else {}
-    return Outcome(study, ran, time.perf_counter() - start, best, baseline_trial(study), held)
+    return Outcome(study, ran, time.perf_counter() - start, best, baseline_trial(study), cut,
+                   held)
