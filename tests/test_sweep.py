@@ -1,11 +1,15 @@
 """`awd sweep`: study files expanded and checked, runs on a Dask cluster equal to the same runs
-made serially, resumable, a failing run a row, a killed worker costing no row."""
+made serially, resumable, a failing run a row, a killed worker costing no row, a cluster closed
+in order and quietly."""
 
 from __future__ import annotations
 
 import json
+import logging
 import os
 import signal
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -294,3 +298,67 @@ def test_a_malformed_cluster_address_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("error: --address foo: ")
     assert "expected a running Dask scheduler" in err
+
+
+# --- closing the cluster ----------------------------------------------------------------------
+
+class Records(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(logging.NOTSET)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records.append(record)
+
+
+def test_close_closes_the_client_then_the_cluster_with_its_loggers_quiet():
+    """What distributed, tornado and asyncio log while the cluster closes (CommClosedError
+    tracebacks from a comm closed under a heartbeat) is not emitted; the client is closed
+    before the cluster, the cluster also when the client's close fails; the loggers' levels
+    are restored after."""
+    c = local_client(1)
+    cluster, order, seen = c.cluster, [], Records()
+    loggers = [logging.getLogger(name) for name in ("distributed", "distributed.comm.tcp",
+                                                     "tornado", "tornado.application",
+                                                     "asyncio")]
+    levels = [logger.level for logger in loggers]
+    client_close, cluster_close = c.close, cluster.close
+
+    def noisy(name, closing):
+        def close_it(*args, **kwargs):
+            order.append(name)
+            for logger in (logging.getLogger("distributed.comm.tcp"),
+                           logging.getLogger("tornado.application"),
+                           logging.getLogger("asyncio")):
+                logger.error("Traceback (most recent call last): ... CommClosedError")
+            closing(*args, **kwargs)
+            if name == "client" and order.count(name) == 1:  # not again in Client.__del__
+                raise OSError("the client's close failed")
+        return close_it
+
+    for logger in loggers:
+        logger.addHandler(seen)
+    try:
+        c.close, cluster.close = noisy("client", client_close), noisy("cluster", cluster_close)
+        with pytest.raises(OSError, match="close failed"):
+            close(c)
+    finally:
+        for logger in loggers:
+            logger.removeHandler(seen)
+    assert order == ["client", "cluster"]
+    assert c.status == "closed" and cluster.status.name == "closed"
+    assert [r.getMessage() for r in seen.records] == []
+    assert [logger.level for logger in loggers] == levels
+
+
+def test_a_sweep_on_two_workers_prints_no_traceback(tmp_path):
+    """The command's stderr, start to exit (the cluster's teardown included): the summary
+    line only."""
+    study = study_file(tmp_path, "grid:\n  road.default: [ice, snow, wet, dry]\n", duration=0.3)
+    done = subprocess.run([sys.executable, "-m", "awd_tools.cli", "sweep", str(study),
+                           "--workers", "2", "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr and "CommClosedError" not in done.stderr
+    assert done.stderr.splitlines() == [line for line in done.stderr.splitlines()
+                                        if line.startswith("s: 4/4 runs")]

@@ -320,6 +320,8 @@ def optimise(cal: CalibrationStudy, study: Any, client: Any, trials: int, parall
                     submit()
     finally:
         client.cancel([f for f in futures if not f.done()])
+        futures.clear()  # released now, not when this frame goes (engine.close waits for it)
+        owner.clear()
     return ran
 
 

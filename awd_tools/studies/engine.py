@@ -14,13 +14,15 @@ runs with a row of status ok are skipped; holding another, it is refused.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import json
 import logging
 import math
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -107,12 +109,74 @@ def connect(address: str | None, workers: int | None = None) -> Any:
                               f"a running Dask scheduler, e.g. tcp://HOST:8786)") from None
 
 
+# the loggers of the teardown's messages: distributed's own (a comm closed under a heartbeat or
+# a report stream), tornado's callbacks and asyncio's "Task exception was never retrieved"
+TEARDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
+RELEASE_WAIT = 2.0  # s, chosen: a future is released within ms of its last reference
+
+
+@contextlib.contextmanager
+def quiet_teardown() -> Iterator[None]:
+    """The teardown loggers of this process silenced (above CRITICAL) while the block runs, and
+    restored after: a run's or a study's own errors are rows, never these loggers; what a
+    cluster prints while it closes is not the study's news."""
+    loggers = _teardown_loggers()
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        # a task that died with a closed comm logs its "exception was never retrieved" when it
+        # is collected: collect now, while quiet, not at some later moment
+        gc.collect()
+        for logger, level in zip(loggers, levels, strict=True):
+            logger.setLevel(level)
+
+
+def _teardown_loggers() -> list[logging.Logger]:
+    """The TEARDOWN_LOGGERS and their descendants that exist (a child given its own level,
+    as distributed's configuration gives ``tornado.application``, ignores its parent's)."""
+    names = [name for name in logging.root.manager.loggerDict
+             if any(name == root or name.startswith(f"{root}.") for root in TEARDOWN_LOGGERS)]
+    return [logging.getLogger(name) for name in sorted({*TEARDOWN_LOGGERS, *names})]
+
+
+def _quiet_worker() -> None:
+    """On a worker of our own local cluster, before it is closed: its teardown loggers
+    silenced (its stderr is ours)."""
+    for logger in _teardown_loggers():
+        logger.setLevel(logging.CRITICAL + 1)
+
+
 def close(client: Any) -> None:
-    """Close ``client`` and the local cluster it started (a joined cluster runs on)."""
+    """Close ``client``, then the local cluster it started (a joined cluster runs on), in
+    order and quietly: the futures it holds released first (waited for up to RELEASE_WAIT),
+    the workers' and this process's teardown loggers silenced (:func:`quiet_teardown`), the
+    client closed before its cluster (a cluster closed under a live client leaves the
+    client's report stream on a closed comm: CommClosedError), and the cluster closed even if
+    the client's close failed (else the interpreter's exit closes it, noisily)."""
     cluster = client.cluster
-    client.close()
-    if cluster is not None:
-        cluster.close()
+    with quiet_teardown():
+        try:
+            if cluster is not None:
+                with contextlib.suppress(Exception):  # a worker already gone: nothing to quiet
+                    client.run(_quiet_worker)
+            _release(client)
+            client.close()
+        finally:
+            if cluster is not None:
+                cluster.close()
+
+
+def _release(client: Any) -> None:
+    """Wait (up to RELEASE_WAIT) until ``client`` holds no future: each future whose last
+    reference is dropped is released on the client's loop, which tells the scheduler. The
+    callers drop theirs; a cycle (an ``as_completed``, a traceback) may hold one: collected."""
+    gc.collect()
+    deadline = time.monotonic() + RELEASE_WAIT
+    while client.futures and time.monotonic() < deadline:
+        time.sleep(0.01)
 
 
 class Progress:
@@ -196,6 +260,7 @@ def run_study(study: Study, out: str | Path, client: Any = None, *, serial: bool
     finally:
         if futures:
             client.cancel([f for f in futures if not f.done()])
+            futures.clear()  # released now, not when this frame goes (close waits for it)
         summary.wall = time.perf_counter() - start
         summary.table = write_table(out, journal.rows(), study.varied)
     return summary
