@@ -288,6 +288,29 @@ def test_a_recorded_run_keeps_the_calibration_its_bag_names(tmp_path):
     assert result.within(0.0) and "is not there: using" in result.warning
 
 
+def test_a_rows_config_hash_is_its_bags(tmp_path):
+    """results.parquet's config_hash is the bag's metadata config_hash of the same run: the
+    files it was built from, an overridden calibration the copy beside the bag (so two
+    torque limits, two hashes); the same run unrecorded has the same value."""
+    from awd_tools.bags.info import read_info  # noqa: PLC0415
+
+    body = "grid:\n  calibration.max_torque: [300, 900]\n  road.default: [ice]\n"
+    study = load_study(study_file(tmp_path, "record: true\n" + body, duration=0.2))
+    run_study(study, tmp_path / "out", serial=True)
+    rows = table(tmp_path / "out")
+    assert [r["config_hash"] for r in rows] == [
+        read_info(r["bag"]).metadata["config_hash"] for r in rows]
+    assert len({r["config_hash"] for r in rows}) == 2
+    plain = load_study(study_file(tmp_path, body, duration=0.2, name="plain.yaml"))
+    run_study(plain, tmp_path / "plain", serial=True)
+    assert [r["config_hash"] for r in table(tmp_path / "plain")] == [
+        r["config_hash"] for r in rows]
+    # a run that fails before it is built has the value all the same (from its spec)
+    broken = replace(plain, runs=({**plain.runs[0], "scenario": "no_such_scenario"},))
+    run_study(broken, tmp_path / "broken", serial=True)
+    assert [r["config_hash"] for r in table(tmp_path / "broken")] == [rows[0]["config_hash"]]
+
+
 def test_a_malformed_cluster_address_is_one_line(tmp_path, capsys):
     """`--address foo` (no port): refused in one line naming the option and what it expects,
     no traceback (dask's own ValueError)."""

@@ -43,7 +43,7 @@ from awd_plant.runner.paths import named_file
 
 from . import overrides
 from .objective import Constraint, Objective, Term
-from .run import files_hash, resolved
+from .run import RUN_HASH, files_hashes, resolved
 from .study import SETTINGS, check_path, read_settings, run_id, run_spec
 
 ROOT = "calibration."
@@ -216,7 +216,7 @@ def _case(entry: Any, index: int, section: str, source: str, settings: dict[str,
         spec = run_spec(case_settings, fixed, {}, study_dir)
         # every override checked by its file's reader, the ECU built; a worker whose files
         # differ fails its runs (run.py)
-        spec["config_hash"] = files_hash(spec)
+        spec["config_hash"], spec[RUN_HASH] = files_hashes(spec)
     except (ValueError, KeyError, TypeError) as exc:
         raise CalibrationError(source, str(exc), element, "set" if fixed else "scenario"
                                ) from None

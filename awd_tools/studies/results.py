@@ -87,7 +87,10 @@ def _column(values: list[Any]) -> pa.Array:
 
 def table(rows: Sequence[dict[str, Any]], varied: Sequence[str]) -> pa.Table:
     """The results table: one row per run id (its latest), in index order; columns: run id,
-    index, the varied values, status, error, the KPIs, config hash, wall time, worker."""
+    index, the varied values, status, error, the KPIs, ``config_hash`` (SHA-256, 16 hex
+    digits, of the configuration files the run was built from — scenario, layout, vehicle and
+    its bases, the calibration the ECU read, an overridden one the copy beside the bag: the
+    bag's metadata ``config_hash``; run.py), wall and CPU time, worker."""
     ordered = sorted(latest(rows).values(), key=lambda r: r.get("index", 0))
     names: dict[str, None] = dict.fromkeys([*HEAD, *varied, *STATUS])
     for row in ordered:

@@ -5,9 +5,18 @@ is its row's ``status: failed`` with the error's one line.
 
 A run's specification (``spec``): the scenario, layout, vehicle, ECU strategy, calibration file,
 sensors mode and duration, its overrides by file (``{"scenario" | "vehicle" | "calibration":
-{path: value}}``, overrides.py), the varied values (the table's columns), its ``run_id`` and the
-``config_hash`` of the files as the study saw them (a worker whose files differ fails the run
-rather than answer another question).
+{path: value}}``, overrides.py), the varied values (the table's columns), its ``run_id`` and two
+hashes (build.config_hash: SHA-256, 16 hex digits, over files' contents; :func:`files_hashes`):
+
+- ``config_hash``: the configuration files as the study read them, before its overrides (the
+  scenario, layout, vehicle and its bases, the calibration): the checkout's. A worker whose
+  files hash otherwise fails the run rather than answer another question. Part of the run id.
+- ``run_config_hash`` (RUN_HASH): the files the run is built from, as its bag names them — the
+  same, but the calibration the ECU reads: an overridden one (the copy beside a recorded run's
+  bag) in place of its original. The row's ``config_hash`` column is this one, so a row's value
+  is its bag's metadata ``config_hash`` (build.run_metadata). Overrides of the scenario and the
+  vehicle are applied to their files' data, not written as files: the bag says them apart by
+  its ``overrides``, the row by its varied values.
 """
 
 from __future__ import annotations
@@ -49,7 +58,11 @@ class Resolved:
     vehicle: VehicleConfig
     layout: str | None
     calibration: str | None  # the file the ECU reads (a temporary one with overrides)
-    files: tuple[str, ...]  # the configuration files it was built from, for its hash
+    files: tuple[str, ...]  # the configuration files as read, before overrides (config_hash)
+    built: tuple[str, ...]  # the same with the calibration the ECU reads (RUN_HASH: the bag's)
+
+
+RUN_HASH = "run_config_hash"  # a spec's key: the hash of the files its run is built from
 
 
 def write_calibration(original: str, changes: dict[str, Any], path: Path) -> str:
@@ -130,14 +143,15 @@ def resolved(spec: dict[str, Any], check_ecu: bool = True) -> Iterator[Resolved]
             used = write_calibration(calibration, changes["calibration"], target)
         if check_ecu:
             _check_ecu(spec.get("ecu", "passive"), scenario, layout, vehicle, used, calibration)
-        yield Resolved(scenario, vehicle, layout, used, files)
+        built = (*files[:-1], used) if calibration else files
+        yield Resolved(scenario, vehicle, layout, used, files, built)
 
 
-def files_hash(spec: dict[str, Any]) -> str:
-    """The hash of the configuration files the run is built from (as a bag records it:
-    build.config_hash), checking the run on the way."""
+def files_hashes(spec: dict[str, Any]) -> tuple[str, str]:
+    """The run's two hashes, checking the run on the way: its configuration files as read
+    (``config_hash``) and as it is built from them (RUN_HASH, its bag's ``config_hash``)."""
     with resolved(spec) as run:
-        return config_hash(*run.files)
+        return config_hash(*run.files), config_hash(*run.built)
 
 
 def flatten(kpis: dict[str, Any]) -> dict[str, Any]:
@@ -159,13 +173,14 @@ def flatten(kpis: dict[str, Any]) -> dict[str, Any]:
 def failed_row(spec: dict[str, Any], error: str | None) -> dict[str, Any]:
     """The row of a run that has no results (yet): its identity, its values, the error."""
     return {"run_id": spec["run_id"], "index": spec["index"], **spec.get("varied", {}),
-            "status": "failed", "error": error, "config_hash": spec.get("config_hash")}
+            "status": "failed", "error": error, "config_hash": spec.get(RUN_HASH)}
 
 
 def run_one(spec: dict[str, Any]) -> dict[str, Any]:
     """Make the run ``spec`` describes, headless (direct transport); its row: the run id, its
     index, the varied values, ``status`` (ok | failed), ``error`` (one line, or None), every
-    KPI, the config hash, the wall and CPU times (s) and the worker (host:pid)."""
+    KPI, the config hash (of the files it was built from: its bag's), the wall and CPU times
+    (s) and the worker (host:pid)."""
     from awd_plant.runner.direct import run_direct  # noqa: PLC0415 - numba: on workers only
 
     start, cpu = time.perf_counter(), time.process_time()
@@ -177,6 +192,7 @@ def run_one(spec: dict[str, Any]) -> dict[str, Any]:
                 raise ValueError(f"the worker's configuration files differ from the study's "
                                  f"(config hash {found}, expected {spec['config_hash']}): "
                                  f"install the same checkout on every worker")
+            row["config_hash"] = config_hash(*run.built)
             recorder = None
             if spec.get("bag"):
                 from awd_plant.ros.recorder import BagRecorder  # noqa: PLC0415 - rosbags

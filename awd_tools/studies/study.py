@@ -37,7 +37,7 @@ from awd_plant.runner.build import default_calibration
 from awd_plant.runner.config import MAX_DURATION, MIN_DURATION
 
 from . import overrides
-from .run import files_hash
+from .run import RUN_HASH, files_hashes
 
 SETTINGS = ("scenario", "layout", "vehicle", "ecu", "calibration", "sensors", "duration")
 SEED_PATH = "vehicle.sensors.seed"
@@ -179,9 +179,11 @@ def run_spec(settings: dict[str, Any], fixed: dict[str, Any], varied: dict[str, 
 
 def run_id(spec: dict[str, Any]) -> str:
     """A run's identity: the hash of its resolved configuration (settings, overrides and the
-    config hash of its files' contents), whatever its place in the study."""
+    config hash of its files' contents), whatever its place in the study. RUN_HASH adds
+    nothing to it (the same files and overrides) and is left out: run ids stay those of the
+    studies made before it existed."""
     return hashlib.sha256(json.dumps(
-        {k: v for k, v in spec.items() if k not in ("varied", "index", "run_id")},
+        {k: v for k, v in spec.items() if k not in ("varied", "index", "run_id", RUN_HASH)},
         sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -273,7 +275,7 @@ def load_study(path: str | Path) -> Study:
                   **({SEED_PATH: seed} if seed is not None else {})}
         try:
             spec = run_spec(settings, fixed, varied, study_dir)
-            spec["config_hash"] = files_hash(spec)
+            spec["config_hash"], spec[RUN_HASH] = files_hashes(spec)
             spec["run_id"] = run_id(spec)
         except (ValueError, KeyError, TypeError) as exc:
             shown = ", ".join(f"{k} = {u.short(v)}" for k, v in varied.items()) or "no values"
