@@ -44,7 +44,13 @@ from awd_plant.physics.driveline.elements import (
     ClutchFriction,
     Layout,
 )
-from awd_plant.runner.build import actuator_ranges
+from awd_plant.runner.build import (
+    actuator_ranges,
+    default_calibration,
+    run_actuators,
+    run_layout,
+)
+from awd_plant.runner.config import Scenario, VehicleConfig
 from awd_plant.runner.plugins import load_ecu_class
 
 # relative: the ECU and the plant read the same numbers through two unit parsers, which may
@@ -54,6 +60,7 @@ PACK_TOLERANCE = 1e-9
 # 6.65), which rounds by at most 0.4 %; a larger difference is another gearing
 RATIO_TOLERANCE = 5e-3
 AXLES = ("front", "rear")
+UNCALIBRATED = ("passive", "fixed")  # the command sources without a calibration file
 
 
 class LayoutShapeError(ValueError):
@@ -225,3 +232,16 @@ def check_run(ecu: str, calibration: str | None, layout: Layout,
     unless it fits ``layout``."""
     core = load_ecu_class()(ecu, actuator_ranges(actuators.values()), {}, calibration)
     check_calibration(core, calibration, layout)
+
+
+def check_files(ecu: str, scenario: Scenario, layout: str | None = None,
+                vehicle: str | VehicleConfig | None = None,
+                calibration: str | None = None) -> None:
+    """:func:`check_run` for a run of ``scenario`` as the files give it (``layout``, else the
+    scenario's, else the vehicle's; ``calibration``, else the strategy's default): what
+    ``awd run`` and ``awd check`` refuse before a run. The command sources without a
+    calibration (:data:`UNCALIBRATED`) pass."""
+    if ecu in UNCALIBRATED:
+        return
+    check_run(ecu, calibration or default_calibration(ecu), run_layout(scenario, layout, vehicle),
+              run_actuators(scenario, layout, vehicle))

@@ -187,6 +187,19 @@ def test_a_failed_run_is_an_error_of_each_kpi_and_update_writes_nothing(tmp_path
     assert golden.read_bytes() == before
 
 
+def test_a_calibration_for_another_layout_is_the_cases_error(tmp_path, capsys):
+    """As `awd run` does, the check refuses a calibration made for another driveline (here
+    the haldex case given a calibration for a coupling 4 × geared down, torque_ratio 4):
+    every KPI of the case an error naming the calibration's field, the run never made."""
+    golden = with_calibration(tmp_path, calibration(tmp_path, torque_ratio=4.0))
+    assert main(["check", str(golden)]) == 1
+    errors = [line for line in capsys.readouterr().out.splitlines()
+              if line.startswith("ERROR ")]
+    assert len(errors) == len(read_golden(golden).cases[0].kpis)
+    assert all("field 'torque_ratio'" in line and "'haldex'" in line for line in errors), \
+        errors[0]
+
+
 def test_update_rewrites_the_values_atomically_and_the_next_check_passes(tmp_path, capsys,
                                                                          monkeypatch):
     shipped = {c.name: c for c in read_golden(SHIPPED).cases}[CASE]

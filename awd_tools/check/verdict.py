@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from awd_plant.runner.config import load_scenario
 from awd_plant.runner.direct import run_direct
 
+from ..calibration_layout import check_files
 from .golden import GoldenCase, GoldenKpi, Value, is_number
 
 # not KPIs: the run's inputs (the case names them) and the machine's (wall time, the bag)
@@ -48,11 +49,14 @@ def run_case(case: GoldenCase) -> CaseRun:
     """The case's run; an exception of the run is kept as its error (every KPI then an
     error), not raised, so one broken case does not hide the others' results."""
     start = time.perf_counter()
+    calibration = str(case.calibration_path) if case.calibration_path is not None else None
     try:
-        kpis = run_direct(load_scenario(case.scenario), layout=case.layout, ecu=case.ecu,
+        scenario = load_scenario(case.scenario)
+        # a calibration made for another driveline is the case's error, as in `awd run`
+        check_files(case.ecu, scenario, case.layout, calibration=calibration)
+        kpis = run_direct(scenario, layout=case.layout, ecu=case.ecu,
                           duration=case.duration, commands=case.commands or None,
-                          calibration=(str(case.calibration_path)
-                                       if case.calibration_path is not None else None))
+                          calibration=calibration)
     except Exception as exc:  # the run's failure is the check's result, reported per KPI
         return CaseRun(case, {}, f"{type(exc).__name__}: {' '.join(str(exc).split())}",
                        time.perf_counter() - start)

@@ -192,7 +192,6 @@ def _serve_on(view: Any) -> None:
     except KeyboardInterrupt:
         pass
 
-UNCALIBRATED = ("passive", "fixed")  # the command sources without a calibration file
 
 
 def _check_run_options(args: argparse.Namespace) -> None:
@@ -209,6 +208,8 @@ def _check_run_options(args: argparse.Namespace) -> None:
             ord(c) < 32 or ord(c) == 127 for c in args.out)):
         raise UsageError(f"--out {args.out!r}: expected a folder name without control "
                          f"characters")
+    from ..calibration_layout import UNCALIBRATED  # noqa: PLC0415
+
     if args.calibration is not None and args.ecu in UNCALIBRATED:
         raise UsageError(f"--calibration {args.calibration}: the {args.ecu} ECU takes no "
                          f"calibration (give --ecu with a strategy that has one, e.g. --ecu "
@@ -223,24 +224,19 @@ def _check_run_options(args: argparse.Namespace) -> None:
         twice = sorted({n for n in names if names.count(n) > 1})
         raise UsageError(f"--command {', '.join(twice)}: given more than once")
 
+
 def _check_calibration(scenario: Any, layout: str | None, vehicle: str | None, ecu: str,
                        calibration: str | None = None, option: str = "") -> None:
-    """Refuse, before the run, a calibration of ``ecu`` (``calibration``, else the strategy's
-    default) made for another driveline than the run's (awd_tools/calibration_layout.py): one
-    line naming the file, its field, its value and what the layout has (after ``option``, the
-    option the run is given by)."""
-    if ecu in UNCALIBRATED:
-        return
-    from awd_plant.runner.build import default_calibration, run_layout  # noqa: PLC0415
-
-    from ..calibration_layout import check_run  # noqa: PLC0415
+    """Refuse, before the run, a calibration of ``ecu`` made for another driveline than the
+    run's (calibration_layout.check_files), after ``option``, the option the run is given
+    by."""
+    from ..calibration_layout import check_files  # noqa: PLC0415
 
     try:
-        check_run(ecu, calibration or default_calibration(ecu),
-                  run_layout(scenario, layout, vehicle),
-                  run_actuators(scenario, layout, vehicle))
+        check_files(ecu, scenario, layout, vehicle, calibration)
     except (ValueError, KeyError) as exc:  # the ECU's refusals and the layout check's
         raise UsageError(f"{option}{error_text(exc)}") from None
+
 
 def bag_folder(args: argparse.Namespace, scenario: str, layout: str | None) -> Path:
     """The run's bag directory, created now (before the run): ``--out``, refused if it exists
