@@ -44,6 +44,13 @@ frames: {odom: odom, base_link: base_link, imu: imu_link}
 # Names: as they are at the root namespace, and as bags record them; every node creates them
 # relative (without the leading /), so a namespace (-r __ns:=/car1) moves the whole car,
 # /clock and /diagnostics included: /car1/clock, /car1/vehicle/wheel_states ...
+# Ready: while no frame comes (none for `period` wall s) the ECU publishes on /ecu/ack, stamp 0,
+# "<word>:<inputs>:<outputs>" (tagged as the ack: payload the same text): the fewest publishers
+# any of its sensor subscriptions has matched, the fewest subscribers any of its command and
+# ack publishers has. A plant sends its first frame once both are >= 1 and its own ends of the
+# same pairs are matched: DDS matches a pair at each end at its own moment, and a message sent
+# before its reader matched its writer is lost (volatile).
+ready: {word: ready, period: 0.05}
 authentication:
   message: "{topic}|{sec}|{nanosec}|{payload}"
   digest: sha256

@@ -84,6 +84,8 @@ class EcuParameterError(ValueError):
 
 
 KEY_ENV = "AWD_SESSION_KEY"  # the contract's authentication.key_env
+READY = "ready"  # the contract's ready.word: what the ack carries while no frame comes
+ANNOUNCE_PERIOD = 0.05  # wall s between two announcements (the contract's ready.period)
 _LIMIT = 1e9  # |actuator_min|, |actuator_max| (Pa or N·m): beyond any real actuator
 
 
@@ -165,9 +167,11 @@ class EcuNode(Node):
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
         self.missing: set[str] = set()  # topics absent from the last answered frame
-        for key, (topic, msg_type) in SENSORS.items():
-            self.create_subscription(msg_type, topic.lstrip("/"),
-                                     lambda m, k=key: self._on_sensor(k, m), QOS)
+        self._inputs = [self.create_subscription(msg_type, topic.lstrip("/"),
+                                                 lambda m, k=key: self._on_sensor(k, m), QOS)
+                        for key, (topic, msg_type) in SENSORS.items()]
+        self._last_input = -math.inf  # monotonic s of the last sensor message
+        self._announcer = self.create_timer(ANNOUNCE_PERIOD, self._announce)
         self.answered = 0
         # the frames answered last: a message stamped with one of them is late and dropped
         # (counted), never a frame of its own (stamps out of order are the core's: E111)
@@ -256,7 +260,25 @@ class EcuNode(Node):
         text = f"{topic}|{stamp.sec}|{stamp.nanosec}|{payload}"
         return hmac.new(self._key, text.encode(), "sha256").hexdigest()[:16]
 
+    def _announce(self) -> None:
+        """While no frame comes, publish on ecu/ack "ready:<inputs>:<outputs>" (stamp 0,
+        tagged as the ack): the fewest publishers any sensor subscription has matched and
+        the fewest subscribers any command publisher (or the ack's) has. DDS matches each
+        pair of endpoints at both ends, at different moments, and a message sent before its
+        reader has matched its writer is lost to it (volatile durability); the plant's own
+        counts show only its ends, so it sends no frame before this node's are matched too:
+        its first frame, and this node's first answer, cannot be lost to discovery."""
+        if time.monotonic() - self._last_input < ANNOUNCE_PERIOD:
+            return  # frames are coming: the plant is running
+        inputs = min(sub.get_publisher_count() for sub in self._inputs)
+        outputs = min(pub.get_subscription_count() for pub in [*self.pub.values(), self.ack])
+        payload = f"{READY}:{inputs}:{outputs}"
+        stamp = Header().stamp
+        tag = self._tag(self.ack.topic_name, stamp, payload)
+        self.ack.publish(Header(stamp=stamp, frame_id=f"{payload}:{tag}" if tag else payload))
+
     def _on_sensor(self, key: str, msg: Any) -> None:
+        self._last_input = time.monotonic()
         stamp_ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
         if stamp_ns in self._done:  # a topic late for a frame answered without it
             self.late += 1

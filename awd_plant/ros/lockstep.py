@@ -271,8 +271,10 @@ def _ros_value(value: object) -> str:
 def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderNode | None,
                        timeout: float) -> None:
     """Wait until every sensor topic has the ECU (and the recorder) subscribed, and the ECU's
-    command and ack publishers reach the plant: with volatile durability a message sent
-    before its subscriber matched is lost (no sleeping: spin and check)."""
+    command and ack publishers reach the plant, at both ends of each pair (the plant's counts
+    here, the ECU's in its announcement: PlantNode.ecu_ready): with volatile durability a
+    message sent before its reader matched its writer is lost (no sleeping: spin and
+    check)."""
     recording = 1 if recorder is not None else 0
     inputs = set(plant.contract["ecu_inputs"])
     commands = [plant.command_subscriptions[a] for a in plant.actuators]
@@ -282,12 +284,14 @@ def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderN
                  for k in plant.topic_keys)
         ok = ok and plant.ack_subscription.get_publisher_count() >= 1
         ok = ok and all(sub.get_publisher_count() >= 1 for sub in commands)
+        ok = ok and plant.ecu_ready  # and the ECU's ends of the same pairs (its announcement)
         if ok:
             return
         if time.monotonic() > deadline:
             raise LockstepTimeoutError(f"lockstep: the plant found no ECU (on "
-                                       f"{plant.ack_subscription.topic_name}) within "
-                                       f"{timeout:g} s")
+                                       f"{plant.ack_subscription.topic_name}) that sees "
+                                       f"every sensor topic and commands every actuator "
+                                       f"within {timeout:g} s")
         executor.spin_once(timeout_sec=0.01)
         check_interrupted()
 

@@ -207,6 +207,9 @@ class PlantNode(Node):
         self.received: dict[int, int] = {}  # tick → number of commands received
         self.commands_received: dict[str, int] = {}  # actuator → messages received
         self.ecu_diagnostics = 0  # the ECU's /diagnostics messages seen
+        # the ECU's latest "ready" ack: the fewest publishers its sensor subscriptions have
+        # matched, the fewest subscribers its command and ack publishers have (ecu_ready)
+        self.ecu_sees: tuple[int, int] | None = None
         self.published: dict[str, int] = {}
         self.tick_count = 0
         self.series = RunSeries(wheelbase=self.car.params.wheelbase,
@@ -263,12 +266,37 @@ class PlantNode(Node):
         # "<strategy>:<n>:<tag>" with a session key, "<strategy>:<n>" without
         strategy_count, _, tag = (msg.frame_id.rpartition(":") if self._key
                                   else (msg.frame_id, "", ""))
+        word, _, counts = strategy_count.partition(":")
+        if word == self.contract["ready"]["word"]:
+            self._on_ready(msg, strategy_count, counts, tag)
+            return
         tick = self._answered_frame("/ecu/ack", self.ack_subscription.topic_name, msg,
                                     strategy_count, tag)
         if tick is None:
             return
         count = strategy_count.rpartition(":")[2]
         self.acked[tick] = int(count) if count.isdigit() else 0
+
+    def _on_ready(self, msg: Header, payload: str, counts: str, tag: str) -> None:
+        """The ECU's announcement "ready:<inputs>:<outputs>" (its node's _announce): kept
+        when authentic, a foreign message otherwise."""
+        inputs, _, outputs = counts.partition(":")
+        topic_name = self.ack_subscription.topic_name
+        if not (inputs.isdigit() and outputs.isdigit()):
+            self._foreign(topic_name, f"a malformed announcement {msg.frame_id!r}")
+        elif not authentic(self._key, topic_name, msg.stamp.sec, msg.stamp.nanosec, payload,
+                           tag):
+            self._foreign(topic_name, "its tag is not the run's ECU's")
+        else:
+            self.ecu_sees = (int(inputs), int(outputs))
+
+    @property
+    def ecu_ready(self) -> bool:
+        """The ECU has announced that each of its sensor subscriptions has matched a
+        publisher and each of its command and ack publishers a subscriber: with the plant's
+        own ends matched (its publishers' subscription counts, its subscriptions' publisher
+        counts), no frame or answer can be lost to discovery."""
+        return self.ecu_sees is not None and min(self.ecu_sees) >= 1
 
     def _answered_frame(self, source: str, topic_name: str, header: Any, payload: str,
                         tag: str) -> int | None:
@@ -290,13 +318,17 @@ class PlantNode(Node):
         else:
             self._last_answer[source] = tick
             return tick
+        self._foreign(topic_name, reason)
+        return None
+
+    def _foreign(self, topic_name: str, reason: str) -> None:
+        """A message refused as not the run's ECU's: counted, logged and reported."""
         self.refused += 1
         self.foreign += 1
         text = f"refused a foreign message on {topic_name}: {reason}"
         self._log(2, "foreign", text)
         self._publish("diagnostics", plant_diagnostics(
             self.car.time, 2, text, {"foreign_messages": str(self.foreign)}))
-        return None
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         if any(status.hardware_id != "awd_plant" for status in msg.status):
@@ -397,16 +429,18 @@ def main(argv: list[str] | None = None) -> int:
             executor.spin_once(timeout_sec=0.05)
             check_interrupted()
         # every ECU input subscribed and every command publisher matched, not the first of
-        # them: discovery matches topic by topic, and a frame message sent before its
-        # subscription matched is lost to it (volatile), leaving that frame unanswered
+        # them, at both ends (the ECU announces its own: ecu_ready): discovery matches topic
+        # by topic, and a frame message sent before its subscription matched is lost to it
+        # (volatile), leaving that frame unanswered
         inputs = [node.pub[k] for k in node.contract["ecu_inputs"]]
         commands = [node.command_subscriptions[a] for a in node.actuators]
         deadline = time.monotonic() + wait
         while not (all(p.get_subscription_count() for p in inputs)
-                   and all(s.get_publisher_count() for s in commands)):
+                   and all(s.get_publisher_count() for s in commands) and node.ecu_ready):
             if time.monotonic() > deadline:
                 print(f"plant: the ECU on {node.ack_subscription.topic_name} did not subscribe "
-                      f"to every sensor topic and command every actuator within {wait:g} s",
+                      f"to every sensor topic, command every actuator and announce that it "
+                      f"sees them (ready: config/contract.yaml) within {wait:g} s",
                       file=sys.stderr)
                 return 1
             executor.spin_once(timeout_sec=0.05)

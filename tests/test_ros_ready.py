@@ -1,0 +1,124 @@
+"""The ECU's "ready" announcement (config/contract.yaml `ready`): DDS matches each pair of
+endpoints at both ends, at different moments, and a message sent before its reader matched its
+writer is lost (volatile durability); the plant sees only its own ends, so it sends no frame
+before the ECU has announced that its ends are matched too. Without it, a loaded machine lost
+the first frame now and then ("the ECU did not answer the frame at t = 0.010 s")."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_msgs.msg import Header
+
+from awd_ecu.ros import node as ecu_node
+from awd_ecu.ros.node import EcuNode
+from awd_plant.ros.authentication import tag
+from awd_plant.ros.contract import load_contract
+from awd_plant.ros.domain import reserved_domain
+from awd_plant.ros.executor import LockstepTimeoutError
+from awd_plant.ros.lockstep import _wait_for_matching
+from awd_plant.ros.node import PlantNode
+from awd_plant.ros.topics import QOS
+from awd_plant.runner.paths import config_dir
+
+
+@pytest.fixture
+def ctx():
+    with reserved_domain() as domain:
+        context = Context()
+        rclpy.init(context=context, args=[], domain_id=domain)
+        yield context
+        rclpy.shutdown(context=context)
+
+
+def _spin(executor, seconds: float, done=lambda: False) -> None:
+    deadline = time.monotonic() + seconds
+    while not done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def _plant(ctx, key: str | None = None) -> PlantNode:
+    return PlantNode(context=ctx, session_key=key, parameter_overrides=[
+        Parameter("scenario", value="coast_down"), Parameter("layout", value="haldex")])
+
+
+def test_the_ecus_constants_are_the_contracts():
+    ready = load_contract()["ready"]
+    assert (ready["word"], ready["period"]) == (ecu_node.READY, ecu_node.ANNOUNCE_PERIOD)
+
+
+def test_the_ecu_announces_what_it_has_matched_and_is_silent_while_frames_come(ctx):
+    ecu = EcuNode(context=ctx, parameter_overrides=[
+        Parameter("strategy", value="haldex"),
+        Parameter("calibration", value=str(config_dir() / "ecu" / "haldex.yaml")),
+        Parameter("actuator_names", value=["haldex"]),
+        Parameter("actuator_kinds", value=["pressure"]),
+        Parameter("actuator_min", value=[0.0]), Parameter("actuator_max", value=[2.0e6])])
+    heard: list[str] = []
+    listener = Node("listener", context=ctx)
+    listener.create_subscription(Header, "ecu/ack", lambda m: heard.append(m.frame_id), QOS)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(ecu)
+    executor.add_node(listener)
+    _spin(executor, 5.0, lambda: len(heard) >= 2)
+    # alone: no sensor publisher, and only the listener on the ack (not on the command)
+    assert heard[-1] == "ready:0:0", heard
+    plant = _plant(ctx)
+    executor.add_node(plant)
+    _spin(executor, 10.0, lambda: plant.ecu_ready)
+    assert plant.ecu_ready and min(plant.ecu_sees) >= 1 and plant.foreign == 0
+    # the timer's calls by hand: a sensor message just came (the plant is running), then
+    # none for a period
+    ecu._announcer.cancel()
+    _spin(executor, 0.2)
+    before = len(heard)
+    ecu._last_input = time.monotonic()
+    ecu._announce()
+    _spin(executor, 0.2, lambda: len(heard) > before)
+    assert len(heard) == before
+    ecu._last_input -= ecu_node.ANNOUNCE_PERIOD
+    ecu._announce()
+    _spin(executor, 5.0, lambda: len(heard) > before)
+    assert heard[before:] == ["ready:1:1"]
+    for node in (plant, listener, ecu):
+        node.destroy_node()
+
+
+def test_the_plant_sends_no_frame_before_the_ecu_has_announced_its_ends(ctx):
+    """A stand-in ECU matches every one of the plant's ends (it subscribes to each input and
+    publishes each command and the ack) but announces nothing: the plant does not start. An
+    untagged announcement is foreign and does not start it; the ECU's, tagged with the run's
+    key, does."""
+    key = "ab" * 16
+    plant = _plant(ctx, key=key)
+    stand_in = Node("stand_in", context=ctx)
+    for k in plant.contract["ecu_inputs"]:
+        pub = plant.pub[k]
+        stand_in.create_subscription(pub.msg_type, pub.topic_name, lambda m: None, QOS)
+    for sub in plant.command_subscriptions.values():
+        stand_in.create_publisher(sub.msg_type, sub.topic_name, QOS)
+    ack_topic = plant.ack_subscription.topic_name
+    ack = stand_in.create_publisher(Header, ack_topic, QOS)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(plant)
+    executor.add_node(stand_in)
+    with pytest.raises(LockstepTimeoutError):
+        _wait_for_matching(executor, plant, None, timeout=1.0)
+    assert plant.tick_count == 0
+    ack.publish(Header(frame_id="ready:1:1"))  # no tag: not the run's ECU
+    _spin(executor, 5.0, lambda: plant.foreign > 0)
+    assert plant.foreign == 1 and not plant.ecu_ready
+    with pytest.raises(LockstepTimeoutError):
+        _wait_for_matching(executor, plant, None, timeout=0.3)
+    payload = "ready:1:1"
+    ack.publish(Header(frame_id=f"{payload}:{tag(key.encode(), ack_topic, 0, 0, payload)}"))
+    _wait_for_matching(executor, plant, None, timeout=10.0)
+    assert plant.ecu_sees == (1, 1) and plant.foreign == 1
+    for node in (plant, stand_in):
+        node.destroy_node()
