@@ -46,6 +46,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 G = 9.81
 MODES = ("production", "ideal")
@@ -119,54 +120,78 @@ def ideal_sample(x: Truth) -> BusSample:
                      x.engine_speed, x.engine_torque, x.engine_request, x.gear, x.abs_active)
 
 
-class _ToothWheel:
-    """One wheel's edge-period measurement (module docstring)."""
+# The four tooth wheels' state (module docstring), one row per wheel (fl, fr, rl, rr):
+# floats [angle of the last sample rad, its time s, time of the last edge seen s, reading rad/s]
+W_ANGLE, W_TIME, W_EDGE_TIME, W_SPEED = range(4)
+# integers [last edge seen (tooth count, signed), an edge seen (1/0), sampled before (1/0),
+# jitter draws left in the wheel's block]
+W_EDGE, W_SEEN, W_STARTED, W_DRAWS = range(4)
 
-    __slots__ = ("angle", "draws", "edge", "edge_time", "errors", "pitch", "rng", "speed",
-                 "time")
 
-    def __init__(self, teeth: int, pitch_error: float, rng: np.random.Generator) -> None:
-        self.pitch = 2.0 * math.pi / teeth
-        self.errors = rng.normal(0.0, pitch_error, teeth).tolist() if pitch_error > 0 \
-            else [0.0] * teeth
-        self.rng = rng
-        self.draws: list[float] = []  # unit normal draws for the jitter, made in blocks
-        self.angle: float | None = None
-        self.time = 0.0
-        self.edge: int | None = None  # the last edge seen and its time
-        self.edge_time = 0.0
-        self.speed = 0.0
+@njit(cache=True)
+def _edge_period(w: int, state: np.ndarray, istate: np.ndarray, errors: np.ndarray,
+                 draws: np.ndarray, t: float, angle: float, pitch: float, jitter: float,
+                 timeout: float) -> bool:
+    """One sample of wheel ``w``'s edge-period measurement at time t (s) and wheel angle
+    ``angle`` (rad): ω̂ = (k_1 − k_0)·p/(τ_1 − τ_0) over the edges seen (module docstring),
+    written to ``state[w, W_SPEED]``. The edge's time gets the jitter σ_t·z (``jitter`` = σ_t,
+    z the wheel's next unit normal draw, taken from the end of its block). Returns False,
+    having changed nothing, when it needs a draw and the wheel's block is empty (the caller
+    draws a new block and calls again), else True."""
+    p = pitch
+    a0, t0 = state[w, W_ANGLE], state[w, W_TIME]
+    k0, k1 = math.floor(a0 / p), math.floor(angle / p)
+    crossed = k1 != k0 and angle != a0
+    if crossed and jitter > 0.0 and istate[w, W_DRAWS] == 0:
+        return False
+    state[w, W_ANGLE], state[w, W_TIME] = angle, t
+    if not crossed:
+        if istate[w, W_SEEN] == 0 or t - state[w, W_EDGE_TIME] > timeout:
+            state[w, W_SPEED] = 0.0
+        else:
+            bound = p / (t - state[w, W_EDGE_TIME])
+            speed = state[w, W_SPEED]
+            # min(|ω̂|, bound) as Python's min picks (the first unless the second is smaller)
+            size = bound if bound < abs(speed) else abs(speed)
+            state[w, W_SPEED] = math.copysign(size, speed)
+        return True
+    last = k1 if k1 > k0 else k1 + 1  # the last edge crossed
+    n = errors.shape[1]
+    position = (last + errors[w, last % n]) * p
+    tau = t0 + (position - a0) / (angle - a0) * (t - t0)
+    if jitter > 0.0:
+        istate[w, W_DRAWS] -= 1
+        tau += jitter * draws[w, istate[w, W_DRAWS]]
+    tau = t0 if t0 > tau else tau  # min(max(τ, t_0), t) in Python's order
+    tau = t if t < tau else tau
+    seen, edge, edge_time = istate[w, W_SEEN], istate[w, W_EDGE], state[w, W_EDGE_TIME]
+    if seen and last != edge and tau > edge_time:
+        state[w, W_SPEED] = (last - edge) * p / (tau - edge_time)
+    istate[w, W_EDGE], istate[w, W_SEEN], state[w, W_EDGE_TIME] = last, 1, tau
+    return True
 
-    def sample(self, t: float, angle: float, speed: float, period: float, jitter: float,
-               timeout: float) -> float:
-        p = self.pitch
-        if self.angle is None:
+
+@njit(cache=True)
+def sample_wheels(first: int, state: np.ndarray, istate: np.ndarray, errors: np.ndarray,
+                  draws: np.ndarray, t: float, angles: tuple[float, float, float, float],
+                  speeds: tuple[float, float, float, float], pitch: float, period: float,
+                  jitter: float, timeout: float) -> int:
+    """The four wheel-speed sensors' samples at t (s), wheels ``first``… in order (true
+    angles rad, speeds rad/s): each reading left in ``state[:, W_SPEED]``. Returns −1 when
+    all are done, or the wheel that needs a new block of jitter draws (the wheels before it
+    sampled, it and those after not yet: draw the block, then call again from it)."""
+    for w in range(first, 4):
+        angle, speed = angles[w], speeds[w]
+        if not istate[w, W_STARTED]:
             # the sensor ran before the run began: the wheel turned at its first speed for
             # the two periods before (so a car started at speed is read at once)
-            self.angle, self.time = angle - 2.0 * speed * period, t - 2.0 * period
-            self.sample(t - period, angle - speed * period, speed, period, 0.0, timeout)
-        a0, t0 = self.angle, self.time
-        self.angle, self.time = angle, t
-        k0, k1 = math.floor(a0 / p), math.floor(angle / p)
-        last = k1 if k1 > k0 else (k1 + 1 if k1 < k0 else None)  # the last edge crossed
-        if last is None or angle == a0:
-            if self.edge is None or t - self.edge_time > timeout:
-                self.speed = 0.0
-            else:
-                bound = p / (t - self.edge_time)
-                self.speed = math.copysign(min(abs(self.speed), bound), self.speed)
-            return self.speed
-        position = (last + self.errors[last % len(self.errors)]) * p
-        tau = t0 + (position - a0) / (angle - a0) * (t - t0)
-        if jitter > 0.0:
-            if not self.draws:
-                self.draws = self.rng.normal(0.0, 1.0, NOISE_BLOCK).tolist()
-            tau += jitter * self.draws.pop()
-        tau = min(max(tau, t0), t)
-        if self.edge is not None and last != self.edge and tau > self.edge_time:
-            self.speed = (last - self.edge) * p / (tau - self.edge_time)
-        self.edge, self.edge_time = last, tau
-        return self.speed
+            state[w, W_ANGLE], state[w, W_TIME] = angle - 2.0 * speed * period, t - 2.0 * period
+            _edge_period(w, state, istate, errors, draws, t - period, angle - speed * period,
+                         pitch, 0.0, timeout)
+            istate[w, W_STARTED] = 1
+        if not _edge_period(w, state, istate, errors, draws, t, angle, pitch, jitter, timeout):
+            return w
+    return -1
 
 
 class SensorSuite:
@@ -184,10 +209,24 @@ class SensorSuite:
         self.params, self.period = params, period
         self.ideal = params.mode == "ideal"
         rng = np.random.default_rng(params.seed)
-        self.wheels = [_ToothWheel(params.teeth, params.pitch_error, rng) for _ in range(4)]
+        teeth = params.teeth
+        self.pitch = 2.0 * math.pi / teeth
+        # each wheel's pitch errors ε (one fixed pattern per wheel), drawn in wheel order
+        self.errors = np.array([rng.normal(0.0, params.pitch_error, teeth)
+                                if params.pitch_error > 0 else np.zeros(teeth)
+                                for _ in range(4)])
+        self.state = np.zeros((4, 4))  # the tooth wheels' (W_ANGLE …)
+        self.istate = np.zeros((4, 4), dtype=np.int64)  # and (W_EDGE …)
+        # unit normal draws for each wheel's edge jitter, made in blocks when a wheel's runs
+        # out (taken from the block's end)
+        self.draws = np.zeros((4, NOISE_BLOCK))
         self.rng = rng
         self._noise: list[list[float]] = []  # unit normal draws, 3 per sample, made in blocks
         self.queue: deque[BusSample] = deque(maxlen=round(delay) + 1)
+        # the IMU's biases (m/s², rad/s) and σ (as the samples add them), read once
+        self._imu = (params.accel_bias[0], params.accel_bias[1], params.gyro_bias,
+                     params.accel_noise, params.gyro_noise)
+        self._wheel_args = (self.pitch, period, params.edge_jitter, params.edge_timeout)
 
     def sample(self, x: Truth) -> BusSample:
         """The bus signals the ECU receives at x.t."""
@@ -196,19 +235,23 @@ class SensorSuite:
         # an accelerometer, ideal or not, feels the specific force
         ax = x.ax - G * math.sin(x.pitch)
         ay = x.ay + G * math.sin(x.roll) * math.cos(x.pitch)
-        p = self.params
-        t, period, jitter, timeout = x.t, self.period, p.edge_jitter, p.edge_timeout
-        # a list, not a generator: this runs every tick
-        wheels = tuple([w.sample(t, a, v, period, jitter, timeout)
-                        for w, a, v in zip(self.wheels, x.wheel_angle, x.wheel_speed,
-                                           strict=True)])
+        state, istate, errors, draws = self.state, self.istate, self.errors, self.draws
+        angles, speeds = tuple(x.wheel_angle), tuple(x.wheel_speed)
+        first = 0
+        # the shared generator's draws stay in the order the wheels, then the IMU, need them
+        while (first := sample_wheels(first, state, istate, errors, draws, x.t, angles, speeds,
+                                      *self._wheel_args)) >= 0:
+            draws[first] = self.rng.normal(0.0, 1.0, NOISE_BLOCK)
+            istate[first, W_DRAWS] = NOISE_BLOCK
+        wheels = tuple(state[:, W_SPEED].tolist())
         if not self._noise:
             self._noise = self.rng.normal(0.0, 1.0, (NOISE_BLOCK, 3)).tolist()
         noise = self._noise.pop()
-        ax += p.accel_bias[0] + p.accel_noise * noise[0]
-        ay += p.accel_bias[1] + p.accel_noise * noise[1]
-        r = x.yaw_rate + p.gyro_bias + p.gyro_noise * noise[2]
-        q = p.steering_resolution
+        bias_x, bias_y, bias_r, accel_noise, gyro_noise = self._imu
+        ax += bias_x + accel_noise * noise[0]
+        ay += bias_y + accel_noise * noise[1]
+        r = x.yaw_rate + bias_r + gyro_noise * noise[2]
+        q = self.params.steering_resolution
         steering = round(x.steering / q) * q if q > 0.0 else x.steering
         self.queue.append(BusSample(wheels, ax, ay, r, steering, x.engine_speed,
                                     x.engine_torque, x.engine_request, x.gear, x.abs_active))
