@@ -3,6 +3,9 @@ here (issue 15: bit-identical, no stored values)."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 import yaml
 
@@ -38,3 +41,34 @@ def test_metadata_text_is_the_pure_python_yamls(bag, inner):
     assert fast == slow
     assert recorder._with_distro(text, inner) == slow  # the recorder's own choice
     assert "topics_with_message_count" in fast and recorder.ROS_DISTRO in fast
+
+
+def _bits(values: list[float]) -> list[str]:
+    """The floats' bit patterns (−0.0 and 0.0 differ, NaN equals NaN)."""
+    return [float(v).hex() for v in values]
+
+
+@pytest.mark.parametrize("layout", ["haldex", "lsd_zf_1", "torsen_2", "viscous"])
+def test_the_clutch_figures_are_the_clutch_matrix_products(layout):
+    """Network.clutch_slips_torques, read clutch by clutch off the shafts' speeds, gives the
+    clutch matrix's products to the bit (slipping, stuck and open packs, the brakes at rest
+    and braking, before any step and with a non-finite speed)."""
+    from awd_plant.runner.build import build_vehicle, coupling_names  # noqa: PLC0415
+    from awd_plant.runner.driver import Driver  # noqa: PLC0415
+
+    scenario = load_scenario("brake_in_turn")
+    car = build_vehicle(scenario, layout, None)
+    net = car.net
+    names = [*coupling_names(car), "brake_fl", "brake_fr", "brake_rl", "brake_rr"]
+    driver = Driver(scenario, car.params.wheelbase)
+    checked = set()
+    for _ in range(250):
+        fast, slow = net.clutch_slips_torques(names), net._clutch_products(names)
+        assert [_bits(v) for v in fast] == [_bits(v) for v in slow]
+        checked.update(net._last.config.lock_pos if net._last.config is not None else ())
+        car.advance(1e-3, driver(car.time, car.body, 0.01), 10)
+    assert checked  # some pack or brake was stuck on the way
+    net.omega[0] = math.inf
+    with np.errstate(invalid="ignore"):  # 0·∞ in the products
+        fast, slow = net.clutch_slips_torques(names), net._clutch_products(names)
+    assert [_bits(v) for v in fast] == [_bits(v) for v in slow]

@@ -111,8 +111,8 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     n = len(couplings)
     # the couplings' (and for a full frame the brakes') figures in one query
     slips, transmitted = net.clutch_slips_torques([*couplings, *BRAKES] if full else couplings)
-    speeds += slips[:n].tolist()
-    torques += transmitted[:n].tolist()
+    speeds += slips[:n]
+    torques += transmitted[:n]
     wheel = car.wheel_array
     wheel_speed = net.omega[car.wheel_index].tolist()
     wheel_angle = wheel[:, kernel.ANGLE].tolist()
@@ -135,7 +135,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         frame.hub_torque = car.hub_torques()
         frame.slip_angle = np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist()
         frame.brake_pressure = car.brake_pressures
-        frame.brake_torque = transmitted[n:].tolist()
+        frame.brake_torque = transmitted[n:]
         frame.edl_active = car.edl_active
         frame.road_mu = car.road_mu
     if _on_grid(t, TEMPERATURE_PERIOD):  # the series' peak pack temperature reads them

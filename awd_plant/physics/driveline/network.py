@@ -265,7 +265,8 @@ class Network:
         self._damping = np.diag([s.damping for s in layout.shafts]).astype(float)
         self._clutches = [e for e in layout.elements if isinstance(e, Clutch)]
         self._clutch_index = {c.name: i for i, c in enumerate(self._clutches)}
-        self._clutch_queries: dict[tuple[str, ...], np.ndarray] = {}  # clutch_slips_torques'
+        # clutch_slips_torques' rows, by the names asked
+        self._clutch_queries: dict[tuple[str, ...], list[tuple[int, int, int]]] = {}
         self._cl = self._matrix([self._pair(c.a, c.b) for c in self._clutches])
         n_cl = len(self._clutches)
         self._flags = np.zeros((2, n_cl), dtype=bool)
@@ -280,6 +281,7 @@ class Network:
             and layout.actuators[c.pressure.actuator].kind == "force" else 1.0
             for c in self._clutches]
         self._cl_drag = np.array([c.friction.viscous_drag for c in self._clutches])
+        self._drag_list = self._cl_drag.tolist()  # the same, as floats for the frame's queries
         for i in range(n_cl):
             self._damping += self._cl_drag[i] * np.outer(self._cl[i], self._cl[i])
         self._viscous = [e for e in layout.elements if isinstance(e, ViscousCoupling)]
@@ -666,22 +668,58 @@ class Network:
             return np.zeros(len(rows))
         return -last.config.jt[rows, shafts] * last.lam[rows] / last.dt
 
-    def clutch_slips_torques(self, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    def clutch_slips_torques(self, names: list[str]) -> tuple[list[float], list[float]]:
         """The named clutches' slips ω_a − ω_b (rad/s, now) and the torques they transmitted
-        a → b in the last step (N·m): :meth:`clutch`'s figures for many at once."""
-        index = self._clutch_rows(names)
+        a → b in the last step (N·m, kinetic or lock plus the drag c·Δω̄): :meth:`clutch`'s
+        figures for many at once, as Python floats.
+
+        Read clutch by clutch off the shafts' speeds (the frame asks a few every tick), with
+        the same bits as the clutch matrix's products (:meth:`_clutch_products`): its rows are
+        e_a − e_b, so every product is exact and a row's sum is fl(ω_a − ω_b) in any order,
+        +0 (never −0) when it is zero, as ``+ 0.0`` makes it here. A non-finite speed (0·∞
+        is NaN in every row of the products) takes the products' way."""
+        rows = self._clutch_ends(names)
+        last = self._last
+        omega = self.omega.tolist()
+        start = last.omega_start.tolist() if last.lam is not None else []
+        if not math.isfinite(sum(omega) + sum(start)):
+            return self._clutch_products(names)
+        omega.append(0.0)  # the housing (b = n): a shaft at rest
+        slips = [omega[a] - omega[b] + 0.0 for _, a, b in rows]
+        if last.lam is None:
+            return slips, [0.0] * len(rows)
+        start.append(0.0)
+        kinetic, lock_pos, lam, dt = last.cl_torque.tolist(), last.config.lock_pos, \
+            last.lam, last.dt
+        torques = []
+        for c, a, b in rows:
+            pos = lock_pos.get(c)
+            torque = kinetic[c] if pos is None else float(lam[pos]) / dt
+            # the drag c·Δω̄ at the step's mean speeds ω̄ = ½(ω_start + ω) (_mean_speeds)
+            mean_slip = 0.5 * (start[a] + omega[a]) - 0.5 * (start[b] + omega[b]) + 0.0
+            torques.append(torque + self._drag_list[c] * mean_slip)
+        return slips, torques
+
+    def _clutch_ends(self, names: list[str]) -> list[tuple[int, int, int]]:
+        """(clutch index, shaft a, shaft b) of each named clutch; b = n for the housing."""
+        key = tuple(names)
+        rows = self._clutch_queries.get(key)
+        if rows is None:  # a frame asks the same names every tick: their rows once
+            rows = []
+            for name in names:
+                i = self._clutch_index[name]
+                c = self._clutches[i]
+                rows.append((i, self._index[c.a], self._n if c.b is None else self._index[c.b]))
+            self._clutch_queries[key] = rows
+        return rows
+
+    def _clutch_products(self, names: list[str]) -> tuple[list[float], list[float]]:
+        """:meth:`clutch_slips_torques` by the clutch matrix's products (its reference)."""
+        index = np.array([self._clutch_index[name] for name in names], dtype=np.int64)
         slips = self._cl[index] @ self.omega
         if self._last.lam is None:
-            return slips, np.zeros(len(index))
-        return slips, self._transmitted()[index]
-
-    def _clutch_rows(self, names: list[str]) -> np.ndarray:
-        key = tuple(names)
-        index = self._clutch_queries.get(key)
-        if index is None:  # a frame asks the same names every tick: their rows once
-            index = self._clutch_queries[key] = np.array(
-                [self._clutch_index[name] for name in names], dtype=np.int64)
-        return index
+            return slips.tolist(), [0.0] * len(index)
+        return slips.tolist(), self._transmitted()[index].tolist()
 
     def clutch(self, name: str) -> ClutchStatus:
         i = self._clutch_index[name]
