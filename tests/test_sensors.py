@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from awd_ecu.control.frame import TOPICS
+from awd_plant.physics import sensors
 from awd_plant.physics.sensors import BusSample, SensorParams, SensorSuite, Truth
 from awd_plant.ros.contract import load_contract
 from awd_plant.ros.recorder import BagRecorder
@@ -256,3 +257,91 @@ def test_the_cli_switches_the_sensors_and_the_bag_says_which(tmp_path, capsys):
                  str(out), "--json"]) == 0
     assert read_info(out).metadata["sensors"] == "ideal"
     assert main(["run", "step_steer", "--sensors", "perfect"]) == 2  # a usage error
+
+
+class _ReferenceWheel:
+    """The edge-period measurement of one wheel in plain Python, as the module docstring
+    states it (the oracle of the compiled sample_wheels)."""
+
+    def __init__(self, teeth: int, pitch_error: float, rng: np.random.Generator) -> None:
+        self.pitch = 2.0 * math.pi / teeth
+        self.errors = rng.normal(0.0, pitch_error, teeth).tolist() if pitch_error > 0 \
+            else [0.0] * teeth
+        self.rng, self.draws = rng, []
+        self.angle, self.time, self.edge, self.edge_time, self.speed = None, 0.0, None, 0.0, 0.0
+
+    def sample(self, t, angle, speed, period, jitter, timeout):
+        p = self.pitch
+        if self.angle is None:
+            self.angle, self.time = angle - 2.0 * speed * period, t - 2.0 * period
+            self.sample(t - period, angle - speed * period, speed, period, 0.0, timeout)
+        a0, t0 = self.angle, self.time
+        self.angle, self.time = angle, t
+        k0, k1 = math.floor(a0 / p), math.floor(angle / p)
+        last = k1 if k1 > k0 else (k1 + 1 if k1 < k0 else None)
+        if last is None or angle == a0:
+            if self.edge is None or t - self.edge_time > timeout:
+                self.speed = 0.0
+            else:
+                bound = p / (t - self.edge_time)
+                self.speed = math.copysign(min(abs(self.speed), bound), self.speed)
+            return self.speed
+        position = (last + self.errors[last % len(self.errors)]) * p
+        tau = t0 + (position - a0) / (angle - a0) * (t - t0)
+        if jitter > 0.0:
+            if not self.draws:
+                self.draws = self.rng.normal(0.0, 1.0, sensors.NOISE_BLOCK).tolist()
+            tau += jitter * self.draws.pop()
+        tau = min(max(tau, t0), t)
+        if self.edge is not None and last != self.edge and tau > self.edge_time:
+            self.speed = (last - self.edge) * p / (tau - self.edge_time)
+        self.edge, self.edge_time = last, tau
+        return self.speed
+
+
+def _reference_samples(p: SensorParams, truths: list[Truth]) -> list[BusSample]:
+    """The production sensors' bus samples, the wheels by _ReferenceWheel, the IMU's noise
+    drawn from the same generator in blocks (no latency)."""
+    rng = np.random.default_rng(p.seed)
+    wheels = [_ReferenceWheel(p.teeth, p.pitch_error, rng) for _ in range(4)]
+    noise, out = [], []
+    for x in truths:
+        speeds = tuple(w.sample(x.t, a, v, H, p.edge_jitter, p.edge_timeout)
+                       for w, a, v in zip(wheels, x.wheel_angle, x.wheel_speed, strict=True))
+        if not noise:
+            noise = rng.normal(0.0, 1.0, (sensors.NOISE_BLOCK, 3)).tolist()
+        n = noise.pop()
+        ax = x.ax - sensors.G * math.sin(x.pitch) + (p.accel_bias[0] + p.accel_noise * n[0])
+        ay = x.ay + sensors.G * math.sin(x.roll) * math.cos(x.pitch) \
+            + (p.accel_bias[1] + p.accel_noise * n[1])
+        r = x.yaw_rate + p.gyro_bias + p.gyro_noise * n[2]
+        q = p.steering_resolution
+        out.append(BusSample(speeds, ax, ay, r, round(x.steering / q) * q, x.engine_speed,
+                             x.engine_torque, x.engine_request, x.gear, x.abs_active))
+    return out
+
+
+@pytest.mark.parametrize("block", [7, 1000])
+def test_the_compiled_wheel_sensors_are_the_reference_model_to_the_bit(monkeypatch, block):
+    """sample_wheels against _ReferenceWheel on four wheels driven apart — speeding up,
+    stopping, reversing, creeping below an edge per period — the generator's blocks shared
+    with the IMU in the same order (a block of 7 draws: many refills, the wheels' and the
+    IMU's interleaved)."""
+    monkeypatch.setattr(sensors, "NOISE_BLOCK", block)
+    params = replace(SensorParams(), latency=0.0)
+    rng = np.random.default_rng(5)
+    t, angles, truths = 0.0, np.array([0.1, 2.0, -1.0, 4.0]), []
+    for k in range(1500):
+        t += H
+        speeds = [40.0 * math.sin(0.004 * k * (w + 1)) + rng.normal(0.0, 0.5 * w)
+                  for w in range(4)]
+        speeds[3] = 0.0 if 300 < k < 500 else 0.3 * speeds[3]  # at rest, then a crawl
+        angles = angles + np.array(speeds) * H
+        truths.append(_truth(t, 0.0, 0.0, ax=0.1 * k % 3, roll=0.01, pitch=-0.02,
+                             steering=0.001 * k, yaw_rate=0.2, wheel_angle=tuple(angles.tolist()),
+                             wheel_speed=tuple(speeds)))
+    suite = SensorSuite(params, H)
+    fast = [suite.sample(x) for x in truths]
+    assert repr(fast) == repr(_reference_samples(params, truths))  # -0.0 is not 0.0
+    assert {s.wheel_speed[3] for s in fast[350:500]} == {0.0}  # the timeout at rest
+    assert min(s.wheel_speed[0] for s in fast) < 0.0 < max(s.wheel_speed[0] for s in fast)
