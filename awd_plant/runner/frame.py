@@ -99,7 +99,8 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         car.time
     names = [*net.shaft_names]
     torques = [0.0] * len(names)
-    speeds = net.omega.tolist()
+    speeds = net.omega.tolist()  # the network's speeds in one read: the wheels' among them
+    wheel_speed = [speeds[i] for i in car.wheel_index.tolist()]
     # the engine (crankshaft): its speed and brake torque, on its shaft when it is one
     if ENGINE in names:
         torques[names.index(ENGINE)] = engine_torque
@@ -114,7 +115,6 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     speeds += slips[:n]
     torques += transmitted[:n]
     wheel = car.wheel_array
-    wheel_speed = net.omega[car.wheel_index].tolist()
     wheel_angle = wheel[:, kernel.ANGLE].tolist()
     abs_active = car.abs_active
     request = car.params.engine.torque(engine_speed, drive[0])

@@ -124,22 +124,42 @@ def record_frame(s: RunSeries, f: Frame) -> None:
     if len(names) != len(torques):
         raise ValueError(f"frame at {f.stamp!r} s: driveline_torque has {len(torques)} values "
                          f"for {len(names)} driveline_names")
-    engines = names.count(ENGINE)
-    if engines == 1:  # the frame's case: slice it out (no per-entry Python loop)
-        i = names.index(ENGINE)
+    engines, clutches = _driveline_columns(names, s.couplings)
+    if len(engines) == 1:  # the frame's case: slice it out (no per-entry Python loop)
+        i = engines[0]
         torques = torques[:i] + torques[i + 1:]
     elif engines:
         torques = [t for n, t in zip(names, torques, strict=True) if n != ENGINE]
     s.coupling_torque.append(max(map(abs, torques), default=0.0))
-    # NaN and ±inf survive a sum, so one test covers every value
-    if s.couplings:
-        at = {n: i for i, n in enumerate(f.driveline_names)}
-        s.clutch_torque.append([f.driveline_torque[at[n]] for n in s.couplings])
-        s.clutch_slip.append([f.driveline_speed[at[n]] for n in s.couplings])
+    if clutches:
+        torques, speeds = f.driveline_torque, f.driveline_speed
+        s.clutch_torque.append([torques[i] for i in clutches])
+        s.clutch_slip.append([speeds[i] for i in clutches])
     s.pack_temperature.append(max(f.clutch_temperature) if f.clutch_temperature else math.nan)
+    # NaN and ±inf survive a sum, so one test covers every value
     s.finite = s.finite and math.isfinite(f.vx + f.vy + f.yaw_rate + sum(f.wheel_speed)
                                           + sum(f.slip_ratio))
     s.max_wheel_speed = max(s.max_wheel_speed, *f.wheel_speed, -min(f.wheel_speed))
+
+
+# the frames' driveline entries by their names and the series' couplings (a run's frames all
+# name the same): (the engine's positions, each coupling's); a few layouts at a time
+_COLUMNS: dict[tuple[tuple[str, ...], tuple[str, ...]], tuple[list[int], list[int]]] = {}
+
+
+def _driveline_columns(names: list[str], couplings: list[str]) -> tuple[list[int], list[int]]:
+    """Where the engine is among a frame's driveline entries ``names`` and where each of
+    ``couplings`` is (the last entry of its name; KeyError for one the frame does not
+    carry), found once per list of names."""
+    key = (tuple(names), tuple(couplings))
+    found = _COLUMNS.get(key)
+    if found is None:
+        if len(_COLUMNS) >= 64:  # many layouts in one process: forget the old ones
+            _COLUMNS.clear()
+        at = {n: i for i, n in enumerate(names)}
+        found = _COLUMNS[key] = ([i for i, n in enumerate(names) if n == ENGINE],
+                                 [at[n] for n in couplings])
+    return found
 
 
 STANDSTILL = 0.5  # m/s: a run starting slower than this starts from standstill
