@@ -217,6 +217,7 @@ class SensorSuite:
                                 for _ in range(4)])
         self.state = np.zeros((4, 4))  # the tooth wheels' (W_ANGLE …)
         self.istate = np.zeros((4, 4), dtype=np.int64)  # and (W_EDGE …)
+        self._readings = self.state[:, W_SPEED]  # a view: the four readings
         # unit normal draws for each wheel's edge jitter, made in blocks when a wheel's runs
         # out (taken from the block's end)
         self.draws = np.zeros((4, NOISE_BLOCK))
@@ -243,7 +244,7 @@ class SensorSuite:
                                       *self._wheel_args)) >= 0:
             draws[first] = self.rng.normal(0.0, 1.0, NOISE_BLOCK)
             istate[first, W_DRAWS] = NOISE_BLOCK
-        wheels = tuple(state[:, W_SPEED].tolist())
+        wheels = tuple(self._readings.tolist())
         if not self._noise:
             self._noise = self.rng.normal(0.0, 1.0, (NOISE_BLOCK, 3)).tolist()
         noise = self._noise.pop()

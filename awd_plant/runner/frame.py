@@ -30,7 +30,7 @@ BRAKES = ("brake_fl", "brake_fr", "brake_rl", "brake_rr")
 TEMPERATURE_PERIOD = 0.1  # s
 
 
-@dataclass
+@dataclass(slots=True)  # slots: a frame is built every control tick
 class Frame:
     """One sensor frame of the plant, in SI units (what the ROS node will publish).
 
