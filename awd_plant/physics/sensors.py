@@ -35,6 +35,14 @@ the brake system's ABS flag pass as they are.
 Bus: every signal is received ``latency`` after it was sampled, a whole number of periods: the
 sample published at tick k is the one taken at tick k − latency/h.
 
+The four wheels' edge-period measurement is one compiled kernel (:func:`sample_wheels`,
+numba, cached on disk like vehicle_kernel.py's), called once per sample; the IMU's three lines
+stay in Python. The random stream is the seed's one generator, drawn in the same order as the
+plain-Python model drew it (each wheel's pitch errors at construction; during the run a block of
+NOISE_BLOCK jitter draws for a wheel when its last is used, the IMU's 3 × NOISE_BLOCK block
+after the wheels), so a seed gives the same run (tests/test_sensors.py checks the kernel
+against that model to the bit).
+
 Limitations: the road's grade is not in the accelerometer's tilt (only the body's pitch on
 its suspension), and a wheel that reverses keeps its old sign until its next new edge.
 """
