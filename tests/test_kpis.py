@@ -218,3 +218,28 @@ def test_yaw_peak_overshoot_against_the_passive_reference():
     assert yaw_peak_overshoot(s, k_us) == pytest.approx(0.3, abs=1e-3)
     assert kpi_summary(s)["yaw_peak_overshoot_understeer"] == pytest.approx(0.3, abs=1e-3)
     assert yaw_peak_overshoot(series(t, v, r=r), k_us) is None  # no steering
+
+
+@pytest.mark.parametrize("engine_at", [0, 2, None])
+def test_record_frame_reads_the_couplings_by_name_and_leaves_the_engine_out(engine_at):
+    """The coupling torque per frame is the largest |T| of the driveline entries but the
+    engine's (which here is larger), and each coupling's torque and slip is the entry of its
+    name, wherever the frames put them, in the series' order of couplings."""
+    from awd_plant.runner.frame import Frame  # noqa: PLC0415
+    from awd_plant.runner.series import record_frame  # noqa: PLC0415
+
+    s = RunSeries(couplings=["rear", "front"])
+    for k, layout in enumerate((["prop", "front", "rear"], ["rear", "prop", "front", "axle"])):
+        names = list(layout)
+        torques = [{"front": -40.0, "rear": 30.0 + k}.get(n, 0.0) for n in names]
+        speeds = [{"front": 1.5, "rear": -2.5}.get(n, 9.0) for n in names]
+        if engine_at is not None:
+            names.insert(engine_at, "engine")
+            torques.insert(engine_at, 500.0)
+            speeds.insert(engine_at, 300.0)
+        record_frame(s, Frame(0.01 * (k + 1), [0.0] * 4, [10.0] * 4, None, [0.0] * 4, None,
+                              0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.0, 0.0, names, speeds, torques,
+                              0.0, 0.0, 0.0))
+    assert s.coupling_torque == [40.0, 40.0]
+    assert s.clutch_torque == [[30.0, -40.0], [31.0, -40.0]]
+    assert s.clutch_slip == [[-2.5, 1.5], [-2.5, 1.5]]
