@@ -30,7 +30,7 @@ BRAKES = ("brake_fl", "brake_fr", "brake_rl", "brake_rr")
 TEMPERATURE_PERIOD = 0.1  # s
 
 
-@dataclass
+@dataclass(slots=True)  # slots: a frame is built every control tick
 class Frame:
     """One sensor frame of the plant, in SI units (what the ROS node will publish).
 
@@ -99,7 +99,8 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         car.time
     names = [*net.shaft_names]
     torques = [0.0] * len(names)
-    speeds = net.omega.tolist()
+    speeds = net.omega.tolist()  # the network's speeds in one read: the wheels' among them
+    wheel_speed = [speeds[i] for i in car.wheel_index.tolist()]
     # the engine (crankshaft): its speed and brake torque, on its shaft when it is one
     if ENGINE in names:
         torques[names.index(ENGINE)] = engine_torque
@@ -111,10 +112,9 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
     n = len(couplings)
     # the couplings' (and for a full frame the brakes') figures in one query
     slips, transmitted = net.clutch_slips_torques([*couplings, *BRAKES] if full else couplings)
-    speeds += slips[:n].tolist()
-    torques += transmitted[:n].tolist()
+    speeds += slips[:n]
+    torques += transmitted[:n]
     wheel = car.wheel_array
-    wheel_speed = net.omega[car.wheel_index].tolist()
     wheel_angle = wheel[:, kernel.ANGLE].tolist()
     abs_active = car.abs_active
     request = car.params.engine.torque(engine_speed, drive[0])
@@ -135,7 +135,7 @@ def sensor_frame(car: Vehicle, couplings: list[str], drive: tuple[float, float, 
         frame.hub_torque = car.hub_torques()
         frame.slip_angle = np.arctan(wheel[:, kernel.TAN_ALPHA]).tolist()
         frame.brake_pressure = car.brake_pressures
-        frame.brake_torque = transmitted[n:].tolist()
+        frame.brake_torque = transmitted[n:]
         frame.edl_active = car.edl_active
         frame.road_mu = car.road_mu
     if _on_grid(t, TEMPERATURE_PERIOD):  # the series' peak pack temperature reads them
