@@ -50,6 +50,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from operator import attrgetter
 
 from .frame import WHEELS, SensorFrame
 from .plausibility import SCALAR_RANGES, PlausibilityLimits
@@ -60,6 +61,23 @@ ESTIMATOR_INPUTS = ("yaw_rate", "ax", "ay", "steering", "brake", "throttle")
 WHEEL_SPEED_MAX = PlausibilityLimits().wheel_speed_max  # rad/s, the plausibility checks'
 # (name, lo, hi) of each estimator input, looked up once
 _INPUT_RANGES = tuple((name, *SCALAR_RANGES[name]) for name in ESTIMATOR_INPUTS)
+_INPUTS = attrgetter(*ESTIMATOR_INPUTS)  # a frame's estimator inputs in one call
+
+
+def _plausible(f: SensorFrame) -> bool:
+    """Every input of ``f`` the estimate uses finite and within the plausibility checks'
+    range: the test of :func:`_implausible` without naming anything (it runs for every
+    frame; the names are formatted only for a frame that fails)."""
+    speeds, top = f.wheel_speed, WHEEL_SPEED_MAX
+    if len(speeds) != len(WHEELS):  # _implausible's strict zip says what is wrong
+        return False
+    for w in speeds:
+        if not (math.isfinite(w) and abs(w) <= top):
+            return False
+    for value, (_, lo, hi) in zip(_INPUTS(f), _INPUT_RANGES, strict=True):
+        if not (math.isfinite(value) and lo <= value <= hi):
+            return False
+    return True
 
 
 def _implausible(f: SensorFrame) -> str:
@@ -102,9 +120,48 @@ class VehicleModel:
     # Magic Formula B·C·D at μ = 1 gives about 15): a driving wheel slips κ ≈ (a_x/g)/S
     slip_stiffness: float = 13.0
 
-    @cached_property  # frozen: the sum once (the estimator reads it every frame)
+    # frozen: the derived constants once (the estimator reads them every frame), each
+    # computed as the estimate's equation groups it, so the results are the same to the bit
+
+    @cached_property
     def wheelbase(self) -> float:
+        """L = l_f + l_r, m."""
         return self.cg_to_front + self.cg_to_rear
+
+    @cached_property
+    def weight(self) -> float:
+        """m·g, N."""
+        return self.mass * G
+
+    @cached_property
+    def static_load_front(self) -> float:
+        """m·g·l_r/L, N: the front axle's load at rest."""
+        return self.mass * G * self.cg_to_rear / self.wheelbase
+
+    @cached_property
+    def pitch_scale(self) -> float:
+        """1 + g·k_θ: the accelerometer's a_x,m over a_x."""
+        return 1.0 + G * self.pitch_gradient
+
+    @cached_property
+    def roll_scale(self) -> float:
+        """1 + g·k_φ: the accelerometer's a_y,m over a_y."""
+        return 1.0 + G * self.roll_gradient
+
+    @cached_property
+    def mass_front(self) -> float:
+        """m·l_f, kg·m (the single-track model's steady lateral velocity)."""
+        return self.mass * self.cg_to_front
+
+    @cached_property
+    def rear_stiffness_moment(self) -> float:
+        """L·C_r, N·m/rad (the single-track model's steady lateral velocity)."""
+        return self.wheelbase * self.rear_cornering_stiffness
+
+    @cached_property
+    def slip_scale(self) -> float:
+        """g·S: a driving wheel's slip is a_x over it."""
+        return G * self.slip_stiffness
 
 
 @dataclass
@@ -168,7 +225,7 @@ class Estimator:
     def update(self, f: SensorFrame) -> Estimate:
         """The estimate after frame ``f`` (module docstring), within its physical range."""
         self.fault = None
-        bad = _implausible(f)
+        bad = "" if _plausible(f) else _implausible(f)
         if bad:
             self.fault = (ESTIMATE_FAULT, f"estimator: implausible input {bad}: estimate held")
             return self.state if self.state is not None else Estimate(mu=self.mu_min)
@@ -177,6 +234,10 @@ class Estimator:
 
     def _clamped(self, speed: float, lateral: float, mu: float) -> tuple[float, float, float]:
         """Speed, lateral speed and μ within their physical range; E112 when any was not."""
+        lateral_max = self.lateral_max
+        if (0.0 <= speed <= self.speed_max and -lateral_max <= lateral <= lateral_max
+                and self.mu_min <= mu <= self.mu_max):
+            return speed, lateral, mu  # the common case: _clip leaves each as it is
         clamped = (_clip(speed, 0.0, self.speed_max),
                    _clip(lateral, -self.lateral_max, self.lateral_max),
                    _clip(mu, self.mu_min, self.mu_max))
@@ -189,16 +250,17 @@ class Estimator:
 
     def _estimate(self, f: SensorFrame) -> Estimate:
         car, h = self.car, self.period
-        ax = f.ax / (1.0 + G * car.pitch_gradient)
-        ay = f.ay / (1.0 + G * car.roll_gradient)
+        ax = f.ax / car.pitch_scale
+        ay = f.ay / car.roll_scale
         r, half = f.yaw_rate, 0.5 * car.track
         cos_d = math.cos(f.steering)
         scale = car.wheel_radius
+        w_fl, w_fr, w_rl, w_rr = f.wheel_speed
         # a left wheel (y = +B/2) runs r·B/2 slower than the centre of mass: add it back
-        ground = (f.wheel_speed[0] * scale * cos_d + r * half,
-                  f.wheel_speed[1] * scale * cos_d - r * half,
-                  f.wheel_speed[2] * scale + r * half,
-                  f.wheel_speed[3] * scale - r * half)
+        ground = (w_fl * scale * cos_d + r * half,
+                  w_fr * scale * cos_d - r * half,
+                  w_rl * scale + r * half,
+                  w_rr * scale - r * half)
         braking = f.brake > 0.05 or f.abs_active
         prev = self.state
         self._age += 1
@@ -215,7 +277,7 @@ class Estimator:
             else:  # the least-slipping wheel still slips by its share of the drive force
                 # the second slowest: one wheel braked by a torque vectoring or brake-based
                 # controller (or the traction control) runs below the ground
-                reference = sorted(ground)[1] / (1.0 + max(ax, 0.0) / (G * car.slip_stiffness))
+                reference = sorted(ground)[1] / (1.0 + max(ax, 0.0) / car.slip_scale)
                 sign = 1.0
             error = reference - predicted
             if reference < self.trust_speed and f.throttle < self.trust_throttle and not braking:
@@ -225,8 +287,8 @@ class Estimator:
                 doubt = max(sign * error, 0.0) / self.trust_band
                 gain = self.speed_gain / (1.0 + doubt * doubt)  # inf for absurd readings: 0
             speed = max(0.0, predicted + gain * error)
-            steady = r * (car.cg_to_rear - car.mass * car.cg_to_front * speed * speed
-                          / (car.wheelbase * car.rear_cornering_stiffness))
+            steady = r * (car.cg_to_rear - car.mass_front * speed * speed
+                          / car.rear_stiffness_moment)
             lateral = prev.lateral_speed + h * (ay - r * speed
                                                 + (steady - prev.lateral_speed)
                                                 / self.lateral_time)
@@ -236,13 +298,14 @@ class Estimator:
             mu = max(self.mu_min, used, prev.mu - self.mu_decay)
         speed, lateral, mu = self._clamped(speed, lateral, mu)
         den = max(speed, self.v_min)
-        front = 0.5 * (f.wheel_speed[0] + f.wheel_speed[1])
-        rear = 0.5 * (f.wheel_speed[2] + f.wheel_speed[3])
-        load_front = (car.mass * G * car.cg_to_rear / car.wheelbase
-                      - car.mass * ax * car.cg_height / car.wheelbase)
-        load_front = min(max(load_front, 0.0), car.mass * G)
-        return Estimate(
-            speed=speed, lateral_speed=lateral,
-            slip=tuple([(g - speed) / den for g in ground]),  # type: ignore[arg-type]
-            axle_difference=front * cos_d - rear, mu=mu, load_front=load_front,
-            load_rear=car.mass * G - load_front, ax=ax, ay=ay)
+        front = 0.5 * (w_fl + w_fr)
+        rear = 0.5 * (w_rl + w_rr)
+        weight = car.weight
+        load_front = car.static_load_front - car.mass * ax * car.cg_height / car.wheelbase
+        load_front = min(max(load_front, 0.0), weight)
+        g_fl, g_fr, g_rl, g_rr = ground
+        # positional, in Estimate's field order (one frame's estimate, every frame)
+        return Estimate(speed, lateral,
+                        ((g_fl - speed) / den, (g_fr - speed) / den, (g_rl - speed) / den,
+                         (g_rr - speed) / den),
+                        front * cos_d - rear, mu, load_front, weight - load_front, ax, ay)
