@@ -57,7 +57,9 @@ class ClutchPack:
         """The apply pressure (Pa) for a clutch torque (N·m): module docstring."""
         if torque <= 0.0:
             return 0.0
-        return max(torque / self.torque_per_pascal, self.kiss_pressure) + KISS_MARGIN
+        pressure, kiss = torque / self.torque_per_pascal, self.kiss_pressure
+        # max(pressure, kiss) as a test (every frame: the builtin call costs more)
+        return (kiss if kiss > pressure else pressure) + KISS_MARGIN
 
 
 class ClutchPackError(ValueError):

@@ -249,6 +249,9 @@ class Estimator:
         return clamped
 
     def _estimate(self, f: SensorFrame) -> Estimate:
+        # max(x, lo) is written `lo if x < lo else x` and min(x, hi) `hi if x > hi else x`
+        # (max(lo, x): `x if x > lo else lo`): the builtins' values for every input (NaN
+        # and signed zeros included), without CPython 3.11's costly builtin call per frame
         car, h = self.car, self.period
         ax = f.ax / car.pitch_scale
         ay = f.ay / car.roll_scale
@@ -277,16 +280,19 @@ class Estimator:
             else:  # the least-slipping wheel still slips by its share of the drive force
                 # the second slowest: one wheel braked by a torque vectoring or brake-based
                 # controller (or the traction control) runs below the ground
-                reference = sorted(ground)[1] / (1.0 + max(ax, 0.0) / car.slip_scale)
+                drive = 0.0 if ax < 0.0 else ax  # max(a_x, 0)
+                reference = sorted(ground)[1] / (1.0 + drive / car.slip_scale)
                 sign = 1.0
             error = reference - predicted
             if reference < self.trust_speed and f.throttle < self.trust_throttle and not braking:
                 # creeping: the wheels roll nearly free and are the best guide
                 gain = self.speed_gain
             else:
-                doubt = max(sign * error, 0.0) / self.trust_band
+                signed = sign * error
+                doubt = (0.0 if signed < 0.0 else signed) / self.trust_band  # max(s·e, 0)/e_0
                 gain = self.speed_gain / (1.0 + doubt * doubt)  # inf for absurd readings: 0
-            speed = max(0.0, predicted + gain * error)
+            speed = predicted + gain * error
+            speed = speed if speed > 0.0 else 0.0  # max(0, v̂)
             steady = r * (car.cg_to_rear - car.mass_front * speed * speed
                           / car.rear_stiffness_moment)
             lateral = prev.lateral_speed + h * (ay - r * speed
@@ -295,14 +301,18 @@ class Estimator:
             if speed < self.v_min:  # nearly stopped: no lateral motion to speak of
                 lateral = 0.0
             used = math.hypot(ax, ay) / G
-            mu = max(self.mu_min, used, prev.mu - self.mu_decay)
+            mu, decayed = self.mu_min, prev.mu - self.mu_decay  # max(μ_min, used, decayed)
+            mu = used if used > mu else mu
+            mu = decayed if decayed > mu else mu
         speed, lateral, mu = self._clamped(speed, lateral, mu)
-        den = max(speed, self.v_min)
+        v_min = self.v_min
+        den = v_min if v_min > speed else speed  # max(v̂, v_min)
         front = 0.5 * (w_fl + w_fr)
         rear = 0.5 * (w_rl + w_rr)
         weight = car.weight
         load_front = car.static_load_front - car.mass * ax * car.cg_height / car.wheelbase
-        load_front = min(max(load_front, 0.0), weight)
+        load_front = 0.0 if load_front < 0.0 else load_front
+        load_front = weight if weight < load_front else load_front  # within [0, m·g]
         g_fl, g_fr, g_rl, g_rr = ground
         # positional, in Estimate's field order (one frame's estimate, every frame)
         return Estimate(speed, lateral,

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from operator import attrgetter
 from pathlib import Path
 from typing import ClassVar
 
@@ -110,6 +111,10 @@ def _all_finite(values: tuple[float, ...]) -> bool:
     return True
 
 
+# the frame's scalar inputs the step reads, in one call (besides the wheel speeds)
+_INPUTS = attrgetter("throttle", "brake", "steering", "ax", "ay", "yaw_rate", "engine_request")
+
+
 @dataclass
 class HangOnStrategy:
     actuators: dict[str, ActuatorRange]
@@ -172,39 +177,51 @@ class HangOnStrategy:
         return guard_faults(self.estimator, self.thermal)
 
     def step(self, frame: SensorFrame) -> dict[str, float]:
+        # every max(x, lo) below is written `lo if x < lo else x` and every min(x, hi)
+        # `hi if x > hi else x`: the same value for every input (NaN and signed zeros
+        # included, as the builtins compare), at a tenth of the cost of CPython 3.11's
+        # builtin call — this runs for every frame
         c, h = self.calibration, self.period
-        values = (*frame.wheel_speed, frame.throttle, frame.brake, frame.steering, frame.ax,
-                  frame.ay, frame.yaw_rate, frame.engine_request)
-        if not _all_finite(values):
+        if not (_all_finite(frame.wheel_speed) and _all_finite(_INPUTS(frame))):
             # implausible input: the safe state (coupling open), estimates restarted
             self.reset()
             self.estimator.refuse("non-finite input")
             self.thermal.fault = None
             return {self.actuator.name: self.actuator.clamp(0.0)}
         est = self.estimator.update(frame)
+        speed = est.speed
         front_primary = c.primary_front >= 0.5
         total = est.load_front + est.load_rear
         secondary = est.load_rear if front_primary else est.load_front
         share = secondary / total if total > 0.0 else 0.0
-        throttle = min(max(frame.throttle, 0.0), 1.0)
-        drive = max(frame.engine_request, 0.0) * abs(c.gear_ratio(frame.gear))
-        torque = c.feedforward(est.speed, abs(est.ay)) * drive * share
+        throttle = frame.throttle
+        throttle = 0.0 if throttle < 0.0 else throttle
+        throttle = 1.0 if throttle > 1.0 else throttle  # θ within [0, 1]
+        request = frame.engine_request
+        drive = (0.0 if request < 0.0 else request) * abs(c.gear_ratio(frame.gear))
+        torque = c.feedforward(speed, abs(est.ay)) * drive * share
         sign = 1.0 if front_primary else -1.0
         signed = sign * est.axle_difference - c.deadband
-        error = max(signed, 0.0)
+        error = 0.0 if signed < 0.0 else signed
         feedback = c.kp * error + c.ki * self.integral
         if torque + feedback < c.max_torque or signed < 0.0:  # anti-windup at the top
             # the signed error: the integral winds back once the slip is gone
-            self.integral = max(self.integral + signed * h, 0.0)
+            integral = self.integral + signed * h
+            self.integral = 0.0 if integral < 0.0 else integral
         torque += feedback
-        if est.speed < c.launch_speed and throttle > 0.2:
-            torque = max(torque, c.launch_torque)
-        torque *= c.turn_factor(abs(frame.steering), est.speed) * c.speed_factor(est.speed)
+        if speed < c.launch_speed and throttle > 0.2:
+            launch = c.launch_torque
+            torque = launch if launch > torque else torque
+        torque *= c.turn_factor(abs(frame.steering), speed) * c.speed_factor(speed)
         if frame.brake > 0.05:
             torque *= 1.0 - c.brake_attenuation
-        torque = min(max(torque, 0.0), c.max_torque)
+        torque = 0.0 if torque < 0.0 else torque
+        top = c.max_torque
+        torque = top if top < torque else torque  # T within [0, T_max]
         step = c.rate_limit * h
-        self.torque = min(max(torque, self.torque - step), self.torque + step)
+        low, high = self.torque - step, self.torque + step
+        torque = low if low > torque else torque
+        self.torque = high if high < torque else torque  # |ΔT| ≤ ρ·h
         if frame.abs_active:  # the ABS controls a wheel: the coupling opens at once
             self.torque, self.integral = 0.0, 0.0
         slip = c.slip_ratio * abs(est.axle_difference)

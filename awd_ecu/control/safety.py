@@ -70,10 +70,10 @@ class SafetyMonitor:
         """Record which topics arrived for the frame at ``stamp`` (in order: see
         :meth:`accepts`) and the conditioner's and strategy's faults for it; return the
         command factor [0, 1]."""
-        for topic in fresh:
-            self.last_fresh[topic] = stamp
+        self.last_fresh.update(dict.fromkeys(fresh, stamp))
         first = self._last_stamp is None
-        h = 0.0 if first else max(stamp - self._last_stamp, 0.0)
+        h = 0.0 if first else stamp - self._last_stamp
+        h = 0.0 if h < 0.0 else h  # max(h, 0) as a test: the builtin costs more, every frame
         self._last_stamp = stamp
         self._nominal = h or self._nominal
         self._stale = {}
@@ -109,6 +109,11 @@ class SafetyMonitor:
         # the small excess makes a ramp of n equal periods land on exactly 0 (or 1) despite
         # rounding in the stamps: the safe state is a command of exactly zero
         step = h / self.ramp * (1.0 + 1e-9) if self.ramp > 0.0 else 1.0
-        self.factor = (max(0.0, self.factor - step) if self.level >= ERROR
-                       else min(1.0, self.factor + step))
+        # max(0, f − step) and min(1, f + step), as tests (every frame)
+        if self.level >= ERROR:
+            factor = self.factor - step
+            self.factor = factor if factor > 0.0 else 0.0
+        else:
+            factor = self.factor + step
+            self.factor = factor if factor < 1.0 else 1.0
         return self.factor

@@ -37,7 +37,11 @@ class ActuatorRange:
         value (0 when 0 is in range)."""
         if not math.isfinite(value):
             return min(max(0.0, self.minimum), self.maximum)
-        return min(max(value, self.minimum), self.maximum)
+        # min(max(value, lo), hi) as two tests, the same value (every command, every frame:
+        # the builtins cost more than the rest of the step's arithmetic in CPython 3.11)
+        lo, hi = self.minimum, self.maximum
+        value = lo if lo > value else value
+        return hi if hi < value else value
 
 
 def single_actuator(actuators: dict[str, ActuatorRange], kind: str, strategy: str

@@ -65,7 +65,8 @@ class ClutchThermal:
             self.fault = (THERMAL_FAULT, f"clutch thermal model: temperature {heated:.3g} °C, "
                                          f"expected at most {p.max_temperature:g} °C: clamped")
             heated = p.max_temperature if heated > p.max_temperature else self.temperature
-        self.temperature = max(heated, p.ambient)
+        ambient = p.ambient
+        self.temperature = ambient if ambient > heated else heated  # max(θ, θ_amb), as a test
         if self.temperature >= p.cutoff:
             self.cut_off = True
         elif self.cut_off and self.temperature <= p.recover:
@@ -78,4 +79,5 @@ class ClutchThermal:
             return 0.0
         if self.temperature <= p.derate:
             return 1.0
-        return max(0.0, (p.cutoff - self.temperature) / (p.cutoff - p.derate))
+        factor = (p.cutoff - self.temperature) / (p.cutoff - p.derate)
+        return factor if factor > 0.0 else 0.0  # max(0, factor), as a test: every frame
