@@ -281,20 +281,28 @@ class EcuCore:
             self.restart(t)
         if not self.monitor.accepts(t):
             return self._rejected(t)
-        self._apply_pending(t)
+        if self._pending:
+            self._apply_pending(t)
         clean, checks = self.conditioner.condition(frame)
-        self._commands = self.strategy.step(clean)
+        strategy = self.strategy
+        self._commands = strategy.step(clean)
         # the strategy's own guards (estimator, thermal model), found in this step
-        checks.update(getattr(self.strategy, "faults", {}))
-        checks.update(found or {})
+        guards = getattr(strategy, "faults", None)
+        if guards:
+            checks.update(guards)
+        if found:
+            checks.update(found)
         factor = self.monitor.update(t, ALL_TOPICS if fresh is None else fresh, checks)
         return self._scaled(factor)
 
     def _scaled(self, factor: float) -> dict[str, float]:
         """The strategy's last commands scaled by ``factor`` and clamped (also ``last``)."""
-        self.last = {name: self.ranges[name].clamp(self.ranges[name].clamp(v) * factor)
-                     for name, v in (self._commands or {}).items()}
-        return dict(self.last)
+        ranges, last = self.ranges, {}
+        for name, v in (self._commands or {}).items():
+            clamp = ranges[name].clamp
+            last[name] = clamp(clamp(v) * factor)
+        self.last = last
+        return dict(last)
 
     def _rejected(self, stamp: float) -> dict[str, float]:
         """The answer to an out-of-order frame: nothing of it used (E111), the last

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from operator import attrgetter
 
 from .frame import WHEELS, SensorFrame
 
@@ -56,6 +57,9 @@ SCALAR_RANGES: dict[str, tuple[float, float]] = {
     "engine_request": (-2e3, 5e3),
 }
 PARTNER = (1, 0, 3, 2)  # the other wheel on the same axle
+# the scalar inputs of a frame in one call, and their ranges in the same order
+_SCALARS = attrgetter(*SCALAR_RANGES)
+_BOUNDS = tuple(SCALAR_RANGES.values())
 
 
 def _others(speeds: tuple[float, ...]) -> list[float]:
@@ -63,8 +67,10 @@ def _others(speeds: tuple[float, ...]) -> list[float]:
     wheel runs much slower than the ground, so it bounds the ground speed (spinning wheels
     run faster). One sort per frame: the slowest wheel's is the second slowest."""
     order = sorted(range(len(speeds)), key=speeds.__getitem__)
-    first, second = speeds[order[0]], speeds[order[1]]
-    return [second if i == order[0] else first for i in range(len(speeds))]
+    slowest = order[0]
+    others = [speeds[slowest]] * len(speeds)
+    others[slowest] = speeds[order[1]]
+    return others
 
 
 def _in_range(value: float, lo: float, hi: float) -> bool:
@@ -75,8 +81,7 @@ def _in_range(value: float, lo: float, hi: float) -> bool:
 def _all_in_range(frame: SensorFrame) -> bool:
     """Every scalar input finite and within its range (plain loops: this runs
     for every frame)."""
-    for name, (lo, hi) in SCALAR_RANGES.items():  # a loop: no generator per frame
-        value = getattr(frame, name)
+    for value, (lo, hi) in zip(_SCALARS(frame), _BOUNDS, strict=True):  # no generator
         if not (math.isfinite(value) and lo <= value <= hi):  # _in_range, inline
             return False
     return True
@@ -138,9 +143,6 @@ class InputConditioner:
                                               faults)
             clean = replace(frame, **changes)
         wheels, bad = self._wheel_speeds(clean)
-        for i, w in enumerate(clean.wheel_speed):
-            if i not in bad:  # only a plausible reading becomes the reference
-                self._wheels[i], self._wheel_stamps[i] = w, frame.stamp
         if len(bad) == 1:
             (i, why), = bad.items()
             faults["E107"] = (WARN, f"implausible {WHEELS[i]} speed ({why}): "
@@ -178,11 +180,14 @@ class InputConditioner:
         return self._held.get(key, min(max(0.0, lo), hi))
 
     def _wheel_speeds(self, f: SensorFrame) -> tuple[tuple[float, ...], dict[int, str]]:
+        """The wheel speeds to use and the implausible ones {wheel index: why}; each plausible
+        reading becomes its wheel's reference (module docstring)."""
         lim = self.limits
         bad: dict[int, str] = {}
         speeds, stamp = f.wheel_speed, f.stamp
         refs, stamps = self._wheels, self._wheel_stamps
         top, accel, radius = lim.wheel_speed_max, lim.wheel_accel_max, lim.wheel_radius
+        dropout_speed, dropout_ratio = lim.dropout_speed, lim.dropout_ratio
         others = _others(speeds) if f.brake < 0.05 else None
         for i, w in enumerate(speeds):
             h = stamp - stamps[i]  # NaN before the first plausible reading
@@ -191,9 +196,12 @@ class InputConditioner:
             elif h > 0.0 and abs(w - refs[i]) > accel * h:
                 bad[i] = f"jump of {w - refs[i]:+.1f} rad/s in {h * 1e3:.0f} ms"
             elif others is not None and (ground := others[i] * radius
-                                         ) > lim.dropout_speed and (
-                    w * radius < lim.dropout_ratio * ground):
+                                         ) > dropout_speed and (
+                    w * radius < dropout_ratio * ground):
                 bad[i] = f"{w * radius:.1f} m/s with the others at {ground:.1f} m/s"
+            else:  # only a plausible reading becomes the reference (wheel i's alone: the
+                # checks of the others read their own)
+                refs[i], stamps[i] = w, stamp
         if not bad:  # the common case: the readings as they are
             return speeds, bad
         wheels = list(speeds)

@@ -76,16 +76,19 @@ class SafetyMonitor:
         h = 0.0 if h < 0.0 else h  # max(h, 0) as a test: the builtin costs more, every frame
         self._last_stamp = stamp
         self._nominal = h or self._nominal
-        self._stale = {}
+        stale: Faults = {}
+        self._stale = stale
+        last_fresh, timeout = self.last_fresh, self.timeout
         for topic, code in CODES.items():
-            seen = self.last_fresh.get(topic)
+            seen = last_fresh.get(topic)
             if seen is None:  # nothing valid to act on yet: the safe state, and said so
-                self._stale[code] = (ERROR, f"no valid {topic} message yet")
-            elif stamp - seen > self.timeout:
-                self._stale[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
+                stale[code] = (ERROR, f"no valid {topic} message yet")
+            elif stamp - seen > timeout:
+                stale[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
         # an ERROR at the first frame is the safe state at once: there is no command to ramp
         # down from (an unbounded step; a first frame without faults keeps the factor at 1)
-        return self._settle({**(checks or {}), **self._stale}, math.inf if first else h)
+        found = {**(checks or {}), **stale} if stale else (checks or {})  # only read
+        return self._settle(found, math.inf if first else h)
 
     def reject(self, stamp: float) -> float:
         """An out-of-order frame at ``stamp``: E111 with the stale faults still active; the
