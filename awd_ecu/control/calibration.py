@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from itertools import pairwise
 from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
@@ -37,8 +37,15 @@ from .clutch_pack import ClutchPack, ClutchPackError, read_clutch_pack, read_yam
 T = TypeVar("T")
 
 
-def _segment(axis: tuple[float, ...], x: float) -> tuple[int, float]:
-    """(i, t): x clamped to the axis lies t ∈ [0, 1] of the way from axis[i] to axis[i + 1]."""
+def _spans(axis: tuple[float, ...]) -> tuple[float, ...]:
+    """axis[i + 1] − axis[i] for each segment i (once per table: every lookup divides by
+    one; the same subtraction as in the lookup, so the same value)."""
+    return tuple(b - a for a, b in pairwise(axis))
+
+
+def _segment(axis: tuple[float, ...], spans: tuple[float, ...], x: float) -> tuple[int, float]:
+    """(i, t): x clamped to the axis lies t ∈ [0, 1] of the way from axis[i] to axis[i + 1]
+    (``spans``: :func:`_spans` of the axis)."""
     # min(max(x, lo), hi) as two tests (no builtin calls: every map, every frame); NaN and
     # a signed zero pass both as they pass min and max
     if x < axis[0]:  # noqa: PLR1730 - see above
@@ -46,10 +53,16 @@ def _segment(axis: tuple[float, ...], x: float) -> tuple[int, float]:
     if x > axis[-1]:  # noqa: PLR1730
         x = axis[-1]
     i = bisect_right(axis, x) - 1
-    last = len(axis) - 2
+    last = len(spans) - 1
     if i > last:  # noqa: PLR1730
         i = last
-    return i, (x - axis[i]) / (axis[i + 1] - axis[i])
+    return i, (x - axis[i]) / spans[i]
+
+
+# The maps are evaluated several times per frame: each keeps its axes' spans and its
+# values' steps, computed once (private fields, not compared or printed), and is called as
+# ``m.at(x)`` (a method call; ``m(x)`` is the same function, reached by CPython's slower
+# call of an instance).
 
 
 @dataclass(frozen=True)
@@ -58,10 +71,19 @@ class Map1D:
 
     x: tuple[float, ...]
     y: tuple[float, ...]
+    _dx: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    _dy: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
-    def __call__(self, x: float) -> float:
-        i, t = _segment(self.x, x)
-        return self.y[i] + t * (self.y[i + 1] - self.y[i])
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_dx", _spans(self.x))  # frozen: set once, here
+        object.__setattr__(self, "_dy", _spans(self.y))
+
+    def at(self, x: float) -> float:
+        """y(x) = y_i + t·(y_{i+1} − y_i)."""
+        i, t = _segment(self.x, self._dx, x)
+        return self.y[i] + t * self._dy[i]
+
+    __call__ = at
 
 
 @dataclass(frozen=True)
@@ -71,14 +93,25 @@ class Map2D:
     x: tuple[float, ...]
     y: tuple[float, ...]
     z: tuple[tuple[float, ...], ...]
+    _dx: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    _dy: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    _dz: tuple[tuple[float, ...], ...] = field(init=False, repr=False, compare=False)
 
-    def __call__(self, x: float, y: float) -> float:
-        i, u = _segment(self.x, x)
-        j, v = _segment(self.y, y)
-        z = self.z
-        low = z[i][j] + v * (z[i][j + 1] - z[i][j])
-        high = z[i + 1][j] + v * (z[i + 1][j + 1] - z[i + 1][j])
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_dx", _spans(self.x))  # frozen: set once, here
+        object.__setattr__(self, "_dy", _spans(self.y))
+        object.__setattr__(self, "_dz", tuple(_spans(row) for row in self.z))
+
+    def at(self, x: float, y: float) -> float:
+        """z(x, y): linear in y along rows i and i + 1, then linear in x between them."""
+        i, u = _segment(self.x, self._dx, x)
+        j, v = _segment(self.y, self._dy, y)
+        z, dz = self.z, self._dz
+        low = z[i][j] + v * dz[i][j]
+        high = z[i + 1][j] + v * dz[i + 1][j]
         return low + u * (high - low)
+
+    __call__ = at
 
 
 class CalibrationError(ValueError):

@@ -349,9 +349,8 @@ class EcuCore:
         bus signals and pedals, the same fields as the messages carry, without building
         them."""
         bus = frame.bus
+        # positional, in SensorFrame's field order (a frame per call: keywords cost more)
         return self.decide(SensorFrame(
-            stamp=frame.stamp, wheel_speed=tuple(bus.wheel_speed), yaw_rate=bus.yaw_rate,
-            ax=bus.ax, ay=bus.ay, throttle=frame.throttle, brake=frame.brake,
-            steering=bus.steering, engine_speed=bus.engine_speed,
-            engine_torque=bus.engine_torque, engine_request=bus.engine_request, gear=bus.gear,
-            abs_active=bus.abs_active))
+            frame.stamp, tuple(bus.wheel_speed), bus.yaw_rate, bus.ax, bus.ay, frame.throttle,
+            frame.brake, bus.steering, bus.engine_speed, bus.engine_torque, bus.engine_request,
+            bus.gear, bus.abs_active))

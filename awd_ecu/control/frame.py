@@ -15,8 +15,7 @@ and rosbags' decoded ones both do). The strategies are pure functions of these f
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from .joints import FIELDS, Joints, JointSpec, JointStateError
 
@@ -39,8 +38,12 @@ JOINTS = {"wheel_speed_sensors": JointSpec(WHEELS, need=("velocity",)),
 MALFORMED = "E114"  # a sensor message refused by its form (core.py)
 
 
-@dataclass(frozen=True)
-class SensorFrame:
+class SensorFrame(NamedTuple):
+    """One frame of what the ECU reads (immutable). A NamedTuple, not a frozen dataclass:
+    the ECU builds one per frame, and a frozen dataclass's constructor sets each of the 13
+    fields through ``object.__setattr__`` (several times the cost); change one with
+    ``frame._replace(field=value)``."""
+
     stamp: float  # sim time of the tick, s
     wheel_speed: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # rad/s, sensors
     yaw_rate: float = 0.0  # rad/s, gyro

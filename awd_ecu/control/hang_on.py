@@ -198,8 +198,8 @@ class HangOnStrategy:
         throttle = 0.0 if throttle < 0.0 else throttle
         throttle = 1.0 if throttle > 1.0 else throttle  # θ within [0, 1]
         request = frame.engine_request
-        drive = (0.0 if request < 0.0 else request) * abs(c.gear_ratio(frame.gear))
-        torque = c.feedforward(speed, abs(est.ay)) * drive * share
+        drive = (0.0 if request < 0.0 else request) * abs(c.gear_ratio.at(frame.gear))
+        torque = c.feedforward.at(speed, abs(est.ay)) * drive * share
         sign = 1.0 if front_primary else -1.0
         signed = sign * est.axle_difference - c.deadband
         error = 0.0 if signed < 0.0 else signed
@@ -212,7 +212,7 @@ class HangOnStrategy:
         if speed < c.launch_speed and throttle > 0.2:
             launch = c.launch_torque
             torque = launch if launch > torque else torque
-        torque *= c.turn_factor(abs(frame.steering), speed) * c.speed_factor(speed)
+        torque *= c.turn_factor.at(abs(frame.steering), speed) * c.speed_factor.at(speed)
         if frame.brake > 0.05:
             torque *= 1.0 - c.brake_attenuation
         torque = 0.0 if torque < 0.0 else torque

@@ -38,7 +38,7 @@ jump only (braking disables the drop-out check).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from operator import attrgetter
 
 from .frame import WHEELS, SensorFrame
@@ -141,7 +141,7 @@ class InputConditioner:
             for name, (lo, hi) in SCALAR_RANGES.items():
                 changes[name] = self._checked(name, getattr(frame, name), lo, hi, frame.stamp,
                                               faults)
-            clean = replace(frame, **changes)
+            clean = frame._replace(**changes)
         wheels, bad = self._wheel_speeds(clean)
         if len(bad) == 1:
             (i, why), = bad.items()
@@ -152,7 +152,7 @@ class InputConditioner:
                 f"{WHEELS[i]} ({why})" for i, why in bad.items()))
         if not bad:
             return clean, faults
-        return replace(clean, wheel_speed=wheels), faults
+        return clean._replace(wheel_speed=wheels), faults
 
     def _materialise(self) -> None:
         """Copy the last all-valid frame's values into the per-value store."""
