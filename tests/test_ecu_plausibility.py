@@ -11,8 +11,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from awd_ecu.control.core import EcuCore
+from awd_ecu.control.estimation import ESTIMATOR_INPUTS, WHEEL_SPEED_MAX, _plausible
 from awd_ecu.control.frame import SensorFrame
-from awd_ecu.control.plausibility import ERROR, WARN, InputConditioner
+from awd_ecu.control.plausibility import (
+    ERROR,
+    SCALAR_RANGES,
+    WARN,
+    InputConditioner,
+    _all_in_range,
+)
 from awd_ecu.control.registry import make_strategy
 from awd_ecu.control.strategy import ActuatorRange
 from awd_plant.runner.config import load_scenario
@@ -148,3 +155,21 @@ def test_every_strategy_commands_finite_in_range_values_for_any_input(name, thro
                 assert math.isfinite(command) and a.minimum <= command <= a.maximum
 
     check()
+
+
+def test_the_per_frame_range_checks_refuse_every_non_finite_value():
+    """The checks run on every frame (the conditioner's and the estimator's) compare with the
+    bounds alone, no isfinite: finite bounds make them refuse NaN and ±inf all the same."""
+    assert all(math.isfinite(b) for bounds in SCALAR_RANGES.values() for b in bounds)
+    assert math.isfinite(WHEEL_SPEED_MAX)
+    good = _frame(0)
+    assert _all_in_range(good) and _plausible(good)
+    for bad in (math.nan, math.inf, -math.inf):
+        for name in SCALAR_RANGES:
+            frame = good._replace(**{name: bad})
+            assert not _all_in_range(frame), (name, bad)
+            assert _plausible(frame) == (name not in ESTIMATOR_INPUTS), (name, bad)
+        for i in range(4):
+            wheels = list(good.wheel_speed)
+            wheels[i] = bad
+            assert not _plausible(good._replace(wheel_speed=tuple(wheels))), (i, bad)

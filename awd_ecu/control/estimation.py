@@ -71,11 +71,13 @@ def _plausible(f: SensorFrame) -> bool:
     speeds, top = f.wheel_speed, WHEEL_SPEED_MAX
     if len(speeds) != len(WHEELS):  # _implausible's strict zip says what is wrong
         return False
+    # every bound is finite (the plausibility checks' constants), so the comparisons alone
+    # also fail NaN and ±inf
     for w in speeds:
-        if not (math.isfinite(w) and abs(w) <= top):
+        if not abs(w) <= top:
             return False
     for value, (_, lo, hi) in zip(_INPUTS(f), _INPUT_RANGES, strict=True):
-        if not (math.isfinite(value) and lo <= value <= hi):
+        if not lo <= value <= hi:
             return False
     return True
 

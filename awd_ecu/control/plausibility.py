@@ -81,8 +81,10 @@ def _in_range(value: float, lo: float, hi: float) -> bool:
 def _all_in_range(frame: SensorFrame) -> bool:
     """Every scalar input finite and within its range (plain loops: this runs
     for every frame)."""
-    for value, (lo, hi) in zip(_SCALARS(frame), _BOUNDS, strict=True):  # no generator
-        if not (math.isfinite(value) and lo <= value <= hi):  # _in_range, inline
+    for value, (lo, hi) in zip(_SCALARS(frame), _BOUNDS, strict=True):  # noqa: SIM110
+        # _in_range, inline: every bound is finite, so the comparison alone also fails
+        # NaN and ±inf (tests/test_ecu_plausibility.py holds the bounds finite)
+        if not lo <= value <= hi:
             return False
     return True
 
