@@ -166,7 +166,7 @@ class VehicleModel:
         return G * self.slip_stiffness
 
 
-@dataclass
+@dataclass(slots=True)  # one per frame: slots build and read faster
 class Estimate:
     speed: float = 0.0  # v̂, m/s
     lateral_speed: float = 0.0  # v̂_y, m/s
