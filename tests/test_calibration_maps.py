@@ -35,6 +35,41 @@ def test_a_2d_map_is_bilinear_in_its_cell_and_clamps_each_input():
     assert m(-1.0, 5.0) == 2.0 and m(3.0, -3.0) == 4.0
 
 
+def _textbook(axis, x):
+    """(i, t) by the module docstring's definition, nothing precomputed: x clamped to the
+    axis, i its segment (the last one at the axis' end), t the fraction of the way."""
+    x = min(max(x, axis[0]), axis[-1]) if not math.isnan(x) else x
+    i = min(sum(1 for a in axis if a <= x) - 1, len(axis) - 2) if not math.isnan(x) else (
+        len(axis) - 2)
+    return i, (x - axis[i]) / (axis[i + 1] - axis[i])
+
+
+# unique and sorted: strictly increasing (0.0 and -0.0 are not both drawn: they are equal)
+_axes = st.lists(st.floats(-100, 100), min_size=2, max_size=6, unique=True).map(
+    lambda v: tuple(sorted(v)))
+_inputs = st.floats(-150, 150) | st.sampled_from([0.0, -0.0, math.nan, math.inf, -math.inf])
+
+
+@settings(max_examples=300, deadline=None)
+@given(xs=_axes, ys=_axes, data=st.data())
+def test_the_maps_precomputed_steps_give_the_textbook_value_to_the_bit(xs, ys, data):
+    """The maps keep each segment's span and step (evaluated every frame): the values must
+    be those of the plain formula, bit for bit, at the axis points, between and outside
+    them, and for NaN and ±inf."""
+    values = st.floats(-10, 10)
+    m1 = Map1D(xs, tuple(data.draw(values) for _ in xs))
+    m2 = Map2D(xs, ys, tuple(tuple(data.draw(values) for _ in ys) for _ in xs))
+    for x in (*xs, data.draw(_inputs), data.draw(_inputs)):
+        i, t = _textbook(xs, x)
+        assert repr(m1.at(x)) == repr(m1(x)) == repr(m1.y[i] + t * (m1.y[i + 1] - m1.y[i]))
+        y = data.draw(_inputs) if x in xs else ys[0]
+        j, v = _textbook(ys, y)
+        z = m2.z
+        low = z[i][j] + v * (z[i][j + 1] - z[i][j])
+        high = z[i + 1][j] + v * (z[i + 1][j + 1] - z[i + 1][j])
+        assert repr(m2.at(x, y)) == repr(m2(x, y)) == repr(low + t * (high - low))
+
+
 def _with(tmp_path, **changes):
     data = calibration_data(CAL)
     data.update(changes)

@@ -52,10 +52,9 @@ def _segment(axis: tuple[float, ...], spans: tuple[float, ...], x: float) -> tup
         x = axis[0]
     if x > axis[-1]:  # noqa: PLR1730
         x = axis[-1]
-    i = bisect_right(axis, x) - 1
-    last = len(spans) - 1
-    if i > last:  # noqa: PLR1730
-        i = last
+    # the insertion point searched within [1, n − 1] only: i = min(p, n − 1) − 1 ≤ n − 2, the
+    # last segment for x at the axis' end (and for NaN, as the full search caps it)
+    i = bisect_right(axis, x, 1, len(axis) - 1) - 1
     return i, (x - axis[i]) / spans[i]
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +44,7 @@ class ClutchPack:
     kiss_pressure: float  # Pa
     source: str = ""  # the layout file and element it was read from
 
-    @property
+    @cached_property  # frozen: the product once (the inverse model divides by it every frame)
     def torque_per_pascal(self) -> float:
         """μ_k·N·r_eff·A, N·m/Pa."""
         return self.mu_kinetic * self.surfaces * self.effective_radius * self.piston_area
