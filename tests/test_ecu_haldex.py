@@ -80,7 +80,7 @@ def test_tight_turn_suppression_and_launch_pre_engagement():
     def settle(frame):
         strategy = HaldexStrategy.from_file(ACTS, CAL)
         for k in range(30):
-            frame = frame._replace(stamp=0.01 * (k + 1))
+            frame = frame.replace(stamp=0.01 * (k + 1))
             pressure = strategy.step(frame)["haldex"]
         return strategy, pressure
 

@@ -166,10 +166,10 @@ def test_the_per_frame_range_checks_refuse_every_non_finite_value():
     assert _all_in_range(good) and _plausible(good)
     for bad in (math.nan, math.inf, -math.inf):
         for name in SCALAR_RANGES:
-            frame = good._replace(**{name: bad})
+            frame = good.replace(**{name: bad})
             assert not _all_in_range(frame), (name, bad)
             assert _plausible(frame) == (name not in ESTIMATOR_INPUTS), (name, bad)
         for i in range(4):
             wheels = list(good.wheel_speed)
             wheels[i] = bad
-            assert not _plausible(good._replace(wheel_speed=tuple(wheels))), (i, bad)
+            assert not _plausible(good.replace(wheel_speed=tuple(wheels))), (i, bad)

@@ -37,7 +37,7 @@ def test_sustained_slip_is_governed_by_the_derating_then_recovers():
     slipping = SensorFrame(stamp=0.0, throttle=1.0, wheel_speed=(60.0, 60.0, 20.0, 20.0))
     seen_derating, hottest = None, 0.0
     for k in range(60_000):  # 10 min at 100 Hz
-        strategy.step(slipping._replace(stamp=0.01 * (k + 1)))
+        strategy.step(slipping.replace(stamp=0.01 * (k + 1)))
         factor, temp = strategy.thermal.factor(), strategy.thermal.temperature
         hottest = max(hottest, temp)
         if seen_derating is None and 0.0 < factor < 1.0:
@@ -48,7 +48,7 @@ def test_sustained_slip_is_governed_by_the_derating_then_recovers():
     assert not strategy.thermal.cut_off
     rolling = SensorFrame(stamp=0.0, throttle=0.0, wheel_speed=(20.0, 20.0, 20.0, 20.0))
     for k in range(100_000):
-        strategy.step(rolling._replace(stamp=600.0 + 0.01 * (k + 1)))
+        strategy.step(rolling.replace(stamp=600.0 + 0.01 * (k + 1)))
         if strategy.thermal.temperature <= p.derate - 1.0:
             break
     assert strategy.thermal.factor() == 1.0

@@ -42,7 +42,7 @@ class SensorFrame(NamedTuple):
     """One frame of what the ECU reads (immutable). A NamedTuple, not a frozen dataclass:
     the ECU builds one per frame, and a frozen dataclass's constructor sets each of the 13
     fields through ``object.__setattr__`` (several times the cost); change one with
-    ``frame._replace(field=value)``."""
+    :meth:`replace`."""
 
     stamp: float  # sim time of the tick, s
     wheel_speed: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # rad/s, sensors
@@ -58,6 +58,10 @@ class SensorFrame(NamedTuple):
     gear: int = 1  # the gearbox controller's: 1…6, 0 neutral, −1 reverse
     # the brake system's: its ABS controls some wheel
     abs_active: bool = False
+
+    def replace(self, **changes: Any) -> SensorFrame:
+        """This frame with the fields ``changes`` names set (as dataclasses.replace)."""
+        return self._replace(**changes)
 
 
 def seconds(time: Any) -> float:

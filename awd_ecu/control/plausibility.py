@@ -143,7 +143,7 @@ class InputConditioner:
             for name, (lo, hi) in SCALAR_RANGES.items():
                 changes[name] = self._checked(name, getattr(frame, name), lo, hi, frame.stamp,
                                               faults)
-            clean = frame._replace(**changes)
+            clean = frame.replace(**changes)
         wheels, bad = self._wheel_speeds(clean)
         if len(bad) == 1:
             (i, why), = bad.items()
@@ -154,7 +154,7 @@ class InputConditioner:
                 f"{WHEELS[i]} ({why})" for i, why in bad.items()))
         if not bad:
             return clean, faults
-        return clean._replace(wheel_speed=wheels), faults
+        return clean.replace(wheel_speed=wheels), faults
 
     def _materialise(self) -> None:
         """Copy the last all-valid frame's values into the per-value store."""
