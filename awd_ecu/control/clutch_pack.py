@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +50,7 @@ class ClutchPack:
     # its calibration was made for another layout
     actuator: str | None = None
 
-    @property
+    @cached_property  # frozen: the product once (the inverse model divides by it every frame)
     def torque_per_pascal(self) -> float:
         """μ_k·N·r_eff·A, N·m/Pa."""
         return self.mu_kinetic * self.surfaces * self.effective_radius * self.piston_area
@@ -63,7 +64,9 @@ class ClutchPack:
         """The apply pressure (Pa) for a clutch torque (N·m): module docstring."""
         if torque <= 0.0:
             return 0.0
-        return max(torque / self.torque_per_pascal, self.kiss_pressure) + KISS_MARGIN
+        pressure, kiss = torque / self.torque_per_pascal, self.kiss_pressure
+        # max(pressure, kiss) as a test (every frame: the builtin call costs more)
+        return (kiss if kiss > pressure else pressure) + KISS_MARGIN
 
 
 class ClutchPackError(ValueError):

@@ -15,8 +15,7 @@ and rosbags' decoded ones both do). The strategies are pure functions of these f
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from .joints import FIELDS, Joints, JointSpec, JointStateError
 
@@ -39,8 +38,12 @@ JOINTS = {"wheel_speed_sensors": JointSpec(WHEELS, need=("velocity",)),
 MALFORMED = "E114"  # a sensor message refused by its form (core.py)
 
 
-@dataclass(frozen=True)
-class SensorFrame:
+class SensorFrame(NamedTuple):
+    """One frame of what the ECU reads (immutable). A NamedTuple, not a frozen dataclass:
+    the ECU builds one per frame, and a frozen dataclass's constructor sets each of the 13
+    fields through ``object.__setattr__`` (several times the cost); change one with
+    :meth:`replace`."""
+
     stamp: float  # sim time of the tick, s
     wheel_speed: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # rad/s, sensors
     yaw_rate: float = 0.0  # rad/s, gyro
@@ -55,6 +58,10 @@ class SensorFrame:
     gear: int = 1  # the gearbox controller's: 1…6, 0 neutral, −1 reverse
     # the brake system's: its ABS controls some wheel
     abs_active: bool = False
+
+    def replace(self, **changes: Any) -> SensorFrame:
+        """This frame with the fields ``changes`` names set (as dataclasses.replace)."""
+        return self._replace(**changes)
 
 
 def seconds(time: Any) -> float:

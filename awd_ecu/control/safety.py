@@ -70,22 +70,25 @@ class SafetyMonitor:
         """Record which topics arrived for the frame at ``stamp`` (in order: see
         :meth:`accepts`) and the conditioner's and strategy's faults for it; return the
         command factor [0, 1]."""
-        for topic in fresh:
-            self.last_fresh[topic] = stamp
+        self.last_fresh.update(dict.fromkeys(fresh, stamp))
         first = self._last_stamp is None
-        h = 0.0 if first else max(stamp - self._last_stamp, 0.0)
+        h = 0.0 if first else stamp - self._last_stamp
+        h = 0.0 if h < 0.0 else h  # max(h, 0) as a test: the builtin costs more, every frame
         self._last_stamp = stamp
         self._nominal = h or self._nominal
-        self._stale = {}
+        stale: Faults = {}
+        self._stale = stale
+        last_fresh, timeout = self.last_fresh, self.timeout
         for topic, code in CODES.items():
-            seen = self.last_fresh.get(topic)
+            seen = last_fresh.get(topic)
             if seen is None:  # nothing valid to act on yet: the safe state, and said so
-                self._stale[code] = (ERROR, f"no valid {topic} message yet")
-            elif stamp - seen > self.timeout:
-                self._stale[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
+                stale[code] = (ERROR, f"no valid {topic} message yet")
+            elif stamp - seen > timeout:
+                stale[code] = (ERROR, f"stale {topic}: {stamp - seen:.3f} s old")
         # an ERROR at the first frame is the safe state at once: there is no command to ramp
         # down from (an unbounded step; a first frame without faults keeps the factor at 1)
-        return self._settle({**(checks or {}), **self._stale}, math.inf if first else h)
+        found = {**(checks or {}), **stale} if stale else (checks or {})  # only read
+        return self._settle(found, math.inf if first else h)
 
     def reject(self, stamp: float) -> float:
         """An out-of-order frame at ``stamp``: E111 with the stale faults still active; the
@@ -109,6 +112,11 @@ class SafetyMonitor:
         # the small excess makes a ramp of n equal periods land on exactly 0 (or 1) despite
         # rounding in the stamps: the safe state is a command of exactly zero
         step = h / self.ramp * (1.0 + 1e-9) if self.ramp > 0.0 else 1.0
-        self.factor = (max(0.0, self.factor - step) if self.level >= ERROR
-                       else min(1.0, self.factor + step))
+        # max(0, f − step) and min(1, f + step), as tests (every frame)
+        if self.level >= ERROR:
+            factor = self.factor - step
+            self.factor = factor if factor > 0.0 else 0.0
+        else:
+            factor = self.factor + step
+            self.factor = factor if factor < 1.0 else 1.0
         return self.factor
