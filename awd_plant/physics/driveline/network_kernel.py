@@ -280,10 +280,11 @@ def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndar
 @njit(cache=True)
 def _product(f: np.ndarray, x: np.ndarray, n_x: int, targets: np.ndarray,
              target_rows: np.ndarray, first: int, last: int, sol: np.ndarray) -> None:
-    """sol[r] = f[r, :n_x]·x + Σ f[r, n_x + row]·targets[row] for rows first…last−1, eight
-    rows at a time: each row's sum takes its terms in the order of its dot product (the same
-    result bit for bit), and the eight independent sums do not wait on one another (a sum
-    alone waits an addition's latency per term)."""
+    """sol[r] = f[r, :n_x]·x + Σ f[r, n_x + row]·targets[row] for rows first…last−1: x's
+    terms eight rows at a time, then the speed sources' terms row by row. Each row's sum takes
+    its terms in the order of its dot product (the same result bit for bit), and the eight
+    independent sums do not wait on one another (a sum alone waits an addition's latency per
+    term)."""
     r = first
     while r + 8 <= last:
         v0 = v1 = v2 = v3 = v4 = v5 = v6 = v7 = 0.0
@@ -297,16 +298,6 @@ def _product(f: np.ndarray, x: np.ndarray, n_x: int, targets: np.ndarray,
             v5 += f[r + 5, j] * xj
             v6 += f[r + 6, j] * xj
             v7 += f[r + 7, j] * xj
-        for row in target_rows:
-            j, tj = n_x + row, targets[row]
-            v0 += f[r, j] * tj
-            v1 += f[r + 1, j] * tj
-            v2 += f[r + 2, j] * tj
-            v3 += f[r + 3, j] * tj
-            v4 += f[r + 4, j] * tj
-            v5 += f[r + 5, j] * tj
-            v6 += f[r + 6, j] * tj
-            v7 += f[r + 7, j] * tj
         sol[r], sol[r + 1], sol[r + 2], sol[r + 3] = v0, v1, v2, v3
         sol[r + 4], sol[r + 5], sol[r + 6], sol[r + 7] = v4, v5, v6, v7
         r += 8
@@ -314,9 +305,11 @@ def _product(f: np.ndarray, x: np.ndarray, n_x: int, targets: np.ndarray,
         v = 0.0
         for j in range(n_x):
             v += f[rest, j] * x[j]
-        for row in target_rows:
-            v += f[rest, n_x + row] * targets[row]
         sol[rest] = v
+    for row in target_rows:  # after x's terms, in their order: as in each row's dot product
+        j, tj = n_x + row, targets[row]
+        for r in range(first, last):
+            sol[r] += f[r, j] * tj
 
 
 @njit(cache=True)
