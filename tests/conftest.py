@@ -80,3 +80,19 @@ def calibration_data(path: Path) -> dict:
     if isinstance(data.get("pack"), dict):
         data["pack"] = {**data["pack"], "layout": str(path.parent / data["pack"]["layout"])}
     return data
+
+
+@pytest.fixture
+def ctx():
+    """An rclpy context of its own on a DDS domain reserved for the test (domain.py), shut
+    down afterwards."""
+    import rclpy  # noqa: PLC0415 - only the ROS tests pay for the import
+    from rclpy.context import Context  # noqa: PLC0415
+
+    from awd_plant.ros.domain import reserved_domain  # noqa: PLC0415
+
+    with reserved_domain() as domain:
+        context = Context()
+        rclpy.init(context=context, args=[], domain_id=domain)
+        yield context
+        rclpy.shutdown(context=context)

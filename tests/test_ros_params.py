@@ -35,15 +35,6 @@ ACTUATOR = [Parameter("actuator_names", value=["haldex"]),
             Parameter("actuator_min", value=[0]), Parameter("actuator_max", value=[3000000])]
 
 
-@pytest.fixture
-def ctx():
-    with reserved_domain() as domain:
-        context = Context()
-        rclpy.init(context=context, args=[], domain_id=domain)
-        yield context
-        rclpy.shutdown(context=context)
-
-
 class Loop:
     """A haldex plant, the ECU and a user's node (a SetParameters client, /diagnostics) on
     one executor; :meth:`frame` runs one lockstep frame and returns the ECU's command."""

@@ -9,8 +9,6 @@ from __future__ import annotations
 import time
 
 import pytest
-import rclpy
-from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -20,21 +18,11 @@ from awd_ecu.ros import node as ecu_node
 from awd_ecu.ros.node import EcuNode
 from awd_plant.ros.authentication import tag
 from awd_plant.ros.contract import load_contract
-from awd_plant.ros.domain import reserved_domain
 from awd_plant.ros.executor import LockstepTimeoutError
 from awd_plant.ros.lockstep import _wait_for_matching
 from awd_plant.ros.node import PlantNode
 from awd_plant.ros.topics import QOS
 from awd_plant.runner.paths import config_dir
-
-
-@pytest.fixture
-def ctx():
-    with reserved_domain() as domain:
-        context = Context()
-        rclpy.init(context=context, args=[], domain_id=domain)
-        yield context
-        rclpy.shutdown(context=context)
 
 
 def _spin(executor, seconds: float, done=lambda: False) -> None:
