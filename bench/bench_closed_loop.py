@@ -43,7 +43,11 @@ TARGETS = [("headless, haldex ECU (no bag)", 100.0, 42.3),
 PREVIOUS: list[tuple[str, float, float, str | None]] = [
     ("haldex + haldex ECU (no bag), 5 s step steer", 30.1, 42.3, None),
     ("lockstep (recorded), fixed ECU", 3.2, 42.3, "lockstep (recorded), fixed ECU"),
-    ("direct (recorded), fixed ECU", 8.5, 42.3, "direct (recorded), fixed ECU")]
+    ("direct (recorded), fixed ECU", 8.5, 42.3, "direct (recorded), fixed ECU"),
+    # the previous stop's (stop 21) figures of this benchmark, against its 13.7× CommonRoad
+    ("stop 21: headless, haldex ECU (no bag)", 16.3, 13.7, "headless, haldex ECU (no bag)"),
+    ("stop 21: direct, haldex ECU (recorded)", 7.8, 13.7, "direct, haldex ECU (recorded)"),
+    ("stop 21: lockstep, haldex ECU (recorded)", 3.2, 13.7, "lockstep, haldex ECU (recorded)")]
 
 
 def lockstep(args: dict[str, object]) -> float:

@@ -60,6 +60,7 @@ def test_plant_and_ecu_processes_close_the_loop(env):
         _, ecu_err = ecu.communicate(timeout=30)
     assert plant.returncode == 0, plant.stderr
     assert "plant: 50 frames, 0.50 s of sim time" in plant.stderr
+    assert "has not announced" not in plant.stderr  # the ECU process announced its ends
     assert ecu.returncode == 0, ecu_err
     assert "Traceback" not in ecu_err
 
@@ -189,3 +190,54 @@ def _state(pid: int) -> str:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
     except (FileNotFoundError, IndexError):
         return "gone"
+
+
+def test_an_ecu_of_your_own_that_does_not_announce_runs_after_a_warning(env, monkeypatch):
+    """An ECU that answers every frame but never announces `ready` (written before the
+    announcement existed): the standalone plant warns after its grace period and runs."""
+    import threading  # noqa: PLC0415
+
+    import rclpy  # noqa: PLC0415
+    from rclpy.context import Context  # noqa: PLC0415
+    from rclpy.executors import SingleThreadedExecutor  # noqa: PLC0415
+    from rclpy.node import Node  # noqa: PLC0415
+    from sensor_msgs.msg import FluidPressure, Imu, JointState  # noqa: PLC0415
+    from std_msgs.msg import Header  # noqa: PLC0415
+
+    from awd_plant.ros.topics import QOS  # noqa: PLC0415
+
+    # this process's DDS must reach the plant's (the suite keeps it off: conftest.py)
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    ctx = Context()
+    rclpy.init(context=ctx, args=[], domain_id=int(env["ROS_DOMAIN_ID"]))
+    own = Node("own_ecu", context=ctx)
+    command = own.create_publisher(FluidPressure, "ecu/haldex/pressure", QOS)
+    ack = own.create_publisher(Header, "ecu/ack", QOS)
+
+    def answer(msg: JointState) -> None:
+        command.publish(FluidPressure(header=Header(stamp=msg.header.stamp),
+                                      fluid_pressure=1e5))
+        ack.publish(Header(stamp=msg.header.stamp, frame_id="own:1"))
+
+    own.create_subscription(JointState, "sensors/wheel_speeds", answer, QOS)
+    for topic, kind in (("sensors/imu", Imu), ("sensors/bus", JointState),
+                        ("driver/inputs", JointState)):
+        own.create_subscription(kind, topic, lambda m: None, QOS)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(own)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        plant = subprocess.run(
+            [str(BIN / "plant"), "--ros-args", "--params-file", str(ROOT / "config" / "plant.yaml"),
+             "-p", "duration:=0.2"], env={k: v for k, v in env.items()
+                                          if k != "AWD_SESSION_KEY"},
+            capture_output=True, text=True, timeout=120, check=False)
+    finally:
+        executor.shutdown()
+        own.destroy_node()
+        rclpy.shutdown(context=ctx)
+        spinner.join(timeout=10)
+    assert plant.returncode == 0, plant.stderr
+    assert "has not announced that its subscriptions and publishers are matched" in plant.stderr
+    assert "plant: 20 frames, 0.20 s of sim time, 20 commands received" in plant.stderr

@@ -127,6 +127,7 @@ def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: 
 
 TRANSPORTS = ("lockstep", "realtime")  # indexed by ``realtime``
 _STARTUP_WAIT = 15.0  # s: the least time ``main`` waits for the ECU to appear
+_READY_GRACE = 5.0  # s ``main`` waits for the ECU's announcement once its endpoints are seen
 _FRAMES_KEPT = 200  # the frames a real-time ECU may still answer (2 s at 10 ms)
 _LOG_EVERY = 1.0  # s of sim time between two log lines of one kind (chosen: the 1 Hz report)
 
@@ -436,13 +437,25 @@ def main(argv: list[str] | None = None) -> int:
         commands = [node.command_subscriptions[a] for a in node.actuators]
         deadline = time.monotonic() + wait
         while not (all(p.get_subscription_count() for p in inputs)
-                   and all(s.get_publisher_count() for s in commands) and node.ecu_ready):
+                   and all(s.get_publisher_count() for s in commands)):
             if time.monotonic() > deadline:
                 print(f"plant: the ECU on {node.ack_subscription.topic_name} did not subscribe "
-                      f"to every sensor topic, command every actuator and announce that it "
-                      f"sees them (ready: config/contract.yaml) within {wait:g} s",
+                      f"to every sensor topic and command every actuator within {wait:g} s",
                       file=sys.stderr)
                 return 1
+            executor.spin_once(timeout_sec=0.05)
+            check_interrupted()
+        # an ECU of your own may not announce (the contract's `ready`): after a grace period
+        # the run starts anyway, warned, as it did before the announcement existed
+        grace = time.monotonic() + _READY_GRACE
+        while not node.ecu_ready:
+            if time.monotonic() > grace:
+                print(f"plant: warning: the ECU on {node.ack_subscription.topic_name} has not "
+                      f"announced that its subscriptions and publishers are matched (ready: "
+                      f"config/contract.yaml) within {_READY_GRACE:g} s: starting anyway; "
+                      f"a first frame sent before they match can be lost",
+                      file=sys.stderr)
+                break
             executor.spin_once(timeout_sec=0.05)
             check_interrupted()
         print(f"plant: ECU found, running {node.ticks} frames of {node.scenario.name}",
