@@ -41,7 +41,10 @@ class ClutchThermalParams:
     def friction_factor(self, temperature: float) -> float:
         """μ(T)/μ_layout."""
         f = 1.0 + self.mu_coefficient * (temperature - self.reference)
-        return min(max(f, self.factor_min), self.factor_max)
+        # min(max(f, f_min), f_max) as tests (the same value, NaN included; CPython 3.11's
+        # min/max calls cost more than the arithmetic, 11 packs every 10 ms)
+        lo, hi = self.factor_min, self.factor_max
+        return lo if f < lo else hi if f > hi else f
 
 
 class PackTemperatures:
@@ -58,14 +61,16 @@ class PackTemperatures:
         """Take in the heat ``heat`` (J per pack) of an interval of ``h`` s; returns the new
         friction factors."""
         p = self.params
+        capacity, ambient = p.heat_capacity, p.ambient
         gh = p.conductance * h
+        gained, denominator = gh * ambient, capacity + gh  # the same terms, taken once
+        temperature, heat_in, cooled = self.temperature, self.heat_in, self.cooled
         factors = []
         for i, q in enumerate(heat):
-            new = (p.heat_capacity * self.temperature[i] + q + gh * p.ambient) / (
-                p.heat_capacity + gh)
-            self.heat_in[i] += q
-            self.cooled[i] += gh * (new - p.ambient)
-            self.temperature[i] = new
+            new = (capacity * temperature[i] + q + gained) / denominator
+            heat_in[i] += q
+            cooled[i] += gh * (new - ambient)
+            temperature[i] = new
             factors.append(p.friction_factor(new))
         return factors
 

@@ -378,9 +378,17 @@ class Vehicle:
         self._input_idx = shafts.index("turbine" if tc is not None else "engine")
         self._tcu_elapsed = 0.0
         self._pending_selector: str | None = None  # a range waiting for the car to slow
+        self._shift_applied: tuple = ()  # the last (lock-up, *pressures) applied
         self._apply_shift(self.tcu.pressures, self.tcu.lockup)
 
     def _apply_shift(self, pressures: dict[str, float], lockup: float) -> None:
+        """The TCU's pressures onto the shift elements' and the lock-up's packs (only this
+        method sets them: the same command as the last is a no-op, as it would be in the
+        network, without building its lists every 10 ms)."""
+        key = (lockup, *pressures.items())
+        if key == self._shift_applied:
+            return
+        self._shift_applied = key
         index = self._shift_idx
         packs, values = [index[e] for e in pressures], list(pressures.values())
         if self._lockup_idx >= 0:
