@@ -53,6 +53,19 @@ def test_the_same_kpis_over_lockstep_and_direct_and_as_the_live_run(bags, capsys
     assert direct["peak_slip_rl"] >= direct["rms_slip_rl"] > 0.0
 
 
+def test_a_live_lockstep_run_has_the_direct_runs_clutch_figures(capsys):
+    """`awd run` over lockstep gave clutch_slip_energy_kJ 0.0 (its series had no couplings):
+    the clutch figures of the live run are the direct run's, and not zero."""
+    runs = {}
+    for transport in ("direct", "lockstep"):
+        assert main(["run", "mu_transition", "--layout", "haldex", "--ecu", "haldex",
+                     "--transport", transport, "--duration", "1", "--no-bag", "--json"]) == 0
+        runs[transport] = json.loads(capsys.readouterr().out)
+    for k in ("clutch_slip_energy_kJ", "peak_pack_temperature_C", "peak_coupling_torque_Nm"):
+        assert runs["lockstep"][k] == runs["direct"][k], k
+    assert runs["direct"]["clutch_slip_energy_kJ"] > 0.0
+
+
 @pytest.fixture(scope="module")
 def haldex_bags(tmp_path_factory):
     root = tmp_path_factory.mktemp("haldex")

@@ -142,6 +142,7 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
                           realtime=transport == "realtime", namespace=namespace)
         if series is not None:  # the caller's, with the car's yardsticks the KPIs need
             series.wheelbase, series.understeer = plant.series.wheelbase, plant.series.understeer
+            series.couplings = list(plant.series.couplings)  # the slip energy's packs
             plant.series = series
         fixed = ({**{k: v for k, v in plant.scenario.commands.items() if k in plant.actuators},
                   **(commands or {})} if ecu == "fixed" else {})
