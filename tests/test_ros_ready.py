@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import time
 
-import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -16,9 +15,9 @@ from std_msgs.msg import Header
 
 from awd_ecu.ros import node as ecu_node
 from awd_ecu.ros.node import EcuNode
+from awd_plant.ros import node as plant_node
 from awd_plant.ros.authentication import tag
 from awd_plant.ros.contract import load_contract
-from awd_plant.ros.executor import LockstepTimeoutError
 from awd_plant.ros.lockstep import _wait_for_matching
 from awd_plant.ros.node import PlantNode
 from awd_plant.ros.topics import QOS
@@ -78,11 +77,14 @@ def test_the_ecu_announces_what_it_has_matched_and_is_silent_while_frames_come(c
         node.destroy_node()
 
 
-def test_the_plant_sends_no_frame_before_the_ecu_has_announced_its_ends(ctx):
+def test_the_plant_sends_no_frame_before_the_ecu_has_announced_its_ends(ctx, monkeypatch,
+                                                                          capsys):
     """A stand-in ECU matches every one of the plant's ends (it subscribes to each input and
-    publishes each command and the ack) but announces nothing: the plant does not start. An
-    untagged announcement is foreign and does not start it; the ECU's, tagged with the run's
-    key, does."""
+    publishes each command and the ack) but announces nothing: the plant waits its grace
+    period and starts warned (an ECU of your own, written before the announcement). An
+    untagged announcement is foreign and does not count; the ECU's, tagged with the run's
+    key, makes the plant start at once."""
+    monkeypatch.setattr(plant_node, "READY_GRACE", 0.5)
     key = "ab" * 16
     plant = _plant(ctx, key=key)
     stand_in = Node("stand_in", context=ctx)
@@ -96,17 +98,18 @@ def test_the_plant_sends_no_frame_before_the_ecu_has_announced_its_ends(ctx):
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(plant)
     executor.add_node(stand_in)
-    with pytest.raises(LockstepTimeoutError):
-        _wait_for_matching(executor, plant, None, timeout=1.0)
-    assert plant.tick_count == 0
+    start = time.monotonic()
+    _wait_for_matching(executor, plant, None, timeout=10.0)
+    assert time.monotonic() - start >= 0.5 and plant.tick_count == 0
+    assert "has not announced that its subscriptions and publishers are matched" in \
+        capsys.readouterr().err
     ack.publish(Header(frame_id="ready:1:1"))  # no tag: not the run's ECU
     _spin(executor, 5.0, lambda: plant.foreign > 0)
     assert plant.foreign == 1 and not plant.ecu_ready
-    with pytest.raises(LockstepTimeoutError):
-        _wait_for_matching(executor, plant, None, timeout=0.3)
     payload = "ready:1:1"
     ack.publish(Header(frame_id=f"{payload}:{tag(key.encode(), ack_topic, 0, 0, payload)}"))
     _wait_for_matching(executor, plant, None, timeout=10.0)
     assert plant.ecu_sees == (1, 1) and plant.foreign == 1
+    assert "has not announced" not in capsys.readouterr().err
     for node in (plant, stand_in):
         node.destroy_node()

@@ -44,7 +44,7 @@ from .executor import (
     drive_realtime,
     events_executor,
 )
-from .node import PlantNode
+from .node import PlantNode, wait_for_announcement
 from .recorder import MessageSink
 from .recorder_node import RecorderNode
 
@@ -272,29 +272,28 @@ def _ros_value(value: object) -> str:
 def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderNode | None,
                        timeout: float) -> None:
     """Wait until every sensor topic has the ECU (and the recorder) subscribed, and the ECU's
-    command and ack publishers reach the plant, at both ends of each pair (the plant's counts
-    here, the ECU's in its announcement: PlantNode.ecu_ready): with volatile durability a
-    message sent before its reader matched its writer is lost (no sleeping: spin and
-    check)."""
+    command and ack publishers reach the plant, then for the ECU's own ends of the same pairs
+    (its announcement: node.wait_for_announcement, warned after a grace period if it never
+    comes): with volatile durability a message sent before its reader matched its writer is
+    lost (no sleeping: spin and check)."""
     recording = 1 if recorder is not None else 0
     inputs = set(plant.contract["ecu_inputs"])
     commands = [plant.command_subscriptions[a] for a in plant.actuators]
     deadline = time.monotonic() + timeout
     while True:
-        ok = all(plant.pub[k].get_subscription_count() >= recording + (k in inputs)
-                 for k in plant.topic_keys)
-        ok = ok and plant.ack_subscription.get_publisher_count() >= 1
-        ok = ok and all(sub.get_publisher_count() >= 1 for sub in commands)
-        ok = ok and plant.ecu_ready  # and the ECU's ends of the same pairs (its announcement)
-        if ok:
-            return
+        unmatched = [plant.pub[k].topic_name for k in plant.topic_keys
+                     if plant.pub[k].get_subscription_count() < recording + (k in inputs)]
+        unmatched += [sub.topic_name for sub in [plant.ack_subscription, *commands]
+                      if sub.get_publisher_count() < 1]
+        if not unmatched:
+            break
         if time.monotonic() > deadline:
-            raise LockstepTimeoutError(f"lockstep: the plant found no ECU (on "
-                                       f"{plant.ack_subscription.topic_name}) that sees "
-                                       f"every sensor topic and commands every actuator "
-                                       f"within {timeout:g} s")
+            raise LockstepTimeoutError(
+                f"lockstep: the plant found no ECU (on {plant.ack_subscription.topic_name}) "
+                f"within {timeout:g} s: not matched yet: {', '.join(unmatched)}")
         executor.spin_once(timeout_sec=0.01)
         check_interrupted()
+    wait_for_announcement(executor, plant)
 
 
 def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,

@@ -45,7 +45,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure
@@ -127,7 +127,7 @@ def _choice_param(node: Node, name: str, default: str, choices: list[str], doc: 
 
 TRANSPORTS = ("lockstep", "realtime")  # indexed by ``realtime``
 _STARTUP_WAIT = 15.0  # s: the least time ``main`` waits for the ECU to appear
-_READY_GRACE = 5.0  # s ``main`` waits for the ECU's announcement once its endpoints are seen
+READY_GRACE = 5.0  # s the plant waits for the ECU's announcement once its endpoints are seen
 _FRAMES_KEPT = 200  # the frames a real-time ECU may still answer (2 s at 10 ms)
 _LOG_EVERY = 1.0  # s of sim time between two log lines of one kind (chosen: the 1 Hz report)
 
@@ -394,6 +394,26 @@ class PlantNode(Node):
         return frame.stamp
 
 
+def wait_for_announcement(executor: Executor, node: PlantNode,
+                          grace: float | None = None) -> bool:
+    """Spin until the ECU has announced that its ends are matched (PlantNode.ecu_ready), at
+    most ``grace`` s. An ECU of your own may not announce (the contract's `ready` came after
+    it): the run then starts anyway, warned on stderr, as it did before the announcement
+    existed. Returns whether it announced. ``grace``: READY_GRACE unless given."""
+    grace = READY_GRACE if grace is None else grace
+    deadline = time.monotonic() + grace
+    while not node.ecu_ready:
+        if time.monotonic() > deadline:
+            print(f"plant: warning: the ECU on {node.ack_subscription.topic_name} has not "
+                  f"announced that its subscriptions and publishers are matched (ready: "
+                  f"config/contract.yaml) within {grace:g} s: starting anyway; a first frame "
+                  f"sent before they match can be lost", file=sys.stderr)
+            return False
+        executor.spin_once(timeout_sec=0.05)
+        check_interrupted()
+    return True
+
+
 def main(argv: list[str] | None = None) -> int:
     """``ros2 run awd_plant plant [--ros-args ...]``: the plant with an ECU that runs in
     another process: it waits for the ECU to appear, then, by its ``transport`` parameter,
@@ -445,19 +465,7 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             executor.spin_once(timeout_sec=0.05)
             check_interrupted()
-        # an ECU of your own may not announce (the contract's `ready`): after a grace period
-        # the run starts anyway, warned, as it did before the announcement existed
-        grace = time.monotonic() + _READY_GRACE
-        while not node.ecu_ready:
-            if time.monotonic() > grace:
-                print(f"plant: warning: the ECU on {node.ack_subscription.topic_name} has not "
-                      f"announced that its subscriptions and publishers are matched (ready: "
-                      f"config/contract.yaml) within {_READY_GRACE:g} s: starting anyway; "
-                      f"a first frame sent before they match can be lost",
-                      file=sys.stderr)
-                break
-            executor.spin_once(timeout_sec=0.05)
-            check_interrupted()
+        wait_for_announcement(executor, node)
         print(f"plant: ECU found, running {node.ticks} frames of {node.scenario.name}",
               file=sys.stderr, flush=True)
         try:
