@@ -279,11 +279,15 @@ def test_the_plant_reader_parses_a_content_once_and_never_hands_out_a_stale_or_s
     """read_yaml keeps each content's parse (a run reads its files several times): an edited
     file, even of the same size at once, is read anew, and what a caller changes in its
     copy is not what the next caller gets."""
+    from awd_plant.physics import yaml_io  # noqa: PLC0415
     from awd_plant.physics.yaml_io import read_yaml  # noqa: PLC0415
 
     path = tmp_path / "car.yaml"
     path.write_text("mass: 1500\ntyre: {radius: 0.31}\n")
+    parses = yaml_io._parsed.cache_info().misses
     first = read_yaml(path)
+    read_yaml(path)
+    assert yaml_io._parsed.cache_info().misses == parses + 1  # the second read parsed nothing
     first["tyre"]["radius"] = 9.0
     assert read_yaml(path) == {"mass": 1500, "tyre": {"radius": 0.31}}
     path.write_text("mass: 1600\ntyre: {radius: 0.31}\n")  # same size, same instant

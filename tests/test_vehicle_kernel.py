@@ -156,3 +156,34 @@ def test_a_control_tick_is_one_compiled_batch():
             car.advance(1e-3, DriverInput(throttle=0.2), 10)
         assert car.tcu is None or car.tcu.shifts == 0
         assert calls == [10] * 50, (vehicle, calls[:12])
+
+
+def test_the_networks_product_is_each_rows_dot_product_to_the_bit():
+    """network_kernel._product sums eight rows at a time and the speed sources' terms after
+    x's: each row must be the plain left-to-right dot product, bit for bit, for any sizes,
+    row ranges and magnitudes (what the physics' bit-identity rests on)."""
+    from awd_plant.physics.driveline.network_kernel import _product  # noqa: PLC0415
+
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        n_x, n_perm = int(rng.integers(1, 60)), int(rng.integers(0, 12))
+        rows = int(rng.integers(1, 40))
+        f = rng.normal(size=(rows, n_x + n_perm)) * 10.0 ** rng.integers(-8, 9, (rows, 1))
+        x = rng.normal(size=n_x) * 10.0 ** rng.integers(-8, 9, n_x)
+        x[rng.random(n_x) < 0.2] = 0.0
+        targets = rng.normal(size=n_perm)
+        target_rows = np.sort(rng.choice(n_perm, int(rng.integers(0, n_perm + 1)),
+                                         replace=False)).astype(np.int64)
+        first, last = sorted(int(v) for v in rng.integers(0, rows + 1, 2))
+        sol = np.full(rows, np.pi)
+        _product(f, x, n_x, targets, target_rows, first, last, sol)
+        for r in range(rows):
+            if not first <= r < last:
+                assert sol[r] == np.pi  # rows outside the range are left alone
+                continue
+            v = 0.0
+            for j in range(n_x):
+                v += float(f[r, j]) * float(x[j])
+            for row in target_rows:
+                v += float(f[r, n_x + row]) * float(targets[row])
+            assert sol[r] == v, (r, sol[r], v)
