@@ -149,6 +149,16 @@ def test_the_wrong_slip_ratio_is_refused(tmp_path, capsys):
     assert err.endswith("gives 6.65 through clutch 'CL' (expected within 0.5%)")
 
 
+def test_awd_regress_refuses_a_calibration_for_another_layout(tmp_path, capsys):
+    """Replaying the haldex sample bag into a calibration geared 4 × is a wrong input (exit
+    2, the field named), not a regression of every command."""
+    cal = calibration(tmp_path, HALDEX, torque_ratio=4.0)
+    sample = ROOT / "bags" / "sample_mu_transition_haldex_3s"
+    assert main(["regress", str(sample), "--calibration", str(cal)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {cal}: field 'torque_ratio': ") and "\n" not in err, err
+
+
 def test_the_baseline_calibration_is_checked_too(capsys):
     err = refused_run(capsys, "--layout", "haldex", "--ecu", "haldex", "--baseline",
                       "chain_tc:active_torque_bias")

@@ -34,6 +34,7 @@ from awd_plant.runner.config import load_scenario
 from awd_plant.runner.paths import config_dir, find_layout
 from awd_plant.runner.plugins import load_ecu_class
 
+from ..calibration_layout import check_calibration
 from .info import info_of
 from .reading import BagError, malformed, messages, one_line, survey
 
@@ -100,6 +101,8 @@ def regress(bag: str | Path, *, ecu: str | None = None, calibration: str | None 
         commands = {k: v for k, v in load_scenario(meta["scenario"]).commands.items()
                     if k in acts}
     core = load_ecu_class()(ecu, acts, commands, calibration)
+    # a calibration made for another driveline is a wrong input, not a regression
+    check_calibration(core, calibration, find_layout(layout_name))
     contract = load_contract()
     sensors = {spec["name"]: key for key, spec in contract["topics"].items()
                if key not in ("clock", "diagnostics")}
