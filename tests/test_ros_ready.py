@@ -18,7 +18,6 @@ from awd_ecu.ros.node import EcuNode
 from awd_plant.ros import node as plant_node
 from awd_plant.ros.authentication import tag
 from awd_plant.ros.contract import load_contract
-from awd_plant.ros.lockstep import _wait_for_matching
 from awd_plant.ros.node import PlantNode
 from awd_plant.ros.topics import QOS
 from awd_plant.runner.paths import config_dir
@@ -99,7 +98,7 @@ def test_the_plant_sends_no_frame_before_the_ecu_has_announced_its_ends(ctx, mon
     executor.add_node(plant)
     executor.add_node(stand_in)
     start = time.monotonic()
-    _wait_for_matching(executor, plant, None, timeout=10.0)
+    plant_node.wait_for_ecu(executor, plant, 10.0)
     assert time.monotonic() - start >= 0.5 and plant.tick_count == 0
     assert "has not announced that its subscriptions and publishers are matched" in \
         capsys.readouterr().err
@@ -108,7 +107,7 @@ def test_the_plant_sends_no_frame_before_the_ecu_has_announced_its_ends(ctx, mon
     assert plant.foreign == 1 and not plant.ecu_ready
     payload = "ready:1:1"
     ack.publish(Header(frame_id=f"{payload}:{tag(key.encode(), ack_topic, 0, 0, payload)}"))
-    _wait_for_matching(executor, plant, None, timeout=10.0)
+    plant_node.wait_for_ecu(executor, plant, 10.0)
     assert plant.ecu_sees == (1, 1) and plant.foreign == 1
     assert "has not announced" not in capsys.readouterr().err
     for node in (plant, stand_in):

@@ -44,7 +44,7 @@ from .executor import (
     drive_realtime,
     events_executor,
 )
-from .node import PlantNode, wait_for_announcement
+from .node import PlantNode, wait_for_ecu
 from .recorder import MessageSink
 from .recorder_node import RecorderNode
 
@@ -182,7 +182,7 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
         executor = events_executor(ctx)
         for node in nodes:
             executor.add_node(node)
-        _wait_for_matching(executor, plant, recorder, timeout)
+        wait_for_ecu(executor, plant, timeout, recording=recorder is not None)
         wall = time.perf_counter()
         try:
             if transport == "lockstep":
@@ -267,33 +267,6 @@ def _ros_value(value: object) -> str:
     return repr(float(value)) if isinstance(value, float) else str(value)
 
 
-
-
-def _wait_for_matching(executor: Executor, plant: PlantNode, recorder: RecorderNode | None,
-                       timeout: float) -> None:
-    """Wait until every sensor topic has the ECU (and the recorder) subscribed, and the ECU's
-    command and ack publishers reach the plant, then for the ECU's own ends of the same pairs
-    (its announcement: node.wait_for_announcement, warned after a grace period if it never
-    comes): with volatile durability a message sent before its reader matched its writer is
-    lost (no sleeping: spin and check)."""
-    recording = 1 if recorder is not None else 0
-    inputs = set(plant.contract["ecu_inputs"])
-    commands = [plant.command_subscriptions[a] for a in plant.actuators]
-    deadline = time.monotonic() + timeout
-    while True:
-        unmatched = [plant.pub[k].topic_name for k in plant.topic_keys
-                     if plant.pub[k].get_subscription_count() < recording + (k in inputs)]
-        unmatched += [sub.topic_name for sub in [plant.ack_subscription, *commands]
-                      if sub.get_publisher_count() < 1]
-        if not unmatched:
-            break
-        if time.monotonic() > deadline:
-            raise LockstepTimeoutError(
-                f"lockstep: the plant found no ECU (on {plant.ack_subscription.topic_name}) "
-                f"within {timeout:g} s: not matched yet: {', '.join(unmatched)}")
-        executor.spin_once(timeout_sec=0.01)
-        check_interrupted()
-    wait_for_announcement(executor, plant)
 
 
 def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,

@@ -394,6 +394,33 @@ class PlantNode(Node):
         return frame.stamp
 
 
+def wait_for_ecu(executor: Executor, node: PlantNode, timeout: float,
+                 recording: bool = False) -> None:
+    """Wait until every ECU input has a subscriber (and, ``recording``, every topic the
+    recorder's too), and the ECU's ack and command publishers reach the plant: all of them,
+    not the first, since discovery matches topic by topic; then for the ECU's own ends of the
+    same pairs (:func:`wait_for_announcement`). With volatile durability a message sent
+    before its reader matched its writer is lost, leaving that frame unanswered. Spins, never
+    sleeps; LockstepTimeoutError naming what is not matched after ``timeout`` s."""
+    inputs = set(node.contract["ecu_inputs"])
+    commands = [node.command_subscriptions[a] for a in node.actuators]
+    deadline = time.monotonic() + timeout
+    while True:
+        unmatched = [node.pub[k].topic_name for k in node.topic_keys
+                     if node.pub[k].get_subscription_count() < recording + (k in inputs)]
+        unmatched += [sub.topic_name for sub in [node.ack_subscription, *commands]
+                      if sub.get_publisher_count() < 1]
+        if not unmatched:
+            break
+        if time.monotonic() > deadline:
+            raise LockstepTimeoutError(
+                f"the plant found no ECU on {node.ack_subscription.topic_name} within "
+                f"{timeout:g} s: not matched yet: {', '.join(unmatched)}")
+        executor.spin_once(timeout_sec=0.01)
+        check_interrupted()
+    wait_for_announcement(executor, node)
+
+
 def wait_for_announcement(executor: Executor, node: PlantNode,
                           grace: float | None = None) -> bool:
     """Spin until the ECU has announced that its ends are matched (PlantNode.ecu_ready), at
@@ -449,23 +476,11 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             executor.spin_once(timeout_sec=0.05)
             check_interrupted()
-        # every ECU input subscribed and every command publisher matched, not the first of
-        # them, at both ends (the ECU announces its own: ecu_ready): discovery matches topic
-        # by topic, and a frame message sent before its subscription matched is lost to it
-        # (volatile), leaving that frame unanswered
-        inputs = [node.pub[k] for k in node.contract["ecu_inputs"]]
-        commands = [node.command_subscriptions[a] for a in node.actuators]
-        deadline = time.monotonic() + wait
-        while not (all(p.get_subscription_count() for p in inputs)
-                   and all(s.get_publisher_count() for s in commands)):
-            if time.monotonic() > deadline:
-                print(f"plant: the ECU on {node.ack_subscription.topic_name} did not subscribe "
-                      f"to every sensor topic and command every actuator within {wait:g} s",
-                      file=sys.stderr)
-                return 1
-            executor.spin_once(timeout_sec=0.05)
-            check_interrupted()
-        wait_for_announcement(executor, node)
+        try:
+            wait_for_ecu(executor, node, wait)
+        except LockstepTimeoutError as exc:
+            print(f"plant: {exc}", file=sys.stderr)
+            return 1
         print(f"plant: ECU found, running {node.ticks} frames of {node.scenario.name}",
               file=sys.stderr, flush=True)
         try:
