@@ -29,8 +29,11 @@ def _spin(executor, seconds: float, done=lambda: False) -> None:
         executor.spin_once(timeout_sec=0.01)
 
 
-def _plant(ctx, key: str | None = None) -> PlantNode:
-    return PlantNode(context=ctx, session_key=key, parameter_overrides=[
+NAMESPACE = "/ready_test"
+
+
+def _plant(ctx, key: str | None = None, namespace: str | None = None) -> PlantNode:
+    return PlantNode(context=ctx, session_key=key, namespace=namespace, parameter_overrides=[
         Parameter("scenario", value="coast_down"), Parameter("layout", value="haldex")])
 
 
@@ -40,14 +43,15 @@ def test_the_ecus_constants_are_the_contracts():
 
 
 def test_the_ecu_announces_what_it_has_matched_and_is_silent_while_frames_come(ctx):
-    ecu = EcuNode(context=ctx, parameter_overrides=[
+    # a namespace of its own: what earlier tests left on the domain is not this car's
+    ecu = EcuNode(context=ctx, namespace=NAMESPACE, parameter_overrides=[
         Parameter("strategy", value="haldex"),
         Parameter("calibration", value=str(config_dir() / "ecu" / "haldex.yaml")),
         Parameter("actuator_names", value=["haldex"]),
         Parameter("actuator_kinds", value=["pressure"]),
         Parameter("actuator_min", value=[0.0]), Parameter("actuator_max", value=[2.0e6])])
     heard: list[str] = []
-    listener = Node("listener", context=ctx)
+    listener = Node("listener", context=ctx, namespace=NAMESPACE)
     listener.create_subscription(Header, "ecu/ack", lambda m: heard.append(m.frame_id), QOS)
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(ecu)
@@ -55,7 +59,7 @@ def test_the_ecu_announces_what_it_has_matched_and_is_silent_while_frames_come(c
     _spin(executor, 5.0, lambda: len(heard) >= 2)
     # alone: no sensor publisher, and only the listener on the ack (not on the command)
     assert heard[-1] == "ready:0:0", heard
-    plant = _plant(ctx)
+    plant = _plant(ctx, namespace=NAMESPACE)
     executor.add_node(plant)
     _spin(executor, 10.0, lambda: plant.ecu_ready)
     assert plant.ecu_ready and min(plant.ecu_sees) >= 1 and plant.foreign == 0

@@ -230,9 +230,12 @@ def test_killing_a_worker_mid_study_loses_and_repeats_no_row(tmp_path):
         killed = []
 
         def kill_one(row):
+            # the worker that did not make the first row: it is running a run right now, so
+            # the kill lands mid-run and that run must be retried
             if not killed:
-                os.kill(pids[0], signal.SIGKILL)
-                killed.append(pids[0])
+                other = next(p for p in pids if str(p) != row["worker"].rpartition(":")[2])
+                os.kill(other, signal.SIGKILL)
+                killed.append(other)
 
         summary = run_study(study, tmp_path / "out", c, on_row=kill_one)
     finally:
@@ -245,7 +248,6 @@ def test_killing_a_worker_mid_study_loses_and_repeats_no_row(tmp_path):
     assert len(journal) == summary.ran == len(study.runs)  # each run journalled once
     assert len({json.loads(line)["run_id"] for line in journal}) == len(study.runs)
     assert all(r["status"] == "ok" for r in rows)
-    assert len({r["worker"] for r in rows}) >= 2
 
 
 def test_a_recorded_study_writes_one_bag_per_run(tmp_path):
