@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def engine_torque(speed: float, throttle: float, max_power: float, speed_at_max_power: float,
                   max_speed: float, stall_speed: float, p1: float, p2: float, p3: float,
                   redline_band: float) -> float:
@@ -43,7 +43,7 @@ def engine_torque(speed: float, throttle: float, max_power: float, speed_at_max_
     return th * max_power * (p1 + p2 * w - p3 * w * w) / speed_at_max_power
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def interp(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
     """Linear interpolation in an ascending table, held constant beyond its ends."""
     if x <= xs[0]:
@@ -55,7 +55,7 @@ def interp(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
     return ys[k] + t * (ys[k + 1] - ys[k])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def converter_torques(pump: float, turbine: float, tables: np.ndarray) -> tuple[float, float]:
     """(τ_pump absorbed, τ_turbine delivered) in N·m (module docstring); ``tables`` rows:
     speed ratio, capacity factor K, torque ratio TR."""
@@ -72,7 +72,7 @@ def converter_torques(pump: float, turbine: float, tables: np.ndarray) -> tuple[
     return t, t
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _coupling_fade(sr: float, last: float) -> float:
     """c(SR) of the module docstring: 1 up to the table's last speed ratio, 0 at SR = 1."""
     if sr <= last or last >= 1.0:

@@ -6,7 +6,12 @@ wheels on flat arrays, so that a 1 ms step costs microseconds. ``tests/test_vehi
 checks it against the reference functions of :mod:`awd_plant.physics.tyre`.
 :func:`physics_step` is the whole 1 ms step of :meth:`awd_plant.physics.vehicle.Vehicle.step`
 in one call: powertrain (engine.py), tyres, the driveline (driveline/network_kernel.py) and
-the body.
+the body; :func:`physics_steps` runs n of them.
+
+Every kernel physics_steps calls is compiled ``inline="always"`` (numba inlines it at its call
+site): a compiled call increfs and decrefs each array argument at entry and exit (numba's
+reference counting, an atomic operation each), about 300 per 1 ms step, which cost more than
+a quarter of the step. Inlined, the pairs fold away. The kernels stay callable on their own.
 
 Array layouts (all float64 unless noted):
     body  [x, y, yaw, vx, vy, r, ax, ay, φ, φ̇, θ, θ̇]              (odom / body frame, SI)
@@ -63,7 +68,7 @@ drop_stale_cache(_HERE, (_HERE.parent / "driveline" / "network_kernel.py",
 def kernels_cached() -> bool:
     """Whether the compiled physics step is in numba's on-disk cache (else the first step of a
     run compiles it, about 10 s)."""
-    return any((_HERE.parent / "__pycache__").glob(f"{_HERE.stem}.physics_step-*.nbi"))
+    return any((_HERE.parent / "__pycache__").glob(f"{_HERE.stem}.physics_steps-*.nbi"))
 
 from .driveline.network_kernel import MISS, step_network, update_springs  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
@@ -80,13 +85,13 @@ B_CLUTCH, B_PMAX, B_TAU, B_P, B_PEDAL, B_ECU, B_EDL, B_LIMIT, B_ACTIVE, B_ON, B_
     range(11)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _mu(b: float, c: float, d: float, e: float, s: float) -> float:
     bs = b * s
     return d * math.sin(c * math.atan(bs - e * (bs - math.atan(bs))))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: np.ndarray,
                 par: np.ndarray, geo: np.ndarray, mf: np.ndarray, seg: np.ndarray,
                 default_surface: int, arctan_law: bool, load: np.ndarray,
@@ -176,7 +181,7 @@ def tyre_forces(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, steer: n
     return fxb, fyb, mz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np.ndarray,
                  mf: np.ndarray, fxb: float, fyb: float, mz: float, dt: float) -> None:
     """Integrate the body (semi-implicit Euler), relax the tyre slips with the wheel speeds ω⁺
@@ -237,7 +242,7 @@ def advance_body(body: np.ndarray, wheel: np.ndarray, omega: np.ndarray, par: np
         wheel[i, ANGLE] += dt * omega[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def brake_pressures(dt: float, brakes: np.ndarray, abs_par: np.ndarray, wheel: np.ndarray,
                     omega: np.ndarray, radius: float, new: np.ndarray) -> None:
     """The wheel brakes' pressures after this step (brakes.py's equations): fills ``new``
@@ -264,7 +269,7 @@ def brake_pressures(dt: float, brakes: np.ndarray, abs_par: np.ndarray, wheel: n
         new[i, 1], new[i, 2], new[i, 3] = limit, active, kappa
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def actuator_outputs(dt: float, act: np.ndarray, queue: np.ndarray, new: np.ndarray) -> None:
     """The dynamic actuators' outputs after this step, actuator.ActuatorModel.step's law (dead
     time as a queue of commands, first-order lag, rate limit, range): fills ``new`` with
@@ -292,7 +297,7 @@ def actuator_outputs(dt: float, act: np.ndarray, queue: np.ndarray, new: np.ndar
  E_SUSP_DAMPING) = range(9)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def book_driveline(dt: float, torque: float, engine_speed: float, wheel: np.ndarray,
                    load: np.ndarray, omega_start: np.ndarray, omega: np.ndarray,
                    wheel_idx: np.ndarray, radius: float, energy: np.ndarray) -> None:
@@ -307,7 +312,7 @@ def book_driveline(dt: float, torque: float, engine_speed: float, wheel: np.ndar
         energy[E_ROLLING] += dt * (-load[i] - traction) * w
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def book_body(dt: float, start: np.ndarray, body: np.ndarray, fxb: float, fyb: float,
               mz: float, par: np.ndarray, energy: np.ndarray) -> None:
     """The body's books over its semi-implicit step from ``start``: the tyre forces' work
@@ -330,7 +335,7 @@ def book_body(dt: float, start: np.ndarray, body: np.ndarray, fxb: float, fyb: f
                                     + par[26] * start[11] * pitch_rate)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tcs_factor(tcs: np.ndarray, fastest: float, vx: float, dt: float,
                new: np.ndarray) -> float:
     """The engine traction control's throttle factor for this step, traction_control.py's
@@ -367,7 +372,7 @@ def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: fl
             for i in range(1, 4):
                 fastest = max(fastest, omega[wheel_idx[i]])
             th = throttle * tcs_factor(tcs, fastest * par[8], body[3], dt, tcs_new)
-        c = physics_step(dt, eps, th * torque_factor, *state)
+        c = physics_step(dt, eps, th * torque_factor, state)
         if c == MISS:
             batch[0] = k
             return MISS
@@ -378,22 +383,8 @@ def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: fl
     return last
 
 
-@njit(cache=True)
-def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.ndarray,
-                 pt_state: np.ndarray, body: np.ndarray, wheel: np.ndarray,
-                 steer: np.ndarray, par: np.ndarray, geo: np.ndarray, mf: np.ndarray,
-                 seg: np.ndarray, default_surface: int, arctan_law: bool, load: np.ndarray,
-                 wheel_idx: np.ndarray, load_idx: np.ndarray, brakes: np.ndarray,
-                 abs_par: np.ndarray, brake_new: np.ndarray, act: np.ndarray,
-                 act_queue: np.ndarray, act_targets: np.ndarray, act_new: np.ndarray,
-                 springs: np.ndarray, twist: np.ndarray, energy: np.ndarray,
-                 omega: np.ndarray,
-                 omega_start: np.ndarray, drive: np.ndarray, targets: np.ndarray,
-                 end: np.ndarray, dims: np.ndarray, eta: np.ndarray, cl_par: np.ndarray,
-                 vc_par: np.ndarray, jc_perm: np.ndarray, cfg_dt: np.ndarray,
-                 cfg_i: np.ndarray, cfg_f: np.ndarray, flags: np.ndarray,
-                 cl_state: np.ndarray, modes: np.ndarray, istate: np.ndarray,
-                 scratch: np.ndarray, ledger: np.ndarray, out: np.ndarray) -> int:
+@njit(cache=True, inline="always")
+def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
     """One physics step in one call: the powertrain's torque into the driveline, tyre forces at
     the present state and their torques into the wheel-load sources, the wheel brakes'
     pressures (:func:`brake_pressures`, into their packs' ``cl_par``), the driveline step
@@ -407,7 +398,15 @@ def physics_step(dt: float, eps: float, throttle: float, pt: np.ndarray, tc: np.
     source, turbine source, curve (GenericEngine.curve)…], ``pt_state`` = [Ω_engine,
     τ_engine]: the engine is a shaft of the network; mode 0 neutral (no torque); 1 the engine
     drives the gearbox's input shaft; 2 through the torque converter (``tc``: its tables):
-    the engine shaft takes τ_engine − τ_pump, the turbine τ_turbine (explicit in the step)."""
+    the engine shaft takes τ_engine − τ_pump, the turbine τ_turbine (explicit in the step).
+
+    ``state``: Vehicle's kernel arrays then the network's (Network._args), in the order they
+    are unpacked below. A tuple, not star-arguments: numba inlines only a call without them."""
+    (pt, tc, pt_state, body, wheel, steer, par, geo, mf, seg, default_surface, arctan_law, load,
+     wheel_idx, load_idx, brakes, abs_par, brake_new, act, act_queue, act_targets, act_new,
+     springs, twist, energy, omega, omega_start, drive, targets, end, dims, eta, cl_par,
+     vc_par, jc_perm, cfg_dt, cfg_i, cfg_f, flags, cl_state, modes, istate, scratch, ledger,
+     out) = state
     mode = int(pt[0])
     engine, esrc, tsrc = int(pt[1]), int(pt[3]), int(pt[4])
     speed, torque = omega[engine], 0.0

@@ -51,7 +51,7 @@ DIMS = ("n", "n_lossy", "n_clutch", "n_viscous", "n_drive", "m_max", "n_mean", "
  END_VC) = range(len(DIMS))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def update_springs(dt: float, omega_start: np.ndarray, omega: np.ndarray,
                    springs: np.ndarray, twist: np.ndarray, drive: np.ndarray) -> None:
     """After a step: each torsional spring's twist θ⁺ = θ + h·Δω̄ and its explicit torque for
@@ -66,12 +66,12 @@ def update_springs(dt: float, omega_start: np.ndarray, omega: np.ndarray,
         drive[int(springs[s, 3])] = -springs[s, 2] * twist[s]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sign(x: float) -> float:
     return 1.0 if x > 0.0 else -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _capacities(dims: np.ndarray, cl_par: np.ndarray, sensed: np.ndarray, caps: np.ndarray,
                 stuck: np.ndarray, live: np.ndarray, dirty: bool) -> None:
     """Pressure of each pack from its law, its capacities, and which packs are live (can
@@ -93,7 +93,7 @@ def _capacities(dims: np.ndarray, cl_par: np.ndarray, sensed: np.ndarray, caps: 
             live[i] = caps[2, i] > 0.0 or stuck[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _find_config(dt: float, modes: np.ndarray, stuck: np.ndarray, cfg_dt: np.ndarray,
                  cfg_key: np.ndarray) -> int:
     n_l = modes.shape[0]
@@ -115,7 +115,7 @@ def _find_config(dt: float, modes: np.ndarray, stuck: np.ndarray, cfg_dt: np.nda
     return MISS
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update_clutches(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, tol: float,
                      caps: np.ndarray, live: np.ndarray, stuck: np.ndarray,
                      direction: np.ndarray, changes: np.ndarray, cfg_lock: np.ndarray) -> bool:
@@ -156,7 +156,7 @@ def _update_clutches(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, tol: 
     return changed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _stuck_mesh_mode(k: int, c: int, sol: np.ndarray, n: int, rel: float, q_a: float,
                      tol: float, eta_ab: np.ndarray, eta_ba: np.ndarray,
                      cfg_mlock: np.ndarray) -> int:
@@ -175,7 +175,7 @@ def _stuck_mesh_mode(k: int, c: int, sol: np.ndarray, n: int, rel: float, q_a: f
     return MODE_S
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update_meshes(dims: np.ndarray, c: int, sol: np.ndarray, eps: float, tol: float,
                    modes: np.ndarray, flips: np.ndarray, start: np.ndarray,
                    eta_ab: np.ndarray, eta_ba: np.ndarray, cfg_mlock: np.ndarray) -> bool:
@@ -212,7 +212,7 @@ def _update_meshes(dims: np.ndarray, c: int, sol: np.ndarray, eps: float, tol: f
     return changed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndarray,
             drive: np.ndarray, start: np.ndarray, stuck: np.ndarray, direction: np.ndarray,
             live: np.ndarray, cl_torque: np.ndarray, vc_torque: np.ndarray,
@@ -277,7 +277,7 @@ def _commit(dims: np.ndarray, c: int, sol: np.ndarray, dt: float, omega: np.ndar
     acc[1] += numerical
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _product(f: np.ndarray, x: np.ndarray, n_x: int, targets: np.ndarray,
              target_rows: np.ndarray, first: int, last: int, sol: np.ndarray) -> None:
     """sol[r] = f[r, :n_x]·x + Σ f[r, n_x + row]·targets[row] for rows first…last−1: x's
@@ -312,7 +312,7 @@ def _product(f: np.ndarray, x: np.ndarray, n_x: int, targets: np.ndarray,
             sol[r] += f[r, j] * tj
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarray,
                  drive: np.ndarray, targets: np.ndarray, end: np.ndarray, dims: np.ndarray,
                  eta: np.ndarray, cl_par: np.ndarray, vc_par: np.ndarray,
