@@ -65,9 +65,14 @@ drop_stale_cache(_HERE, (_HERE.parent / "driveline" / "network_kernel.py",
                          _HERE.parent / "engine.py"))
 
 
+# what the command line says when kernels_cached() is False
+FIRST_RUN_NOTE = ("note: first run here: compiling the physics kernels (about 40 s, cached "
+                  "afterwards)")
+
+
 def kernels_cached() -> bool:
     """Whether the compiled physics step is in numba's on-disk cache (else the first step of a
-    run compiles it, about 10 s)."""
+    run compiles it, about 40 s: FIRST_RUN_NOTE)."""
     return any((_HERE.parent / "__pycache__").glob(f"{_HERE.stem}.physics_steps-*.nbi"))
 
 from .driveline.network_kernel import MISS, step_network, update_springs  # noqa: E402

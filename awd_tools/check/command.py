@@ -38,11 +38,10 @@ def check(path: str | Path, *, junit: str | Path | None = None, update: bool = F
     cases = _selected(golden, only)
     if junit is not None:
         _check_junit(Path(junit), golden.path)
-    from awd_plant.physics.vehicle_kernel import kernels_cached  # noqa: PLC0415
+    from awd_plant.physics.vehicle_kernel import FIRST_RUN_NOTE, kernels_cached  # noqa: PLC0415
 
     if not kernels_cached():
-        print("note: first run here: compiling the physics kernels (about 10 s, cached "
-              "afterwards)", file=err)
+        print(FIRST_RUN_NOTE, file=err)
     start = time.perf_counter()
 
     def progress(i: int, n: int, name: str) -> None:

@@ -277,12 +277,11 @@ def _run(args: argparse.Namespace, scenario: Any, layout: str | None,
             print(f"\r{scenario.name}: {t:6.2f} / {total:.2f} s", end="", file=sys.stderr,
                   flush=True)
 
-    from awd_plant.physics.vehicle_kernel import kernels_cached  # noqa: PLC0415
+    from awd_plant.physics.vehicle_kernel import FIRST_RUN_NOTE, kernels_cached  # noqa: PLC0415
     from awd_plant.runner.series import RunSeries  # noqa: PLC0415
 
     if not kernels_cached():
-        print("note: first run here: compiling the physics kernels (about 10 s, cached "
-              "afterwards)", file=sys.stderr)
+        print(FIRST_RUN_NOTE, file=sys.stderr)
     series = RunSeries()
     try:
         if args.transport == "direct":
