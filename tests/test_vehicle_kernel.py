@@ -187,3 +187,19 @@ def test_the_networks_product_is_each_rows_dot_product_to_the_bit():
             for row in target_rows:
                 v += float(f[r, n_x + row]) * float(targets[row])
             assert sol[r] == v, (r, sol[r], v)
+
+
+def test_the_arrays_physics_steps_reads_itself_are_the_vehicles():
+    """physics_steps reads the body, the parameters, the wheels' shaft indices and ω at fixed
+    positions of its state tuple (vehicle_kernel.S_*): they must be those arrays of the
+    vehicle and its network, which an array added to the tuple shifts."""
+    from awd_plant.physics import vehicle_kernel as kernel  # noqa: PLC0415
+    from awd_plant.runner.build import build_vehicle  # noqa: PLC0415
+    from awd_plant.runner.config import load_scenario  # noqa: PLC0415
+
+    car = build_vehicle(load_scenario("launch"), "active_torque_bias")
+    state = (*car._kernel_args, *car.net._args)
+    assert state[kernel.S_BODY] is car.body.a
+    assert state[kernel.S_PAR] is car._par
+    assert state[kernel.S_WHEEL_IDX] is car._wheel_idx
+    assert state[kernel.S_OMEGA] is car.net.omega

@@ -319,6 +319,7 @@ class Vehicle:
         self._batch = np.zeros(1, dtype=np.int64)
         self._tcu_elapsed = 0.0  # since the TCU's last update, s
         self._energy = np.zeros(9)  # vehicle_kernel's energy books (energy.py)
+        self._work = np.zeros(16)  # vehicle_kernel.physics_step's working arrays
         self._torque_factor = 1.0
         self.time = 0.0
         self._wheel_shaft = {w: self.net.layout.ports[f"wheel_{w}"] for w in WHEELS}
@@ -466,7 +467,8 @@ class Vehicle:
                              self._seg, self._default_surface, self._arctan, self._load,
                              self._wheel_idx, self._load_idx, self._brakes, self._abs_par,
                              self._brake_new, self._act, self._act_queue, self._act_targets,
-                             self._act_new, self.net.springs, self.net.twist, self._energy)
+                             self._act_new, self.net.springs, self.net.twist, self._energy,
+                             self._work)
 
     def _dynamic_actuators(self, layout: Layout) -> None:
         """The layout's actuators with dynamics (dead time, lag or rate limit), stepped in the

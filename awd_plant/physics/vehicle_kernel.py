@@ -9,9 +9,12 @@ in one call: powertrain (engine.py), tyres, the driveline (driveline/network_ker
 the body; :func:`physics_steps` runs n of them.
 
 Every kernel physics_steps calls is compiled ``inline="always"`` (numba inlines it at its call
-site): a compiled call increfs and decrefs each array argument at entry and exit (numba's
-reference counting, an atomic operation each), about 300 per 1 ms step, which cost more than
-a quarter of the step. Inlined, the pairs fold away. The kernels stay callable on their own.
+site), and physics_steps is compiled without numba's runtime (``_nrt=False``): with it, each
+array an argument or a view increfs and decrefs a reference count (an atomic operation each,
+about 300 per 1 ms step, more than the step's arithmetic), and each array unboxed from Python
+gets a heap-allocated record. So nothing in the step allocates: its working arrays are
+arguments (the vehicle's ``work``, the network's ``scratch`` and ``iwork``), and array copies
+are loops (network_kernel.copy_into). The kernels stay callable on their own (with the runtime).
 
 Array layouts (all float64 unless noted):
     body  [x, y, yaw, vx, vy, r, ax, ay, φ, φ̇, θ, θ̇]              (odom / body frame, SI)
@@ -75,7 +78,7 @@ def kernels_cached() -> bool:
     run compiles it, about 40 s: FIRST_RUN_NOTE)."""
     return any((_HERE.parent / "__pycache__").glob(f"{_HERE.stem}.physics_steps-*.nbi"))
 
-from .driveline.network_kernel import MISS, step_network, update_springs  # noqa: E402
+from .driveline.network_kernel import MISS, copy_into, step_network, update_springs  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
 
 KAPPA, TAN_ALPHA, FZ, FX, FY, VCX, VCY, SURFACE, ANGLE, STIFFNESS, FY_LAST = range(11)
@@ -88,6 +91,9 @@ A_TAU, A_RATE, A_MIN, A_MAX, A_VALUE, A_COMMAND, A_DELAY, A_HEAD, A_TAU_DOWN = r
 # under ABS (1/0), ABS on (1/0), κ of the last step] (brakes.py states the equations)
 B_CLUTCH, B_PMAX, B_TAU, B_P, B_PEDAL, B_ECU, B_EDL, B_LIMIT, B_ACTIVE, B_ON, B_KAPPA = \
     range(11)
+# where physics_steps finds the arrays it reads itself in the state tuple (physics_step's
+# unpacking names them all; tests/test_vehicle_kernel.py checks these against the Vehicle's)
+S_BODY, S_PAR, S_WHEEL_IDX, S_OMEGA = 3, 6, 13, 26
 
 
 @njit(cache=True, inline="always")
@@ -357,7 +363,7 @@ def tcs_factor(tcs: np.ndarray, fastest: float, vx: float, dt: float,
     return 1.0 - reduction
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: float,
                   torque_factor: float, tcs: np.ndarray, tcs_new: np.ndarray,
                   *state: np.ndarray) -> int:
@@ -368,7 +374,8 @@ def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: fl
     throttle. ``batch[0]`` gets the steps taken; returns the last step's configuration, or
     ``MISS`` for the step ``batch[0]`` (nothing of it taken: the caller builds the
     configuration and calls again for the rest)."""
-    body, wheel_idx, par, omega = state[3], state[13], state[6], state[25]
+    body, wheel_idx, par, omega = (state[S_BODY], state[S_WHEEL_IDX], state[S_PAR],
+                                   state[S_OMEGA])
     last = 0
     for k in range(n):
         th = throttle
@@ -409,9 +416,9 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
     are unpacked below. A tuple, not star-arguments: numba inlines only a call without them."""
     (pt, tc, pt_state, body, wheel, steer, par, geo, mf, seg, default_surface, arctan_law, load,
      wheel_idx, load_idx, brakes, abs_par, brake_new, act, act_queue, act_targets, act_new,
-     springs, twist, energy, omega, omega_start, drive, targets, end, dims, eta, cl_par,
-     vc_par, jc_perm, cfg_dt, cfg_i, cfg_f, flags, cl_state, modes, istate, scratch, ledger,
-     out) = state
+     springs, twist, energy, vwork, omega, omega_start, drive, targets, end, dims, eta, cl_par,
+     vc_par, jc_perm, cfg_dt, cfg_i, cfg_f, flags, cl_state, modes, istate, scratch, iwork,
+     ledger, out) = state
     mode = int(pt[0])
     engine, esrc, tsrc = int(pt[1]), int(pt[3]), int(pt[4])
     speed, torque = omega[engine], 0.0
@@ -425,7 +432,7 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
             pump, turbine = converter_torques(speed, omega[int(pt[2])], tc)
             drive[esrc] = torque - pump
             drive[tsrc] = turbine
-    omega_w = np.empty(4)
+    omega_w, body_start = vwork[:4], vwork[4:16]  # the wheels' ω; the body at the step's start
     for i in range(4):
         omega_w[i] = omega[wheel_idx[i]]
     fxb, fyb, mz = tyre_forces(body, wheel, omega_w, steer, par, geo, mf, seg,
@@ -450,7 +457,7 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
             istate[0] = 1  # the packs' capacities follow
     c = step_network(dt, eps, omega, omega_start, drive, targets, end, dims, eta, cl_par,
                      vc_par, jc_perm, cfg_dt, cfg_i, cfg_f, flags, cl_state, modes, istate,
-                     scratch, ledger, out)
+                     scratch, iwork, ledger, out)
     if c == MISS:
         return MISS
     update_springs(dt, omega_start, omega, springs, twist, drive)
@@ -458,9 +465,9 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
         omega_w[i] = omega[wheel_idx[i]]
     book_driveline(dt, torque, 0.5 * (omega_start[engine] + omega[engine]), wheel, load,
                    omega_start, omega, wheel_idx, par[8], energy)
-    start = body.copy()
+    copy_into(body_start, 0, body)
     advance_body(body, wheel, omega_w, par, mf, fxb, fyb, mz, dt)
-    book_body(dt, start, body, fxb, fyb, mz, par, energy)
+    book_body(dt, body_start, body, fxb, fyb, mz, par, energy)
     for i in range(4):  # the step is taken: its lateral forces feed the next one's steering
         wheel[i, FY_LAST] = wheel[i, FY]
     pt_state[0], pt_state[1] = omega[engine], torque

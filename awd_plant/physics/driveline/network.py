@@ -269,8 +269,9 @@ class Network:
         self._clutch_queries: dict[tuple[str, ...], list[tuple[int, int, int]]] = {}
         self._cl = self._matrix([self._pair(c.a, c.b) for c in self._clutches])
         n_cl = len(self._clutches)
-        self._flags = np.zeros((2, n_cl), dtype=bool)
-        self._stuck, self._live_mask = self._flags  # views: stuck; engaged or stuck
+        # stuck; engaged or stuck; the kernel's working copy of stuck
+        self._flags = np.zeros((3, n_cl), dtype=bool)
+        self._stuck, self._live_mask = self._flags[0], self._flags[1]  # views
         self._cl_state = np.zeros((6, n_cl))  # views below and in the kernel's docstring
         self._pressure, self._cap_kin, self._cap_sta, self._direction, self._sensed, \
             self._heat = self._cl_state
@@ -391,10 +392,13 @@ class Network:
         self._cfg_dt = np.zeros(0)
         self._cfg_i = np.zeros((0, 1 + 2 * (n_l + n_cl)), dtype=np.int64)
         self._cfg_f = np.zeros((0, rows + self._m_max, cols))
-        self._scratch = np.zeros(rows + n_cl + len(self._viscous))
+        n_vc = len(self._viscous)
+        n_x = n + len(self._drive_value) + n_cl + n_vc
+        self._scratch = np.zeros(rows + n_cl + n_vc + n_x + n_cl)
         self._sol = self._scratch[:rows]
         self._cl_buffer = self._scratch[rows: rows + n_cl]
-        self._vc_buffer = self._scratch[rows + n_cl:]
+        self._vc_buffer = self._scratch[rows + n_cl:rows + n_cl + n_vc]
+        self._iwork = np.zeros(2 * n_l + n_cl, dtype=np.int64)
         self._omega_start = np.zeros(n)
         self._end = np.zeros(self._end_rows.shape[0])  # the last step's end observations
         self._istate = np.array([1, 0], dtype=np.int64)
@@ -409,8 +413,8 @@ class Network:
         self._args = (self.omega, self._omega_start, self._drive_value, self._targets,
                       self._end, self._dims, self._eta, self._cl_par, self._vc_par,
                       self._jc_perm, self._cfg_dt, self._cfg_i, self._cfg_f, self._flags,
-                      self._cl_state, self._modes, self._istate, self._scratch, self._ledger,
-                      self._kernel_out)
+                      self._cl_state, self._modes, self._istate, self._scratch, self._iwork,
+                      self._ledger, self._kernel_out)
 
     def _check_rank(self, rows: list[ConstraintRow]) -> None:
         """Refuse over-constrained layouts, naming the redundant elements (document order)."""

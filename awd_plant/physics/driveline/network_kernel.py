@@ -24,14 +24,18 @@ Array layouts (the state arrays are shared with the Network, which keeps views o
                 row of each clutch (−1: none), lock row of each lossy mesh (−1: none)]
     cfg_f       n_cfg × (R + m_max) × (C + n_perm): rows 0…R−1 are [k_all | k_target] with
                 rows ω⁺, λ (padded to m_max with zeros), the observations; then J_T (padded)
-    flags       2 × n_clutch: stuck, live (engaged or stuck)
+    flags       3 × n_clutch: stuck, live (engaged or stuck); the iteration's stuck
     cl_state    6 × n_clutch: pressure (Pa), kinetic and static capacity (N·m), direction of
                 slip (±1), sensed torque (N·m), heat (J: the kinetic friction work and the
                 viscous drag loss the ledger books for the pack, accumulated; the plant's
                 pack temperature takes it from here)
     istate      [commands changed since the last step (1/0), ``end`` valid (1/0)]
     end         the observations at the end of the last step = this step's start
-    scratch     [solution (R); kinetic clutch torques (n_clutch); viscous torques (n_viscous)]
+    scratch     [solution (R); kinetic clutch torques (n_clutch); viscous torques (n_viscous);
+                the operand x (n + n_drive + n_clutch + n_viscous); the iteration's
+                directions of slip (n_clutch)]
+    iwork       ints: the iteration's modes (n_lossy), changes per clutch (n_clutch), flips
+                per lossy mesh (n_lossy)
     ledger      [work of each source, actuator and speed source …, loss, numerical] (J)
     out         [configuration used or MISS, the wanted key when MISS …]
 """
@@ -49,6 +53,15 @@ DIMS = ("n", "n_lossy", "n_clutch", "n_viscous", "n_drive", "m_max", "n_mean", "
 (N, N_LOSSY, N_CLUTCH, N_VISCOUS, N_DRIVE, M_MAX, N_MEAN, MEAN_PORTS, MEAN_MESH_LOSS, MEAN_DRIVE,
  MEAN_SLIP, MEAN_DAMPING, N_DAMPING, MEAN_VC, REL, SLIP, VC, END_REL, END_SLIP,
  END_VC) = range(len(DIMS))
+
+
+@njit(cache=True, inline="always")
+def copy_into(dst: np.ndarray, at: int, src: np.ndarray) -> None:
+    """dst[at:at + len(src)] = src, as a loop: numba compiles a slice assignment between two
+    arrays with a copy of the source for when they overlap, which needs its runtime (the
+    physics step is compiled without it: vehicle_kernel.physics_steps)."""
+    for i in range(src.shape[0]):
+        dst[at + i] = src[i]
 
 
 @njit(cache=True, inline="always")
@@ -319,10 +332,12 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
                  jc_perm: np.ndarray, cfg_dt: np.ndarray, cfg_i: np.ndarray,
                  cfg_f: np.ndarray, flags: np.ndarray, cl_state: np.ndarray,
                  modes: np.ndarray, istate: np.ndarray, scratch: np.ndarray,
-                 ledger: np.ndarray, out: np.ndarray) -> int:
+                 iwork: np.ndarray, ledger: np.ndarray, out: np.ndarray) -> int:
     """Advance by dt: ω and the state arrays get their new values, ``scratch`` the solution,
     ``ledger`` the step's work and losses. Returns the configuration used (≥ 0), or ``MISS``
-    with nothing changed and the wanted key in ``out[1:]``."""
+    with nothing changed and the wanted key in ``out[1:]``. Allocates nothing: its working
+    copies are in ``scratch``, ``flags`` and ``iwork``, so that vehicle_kernel.physics_steps
+    compiles without numba's runtime."""
     n, n_l, n_cl, n_vc, n_d = dims[N], dims[N_LOSSY], dims[N_CLUTCH], dims[N_VISCOUS], \
         dims[N_DRIVE]
     n_key = n_l + n_cl
@@ -333,8 +348,11 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
     n_x = n + n_d + n_cl + n_vc
     sol = scratch[:rows]
     cl_torque = scratch[rows:rows + n_cl]
-    vc_torque = scratch[rows + n_cl:]
-    stuck, live = flags[0], flags[1]
+    vc_torque = scratch[rows + n_cl:rows + n_cl + n_vc]
+    x = scratch[rows + n_cl + n_vc:rows + n_cl + n_vc + n_x]
+    dir_l = scratch[rows + n_cl + n_vc + n_x:rows + n_cl + n_vc + n_x + n_cl]
+    stuck, live, stuck_l = flags[0], flags[1], flags[2]
+    modes_l, changes, flips = iwork[:n_l], iwork[n_l:n_l + n_cl], iwork[n_l + n_cl:2 * n_l + n_cl]
     caps, direction, sensed, heat = cl_state[:3], cl_state[3], cl_state[4], cl_state[5]
     cfg_key = cfg_i[:, 1:1 + n_key]
     cfg_lock = cfg_i[:, 1 + n_key:1 + n_key + n_cl]
@@ -343,8 +361,10 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
     start = end
     _capacities(dims, cl_par, sensed, caps, stuck, live, istate[0] != 0)
     # the iteration works on copies, so that a MISS leaves the state as it was
-    stuck_l, dir_l, modes_l = stuck.copy(), direction.copy(), modes.copy()
-    changes = np.zeros(n_cl, dtype=np.int64)
+    copy_into(stuck_l, 0, stuck)
+    copy_into(dir_l, 0, direction)
+    copy_into(modes_l, 0, modes)
+    changes[:] = 0
     for i in range(n_cl):
         s = start[dims[END_SLIP] + i]
         if live[i] and not stuck_l[i] and s != 0.0:
@@ -359,14 +379,13 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
             s = 1.0 if dw >= 0.0 else -1.0
             vc_torque[k] = (s * vc_par[k, 1] * dw * dw + vc_par[k, 2] * dw ** 3
                             + s * vc_par[k, 3] * dw ** 4 + vc_par[k, 4] * dw ** 5)
-    flips = np.zeros(n_l, dtype=np.int64)
+    flips[:] = 0
     tol = 0.0  # what counts as zero relative speed: rounding on the largest shaft speed
     for s in range(n):
         tol = max(tol, abs(omega[s]))
     tol = 1e-9 * (1.0 + tol)
-    x = np.empty(n_x)
-    x[:n] = omega
-    x[n:n + n_d] = drive
+    copy_into(x, 0, omega)
+    copy_into(x, n, drive)
     obs = n + dims[M_MAX]
     # Every iteration that changes something uses up one unit of a finite budget (two
     # changes per clutch, four flips per mesh, one drop per viscous term), so this many
@@ -375,12 +394,12 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
     for _ in range(2 * n_cl + 4 * n_l + n_nonlinear + 2):
         for i in range(n_cl):
             cl_torque[i] = caps[1, i] * dir_l[i] if live[i] and not stuck_l[i] else 0.0
-        x[n + n_d:n + n_d + n_cl] = cl_torque
-        x[n + n_d + n_cl:] = vc_torque
+        copy_into(x, n + n_d, cl_torque)
+        copy_into(x, n + n_d + n_cl, vc_torque)
         c = _find_config(dt, modes_l, stuck_l, cfg_dt, cfg_key)
         if c == MISS:
             out[0] = MISS
-            out[1:1 + n_l] = modes_l
+            copy_into(out, 1, modes_l)
             for i in range(n_cl):
                 out[1 + n_l + i] = 1 if stuck_l[i] else 0
             return MISS
@@ -404,15 +423,15 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
                 changed = True
         if not changed:
             break
-    stuck[:] = stuck_l
-    direction[:] = dir_l
-    modes[:] = modes_l
+    copy_into(stuck, 0, stuck_l)
+    copy_into(direction, 0, dir_l)
+    copy_into(modes, 0, modes_l)
     _commit(dims, c, sol, dt, omega, drive, start, stuck, direction, live, cl_torque,
             vc_torque, vc_par, target_rows, jc_perm, cl_par, sense, sensed,
             cfg_f[:, rows:, :n], cfg_lock, cfg_mlock, work, acc, heat)
-    omega_start[:] = omega
-    omega[:] = sol[:n]
-    end[:] = sol[obs + dims[N_MEAN]:]
+    copy_into(omega_start, 0, omega)
+    copy_into(omega, 0, sol[:n])
+    copy_into(end, 0, sol[obs + dims[N_MEAN]:])
     istate[0], istate[1] = 0, 1
     out[0] = c
     return c
