@@ -136,7 +136,7 @@ W_ANGLE, W_TIME, W_EDGE_TIME, W_SPEED = range(4)
 W_EDGE, W_SEEN, W_STARTED, W_DRAWS = range(4)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _edge_period(w: int, state: np.ndarray, istate: np.ndarray, errors: np.ndarray,
                  draws: np.ndarray, t: float, angle: float, pitch: float, jitter: float,
                  timeout: float) -> bool:
@@ -179,7 +179,9 @@ def _edge_period(w: int, state: np.ndarray, istate: np.ndarray, errors: np.ndarr
     return True
 
 
-@njit(cache=True)
+# without numba's runtime: it allocates nothing, and its arrays then unbox without a record
+# each (vehicle_kernel.py's module docstring)
+@njit(cache=True, _nrt=False)
 def sample_wheels(first: int, state: np.ndarray, istate: np.ndarray, errors: np.ndarray,
                   draws: np.ndarray, t: float, angles: tuple[float, float, float, float],
                   speeds: tuple[float, float, float, float], pitch: float, period: float,
