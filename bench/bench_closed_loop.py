@@ -47,7 +47,13 @@ PREVIOUS: list[tuple[str, float, float, str | None]] = [
     # the previous stop's (stop 21) figures of this benchmark, against its 13.7× CommonRoad
     ("stop 21: headless, haldex ECU (no bag)", 16.3, 13.7, "headless, haldex ECU (no bag)"),
     ("stop 21: direct, haldex ECU (recorded)", 7.8, 13.7, "direct, haldex ECU (recorded)"),
-    ("stop 21: lockstep, haldex ECU (recorded)", 3.2, 13.7, "lockstep, haldex ECU (recorded)")]
+    ("stop 21: lockstep, haldex ECU (recorded)", 3.2, 13.7, "lockstep, haldex ECU (recorded)"),
+    # this benchmark at the start of stop 23 (5 rounds, before its kernel changes), against its
+    # 51.6× CommonRoad: a fast day (the same code made 1.88 × CommonRoad on a day it ran 8.6×)
+    ("stop 23 start: headless, haldex ECU (no bag)", 63.8, 51.6, "headless, haldex ECU (no bag)"),
+    ("stop 23 start: direct, haldex ECU (recorded)", 25.5, 51.6, "direct, haldex ECU (recorded)"),
+    ("stop 23 start: lockstep, haldex ECU (recorded)", 7.9, 51.6,
+     "lockstep, haldex ECU (recorded)")]
 
 
 def lockstep(args: dict[str, object]) -> float:
