@@ -325,7 +325,9 @@ def _product(f: np.ndarray, x: np.ndarray, n_x: int, targets: np.ndarray,
             sol[r] += f[r, j] * tj
 
 
-@njit(cache=True, inline="always")
+# inlined into vehicle_kernel.physics_steps; called alone (Network.step) without numba's runtime
+# too: it allocates nothing
+@njit(cache=True, inline="always", _nrt=False)
 def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarray,
                  drive: np.ndarray, targets: np.ndarray, end: np.ndarray, dims: np.ndarray,
                  eta: np.ndarray, cl_par: np.ndarray, vc_par: np.ndarray,
