@@ -203,3 +203,63 @@ def test_the_arrays_physics_steps_reads_itself_are_the_vehicles():
     assert state[kernel.S_PAR] is car._par
     assert state[kernel.S_WHEEL_IDX] is car._wheel_idx
     assert state[kernel.S_OMEGA] is car.net.omega
+
+
+def test_every_kernel_the_physics_step_calls_is_inlined():
+    """physics_steps and step_network are compiled without numba's runtime: a kernel they call
+    that is not inlined would be its own compiled function, with the runtime, whose arrays
+    would leak (network_kernel.py's module docstring states the rule)."""
+    from numba.core.registry import CPUDispatcher  # noqa: PLC0415
+
+    from awd_plant.physics import engine  # noqa: PLC0415
+    from awd_plant.physics import vehicle_kernel as kernel  # noqa: PLC0415
+    from awd_plant.physics.driveline import network_kernel  # noqa: PLC0415
+
+    outer = {"physics_steps"}
+    for module in (kernel, network_kernel, engine):
+        for name, value in vars(module).items():
+            if isinstance(value, CPUDispatcher) and value.__module__ == module.__name__:
+                options = value.targetoptions
+                if name in outer:
+                    assert options.get("_nrt") is False, name
+                else:
+                    assert options.get("inline") == "always", f"{module.__name__}.{name}"
+    assert network_kernel.step_network.targetoptions.get("_nrt") is False
+
+
+_NO_ALLOCATIONS = """
+from numba.core.runtime import rtsys
+from awd_plant.physics.vehicle import DriverInput
+from awd_plant.runner.build import build_vehicle
+from awd_plant.runner.config import load_scenario
+car = build_vehicle(load_scenario("launch"), "haldex")
+steps_through, made = car.net.steps_through, [0, 0, 0]
+
+def counted(*args):  # the compiled calls alone (the TCU's converter query is Python's)
+    before = rtsys.get_allocation_stats()
+    steps_through(*args)
+    after = rtsys.get_allocation_stats()
+    made[0] += after.alloc - before.alloc
+    made[1] += after.mi_alloc - before.mi_alloc
+    made[2] += args[2]
+
+car.net.steps_through = counted
+for _ in range(60):  # the first ticks build their configurations in Python (numpy only)
+    car.advance(1e-3, DriverInput(throttle=1.0), 10)
+print(*made)
+"""
+
+
+def test_the_compiled_physics_step_allocates_nothing():
+    """The compiled steps of 60 ticks of a launch (600 steps, configurations built on the way)
+    make no allocation of numba's runtime (counted with NUMBA_NRT_STATS, in a process of its
+    own): nothing in the step allocates and nothing it calls runs with the runtime."""
+    import os  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    env = {**os.environ, "NUMBA_NRT_STATS": "1"}
+    done = subprocess.run([sys.executable, "-c", _NO_ALLOCATIONS], env=env, capture_output=True,
+                          text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["0", "0", "600"], done.stdout

@@ -319,7 +319,8 @@ class Vehicle:
         self._batch = np.zeros(1, dtype=np.int64)
         self._tcu_elapsed = 0.0  # since the TCU's last update, s
         self._energy = np.zeros(9)  # vehicle_kernel's energy books (energy.py)
-        self._work = np.zeros(16)  # vehicle_kernel.physics_step's working arrays
+        # vehicle_kernel.physics_step's working arrays (vwork: the wheels' ω, the body's start)
+        self._kernel_work = np.zeros(4 + self.body.a.size)
         self._torque_factor = 1.0
         self.time = 0.0
         self._wheel_shaft = {w: self.net.layout.ports[f"wheel_{w}"] for w in WHEELS}
@@ -460,15 +461,15 @@ class Vehicle:
         self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
 
     def _pack_kernel_args(self) -> None:
-        """The arrays physics_step takes after (dt, ε, throttle), as one tuple (rebuilt when
-        an array is replaced: the actuators' dead-time queues at a new step)."""
+        """The vehicle's part of physics_step's state tuple (the network's arrays follow it),
+        rebuilt when an array is replaced (the actuators' dead-time queues at a new step)."""
         self._kernel_args = (self._pt, self._tc_tables, self._pt_state, self.body.a,
                              self._wheel, self._steer4, self._par, self._geo, self._mf,
                              self._seg, self._default_surface, self._arctan, self._load,
                              self._wheel_idx, self._load_idx, self._brakes, self._abs_par,
                              self._brake_new, self._act, self._act_queue, self._act_targets,
                              self._act_new, self.net.springs, self.net.twist, self._energy,
-                             self._work)
+                             self._kernel_work)
 
     def _dynamic_actuators(self, layout: Layout) -> None:
         """The layout's actuators with dynamics (dead time, lag or rate limit), stepped in the

@@ -26,6 +26,8 @@ Array layouts (all float64 unless noted):
     seg   n_segments × [x_start, x_end, y_min, y_max, surface]
     wheel 4 × [κ, tan α, F_z, F_x, F_y, v_cx, v_cy, surface, wheel angle, stiffness factor,
                F_y of the last step taken (the steering compliance's input)]
+    vwork [ω of the four wheels, the body at the step's start (12)]: physics_step's working
+          arrays (the step allocates nothing: network_kernel.py's module docstring)
 """
 
 from __future__ import annotations
@@ -402,9 +404,11 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
     pressures (:func:`brake_pressures`, into their packs' ``cl_par``), the driveline step
     (network_kernel.step_network, whose arrays follow ``brake_new``), then the body, the tyre
     slips with the new wheel speeds, the engine speed and the brake state. Returns
-    step_network's answer; on ``MISS`` only pure functions of the state were evaluated
-    (nothing changed but the brake packs' pressures, set to what the retry sets again), so
-    the caller builds the configuration and calls again.
+    step_network's answer; on ``MISS`` only pure functions of the state were evaluated: their
+    outputs (tyre forces and loads, the actuators' and brakes' next values, the packs'
+    pressures and capacities) and the working arrays changed, and the retry rewrites them
+    identically; nothing integrated changed (the body, ω, the brake and actuator states, the
+    books), so the caller builds the configuration and calls again.
 
     Powertrain (engine.py's equations), ``pt`` = [mode, engine shaft, turbine shaft, engine
     source, turbine source, curve (GenericEngine.curve)…], ``pt_state`` = [Ω_engine,
@@ -432,7 +436,9 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
             pump, turbine = converter_torques(speed, omega[int(pt[2])], tc)
             drive[esrc] = torque - pump
             drive[tsrc] = turbine
-    omega_w, body_start = vwork[:4], vwork[4:16]  # the wheels' ω; the body at the step's start
+    if vwork.shape[0] != 4 + body.shape[0]:
+        raise ValueError("physics_step: the work array is not 4 + the body's length")
+    omega_w, body_start = vwork[:4], vwork[4:]  # the wheels' ω; the body at the step's start
     for i in range(4):
         omega_w[i] = omega[wheel_idx[i]]
     fxb, fyb, mz = tyre_forces(body, wheel, omega_w, steer, par, geo, mf, seg,

@@ -928,8 +928,9 @@ class Network:
 
     def step_through(self, kernel: Callable[..., int], dt: float, *args: object) -> None:
         """Advance by dt with ``kernel(dt, ε, *args, *the network's arrays)``: step_network
-        itself, or a compiled step that wraps it (vehicle_kernel.physics_step) and returns its
-        answer. A configuration the kernel does not have yet is built and the call repeated."""
+        itself, or a compiled step that wraps it and returns its answer (vehicle_kernel's go
+        through :meth:`steps_through`). A configuration the kernel does not have yet is built
+        and the call repeated."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
         if not self._istate[1]:  # no last step: the present ω's observations

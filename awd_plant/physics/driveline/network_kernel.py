@@ -6,9 +6,20 @@ the clutch state machine, the lossy-mesh modes, the explicit non-linear viscous 
 energy ledger. :class:`~awd_plant.physics.driveline.network.Network` builds the configurations (KKT
 inverses) in Python and packs them into the ``cfg_*`` arrays; this module only evaluates them,
 so that a 1 ms step costs a few microseconds instead of tens. When the iteration needs a
-configuration not yet built, :func:`step_network` returns ``MISS`` without changing any state,
-having written the wanted modes and locks into ``out[1:]``; the caller builds it and calls
-again (the step is deterministic, so the retry takes the same path up to that point).
+configuration not yet built, :func:`step_network` returns ``MISS`` without changing the
+integrated state (speeds, observations, stuck/direction/modes, ledger, heat, sensed torques),
+having written the wanted modes and locks into ``out[1:]`` (the packs' capacities and live
+flags, pure functions of the commands, are already updated, as the retry updates them again);
+the caller builds it and calls again (the step is deterministic, so the retry takes the same
+path up to that point).
+
+Nothing here allocates (vehicle_kernel.physics_steps, which inlines :func:`step_network`, and
+:func:`step_network` itself are compiled without numba's runtime): no ``.copy()``,
+``np.empty``/``np.zeros``, array-to-array slice assignment (:func:`copy_into` instead),
+returned new arrays, or exception messages built at run time; a kernel a step calls is
+``inline="always"`` (a compiled call to one with the runtime would leak what it allocates).
+Compiling a step that breaks this fails with a typing error about returning arrays or "NRT
+required but not enabled". tests/test_vehicle_kernel.py checks both rules.
 
 Array layouts (the state arrays are shared with the Network, which keeps views of them):
     dims        ints: the ``DIMS`` sizes and offsets, then each clutch's sensed [row, shaft]
@@ -59,7 +70,10 @@ DIMS = ("n", "n_lossy", "n_clutch", "n_viscous", "n_drive", "m_max", "n_mean", "
 def copy_into(dst: np.ndarray, at: int, src: np.ndarray) -> None:
     """dst[at:at + len(src)] = src, as a loop: numba compiles a slice assignment between two
     arrays with a copy of the source for when they overlap, which needs its runtime (the
-    physics step is compiled without it: vehicle_kernel.physics_steps)."""
+    physics step is compiled without it: vehicle_kernel.physics_steps). Refuses a copy that
+    does not fit, as the slice assignment did (a loop would write past ``dst``)."""
+    if at < 0 or at + src.shape[0] > dst.shape[0]:
+        raise ValueError("copy_into: the destination is too short")
     for i in range(src.shape[0]):
         dst[at + i] = src[i]
 
@@ -337,7 +351,8 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
                  iwork: np.ndarray, ledger: np.ndarray, out: np.ndarray) -> int:
     """Advance by dt: ω and the state arrays get their new values, ``scratch`` the solution,
     ``ledger`` the step's work and losses. Returns the configuration used (≥ 0), or ``MISS``
-    with nothing changed and the wanted key in ``out[1:]``. Allocates nothing: its working
+    with the integrated state unchanged and the wanted key in ``out[1:]`` (module docstring).
+    Allocates nothing: its working
     copies are in ``scratch``, ``flags`` and ``iwork``, so that vehicle_kernel.physics_steps
     compiles without numba's runtime."""
     n, n_l, n_cl, n_vc, n_d = dims[N], dims[N_LOSSY], dims[N_CLUTCH], dims[N_VISCOUS], \
@@ -355,6 +370,9 @@ def step_network(dt: float, eps: float, omega: np.ndarray, omega_start: np.ndarr
     dir_l = scratch[rows + n_cl + n_vc + n_x:rows + n_cl + n_vc + n_x + n_cl]
     stuck, live, stuck_l = flags[0], flags[1], flags[2]
     modes_l, changes, flips = iwork[:n_l], iwork[n_l:n_l + n_cl], iwork[n_l + n_cl:2 * n_l + n_cl]
+    if (scratch.shape[0] != rows + 2 * n_cl + n_vc + n_x or iwork.shape[0] != 2 * n_l + n_cl
+            or flags.shape[0] != 3):
+        raise ValueError("step_network: scratch, iwork or flags not of the network's sizes")
     caps, direction, sensed, heat = cl_state[:3], cl_state[3], cl_state[4], cl_state[5]
     cfg_key = cfg_i[:, 1:1 + n_key]
     cfg_lock = cfg_i[:, 1 + n_key:1 + n_key + n_cl]
