@@ -40,13 +40,15 @@ import numpy as np
 from numba import njit
 
 
-def drop_stale_cache(module: Path, sources: tuple[Path, ...]) -> bool:
+def drop_stale_cache(module: Path, sources: tuple[Path, ...], cache: Path | None = None
+                     ) -> bool:
     """numba's on-disk cache checks only the stamp of the file a kernel is defined in, not of
-    the kernels it calls from other files (physics_step calls network_kernel.py and
-    engine.py). So ``module``'s cached kernels are dropped whenever ``sources`` change, by a
-    digest of them kept beside the cache. Returns whether anything was dropped."""
+    the kernels it calls from other files (physics_steps inlines network_kernel.py's and
+    engine.py's). So ``module``'s cached kernels in ``cache`` (default: its ``__pycache__``)
+    are dropped whenever ``sources`` change, by a digest of them kept beside the cache.
+    Returns whether anything was dropped."""
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
-    cache = module.parent / "__pycache__"
+    cache = module.parent / "__pycache__" if cache is None else cache
     marker = cache / f"{module.stem}.sources"
     try:
         if marker.read_text() == digest:
@@ -66,8 +68,6 @@ def drop_stale_cache(module: Path, sources: tuple[Path, ...]) -> bool:
 
 
 _HERE = Path(__file__)
-drop_stale_cache(_HERE, (_HERE.parent / "driveline" / "network_kernel.py",
-                         _HERE.parent / "engine.py"))
 
 
 # what the command line says when kernels_cached() is False
@@ -78,7 +78,16 @@ FIRST_RUN_NOTE = ("note: first run here: compiling the physics kernels (about 40
 def kernels_cached() -> bool:
     """Whether the compiled physics step is in numba's on-disk cache (else the first step of a
     run compiles it, about 40 s: FIRST_RUN_NOTE)."""
-    return any((_HERE.parent / "__pycache__").glob(f"{_HERE.stem}.physics_steps-*.nbi"))
+    return any(_cache_dir().glob(f"{_HERE.stem}.physics_steps-*.nbi"))
+
+
+def _cache_dir() -> Path:
+    """Where numba caches this module's kernels: its ``__pycache__``, or under
+    NUMBA_CACHE_DIR when that is set (numba's own resolution of the two)."""
+    try:
+        return Path(physics_steps._cache._cache_path)
+    except AttributeError:  # a numba that keeps it elsewhere: the default place
+        return _HERE.parent / "__pycache__"
 
 from .driveline.network_kernel import MISS, copy_into, step_network, update_springs  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
@@ -489,3 +498,7 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
         brakes[i, B_P], brakes[i, B_LIMIT] = brake_new[i, 0], brake_new[i, 1]
         brakes[i, B_ACTIVE], brakes[i, B_KAPPA] = brake_new[i, 2], brake_new[i, 3]
     return c
+
+
+drop_stale_cache(_HERE, (_HERE.parent / "driveline" / "network_kernel.py",
+                         _HERE.parent / "engine.py"), _cache_dir())
