@@ -263,3 +263,55 @@ def test_the_compiled_physics_step_allocates_nothing():
                           text=True, timeout=600, check=False)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.split() == ["0", "0", "600"], done.stdout
+
+
+def _launching_car():
+    from awd_plant.runner.build import build_vehicle  # noqa: PLC0415
+    from awd_plant.runner.config import load_scenario  # noqa: PLC0415
+
+    return build_vehicle(load_scenario("launch"), "haldex")
+
+
+def test_the_steps_working_arrays_carry_nothing_from_one_call_to_the_next():
+    """The step's working arrays (the network's scratch beyond its solution, iwork and the
+    third row of flags, the vehicle's work array) filled with garbage before every tick: the
+    run is the same to the bit (each call sets them before it reads them)."""
+    from awd_plant.physics.vehicle import DriverInput  # noqa: PLC0415
+
+    clean, poisoned = _launching_car(), _launching_car()
+    rng = np.random.default_rng(7)
+    for _ in range(400):  # the first upshift at about 3.3 s
+        clean.advance(1e-3, DriverInput(throttle=1.0), 10)
+        net = poisoned.net
+        net._scratch[:] = np.nan  # the solution too: the step rewrites it before it reads it
+        net._iwork[:] = rng.integers(-5, 5, net._iwork.size)
+        net._flags[2] = rng.random(net._flags.shape[1]) < 0.5
+        poisoned._kernel_work[:] = np.nan
+        poisoned.advance(1e-3, DriverInput(throttle=1.0), 10)
+    assert clean.tcu.shifts > 0  # the shifts' single steps and new configurations included
+    assert np.array_equal(clean.body.a, poisoned.body.a)
+    assert np.array_equal(clean.net.omega, poisoned.net.omega)
+    assert np.array_equal(clean.wheel_array, poisoned.wheel_array)
+    assert np.array_equal(clean.net._ledger, poisoned.net._ledger)
+    assert np.array_equal(clean.net._cl_state, poisoned.net._cl_state)
+
+
+def test_a_miss_changes_no_integrated_state():
+    """The first compiled call of a new car needs a configuration not yet built: it answers
+    MISS with the body, ω, the observations, the clutches' and meshes' states, the books, the
+    brakes and the actuators as they were (network_kernel.py's module docstring)."""
+    from awd_plant.physics import vehicle_kernel as kernel  # noqa: PLC0415
+    from awd_plant.physics.driveline.network_kernel import MISS  # noqa: PLC0415
+
+    car = _launching_car()
+    net = car.net
+    kept = {"body": car.body.a, "omega": net.omega, "omega_start": net._omega_start,
+            "end": net._end, "stuck": net._flags[0], "direction_sensed_heat": net._cl_state[3:],
+            "modes": net._modes, "ledger": net._ledger, "energy": car._energy,
+            "twist": net.twist, "brakes": car._brakes, "actuators": car._act}
+    before = {name: array.copy() for name, array in kept.items()}
+    answer = kernel.physics_steps(10, 1e-3, net.power_threshold * 1e-3, car._batch, 1.0, 1.0,
+                                  car._tcs, car._tcs_new, *car._kernel_args, *net._args)
+    assert answer == MISS and car._batch[0] == 0
+    for name, array in kept.items():
+        assert np.array_equal(array, before[name], equal_nan=True), name
