@@ -25,6 +25,7 @@ rule as the file's fields. Tables and packs are changed by editing the file only
 
 from __future__ import annotations
 
+import functools
 import math
 from bisect import bisect_right
 from dataclasses import dataclass, field, fields, replace
@@ -140,7 +141,7 @@ def load_calibration(cls: type[T], path: str | Path,
         if key not in names:
             raise CalibrationError(str(path), str(key)[:40],
                                    f"unknown key: expected one of {', '.join(names)}")
-    kinds = get_type_hints(cls)
+    kinds = _kinds(cls)
     values: dict[str, object] = {}
     for name in names:
         if name not in data:
@@ -157,11 +158,18 @@ def load_calibration(cls: type[T], path: str | Path,
     return cls(**values)
 
 
+@functools.cache
+def _kinds(cls: type) -> dict[str, Any]:
+    """The field types of a calibration class, resolved once per class (the annotations are
+    strings: resolving them compiles each, at every load of a calibration otherwise)."""
+    return get_type_hints(cls)
+
+
 def scalar_fields(calibration: Any, ranges: dict[str, tuple[float, float]]
                   ) -> dict[str, tuple[float, float, float]]:
     """{field: (value, min, max)} for each number of ``calibration`` (a loaded dataclass),
     in field order; tables and packs are left out."""
-    kinds = get_type_hints(type(calibration))
+    kinds = _kinds(type(calibration))
     return {f.name: (getattr(calibration, f.name), *ranges[f.name])
             for f in fields(calibration) if kinds[f.name] is float}
 

@@ -19,6 +19,8 @@ them.
 from __future__ import annotations
 
 import contextlib
+import copy
+import functools
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -140,15 +142,7 @@ def read_yaml(path: Path) -> Any:
     if len(raw) > MAX_BYTES:
         raise ClutchPackError(f"{path}: expected a YAML file of at most {MAX_BYTES} bytes")
     try:
-        loader = _Loader(raw.decode("utf-8"))
-        try:
-            root = loader.get_single_node()
-            if root is not None and expanded_size(root) > MAX_NODES:
-                raise yaml.YAMLError(f"more than {MAX_NODES} nodes once its aliases are "
-                                     "expanded (an alias bomb?)")
-            return None if root is None else loader.construct_document(root)
-        finally:
-            loader.dispose()
+        return copy.deepcopy(_parsed(raw))  # a copy: the caller may change what it gets
     except UnicodeDecodeError as exc:
         raise ClutchPackError(f"{path}: expected UTF-8 text, got byte 0x{raw[exc.start]:02x} "
                               f"at offset {exc.start} (a binary file?)") from None
@@ -159,6 +153,22 @@ def read_yaml(path: Path) -> Any:
         raise ClutchPackError(f"{path}: not valid YAML{where}: {problem}") from None
     except RecursionError:
         raise ClutchPackError(f"{path}: not a usable YAML file: nested too deeply") from None
+
+
+@functools.lru_cache(maxsize=32)
+def _parsed(raw: bytes) -> Any:
+    """The document in a file's bytes, parsed once per content (a run reads its calibration and
+    its layout's pack at every start: a study's worker thousands of times); keyed on the bytes
+    themselves, so an edited file is read anew, and a refused one is refused again."""
+    loader = _Loader(raw.decode("utf-8"))
+    try:
+        root = loader.get_single_node()
+        if root is not None and expanded_size(root) > MAX_NODES:
+            raise yaml.YAMLError(f"more than {MAX_NODES} nodes once its aliases are "
+                                 "expanded (an alias bomb?)")
+        return None if root is None else loader.construct_document(root)
+    finally:
+        loader.dispose()
 
 
 def _quantity(value: Any, kind: str, where: str, lo: float, hi: float,
