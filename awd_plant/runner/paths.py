@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 
@@ -17,6 +18,13 @@ def config_dir() -> Path:
     env = os.environ.get("AWD_CONFIG_DIR")
     if env:
         return Path(env)
+    return _shipped_config_dir()
+
+
+@functools.cache
+def _shipped_config_dir() -> Path:
+    """The checkout's or the install's ``config/``, found once (resolving this file's path
+    takes a system call per directory, and a run asks for it many times)."""
     package = Path(__file__).resolve().parents[1]  # awd_plant/
     repo = package.parent / "config"
     if repo.is_dir():

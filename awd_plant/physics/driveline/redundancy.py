@@ -28,7 +28,14 @@ class Redundancy:
 
 def find_redundant_rows(rows: np.ndarray, names: list[str], tol: float = 1e-9
                         ) -> list[Redundancy]:
-    """Scan rows in order; return each row that lies in the span of the independent ones."""
+    """Scan rows in order; return each row that lies in the span of the independent ones.
+
+    A matrix of full row rank at the tolerance of all its rows has none, which one rank
+    settles: a subset of its rows has a smallest singular value no smaller than the whole's
+    (interlacing), and the scan's tolerance for it is no larger."""
+    if rows.shape[0] and np.linalg.matrix_rank(
+            rows, tol=tol * max(1.0, float(np.abs(rows).max()))) == rows.shape[0]:
+        return []
     found: list[Redundancy] = []
     basis: list[int] = []
     for i in range(rows.shape[0]):
