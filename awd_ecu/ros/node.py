@@ -28,7 +28,8 @@ Topic names are relative to the node's namespace (``-r __ns:=/car1``: ``/car1/se
 topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
 same stamp and ``frame_id`` = "<strategy>:<number of commands>" (before it, the strategy's
-state estimate on ``/ecu/estimate``, sensor_msgs/JointState: one joint per signal): the
+state estimate on ``/ecu/estimate``, sensor_msgs/JointState: one joint per signal, and the
+frame's ``/diagnostics``): the
 lockstep plant waits for the ack and that many commands. With a session key (the run's, given
 in process or as ``$AWD_SESSION_KEY``; never a ROS parameter, which any node may read) every
 command's ``frame_id`` and the ack's third field carry its tag, so that the plant knows them
@@ -335,12 +336,15 @@ class EcuNode(Node):
         if estimate:
             self.estimate.publish(JointState(header=Header(stamp=stamp), name=list(estimate),
                                              position=list(estimate.values())))
+        # the frame's statuses before its ack: in one process (one executor, its events in
+        # the order published) the recorder then has them once the plant has the ack, before
+        # the next frame's messages, which the plant hands it directly (recorder_node.py)
+        self._report(stamp)
         # topics are not ordered among themselves: the ack says how many commands to expect
         count = f"{self.core.strategy.name}:{len(answer)}"
         tag = self._tag(self.ack.topic_name, stamp, count)  # resolved, as the commands'
         self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
         self.answered += 1
-        self._report(stamp)
 
     def _report(self, stamp: Any) -> None:
         """/diagnostics after an answer (the status due, the changes applied) and the log."""

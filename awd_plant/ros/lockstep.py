@@ -163,26 +163,32 @@ def _run(scenario: str, domain: int, *, layout: str | None, vehicle: str | None,
             nodes.append(load_ecu_node_class()(context=ctx, parameter_overrides=ecu_params,
                                                session_key=key, namespace=namespace))
         if out is not None:
-            topics = dict(topic(plant.contract, key) for key in [*plant.topic_keys,
-                                                                 *plant.contract["ecu_outputs"]])
-            commands = {}  # what the plant accepted as its ECU's, handed to the recorder
+            names = {key: topic(plant.contract, key) for key in [*plant.topic_keys,
+                                                                 *plant.contract["ecu_outputs"]]}
+            topics = dict(names.values())
+            # subscribed: the ECU's outputs and /diagnostics (the ECU's and the plant's); the
+            # plant hands over its frame messages and the commands it accepted as its ECU's
+            # (recorder_node.py says why)
+            subscribed = [names[key][0] for key in ["diagnostics", *plant.contract["ecu_outputs"]]]
             for name, act in plant.commandable.items():
                 kind = "torque" if act.kind == "torque" else "pressure"
-                commands[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
+                topics[plant.command_topic(name)] = plant.contract["commands"][kind]["type"]
             car = plant.car
             # the namespace only when there is one: a root run's metadata stays as it was
             meta = run_metadata(plant.scenario, car, ecu, transport,
                                 calibration or default_calibration(ecu),
                                 processes=str(processes), sensors=plant.sensors.params.mode,
                                 **({"namespace": namespace} if namespace != ROOT else {}))
-            recorder = RecorderNode(out, topics, meta, pushed=commands, sinks=sinks,
+            recorder = RecorderNode(out, topics, meta, subscribed=subscribed, sinks=sinks,
                                     context=ctx, namespace=namespace)
             plant.record_command = recorder.push
+            plant.record_raw = recorder.push_raw
             nodes.append(recorder)
         executor = events_executor(ctx)
         for node in nodes:
             executor.add_node(node)
-        wait_for_ecu(executor, plant, timeout, recording=recorder is not None)
+        wait_for_ecu(executor, plant, timeout,
+                     recorded=recorder.subscriptions_by_topic if recorder else None)
         wall = time.perf_counter()
         try:
             if transport == "lockstep":
@@ -265,8 +271,6 @@ def _ros_value(value: object) -> str:
     if isinstance(value, str):
         return f"'{value}'" if value else "''"
     return repr(float(value)) if isinstance(value, float) else str(value)
-
-
 
 
 def _drain(executor: Executor, recorder: RecorderNode, plant: PlantNode,

@@ -38,7 +38,7 @@ import os
 import sys
 import time
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import rclpy
@@ -47,7 +47,9 @@ from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
+from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Header
 
@@ -188,6 +190,8 @@ class PlantNode(Node):
         # the contract's topics and one temperature topic per clutch pack
         self.topic_keys = [*self.contract["topics"],
                            *(f"{CLUTCH_TEMPERATURE}{name}" for name in self.car.pack_names)]
+        # the contract's name of each (the bag's: at the root namespace)
+        self.topic_names = {key: topic(self.contract, key)[0] for key in self.topic_keys}
         self.pub = {}
         for key in self.topic_keys:
             name, msg_type = topic(self.contract, key)
@@ -201,6 +205,9 @@ class PlantNode(Node):
         self.foreign = 0  # of which not the run's ECU answering a frame (and foreign acks)
         # what the recorder keeps of each authentic command: (topic, message) → None
         self.record_command: Callable[[str, Any], None] | None = None
+        # what the recorder keeps of each message published but /diagnostics: (topic, CDR
+        # bytes) → None
+        self.record_raw: Callable[[str, bytes], None] | None = None
         self._frames: OrderedDict[int, int] = OrderedDict()  # sent frames: stamp (ns) → tick
         self._last_answer: dict[str, int] = {}  # actuator (or "/ecu/ack") → tick answered
         self.closed = False  # the run is over: what still arrives is not taken or counted
@@ -370,6 +377,11 @@ class PlantNode(Node):
     def _publish(self, key: str, msg: Any) -> None:
         self.pub[key].publish(msg)
         self.published[key] = self.published.get(key, 0) + 1
+        # the recorder takes what the plant publishes from here (recorder_node.py says why),
+        # but /diagnostics from its subscription: the ECU's statuses are on it too
+        if self.record_raw is not None and key != "diagnostics":
+            self.record_raw(self.topic_names[key],
+                            msg if isinstance(msg, bytes) else serialize_message(msg))
 
     def tick(self) -> float:
         """Advance one control period and publish its frame; returns its sim time."""
@@ -395,21 +407,29 @@ class PlantNode(Node):
 
 
 def wait_for_ecu(executor: Executor, node: PlantNode, timeout: float,
-                 recording: bool = False) -> None:
-    """Wait until every ECU input has a subscriber (and, ``recording``, every topic the
-    recorder's too), and the ECU's ack and command publishers reach the plant: all of them,
-    not the first, since discovery matches topic by topic; then for the ECU's own ends of the
-    same pairs (:func:`wait_for_announcement`). With volatile durability a message sent
-    before its reader matched its writer is lost, leaving that frame unanswered. Spins, never
-    sleeps; LockstepTimeoutError naming what is not matched after ``timeout`` s."""
+                 recorded: Mapping[str, Subscription] | None = None) -> None:
+    """Wait until every ECU input has a subscriber, the ECU's ack and command publishers
+    reach the plant, and ``recorded`` (the recorder's subscriptions by the contract's topic
+    name: the ECU's outputs and /diagnostics, recorder_node.py) have their publishers — the
+    ECU's, on /diagnostics the plant's too — and the plant's publishers of those topics the
+    recorder: all of them, not the first, since discovery matches topic by topic; then for
+    the ECU's own ends of the plant's pairs (:func:`wait_for_announcement`). With volatile
+    durability a message sent before its reader matched its writer is lost, leaving that
+    frame unanswered (or unrecorded). Spins, never sleeps; LockstepTimeoutError naming what
+    is not matched after ``timeout`` s."""
+    recorded = recorded or {}
     inputs = set(node.contract["ecu_inputs"])
     commands = [node.command_subscriptions[a] for a in node.actuators]
+    diagnostics = node.topic_names["diagnostics"]
     deadline = time.monotonic() + timeout
     while True:
         unmatched = [node.pub[k].topic_name for k in node.topic_keys
-                     if node.pub[k].get_subscription_count() < recording + (k in inputs)]
+                     if node.pub[k].get_subscription_count()
+                     < (k in inputs) + (node.topic_names[k] in recorded)]
         unmatched += [sub.topic_name for sub in [node.ack_subscription, *commands]
                       if sub.get_publisher_count() < 1]
+        unmatched += [f"{sub.topic_name} (recorder)" for name, sub in recorded.items()
+                      if sub.get_publisher_count() < 1 + (name == diagnostics)]
         if not unmatched:
             break
         if time.monotonic() > deadline:
