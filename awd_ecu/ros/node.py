@@ -50,9 +50,11 @@ import sys
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from typing import Any
 
 import rclpy
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
@@ -70,14 +72,16 @@ from awd_ecu.control.core import FIXED, EcuCore
 from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
 
+from . import wire
 from .messages import command_message
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
 _TYPES = {"sensor_msgs/msg/JointState": JointState, "sensor_msgs/msg/Imu": Imu}
 # what the ECU subscribes to: the production sensors' bus and the pedals (frame.TOPICS),
-# never the plant's true state (/vehicle/odometry, /vehicle/wheel_slip ...)
-SENSORS = {key: (name, _TYPES[kind]) for key, (name, kind) in TOPICS.items()}
+# never the plant's true state (/vehicle/odometry, /vehicle/wheel_slip ...); each as its
+# serialized bytes, decoded by wire.py (its docstring says why)
+SENSORS = {key: (name, _TYPES[kind], wire.DECODERS[kind]) for key, (name, kind) in TOPICS.items()}
 
 
 class EcuParameterError(ValueError):
@@ -168,9 +172,12 @@ class EcuNode(Node):
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
         self.missing: set[str] = set()  # topics absent from the last answered frame
-        self._inputs = [self.create_subscription(msg_type, topic.lstrip("/"),
-                                                 lambda m, k=key: self._on_sensor(k, m), QOS)
-                        for key, (topic, msg_type) in SENSORS.items()]
+        self.undecodable = 0  # serialized sensor messages that were no such message
+        self._inputs = [
+            self.create_subscription(msg_type, topic.lstrip("/"),
+                                     lambda raw, k=key, d=decode: self._on_raw(k, d, raw),
+                                     QOS, raw=True)
+            for key, (topic, msg_type, decode) in SENSORS.items()]
         self._last_input = -math.inf  # monotonic s of the last sensor message
         self._announcer = self.create_timer(ANNOUNCE_PERIOD, self._announce)
         self.answered = 0
@@ -278,6 +285,16 @@ class EcuNode(Node):
         tag = self._tag(self.ack.topic_name, stamp, payload)
         self.ack.publish(Header(stamp=stamp, frame_id=f"{payload}:{tag}" if tag else payload))
 
+    def _on_raw(self, key: str, decode: Callable[[bytes], Any], raw: bytes) -> None:
+        try:
+            msg = decode(raw)
+        except wire.WireError as exc:  # bytes no typed subscription would have taken either
+            self.undecodable += 1
+            self.get_logger().warning(f"dropped a message on {SENSORS[key][0]}: {exc}",
+                                      throttle_duration_sec=1.0)
+            return
+        self._on_sensor(key, msg)
+
     def _on_sensor(self, key: str, msg: Any) -> None:
         self._last_input = time.monotonic()
         stamp_ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
@@ -310,7 +327,8 @@ class EcuNode(Node):
         for old in [s for s in self.frames if s < stamp_ns]:  # incomplete, superseded
             del self.frames[old]
             self.first_seen.pop(old, None)
-        frame["_stamp"] = next(iter(frame.values())).header.stamp
+        stamp = next(iter(frame.values())).header.stamp  # the commands' stamp, as a message's
+        frame["_stamp"] = Time(sec=stamp.sec, nanosec=stamp.nanosec)
         if self._timer is None:
             self._answer(frame)
         else:

@@ -1,0 +1,157 @@
+"""Decoding the ECU's sensor messages from their serialized (CDR) bytes: sensor_msgs/JointState
+and sensor_msgs/Imu, as the node's raw subscriptions receive them.
+
+Why not rclpy's messages: rclpy turns each one into Python message objects through their
+checking constructors and setters (a JointState's arrays element by element), which cost more
+than the ECU's whole control law per frame. The frame reader takes any object with the
+messages' fields (awd_ecu.control.frame), so these are plain slotted objects with the same
+field names and the same values (float64 as Python floats, bit for bit; tests/test_ecu_wire.py
+checks them against rclpy's own deserialization).
+
+The CDR encapsulation (the first 4 bytes: representation id, options) says the byte order:
+CDR_BE (0x0000) or CDR_LE (0x0001), both read; fields are aligned to their size, counted from
+the end of those 4 bytes (XCDR1, what rmw_fastrtps and rmw_cyclonedds write for these plain
+types). Bytes that are no such message raise :class:`WireError`.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+
+_HEADER = 4  # the encapsulation: representation id (2 bytes) and options (2 bytes)
+
+
+class WireError(ValueError):
+    """Serialized bytes that are not a message of the expected type."""
+
+
+@dataclass(slots=True)
+class Stamp:
+    sec: int
+    nanosec: int
+
+
+@dataclass(slots=True)
+class Header:
+    stamp: Stamp
+    frame_id: str
+
+
+@dataclass(slots=True)
+class JointState:
+    header: Header
+    name: list[str]
+    position: tuple[float, ...]
+    velocity: tuple[float, ...]
+    effort: tuple[float, ...]
+
+
+@dataclass(slots=True)
+class Vector3:
+    x: float
+    y: float
+    z: float
+
+
+@dataclass(slots=True)
+class Quaternion:
+    x: float
+    y: float
+    z: float
+    w: float
+
+
+@dataclass(slots=True)
+class Imu:
+    header: Header
+    orientation: Quaternion
+    orientation_covariance: tuple[float, ...]
+    angular_velocity: Vector3
+    angular_velocity_covariance: tuple[float, ...]
+    linear_acceleration: Vector3
+    linear_acceleration_covariance: tuple[float, ...]
+
+
+_STRUCTS = {order: (struct.Struct(order + "I"), struct.Struct(order + "iI"))
+            for order in "<>"}
+
+
+def _order(data: bytes) -> str:
+    if len(data) < _HEADER or data[0] != 0 or data[1] not in (0, 1):
+        raise WireError(f"not a plain CDR message (encapsulation {bytes(data[:2]).hex()})")
+    return "<" if data[1] == 1 else ">"
+
+
+# Each reader takes the bytes, the byte order and a position, and returns the value and the
+# position after it. Positions count from the start of the bytes; CDR aligns from the end of
+# the encapsulation (4 bytes), so an alignment of 4 is the same either way and one of 8 is
+# (4 - pos) % 8 bytes of padding.
+
+def _string(data: bytes, order: str, pos: int) -> tuple[str, int]:
+    pos += -pos % 4
+    (size,) = _STRUCTS[order][0].unpack_from(data, pos)  # with the terminating NUL
+    pos += 4
+    if size == 0 or pos + size > len(data) or data[pos + size - 1]:
+        raise WireError(f"a string of {size} bytes at byte {pos} is malformed")
+    return bytes(data[pos:pos + size - 1]).decode("utf-8"), pos + size
+
+
+def _doubles(data: bytes, order: str, pos: int, count: int) -> tuple[tuple[float, ...], int]:
+    if not count:
+        return (), pos
+    pos += (4 - pos) % 8
+    return struct.unpack_from(f"{order}{count}d", data, pos), pos + 8 * count
+
+
+def _sequence(data: bytes, order: str, pos: int) -> tuple[tuple[float, ...], int]:
+    pos += -pos % 4
+    (count,) = _STRUCTS[order][0].unpack_from(data, pos)
+    if 8 * count > len(data):
+        raise WireError(f"a sequence of {count} doubles in {len(data)} bytes")
+    return _doubles(data, order, pos + 4, count)
+
+
+def _header(data: bytes, order: str) -> tuple[Header, int]:
+    sec, nanosec = _STRUCTS[order][1].unpack_from(data, _HEADER)
+    frame_id, pos = _string(data, order, _HEADER + 8)
+    return Header(Stamp(sec, nanosec), frame_id), pos
+
+
+def joint_state(data: bytes) -> JointState:
+    """A sensor_msgs/JointState from its CDR bytes."""
+    try:
+        order = _order(data)
+        header, pos = _header(data, order)
+        pos += -pos % 4
+        (count,) = _STRUCTS[order][0].unpack_from(data, pos)
+        pos += 4
+        if 4 * count > len(data):
+            raise WireError(f"{count} joint names in {len(data)} bytes")
+        names = []
+        for _ in range(count):
+            name, pos = _string(data, order, pos)
+            names.append(name)
+        position, pos = _sequence(data, order, pos)
+        velocity, pos = _sequence(data, order, pos)
+        effort, _ = _sequence(data, order, pos)
+        return JointState(header, names, position, velocity, effort)
+    except (struct.error, UnicodeDecodeError) as exc:
+        raise WireError(f"a JointState's bytes are malformed: {exc}") from None
+
+
+def imu(data: bytes) -> Imu:
+    """A sensor_msgs/Imu from its CDR bytes: after the header, 37 doubles (orientation,
+    its covariance, the angular velocity, its covariance, the acceleration, its
+    covariance)."""
+    try:
+        order = _order(data)
+        header, pos = _header(data, order)
+        v, _ = _doubles(data, order, pos, 37)
+        return Imu(header, Quaternion(*v[0:4]), v[4:13], Vector3(*v[13:16]), v[16:25],
+                   Vector3(*v[25:28]), v[28:37])
+    except (struct.error, UnicodeDecodeError) as exc:
+        raise WireError(f"an Imu's bytes are malformed: {exc}") from None
+
+
+DECODERS = {"sensor_msgs/msg/JointState": joint_state, "sensor_msgs/msg/Imu": imu}
