@@ -7,6 +7,7 @@ come from live rclpy publishers created with the profiles the plant and the ECU 
 
 from __future__ import annotations
 
+import random
 import re
 from collections import Counter
 
@@ -191,3 +192,33 @@ def test_rosbags_reads_the_qos_and_distro(bags):
         for conn in reader.connections:
             (qos,) = conn.ext.offered_qos_profiles
             assert qos.reliability == QosReliability.RELIABLE and qos.depth == QOS.depth
+
+
+def test_the_recorders_message_records_are_rosbags_own(tmp_path, monkeypatch):
+    """The bag writer's packed message records and its write without rosbags' connection scan
+    (recorder.py: the recorder's hot path) give the very bytes rosbags' own writer gives: the
+    same messages (sizes 0 to 5000 bytes, every topic, chunks closed past 1 MiB) into two bags,
+    one through rosbags' McapWriter.write and Writer.write, byte for byte the same MCAP."""
+    from rosbags.rosbag2 import Writer  # noqa: PLC0415
+    from rosbags.rosbag2.storage_mcap import McapWriter  # noqa: PLC0415
+
+    from awd_plant.ros import recorder  # noqa: PLC0415
+
+    def write_bag(path):
+        path.parent.mkdir()
+        writer = recorder.open_bag(path, {"scenario": "records"})
+        conns = [recorder.add_topic(writer, spec["name"], spec["type"], TS)
+                 for spec in recorder.load_contract()["topics"].values()]
+        for k in range(3000):
+            data = random.Random(k).randbytes(k % 5001)  # incompressible: many chunks
+            writer.write(conns[k % len(conns)], 10**7 * k + k % 7, data)
+        writer.close()
+        return (path / f"{path.name}.mcap").read_bytes()
+
+    ours = write_bag(tmp_path / "ours" / "bag")  # one name: the metadata holds it
+    with monkeypatch.context() as m:
+        m.setattr(recorder._CrcMcapWriter, "write", McapWriter.write)
+        m.setattr(recorder._CrcWriter, "write", Writer.write)
+        theirs = write_bag(tmp_path / "theirs" / "bag")
+    assert len(ours) > 3 * 2**20  # several chunks
+    assert ours == theirs

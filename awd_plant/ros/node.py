@@ -395,14 +395,16 @@ class PlantNode(Node):
         if len(self._frames) > _FRAMES_KEPT:
             self._frames.popitem(last=False)
         record_frame(self.series, frame)
-        for key, data in frame_messages(frame, self.contract).items():
-            self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
+        # the status first: an ECU in another process answers the frame (its own status too)
+        # as soon as it has it, and the recorder gets the two in this order either way
         if frame.stamp - self._last_diag >= 1.0 - 1e-9:
             self._last_diag = frame.stamp
             self._publish("diagnostics", plant_diagnostics(
                 frame.stamp, 0, "running", {"layout": self.car.layout.name,
                                             "refused_commands": str(self.refused),
                                             "foreign_messages": str(self.foreign)}))
+        for key, data in frame_messages(frame, self.contract).items():
+            self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
         return frame.stamp
 
 

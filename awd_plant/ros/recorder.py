@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import os
+import struct
 import zlib
 from collections.abc import Iterable
 from io import BytesIO
@@ -149,6 +150,11 @@ def _with_distro(text: str, inner: bool, loader: Any = None, dumper: Any = None)
 
 
 _CRC_OFFSET = 1 + 8 + 8 + 8 + 8  # a chunk record: opcode, length, start, end, size, then CRC
+# an MCAP message record as rosbags writes it: opcode, record length, then channel id,
+# sequence, log time, publish time (then the data); rosbags closes a chunk past 1 MiB
+_MESSAGE = struct.Struct("<BQHIQQ")
+_MESSAGE_OP, _MESSAGE_FIELDS = 0x05, 2 + 4 + 8 + 8
+_CHUNK_SIZE = 2**20
 
 
 class _CrcMcapWriter(McapWriter):
@@ -167,6 +173,24 @@ class _CrcMcapWriter(McapWriter):
                                      connection.ext.serialization_format, metadata.getvalue()))
         self.channel_stats[connection.id] = 0
         write_channel(self.chunk.bio, self.channels[-1], self.schemas)
+
+    def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
+        """rosbags' message record (McapWriter.write: channel id, sequence 0, log and publish
+        time, the data), packed in one call rather than a buffer and five small writes: a
+        recorded lockstep tick writes 14 (tests/test_bag_metadata.py checks the bytes are
+        rosbags' own)."""
+        self.message_start_time = min(timestamp, self.message_start_time)
+        self.message_end_time = max(timestamp, self.message_end_time)
+        self.channel_stats[connection.id] += 1
+        chunk = self.chunk
+        chunk.message_start_time = min(timestamp, chunk.message_start_time)
+        chunk.message_end_time = max(timestamp, chunk.message_end_time)
+        chunk.msgs[connection.id].append((timestamp, chunk.bio.tell()))
+        chunk.bio.write(_MESSAGE.pack(_MESSAGE_OP, _MESSAGE_FIELDS + len(data), connection.id, 0,
+                                      timestamp, timestamp))
+        chunk.bio.write(data)
+        if chunk.bio.tell() > _CHUNK_SIZE:
+            self.close_chunk()
 
     def close(self, version: int, metadata: str) -> None:
         super().close(version, _with_distro(metadata, inner=True))
@@ -203,7 +227,19 @@ class _CrcWriter(Writer):
         return conn
 
     def write(self, connection: Any, timestamp: int, data: bytes | memoryview) -> None:
-        super().write(connection, timestamp, data)
+        """rosbags' Writer.write but for its check that ``connection`` is one of the writer's
+        (a scan of the list comparing dataclasses, field by field: most of a write's cost):
+        every caller writes to a connection it added to this writer. (rosbags' per-message
+        compression is not used: open_bag compresses the chunks.)"""
+        if self.storage is None:
+            raise WriterError("Bag was not opened.")
+        if self.compression_mode == CompressionMode.MESSAGE:
+            super().write(connection, timestamp, data)
+        else:
+            self.storage.write(connection, timestamp, data)
+            self.counts[connection.id] += 1
+            self.min_timestamp = min(timestamp, self.min_timestamp)
+            self.max_timestamp = max(timestamp, self.max_timestamp)
         for sink in self.sinks:
             sink.write(connection.topic, bytes(data), timestamp)
 
