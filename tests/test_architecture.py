@@ -73,7 +73,7 @@ VIOLATIONS = {
         "from awd_tools.bags import info\n", "awd_plant.physics.engine -> awd_tools.bags.info"),
     "the ECU's control laws importing its node": (
         "awd_ecu/control/core.py", "from __future__ import annotations\n",
-        "from awd_ecu.ros import messages\n", "awd_ecu.control.core -> awd_ecu.ros.messages"),
+        "from awd_ecu.ros import wire\n", "awd_ecu.control.core -> awd_ecu.ros.wire"),
     "the plant importing the ECU": (
         "awd_plant/runner/direct.py", "from __future__ import annotations\n",
         "import awd_ecu.control.core\n", "awd_plant.runner.direct -> awd_ecu.control.core"),

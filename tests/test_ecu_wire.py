@@ -1,6 +1,8 @@
-"""awd_ecu/ros/wire.py against rclpy's own deserialization of the bytes rclpy serializes (what
-the ECU's raw subscriptions receive), and against rosbags' big-endian serializer: the same
-fields, every double bit for bit (NaN and infinities included), over random content."""
+"""awd_ecu/ros/wire.py. Its decoders against rclpy's own deserialization of the bytes rclpy
+serializes (what the ECU's raw subscriptions receive), and against rosbags' big-endian
+serializer: the same fields, every double bit for bit (NaN and infinities included). Its
+encoders: the bytes rosbags' serializer writes for the same message (canonical: zero
+padding), read back by rclpy. Over random content."""
 
 from __future__ import annotations
 
@@ -9,11 +11,14 @@ import struct
 
 import numpy as np
 import pytest
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import WrenchStamped
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import FluidPressure, Imu, JointState
+from std_msgs.msg import Header
 
 from awd_ecu.ros import wire
 
@@ -102,3 +107,54 @@ def test_bytes_that_are_no_message_raise_a_wire_error(cut):
     with pytest.raises(wire.WireError):
         wire.imu(serialize_message(Imu())[:cut or 1])
     assert math.isfinite(wire.joint_state(raw).position[0])
+
+
+def _header(stamp, frame_id):
+    """rosbags' Header (its serializer writes the canonical bytes: zero padding)."""
+    types = TS.types
+    return types["std_msgs/msg/Header"](stamp=types["builtin_interfaces/msg/Time"](
+        sec=stamp[0], nanosec=stamp[1]), frame_id=frame_id)
+
+
+def _canonical(msg, name) -> bytes:
+    return bytes(TS.serialize_cdr(msg, name))
+
+
+@settings(max_examples=200, deadline=None)
+@given(stamps, text, doubles)
+def test_commands_and_ack_are_the_bytes_rosbags_writes_and_rclpy_reads(stamp, tag, value):
+    types = TS.types
+    t = Time(sec=stamp[0], nanosec=stamp[1])
+    ours = wire.fluid_pressure(t, tag, value)
+    assert ours == _canonical(types["sensor_msgs/msg/FluidPressure"](
+        header=_header(stamp, tag), fluid_pressure=value, variance=0.0),
+        "sensor_msgs/msg/FluidPressure")
+    pressure = deserialize_message(ours, FluidPressure)
+    assert (pressure.header.stamp, pressure.header.frame_id) == (t, tag)
+    assert _bits([pressure.fluid_pressure]) == _bits([value])
+    vector = types["geometry_msgs/msg/Vector3"]
+    ours = wire.wrench_torque_z(t, tag, value)
+    assert ours == _canonical(types["geometry_msgs/msg/WrenchStamped"](
+        header=_header(stamp, tag), wrench=types["geometry_msgs/msg/Wrench"](
+            force=vector(x=0.0, y=0.0, z=0.0), torque=vector(x=0.0, y=0.0, z=value))),
+        "geometry_msgs/msg/WrenchStamped")
+    assert _bits([deserialize_message(ours, WrenchStamped).wrench.torque.z]) == _bits([value])
+    ours = wire.header_bytes(t, tag)
+    assert ours == _canonical(_header(stamp, tag), "std_msgs/msg/Header")
+    assert deserialize_message(ours, Header) == Header(stamp=t, frame_id=tag)
+
+
+@settings(max_examples=200, deadline=None)
+@given(stamps, st.dictionaries(text, doubles, max_size=10))
+def test_the_estimate_is_the_bytes_rosbags_writes_and_rclpy_reads(stamp, values):
+    t = Time(sec=stamp[0], nanosec=stamp[1])
+    ours = wire.joint_positions(t, values)
+    assert ours == _canonical(TS.types["sensor_msgs/msg/JointState"](
+        header=_header(stamp, ""), name=list(values),
+        position=np.array(list(values.values()), dtype=np.float64),
+        velocity=np.array([], dtype=np.float64), effort=np.array([], dtype=np.float64)),
+        "sensor_msgs/msg/JointState")
+    msg = deserialize_message(ours, JointState)
+    assert msg.header.stamp == t and list(msg.name) == list(values)
+    assert _bits(msg.position) == _bits(values.values())
+    assert len(msg.velocity) == 0 and len(msg.effort) == 0

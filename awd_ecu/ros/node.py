@@ -73,7 +73,6 @@ from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
 
 from . import wire
-from .messages import command_message
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
@@ -92,6 +91,7 @@ KEY_ENV = "AWD_SESSION_KEY"  # the contract's authentication.key_env
 READY = "ready"  # the contract's ready.word: what the ack carries while no frame comes
 ANNOUNCE_PERIOD = 0.05  # wall s between two announcements (the contract's ready.period)
 _LIMIT = 1e9  # |actuator_min|, |actuator_max| (Pa or N·m): beyond any real actuator
+_ZERO = wire.Stamp(0, 0)  # the announcement's stamp: it answers no frame
 
 
 class EcuNode(Node):
@@ -169,6 +169,9 @@ class EcuNode(Node):
         self.ack = self.create_publisher(Header, "ecu/ack", QOS)
         self.estimate = self.create_publisher(JointState, "ecu/estimate", QOS)
         self.diag = self.create_publisher(DiagnosticArray, "diagnostics", QOS)
+        # the resolved names the tags cover (rclpy asks rcl for them at every call)
+        self._names = {**{n: pub.topic_name for n, pub in self.pub.items()},
+                       "ecu/ack": self.ack.topic_name}
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
         self.missing: set[str] = set()  # topics absent from the last answered frame
@@ -281,9 +284,9 @@ class EcuNode(Node):
         inputs = min(sub.get_publisher_count() for sub in self._inputs)
         outputs = min(pub.get_subscription_count() for pub in [*self.pub.values(), self.ack])
         payload = f"{READY}:{inputs}:{outputs}"
-        stamp = Header().stamp
-        tag = self._tag(self.ack.topic_name, stamp, payload)
-        self.ack.publish(Header(stamp=stamp, frame_id=f"{payload}:{tag}" if tag else payload))
+        tag = self._tag(self._names["ecu/ack"], _ZERO, payload)
+        # CDR bytes, as the acks (wire.py)
+        self.ack.publish(wire.header_bytes(_ZERO, f"{payload}:{tag}" if tag else payload))
 
     def _on_raw(self, key: str, decode: Callable[[bytes], Any], raw: bytes) -> None:
         try:
@@ -345,23 +348,25 @@ class EcuNode(Node):
         answer = self.core.answer_values(frame, seconds(stamp))
         if self.core.restarts != restarts:  # a new run: the old one's stamps are not late
             self._done = deque([stamp.sec * 10**9 + stamp.nanosec], maxlen=64)
-        for name, value in answer.items():
-            pub = self.pub[name]
-            msg = command_message(self.core.ranges[name].kind, stamp, value)
-            msg.header.frame_id = self._tag(pub.topic_name, stamp, float(value).hex())
-            pub.publish(msg)
+        # serialized here (wire.py) and published as they are: rclpy's message classes cost
+        # more than the encoding
+        for name, command in answer.items():
+            value = float(command)
+            tag = self._tag(self._names[name], stamp, value.hex())
+            encode = (wire.wrench_torque_z if self.core.ranges[name].kind == "torque"
+                      else wire.fluid_pressure)
+            self.pub[name].publish(encode(stamp, tag, value))
         estimate = self.core.estimate
         if estimate:
-            self.estimate.publish(JointState(header=Header(stamp=stamp), name=list(estimate),
-                                             position=list(estimate.values())))
+            self.estimate.publish(wire.joint_positions(stamp, estimate))
         # the frame's statuses before its ack: in one process (one executor, its events in
         # the order published) the recorder then has them once the plant has the ack, before
         # the next frame's messages, which the plant hands it directly (recorder_node.py)
         self._report(stamp)
         # topics are not ordered among themselves: the ack says how many commands to expect
         count = f"{self.core.strategy.name}:{len(answer)}"
-        tag = self._tag(self.ack.topic_name, stamp, count)  # resolved, as the commands'
-        self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
+        tag = self._tag(self._names["ecu/ack"], stamp, count)  # resolved, as the commands'
+        self.ack.publish(wire.header_bytes(stamp, f"{count}:{tag}" if tag else count))
         self.answered += 1
 
     def _report(self, stamp: Any) -> None:

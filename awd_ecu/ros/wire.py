@@ -1,5 +1,6 @@
-"""Decoding the ECU's sensor messages from their serialized (CDR) bytes: sensor_msgs/JointState
-and sensor_msgs/Imu, as the node's raw subscriptions receive them.
+"""The ECU's messages as serialized (CDR) bytes: its sensor messages decoded
+(sensor_msgs/JointState and sensor_msgs/Imu, as the node's raw subscriptions receive them),
+and its commands, estimate and ack encoded (the node publishes the bytes as they are).
 
 Why not rclpy's messages: rclpy turns each one into Python message objects through their
 checking constructors and setters (a JointState's arrays element by element), which cost more
@@ -11,13 +12,16 @@ checks them against rclpy's own deserialization).
 The CDR encapsulation (the first 4 bytes: representation id, options) says the byte order:
 CDR_BE (0x0000) or CDR_LE (0x0001), both read; fields are aligned to their size, counted from
 the end of those 4 bytes (XCDR1, what rmw_fastrtps and rmw_cyclonedds write for these plain
-types). Bytes that are no such message raise :class:`WireError`.
+types). Bytes that are no such message raise :class:`WireError`. What this module encodes is
+XCDR1 little-endian, as rclpy would serialize the same message (tests/test_ecu_wire.py decodes
+it with rclpy).
 """
 
 from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
+from typing import Any
 
 _HEADER = 4  # the encapsulation: representation id (2 bytes) and options (2 bytes)
 
@@ -155,3 +159,60 @@ def imu(data: bytes) -> Imu:
 
 
 DECODERS = {"sensor_msgs/msg/JointState": joint_state, "sensor_msgs/msg/Imu": imu}
+
+_ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR_LE
+
+
+def _head(stamp: Stamp | Any, frame_id: str) -> bytearray:
+    """The encapsulation and a std_msgs/Header: the stamp, then frame_id as a CDR string."""
+    text = frame_id.encode() + b"\x00"
+    return bytearray(_ENCAPSULATION + _STRUCTS["<"][1].pack(stamp.sec, stamp.nanosec)
+                     + _STRUCTS["<"][0].pack(len(text)) + text)
+
+
+def _put_doubles(buf: bytearray, values: tuple[float, ...] | list[float]) -> None:
+    buf += bytes((4 - len(buf)) % 8)  # aligned to 8 from the end of the encapsulation
+    buf += struct.pack(f"<{len(values)}d", *values)
+
+
+def _put_sequence(buf: bytearray, values: list[float]) -> None:
+    buf += bytes(-len(buf) % 4)
+    buf += _STRUCTS["<"][0].pack(len(values))
+    if values:
+        _put_doubles(buf, values)
+
+
+def header_bytes(stamp: Any, frame_id: str) -> bytes:
+    """std_msgs/Header (the ack)."""
+    return bytes(_head(stamp, frame_id))
+
+
+def fluid_pressure(stamp: Any, frame_id: str, pressure: float) -> bytes:
+    """sensor_msgs/FluidPressure: the pressure (Pa) and a variance of 0 (unknown)."""
+    buf = _head(stamp, frame_id)
+    _put_doubles(buf, (pressure, 0.0))
+    return bytes(buf)
+
+
+def wrench_torque_z(stamp: Any, frame_id: str, torque: float) -> bytes:
+    """geometry_msgs/WrenchStamped with only the torque about z (N·m): the force and the
+    other torques 0."""
+    buf = _head(stamp, frame_id)
+    _put_doubles(buf, (0.0, 0.0, 0.0, 0.0, 0.0, torque))
+    return bytes(buf)
+
+
+def joint_positions(stamp: Any, values: dict[str, float]) -> bytes:
+    """sensor_msgs/JointState with one joint per value (its name, the value in position),
+    velocity and effort empty, frame_id empty (the estimate)."""
+    buf = _head(stamp, "")
+    buf += bytes(-len(buf) % 4)
+    buf += _STRUCTS["<"][0].pack(len(values))
+    for name in values:
+        text = name.encode() + b"\x00"
+        buf += bytes(-len(buf) % 4)
+        buf += _STRUCTS["<"][0].pack(len(text)) + text
+    _put_sequence(buf, list(values.values()))
+    _put_sequence(buf, [])
+    _put_sequence(buf, [])
+    return bytes(buf)
