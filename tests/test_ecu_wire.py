@@ -12,6 +12,7 @@ import struct
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -158,3 +159,26 @@ def test_the_estimate_is_the_bytes_rosbags_writes_and_rclpy_reads(stamp, values)
     assert msg.header.stamp == t and list(msg.name) == list(values)
     assert _bits(msg.position) == _bits(values.values())
     assert len(msg.velocity) == 0 and len(msg.effort) == 0
+
+
+pairs = st.lists(st.tuples(text, text), max_size=4)
+
+
+@settings(max_examples=200, deadline=None)
+@given(stamps, st.lists(st.tuples(st.integers(0, 3), text, text, text, pairs), max_size=3))
+def test_the_diagnostics_are_the_bytes_rosbags_writes_and_rclpy_reads(stamp, statuses):
+    """Every padding byte zero (rosbags' canonical bytes), where rclpy's own serialization
+    leaves what its buffer held."""
+    types = TS.types
+    t = Time(sec=stamp[0], nanosec=stamp[1])
+    ours = wire.diagnostic_array(t, statuses)
+    assert ours == _canonical(types["diagnostic_msgs/msg/DiagnosticArray"](
+        header=_header(stamp, ""), status=[types["diagnostic_msgs/msg/DiagnosticStatus"](
+            level=level, name=name, message=message, hardware_id=hardware_id,
+            values=[types["diagnostic_msgs/msg/KeyValue"](key=k, value=v) for k, v in values])
+            for level, name, message, hardware_id, values in statuses]),
+        "diagnostic_msgs/msg/DiagnosticArray")
+    msg = deserialize_message(ours, DiagnosticArray)
+    assert msg.header.stamp == t and msg.header.frame_id == ""
+    assert [(s.level[0], s.name, s.message, s.hardware_id, [(kv.key, kv.value) for kv in s.values])
+            for s in msg.status] == [(*status[:4], list(status[4])) for status in statuses]

@@ -55,7 +55,7 @@ from typing import Any
 
 import rclpy
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.executors import ExternalShutdownException
@@ -374,14 +374,10 @@ class EcuNode(Node):
         t = seconds(stamp)
         retunes = self.core.take_retunes()
         if retunes:
-            self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[
-                DiagnosticStatus(level=bytes([0]), name="awd_ecu/parameters",
-                                 hardware_id="awd_ecu",
-                                 message=f"parameter {r.name} set to {r.new:g}",
-                                 values=[KeyValue(key=k, value=v) for k, v in (
-                                     ("parameter", r.name), ("old", f"{r.old!r}"),
-                                     ("new", f"{r.new!r}"),
-                                     ("applies_from", f"{r.stamp!r}"))])
+            self.diag.publish(wire.diagnostic_array(stamp, [
+                (0, "awd_ecu/parameters", f"parameter {r.name} set to {r.new:g}", "awd_ecu",
+                 [("parameter", r.name), ("old", f"{r.old!r}"), ("new", f"{r.new!r}"),
+                  ("applies_from", f"{r.stamp!r}")])
                 for r in retunes]))
         log = self.get_logger()
         for severity, line in self.core.notices(t):
@@ -394,11 +390,9 @@ class EcuNode(Node):
                 log.info(line)
         diagnostic = self.core.diagnostic(t)
         if diagnostic is not None:
-            status = DiagnosticStatus(level=bytes([diagnostic.level]), name="awd_ecu",
-                                      hardware_id="awd_ecu", message=diagnostic.message,
-                                      values=[KeyValue(key=k, value=v)
-                                              for k, v in diagnostic.values.items()])
-            self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))
+            self.diag.publish(wire.diagnostic_array(stamp, [
+                (diagnostic.level, "awd_ecu", diagnostic.message, "awd_ecu",
+                 list(diagnostic.values.items()))]))
             self.diagnostics_sent += 1
 
 

@@ -1,6 +1,7 @@
 """The ECU's messages as serialized (CDR) bytes: its sensor messages decoded
 (sensor_msgs/JointState and sensor_msgs/Imu, as the node's raw subscriptions receive them),
-and its commands, estimate and ack encoded (the node publishes the bytes as they are).
+and its commands, estimate, ack and diagnostics encoded (the node publishes the bytes as
+they are).
 
 Why not rclpy's messages: rclpy turns each one into Python message objects through their
 checking constructors and setters (a JointState's arrays element by element), which cost more
@@ -20,6 +21,7 @@ it with rclpy).
 from __future__ import annotations
 
 import struct
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -176,10 +178,20 @@ def _put_doubles(buf: bytearray, values: tuple[float, ...] | list[float]) -> Non
 
 
 def _put_sequence(buf: bytearray, values: list[float]) -> None:
-    buf += bytes(-len(buf) % 4)
-    buf += _STRUCTS["<"][0].pack(len(values))
+    _put_count(buf, len(values))
     if values:
         _put_doubles(buf, values)
+
+
+def _put_count(buf: bytearray, count: int) -> None:
+    buf += bytes(-len(buf) % 4)
+    buf += _STRUCTS["<"][0].pack(count)
+
+
+def _put_string(buf: bytearray, value: str) -> None:
+    text = value.encode() + b"\x00"
+    _put_count(buf, len(text))
+    buf += text
 
 
 def header_bytes(stamp: Any, frame_id: str) -> bytes:
@@ -206,13 +218,32 @@ def joint_positions(stamp: Any, values: dict[str, float]) -> bytes:
     """sensor_msgs/JointState with one joint per value (its name, the value in position),
     velocity and effort empty, frame_id empty (the estimate)."""
     buf = _head(stamp, "")
-    buf += bytes(-len(buf) % 4)
-    buf += _STRUCTS["<"][0].pack(len(values))
+    _put_count(buf, len(values))
     for name in values:
-        text = name.encode() + b"\x00"
-        buf += bytes(-len(buf) % 4)
-        buf += _STRUCTS["<"][0].pack(len(text)) + text
+        _put_string(buf, name)
     _put_sequence(buf, list(values.values()))
     _put_sequence(buf, [])
     _put_sequence(buf, [])
+    return bytes(buf)
+
+
+# a diagnostic_msgs/DiagnosticStatus: level (0 OK, 1 WARN, 2 ERROR, 3 STALE), name, message,
+# hardware_id, and its key-value pairs
+Status = tuple[int, str, str, str, Sequence[tuple[str, str]]]
+
+
+def diagnostic_array(stamp: Any, statuses: Sequence[Status]) -> bytes:
+    """diagnostic_msgs/DiagnosticArray (frame_id empty). Encoded here, not by rclpy, for its
+    padding too: rclpy leaves the padding after a status's level and its strings as whatever
+    the buffer held, so one status could be recorded as different bytes from run to run."""
+    buf = _head(stamp, "")
+    _put_count(buf, len(statuses))
+    for level, name, message, hardware_id, values in statuses:
+        buf.append(level)  # an octet: no alignment
+        for text in (name, message, hardware_id):
+            _put_string(buf, text)
+        _put_count(buf, len(values))
+        for key, value in values:
+            _put_string(buf, key)
+            _put_string(buf, value)
     return bytes(buf)
