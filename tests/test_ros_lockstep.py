@@ -4,6 +4,7 @@ lockstep over real DDS, against the direct transport."""
 from __future__ import annotations
 
 import dataclasses
+import gc
 import itertools
 import os
 
@@ -207,3 +208,48 @@ def test_a_20_s_run_loses_nothing_and_every_reader_decodes_it(tmp_path):
         decoded = sum(1 for _ in make_reader(f, decoder_factories=[DecoderFactory()])
                       .iter_decoded_messages())
     assert decoded == sum(counts.values())
+
+
+class _Plant:
+    """A TickedPlant of ``ticks`` frames, answered from frame ``answered_from`` on, that
+    notes how many objects the collector had frozen at each tick."""
+
+    duration, control_period = 0.03, 0.01
+
+    def __init__(self, ticks: int, answered_from: int = 1) -> None:
+        self.ticks, self.answered_from, self.frozen = ticks, answered_from, []
+
+    def tick(self) -> float:
+        self.frozen.append(gc.get_freeze_count())
+        return 0.01 * len(self.frozen)
+
+    def answered(self, tick: int) -> bool:
+        return tick >= self.answered_from
+
+    def report_timeout(self, stamp: float) -> None:
+        pass
+
+
+class _Executor:
+    def spin_once(self, timeout_sec: float | None = None) -> None:
+        pass
+
+
+@pytest.mark.parametrize("drive", ["lockstep", "realtime"])
+def test_the_tick_loops_run_with_the_heap_frozen_and_unfreeze_it_after(drive):
+    """executor.frozen_heap: every tick runs with what existed before the loop frozen (a full
+    collection then skips it), and the loop leaves nothing frozen, also when it fails."""
+    from awd_plant.ros import executor  # noqa: PLC0415
+
+    assert gc.get_freeze_count() == 0
+    plant = _Plant(3)
+    if drive == "lockstep":
+        executor.drive_lockstep(_Executor(), plant, timeout=1.0)
+    else:
+        executor.drive_realtime(_Executor(), plant)
+    assert len(plant.frozen) == 3 and min(plant.frozen) > 1000
+    assert gc.get_freeze_count() == 0
+    if drive == "lockstep":  # a timeout raised from inside the loop
+        with pytest.raises(executor.LockstepTimeoutError):
+            executor.drive_lockstep(_Executor(), _Plant(3, answered_from=2), timeout=0.0)
+        assert gc.get_freeze_count() == 0

@@ -42,6 +42,7 @@ strategy at 1 Hz of sim time, and at once when the set of faults changes (EcuCor
 from __future__ import annotations
 
 import ctypes
+import gc
 import hmac
 import math
 import os
@@ -458,6 +459,10 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         executor = EventsExecutor()  # spin_once loops: its spin() hangs (DESIGN.md §5)
         executor.add_node(node)
+        # what the start-up made (rclpy, the strategy) left out of the cyclic collector's
+        # passes: a full collection would traverse it all between two frames (the plant's tick
+        # loops do the same: awd_plant.ros.executor.frozen_heap)
+        gc.freeze()
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
         return 0

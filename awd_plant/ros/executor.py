@@ -10,11 +10,13 @@ rclpy's C++ calls. Used by the ``plant`` executable (node.py), the in-process lo
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any, Protocol
 
 from rclpy.context import Context
@@ -81,36 +83,52 @@ def check_interrupted() -> None:
         raise KeyboardInterrupt
 
 
+@contextlib.contextmanager
+def frozen_heap() -> Iterator[None]:
+    """The objects that exist now left out of the cyclic collector's passes while the block
+    runs (gc.freeze): a full collection during the tick loop would traverse every object of
+    the process (some 145 000 once a run is set up: rclpy, numba, the typestore), about 90 ms
+    at a time; frozen, it traverses what the loop made. Nothing is collected otherwise: a
+    frozen object that becomes garbage meanwhile is collected after the block."""
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+
+
 def drive_realtime(executor: Executor, plant: TickedPlant,
                    progress: Callable[[float, float], None] | None = None) -> None:
     """Tick the plant on the wall clock, one control period per period; the ECU answers on its
     own timer and its commands apply from the first tick after they arrive."""
-    start = time.monotonic()
-    for k in range(1, plant.ticks + 1):
-        due = start + k * plant.control_period
-        while (left := due - time.monotonic()) > 0.0:
-            executor.spin_once(timeout_sec=min(left, 0.005))
-            check_interrupted()
-        stamp = plant.tick()
-        executor.spin_once(timeout_sec=0.0)
-        if progress is not None and (k % 100 == 0 or k == plant.ticks):
-            progress(stamp, plant.duration)
+    with frozen_heap():
+        start = time.monotonic()
+        for k in range(1, plant.ticks + 1):
+            due = start + k * plant.control_period
+            while (left := due - time.monotonic()) > 0.0:
+                executor.spin_once(timeout_sec=min(left, 0.005))
+                check_interrupted()
+            stamp = plant.tick()
+            executor.spin_once(timeout_sec=0.0)
+            if progress is not None and (k % 100 == 0 or k == plant.ticks):
+                progress(stamp, plant.duration)
 
 
 def drive_lockstep(executor: Executor, plant: TickedPlant, timeout: float,
                    progress: Callable[[float, float], None] | None = None) -> None:
     """Tick the plant to the end of its run, waiting after each frame for the ECU's answer."""
-    for k in range(1, plant.ticks + 1):
-        check_interrupted()
-        stamp = plant.tick()
-        deadline = time.monotonic() + timeout
-        while not plant.answered(k):
-            executor.spin_once(timeout_sec=0.01)
+    with frozen_heap():
+        for k in range(1, plant.ticks + 1):
             check_interrupted()
-            if time.monotonic() > deadline:
-                plant.report_timeout(stamp)
-                raise LockstepTimeoutError(
-                    f"lockstep: the ECU did not answer the frame at t = {stamp:.3f} s "
-                    f"within {timeout:g} s (is an ECU node running with this plant?)")
-        if progress is not None and (k % 100 == 0 or k == plant.ticks):
-            progress(stamp, plant.duration)
+            stamp = plant.tick()
+            deadline = time.monotonic() + timeout
+            while not plant.answered(k):
+                executor.spin_once(timeout_sec=0.01)
+                check_interrupted()
+                if time.monotonic() > deadline:
+                    plant.report_timeout(stamp)
+                    raise LockstepTimeoutError(
+                        f"lockstep: the ECU did not answer the frame at t = {stamp:.3f} s "
+                        f"within {timeout:g} s (is an ECU node running with this plant?)")
+            if progress is not None and (k % 100 == 0 or k == plant.ticks):
+                progress(stamp, plant.duration)
