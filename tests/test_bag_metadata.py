@@ -222,3 +222,53 @@ def test_the_recorders_message_records_are_rosbags_own(tmp_path, monkeypatch):
         theirs = write_bag(tmp_path / "theirs" / "bag")
     assert len(ours) > 3 * 2**20  # several chunks
     assert ours == theirs
+
+
+def test_the_bag_writers_metadata_is_what_rosbags_writes_made_jazzys(tmp_path, monkeypatch):
+    """The bag writer's add_connection and close (recorder.py: the QoS text made once, the
+    metadata dumped once by libyaml) give the bytes of rosbags' own Writer.add_connection and
+    close, their YAML then made a Jazzy bag's as recorder.py did before (parsed, ros_distro
+    set, rosbag2's key order, dumped again): the MCAP (channels, metadata record) and
+    metadata.yaml byte for byte, over every contract topic and custom data given in no
+    particular key order."""
+    from rosbags.rosbag2 import Writer  # noqa: PLC0415
+
+    from awd_plant.ros import recorder  # noqa: PLC0415
+
+    custom = {"scenario": "records", "layout": "haldex", "ecu": "haldex", "processes": "False",
+              "wheelbase": "3", "config_hash": "0123456789abcdef", "calibration": ""}
+
+    def write_bag(path):
+        path.parent.mkdir()
+        writer = recorder.open_bag(path, custom)
+        conns = [recorder.add_topic(writer, spec["name"], spec["type"], TS)
+                 for spec in recorder.load_contract()["topics"].values()]
+        for k in range(200):
+            writer.write(conns[k % len(conns)], 10**7 * k, bytes(k % 50))
+        writer.close()
+        return (path / f"{path.name}.mcap").read_bytes(), (path / "metadata.yaml").read_text()
+
+    def rosbags_add_connection(self, *args, **kwargs):
+        storage = self.storage
+        channel = type(storage).add_connection
+        with monkeypatch.context() as m:  # the channel's QoS text from rosbags' YAML
+            m.setattr(type(storage), "add_connection", lambda s, conn, text: channel(
+                s, conn, recorder._dump(recorder._qos_list(recorder._load(text))).strip()))
+            return Writer.add_connection(self, *args, **kwargs)
+
+    def rosbags_close(self):
+        storage = self.storage
+        close = type(storage).close
+        with monkeypatch.context() as m:
+            m.setattr(type(storage), "close", lambda s, version, text: close(
+                s, version, recorder._with_distro(text, inner=True)))
+            Writer.close(self)
+        self.metapath.write_text(recorder._with_distro(self.metapath.read_text(), inner=False))
+
+    ours = write_bag(tmp_path / "ours" / "bag")  # one name: the metadata holds it
+    with monkeypatch.context() as m:
+        m.setattr(recorder._CrcWriter, "add_connection", rosbags_add_connection)
+        m.setattr(recorder._CrcWriter, "close", rosbags_close)
+        theirs = write_bag(tmp_path / "theirs" / "bag")
+    assert "ros_distro: jazzy" in ours[1] and "awd.wheelbase: '3'" in ours[1]
+    assert ours == theirs

@@ -32,7 +32,8 @@ import math
 import os
 import struct
 import zlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from functools import lru_cache
 from io import BytesIO
 from pathlib import Path
 from typing import Any, ClassVar, Protocol
@@ -40,6 +41,9 @@ from typing import Any, ClassVar, Protocol
 import yaml
 from rosbags.interfaces import (
     Connection,
+    ConnectionExtRosbag2,
+    MessageDefinition,
+    MessageDefinitionFormat,
     Qos,
     QosDurability,
     QosHistory,
@@ -48,6 +52,7 @@ from rosbags.interfaces import (
     QosTime,
 )
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
+from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.rosbag2.storage_mcap import Channel, McapWriter, write_channel, write_string
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
@@ -136,8 +141,22 @@ def _with_distro(text: str, inner: bool, loader: Any = None, dumper: Any = None)
     metadata record has it); ``loader``/``dumper``: PyYAML's safe ones to use (None: libyaml's
     when there)."""
     data = _load(text, loader)
-    info = _ordered({**(data if inner else data["rosbag2_bagfile_information"]),
-                     "ros_distro": ROS_DISTRO}, "info")
+    return _info_text(_as_jazzy(data if inner else data["rosbag2_bagfile_information"]),
+                      inner, dumper)
+
+
+def _sorted(value: Any) -> Any:
+    """Every mapping in ``value`` with its keys sorted, as rosbags' YAML dump orders them (the
+    keys _as_jazzy leaves in place keep that order: the files', the custom data's)."""
+    if isinstance(value, dict):
+        return {k: _sorted(value[k]) for k in sorted(value)}
+    return [_sorted(v) for v in value] if isinstance(value, list) else value
+
+
+def _as_jazzy(info: dict[str, Any]) -> dict[str, Any]:
+    """rosbag2's ``rosbag2_bagfile_information`` mapping with ``ros_distro`` set to
+    :data:`ROS_DISTRO`, in rosbag2's key order."""
+    info = _ordered({**info, "ros_distro": ROS_DISTRO}, "info")
     topics = []
     for entry in info["topics_with_message_count"]:
         meta = entry["topic_metadata"]
@@ -145,8 +164,21 @@ def _with_distro(text: str, inner: bool, loader: Any = None, dumper: Any = None)
                         "meta")
         topics.append(_ordered({**entry, "topic_metadata": meta}, "topic"))
     info["topics_with_message_count"] = topics
+    return info
+
+
+def _info_text(info: dict[str, Any], inner: bool, dumper: Any = None) -> str:
+    """The YAML of the mapping (``inner``: as the MCAP's metadata record holds it; else as
+    metadata.yaml, under ``rosbag2_bagfile_information``)."""
     return (_dump(info, dumper).strip() if inner
             else _dump({"rosbag2_bagfile_information": info}, dumper))
+
+
+@lru_cache(maxsize=16)
+def _channel_qos(profiles: tuple[Qos, ...]) -> str:
+    """The YAML text of an MCAP channel's ``offered_qos_profiles`` (made once per profile
+    list: every topic of a bag offers the same one)."""
+    return _dump(_qos_list(dump_qos_v9(list(profiles)))).strip()
 
 
 _CRC_OFFSET = 1 + 8 + 8 + 8 + 8  # a chunk record: opcode, length, start, end, size, then CRC
@@ -162,10 +194,10 @@ class _CrcMcapWriter(McapWriter):
     type hash in its metadata and the distro in the bag's metadata record."""
 
     def add_connection(self, connection: Connection, offered_qos_profiles: str) -> None:
-        # rosbags' own, plus rosbag2_storage_mcap's second channel key, topic_type_hash
+        """rosbags' own, plus rosbag2_storage_mcap's second channel key, topic_type_hash.
+        ``offered_qos_profiles``: the channel's text (_channel_qos), as _CrcWriter gives it."""
         metadata = BytesIO()
-        qos = _dump(_qos_list(_load(offered_qos_profiles) or [])).strip()
-        for key, value in (("offered_qos_profiles", qos),
+        for key, value in (("offered_qos_profiles", offered_qos_profiles),
                            ("topic_type_hash", connection.digest)):
             write_string(metadata, key)
             write_string(metadata, value)
@@ -192,9 +224,6 @@ class _CrcMcapWriter(McapWriter):
         if chunk.bio.tell() > _CHUNK_SIZE:
             self.close_chunk()
 
-    def close(self, version: int, metadata: str) -> None:
-        super().close(version, _with_distro(metadata, inner=True))
-
     def close_chunk(self) -> None:
         crc = zlib.crc32(self.chunk.bio.getvalue())
         start = self.bio.tell()
@@ -220,8 +249,34 @@ class _CrcWriter(Writer):
     # every transport's recorder writes through here: its sinks see exactly the bag's messages
     sinks: tuple[MessageSink, ...] = ()
 
-    def add_connection(self, *args: Any, **kwargs: Any) -> Any:
-        conn = super().add_connection(*args, **kwargs)
+    def add_connection(self, topic: str, msgtype: str, *, typestore: Typestore,
+                       offered_qos_profiles: Sequence[Qos] = ()) -> Connection:
+        """rosbags' Writer.add_connection (a connection of a type the typestore knows,
+        serialized as CDR) but for the YAML of its QoS profiles: rosbags dumps them with a
+        new ruamel YAML object per topic, to be parsed again for the MCAP channel (1-2 ms a
+        topic, most of a bag's set-up); here the channel's text is made once for them all
+        (_channel_qos). tests/test_bag_metadata.py checks the bag against rosbags' own."""
+        if self.storage is None:
+            raise WriterError("Bag was not opened.")
+        msgdef, _ = typestore.generate_msgdef(msgtype, ros_version=2)
+        idl = msgdef.startswith("=" * 80 + "\nIDL: ")  # rosbags' test of the format
+        conn = Connection(
+            id=len(self.connections) + 1, topic=topic, msgtype=msgtype,
+            msgdef=MessageDefinition(MessageDefinitionFormat.IDL if idl
+                                     else MessageDefinitionFormat.MSG, msgdef),
+            digest=typestore.hash_rihs01(msgtype), msgcount=0,
+            ext=ConnectionExtRosbag2(serialization_format="cdr",
+                                     offered_qos_profiles=list(offered_qos_profiles)),
+            owner=self)
+        if any(c.topic == topic and c.msgtype == msgtype and c.ext == conn.ext
+               for c in self.connections):
+            raise WriterError(f"Connection can only be added once: {conn!r}.")
+        if msgtype not in self.added_types:
+            self.storage.add_msgtype(conn)
+            self.added_types.add(msgtype)
+        self.storage.add_connection(conn, _channel_qos(tuple(offered_qos_profiles)))
+        self.connections.append(conn)
+        self.counts[conn.id] = 0
         for sink in self.sinks:
             sink.add_topic(conn.topic, conn.msgtype, conn.msgdef.data)
         return conn
@@ -243,13 +298,48 @@ class _CrcWriter(Writer):
         for sink in self.sinks:
             sink.write(connection.topic, bytes(data), timestamp)
 
+    def set_compression(self, mode: CompressionMode, fmt: CompressionFormat) -> None:
+        if mode == CompressionMode.FILE:  # close writes no compressed copy of the file
+            raise WriterError("the bag writer compresses chunks or messages, not the file")
+        super().set_compression(mode, fmt)
+
     def close(self) -> None:
-        """rosbags' close, then metadata.yaml's ``ros_distro`` (rosbags writes "rosbags") set
-        to :data:`ROS_DISTRO`, replaced as rosbags writes it: a new file renamed over the old,
-        so a reader sees one whole metadata.yaml or the other."""
-        super().close()
+        """rosbags' Writer.close: the storage closed with the bag's metadata in its metadata
+        record, then metadata.yaml written as a new file renamed over any old one (a reader
+        sees one whole metadata.yaml or none); but the metadata is the Jazzy bag's
+        (``ros_distro`` :data:`ROS_DISTRO` where rosbags writes "rosbags", rosbag2's key
+        order: _as_jazzy) and dumped once each by libyaml, where rosbags dumps it twice with
+        ruamel, to be parsed and dumped again (tens of milliseconds per bag)."""
+        if self.storage is None:
+            raise WriterError("Bag was not opened.")
+        name = self.storage.path.name
+        start = self.min_timestamp
+        duration, count = max(0, self.max_timestamp - start), sum(self.counts.values())
+        per_message = self.compression_mode == CompressionMode.MESSAGE
+        info = _as_jazzy(_sorted({
+            "version": self.version,
+            "storage_identifier": self.storage_plugin.name.lower(),
+            "relative_file_paths": [name],
+            "duration": {"nanoseconds": duration},
+            "starting_time": {"nanoseconds_since_epoch": start},
+            "message_count": count,
+            "topics_with_message_count": [
+                {"topic_metadata": {
+                    "name": c.topic, "type": c.msgtype,
+                    "serialization_format": c.ext.serialization_format,
+                    "offered_qos_profiles": dump_qos_v9(c.ext.offered_qos_profiles),
+                    "type_description_hash": c.digest},
+                 "message_count": self.counts[c.id]}
+                for c in self.connections if isinstance(c.ext, ConnectionExtRosbag2)],
+            "compression_format": self.compression_format if per_message else "",
+            "compression_mode": self.compression_mode.name.lower() if per_message else "",
+            "files": [{"path": name, "starting_time": {"nanoseconds_since_epoch": start},
+                       "duration": {"nanoseconds": duration}, "message_count": count}],
+            "custom_data": self.custom_data or None}))
+        self.storage.close(self.version, _info_text(info, inner=True))
+        self.storage = None
         tmp = self.metapath.with_suffix(".yaml.tmp")
-        tmp.write_text(_with_distro(self.metapath.read_text("utf-8"), inner=False), "utf-8")
+        tmp.write_text(_info_text(info, inner=False), "utf-8")
         os.replace(tmp, self.metapath)
 
 
