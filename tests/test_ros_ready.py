@@ -80,6 +80,31 @@ def test_the_ecu_announces_what_it_has_matched_and_is_silent_while_frames_come(c
         node.destroy_node()
 
 
+def test_the_ecu_announces_at_once_when_its_ends_are_matched(ctx):
+    """Before the first frame, the moment all the ECU's ends are matched is announced at once
+    (its 5 ms watch), not at the next of its announcements every ANNOUNCE_PERIOD: those
+    cancelled here, the plant hears it all the same, and only once."""
+    namespace = f"{NAMESPACE}_at_once"
+    ecu = EcuNode(context=ctx, namespace=namespace, parameter_overrides=[
+        Parameter("strategy", value="passive"), Parameter("actuator_names", value=["haldex"]),
+        Parameter("actuator_kinds", value=["pressure"]),
+        Parameter("actuator_min", value=[0.0]), Parameter("actuator_max", value=[2.0e6])])
+    ecu._announcer.cancel()
+    told: list[tuple[int, int]] = []
+    tell = ecu._tell
+    ecu._tell = lambda inputs, outputs: (told.append((inputs, outputs)), tell(inputs, outputs))
+    plant = _plant(ctx, namespace=namespace)
+    executor = SingleThreadedExecutor(context=ctx)
+    for node in (ecu, plant):
+        executor.add_node(node)
+    _spin(executor, 10.0, lambda: plant.ecu_ready)
+    _spin(executor, 0.2)
+    assert plant.ecu_ready and plant.ecu_sees == (1, 1) and plant.foreign == 0
+    assert told == [(1, 1)]
+    for node in (plant, ecu):
+        node.destroy_node()
+
+
 def test_the_plant_sends_no_frame_before_the_ecu_has_announced_its_ends(ctx, monkeypatch,
                                                                           capsys):
     """A stand-in ECU matches every one of the plant's ends (it subscribes to each input and

@@ -184,6 +184,7 @@ class EcuNode(Node):
             for key, (topic, msg_type, decode) in SENSORS.items()]
         self._last_input = -math.inf  # monotonic s of the last sensor message
         self._announcer = self.create_timer(ANNOUNCE_PERIOD, self._announce)
+        self._told_ready = False  # announced once that all its ends are matched (_on_watch)
         self.answered = 0
         # the frames answered last: a message stamped with one of them is late and dropped
         # (counted), never a frame of its own (stamps out of order are the core's: E111)
@@ -282,8 +283,14 @@ class EcuNode(Node):
         its first frame, and this node's first answer, cannot be lost to discovery."""
         if time.monotonic() - self._last_input < ANNOUNCE_PERIOD:
             return  # frames are coming: the plant is running
-        inputs = min(sub.get_publisher_count() for sub in self._inputs)
-        outputs = min(pub.get_subscription_count() for pub in [*self.pub.values(), self.ack])
+        self._tell(*self._matched())
+
+    def _matched(self) -> tuple[int, int]:
+        return (min(sub.get_publisher_count() for sub in self._inputs),
+                min(pub.get_subscription_count() for pub in [*self.pub.values(), self.ack]))
+
+    def _tell(self, inputs: int, outputs: int) -> None:
+        self._told_ready = self._told_ready or min(inputs, outputs) >= 1
         payload = f"{READY}:{inputs}:{outputs}"
         tag = self._tag(self._names["ecu/ack"], _ZERO, payload)
         # CDR bytes, as the acks (wire.py)
@@ -317,7 +324,13 @@ class EcuNode(Node):
 
     def _on_watch(self) -> None:
         """A frame whose missing topics have not come within ``stale_wait`` is answered
-        without them (they age in the safety monitor)."""
+        without them (they age in the safety monitor). Before the first frame, the moment
+        all its ends are matched is announced at once (the plant waits on it to send its
+        first frame), not up to an announcement period later."""
+        if not self._told_ready and self._last_input == -math.inf:
+            matched = self._matched()
+            if min(matched) >= 1:
+                self._tell(*matched)
         now = time.monotonic()
         for stamp_ns in sorted(self.frames):
             if now - self.first_seen.get(stamp_ns, now) >= self.stale_wait:
