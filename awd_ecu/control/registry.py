@@ -19,8 +19,14 @@ GROUP = "awd.strategies"
 
 
 def strategy_names() -> list[str]:
-    """The installed strategies, sorted."""
-    return sorted({ep.name for ep in entry_points(group=GROUP)})
+    """The installed strategies, sorted (as this process found them first, as
+    :func:`strategy_class` loads them: a run's nodes check their names each)."""
+    return list(_names())
+
+
+@cache  # scanning the installed distributions takes tens of milliseconds
+def _names() -> tuple[str, ...]:
+    return tuple(sorted({ep.name for ep in entry_points(group=GROUP)}))
 
 
 @cache  # scanning the installed distributions takes tens of milliseconds

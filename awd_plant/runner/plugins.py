@@ -14,7 +14,14 @@ STRATEGY_GROUP = "awd.strategies"
 
 
 def strategy_names() -> list[str]:
-    return sorted({ep.name for ep in entry_points(group=STRATEGY_GROUP)})
+    """The installed strategies, sorted (as this process found them first, as :func:`_load`
+    loads the ECU: each run's plant checks its ``ecu`` against them)."""
+    return list(_strategy_names())
+
+
+@cache  # scanning the installed distributions takes tens of milliseconds
+def _strategy_names() -> tuple[str, ...]:
+    return tuple(sorted({ep.name for ep in entry_points(group=STRATEGY_GROUP)}))
 
 
 @cache  # scanning the installed distributions takes tens of milliseconds
