@@ -84,6 +84,10 @@ def test_odometry_and_imu(t, frame, child, x, y, yaw, roll, pitch, vx, vy, r, p,
         angular_velocity=v3(x=p, y=q_rate, z=r), angular_velocity_covariance=zeros(9),
         linear_acceleration=v3(x=vx, y=vy, z=9.81), linear_acceleration_covariance=zeros(9))
     assert cdr.imu(t, frame, attitude, rates, vx, vy, 9.81) == _ref(imu, "sensor_msgs/msg/Imu")
+    # a sensor without orientation (REP-145): the identity, orientation_covariance[0] = -1
+    imu.orientation = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
+    imu.orientation_covariance = np.array([-1.0, *[0.0] * 8])
+    assert cdr.imu(t, frame, None, rates, vx, vy, 9.81) == _ref(imu, "sensor_msgs/msg/Imu")
 
 
 @settings(max_examples=100, deadline=None)

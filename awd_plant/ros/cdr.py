@@ -51,18 +51,6 @@ class _Writer:
         self.buf += data
         self.buf += b"\x00"
 
-    def doubles(self, values: tuple[float, ...] | list[float]) -> None:
-        """A fixed array of float64 (no length)."""
-        if values:
-            self.align(8)
-            self.buf += struct.pack(f"<{len(values)}d", *values)
-
-    def header(self, t: float, frame_id: str = "") -> None:
-        sec, nanosec = divmod(round(t * 1e9), 10**9)
-        self.align(4)
-        self.buf += _STAMP.pack(sec, nanosec)
-        self.string(frame_id)
-
 
 def clock(t: float) -> bytes:
     """rosgraph_msgs/msg/Clock at sim time t (s)."""
@@ -126,14 +114,9 @@ def odometry(t: float, frame_id: str, child_frame_id: str, x: float, y: float,
              rates: tuple[float, float, float]) -> bytes:
     """nav_msgs/msg/Odometry: pose (x, y on the road; roll, pitch, yaw) in ``frame_id``, twist
     in ``child_frame_id`` (rates: roll, pitch, yaw rate); covariances zero (unknown)."""
-    w = _Writer()
-    w.header(t, frame_id)
-    w.string(child_frame_id)
-    w.doubles((x, y, 0.0, *quaternion(*attitude)))
-    w.doubles(_ZEROS_36)
-    w.doubles((vx, vy, 0.0, *rates))
-    w.doubles(_ZEROS_36)
-    return bytes(w.buf)
+    return _stamped(t, (frame_id, child_frame_id), (x, y, 0.0, *quaternion(*attitude),
+                                                    *_ZEROS_36, vx, vy, 0.0, *rates,
+                                                    *_ZEROS_36))
 
 
 def imu(t: float, frame_id: str, attitude: tuple[float, float, float] | None,
@@ -141,27 +124,14 @@ def imu(t: float, frame_id: str, attitude: tuple[float, float, float] | None,
     """sensor_msgs/msg/Imu: orientation (roll, pitch, yaw), angular velocity (roll, pitch,
     yaw rate) and the linear acceleration; covariances zero. ``attitude`` None: a sensor
     without orientation (identity, orientation_covariance[0] = −1, as REP-145 asks)."""
-    w = _Writer()
-    w.header(t, frame_id)
-    if attitude is None:
-        w.doubles((0.0, 0.0, 0.0, 1.0))
-        w.doubles((-1.0, *_ZEROS_9[1:]))
-    else:
-        w.doubles(quaternion(*attitude))
-        w.doubles(_ZEROS_9)
-    w.doubles(rates)
-    w.doubles(_ZEROS_9)
-    w.doubles((ax, ay, az))
-    w.doubles(_ZEROS_9)
-    return bytes(w.buf)
+    orientation = ((0.0, 0.0, 0.0, 1.0, -1.0, *_ZEROS_9[1:]) if attitude is None
+                   else (*quaternion(*attitude), *_ZEROS_9))
+    return _stamped(t, (frame_id,), (*orientation, *rates, *_ZEROS_9, ax, ay, az, *_ZEROS_9))
 
 
 def fluid_pressure(t: float, pressure: float) -> bytes:
     """sensor_msgs/msg/FluidPressure (Pa), variance 0."""
-    w = _Writer()
-    w.header(t)
-    w.doubles((pressure, 0.0))
-    return bytes(w.buf)
+    return _stamped(t, ("",), (pressure, 0.0))
 
 
 def temperature(t: float, celsius: float) -> bytes:
@@ -171,10 +141,29 @@ def temperature(t: float, celsius: float) -> bytes:
 
 def wrench_torque_z(t: float, torque: float) -> bytes:
     """geometry_msgs/msg/WrenchStamped with only a torque about z (N·m)."""
+    return _stamped(t, ("",), (0.0, 0.0, 0.0, 0.0, 0.0, torque))
+
+
+def _stamped(t: float, strings: tuple[str, ...], values: tuple[float, ...]) -> bytes:
+    """A message of a header stamped ``t`` (its frame_id the first of ``strings``), the other
+    strings, then float64 values only: fixed arrays and structs of them, each aligned to 8
+    (once the first value is, so are the rest)."""
+    head, body = _stamped_layout(strings, len(values))
+    sec, nanosec = divmod(round(t * 1e9), 10**9)
+    return b"".join((_ENCAPSULATION, _STAMP.pack(sec, nanosec), head, body.pack(*values)))
+
+
+@lru_cache(maxsize=64)
+def _stamped_layout(strings: tuple[str, ...], n_values: int) -> tuple[bytes, struct.Struct]:
+    """The bytes between the stamp and the first value (the strings: the same every tick)
+    and the struct of the values with the padding before them (the messages of a topic differ
+    in their numbers only, as :func:`_joint_layout` says)."""
     w = _Writer()
-    w.header(t)
-    w.doubles((0.0, 0.0, 0.0, 0.0, 0.0, torque))
-    return bytes(w.buf)
+    w.buf += bytes(_STAMP.size)
+    for text in strings:
+        w.string(text)
+    head = bytes(w.buf[4 + _STAMP.size:])
+    return head, struct.Struct(f"<{-(len(w.buf) - 4) % 8}x{n_values}d")
 
 
 def _engine(frame: Frame, field: int) -> float:
