@@ -196,9 +196,10 @@ def test_rosbags_reads_the_qos_and_distro(bags):
 
 def test_the_recorders_message_records_are_rosbags_own(tmp_path, monkeypatch):
     """The bag writer's packed message records and its write without rosbags' connection scan
-    (recorder.py: the recorder's hot path) give the very bytes rosbags' own writer gives: the
-    same messages (sizes 0 to 5000 bytes, every topic, chunks closed past 1 MiB) into two bags,
-    one through rosbags' McapWriter.write and Writer.write, byte for byte the same MCAP."""
+    (recorder.py: the recorder's hot path, one message or a tick's at a time) give the very
+    bytes rosbags' own writer gives: the same messages (sizes 0 to 5000 bytes, every topic,
+    chunks closed past 1 MiB, also inside a write_many) into two bags, one through rosbags'
+    McapWriter.write and Writer.write, byte for byte the same MCAP."""
     from rosbags.rosbag2 import Writer  # noqa: PLC0415
     from rosbags.rosbag2.storage_mcap import McapWriter  # noqa: PLC0415
 
@@ -209,16 +210,27 @@ def test_the_recorders_message_records_are_rosbags_own(tmp_path, monkeypatch):
         writer = recorder.open_bag(path, {"scenario": "records"})
         conns = [recorder.add_topic(writer, spec["name"], spec["type"], TS)
                  for spec in recorder.load_contract()["topics"].values()]
-        for k in range(3000):
-            data = random.Random(k).randbytes(k % 5001)  # incompressible: many chunks
-            writer.write(conns[k % len(conns)], 10**7 * k + k % 7, data)
+        records = [(conns[k % len(conns)], 10**7 * k + k % 7,
+                    random.Random(k).randbytes(k % 5001))  # incompressible: many chunks
+                   for k in range(3000)]
+        for k in range(0, len(records), 14):  # one by one, and a tick's in one call
+            if k % 28:
+                writer.write_many(records[k:k + 14])
+            else:
+                for record in records[k:k + 14]:
+                    writer.write(*record)
         writer.close()
         return (path / f"{path.name}.mcap").read_bytes()
+
+    def rosbags_write_many(self, records):
+        for record in records:
+            Writer.write(self, *record)
 
     ours = write_bag(tmp_path / "ours" / "bag")  # one name: the metadata holds it
     with monkeypatch.context() as m:
         m.setattr(recorder._CrcMcapWriter, "write", McapWriter.write)
         m.setattr(recorder._CrcWriter, "write", Writer.write)
+        m.setattr(recorder._CrcWriter, "write_many", rosbags_write_many)
         theirs = write_bag(tmp_path / "theirs" / "bag")
     assert len(ours) > 3 * 2**20  # several chunks
     assert ours == theirs

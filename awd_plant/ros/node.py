@@ -205,9 +205,10 @@ class PlantNode(Node):
         self.foreign = 0  # of which not the run's ECU answering a frame (and foreign acks)
         # what the recorder keeps of each authentic command: (topic, message) → None
         self.record_command: Callable[[str, Any], None] | None = None
-        # what the recorder keeps of each message published but /diagnostics: (topic, CDR
-        # bytes) → None
-        self.record_raw: Callable[[str, bytes], None] | None = None
+        # what the recorder keeps of the messages a tick published but /diagnostics, handed
+        # over in one call at the end of the tick: [(topic, CDR bytes)] → None
+        self.record_raw: Callable[[list[tuple[str, bytes]]], None] | None = None
+        self._published_raw: list[tuple[str, bytes]] = []  # this tick's, for record_raw
         self._frames: OrderedDict[int, int] = OrderedDict()  # sent frames: stamp (ns) → tick
         self._last_answer: dict[str, int] = {}  # actuator (or "/ecu/ack") → tick answered
         self.closed = False  # the run is over: what still arrives is not taken or counted
@@ -380,8 +381,8 @@ class PlantNode(Node):
         # the recorder takes what the plant publishes from here (recorder_node.py says why),
         # but /diagnostics from its subscription: the ECU's statuses are on it too
         if self.record_raw is not None and key != "diagnostics":
-            self.record_raw(self.topic_names[key],
-                            msg if isinstance(msg, bytes) else serialize_message(msg))
+            self._published_raw.append(
+                (self.topic_names[key], msg if isinstance(msg, bytes) else serialize_message(msg)))
 
     def tick(self) -> float:
         """Advance one control period and publish its frame; returns its sim time."""
@@ -403,8 +404,13 @@ class PlantNode(Node):
                 frame.stamp, 0, "running", {"layout": self.car.layout.name,
                                             "refused_commands": str(self.refused),
                                             "foreign_messages": str(self.foreign)}))
-        for key, data in frame_messages(frame, self.contract).items():
-            self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
+        try:
+            for key, data in frame_messages(frame, self.contract).items():
+                self._publish(key, data)  # serialized: rclpy publishes the bytes as they are
+        finally:  # nothing else is recorded during a tick (no callbacks): the order is kept
+            if self._published_raw:
+                self.record_raw(self._published_raw)
+                self._published_raw = []
         return frame.stamp
 
 

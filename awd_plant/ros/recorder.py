@@ -207,22 +207,31 @@ class _CrcMcapWriter(McapWriter):
         write_channel(self.chunk.bio, self.channels[-1], self.schemas)
 
     def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
-        """rosbags' message record (McapWriter.write: channel id, sequence 0, log and publish
-        time, the data), packed in one call rather than a buffer and five small writes: a
-        recorded lockstep tick writes 14 (tests/test_bag_metadata.py checks the bytes are
-        rosbags' own)."""
-        self.message_start_time = min(timestamp, self.message_start_time)
-        self.message_end_time = max(timestamp, self.message_end_time)
-        self.channel_stats[connection.id] += 1
+        self.write_many(((connection, timestamp, data),))
+
+    def write_many(self, records: Iterable[tuple[Connection, int, bytes | memoryview]]
+                   ) -> None:
+        """rosbags' message record for each (McapWriter.write: channel id, sequence 0, log and
+        publish time, the data), packed in one call rather than a buffer and five small
+        writes, in one loop for a tick's messages (tests/test_bag_metadata.py checks the
+        bytes are rosbags' own)."""
+        stats, pack = self.channel_stats, _MESSAGE.pack
         chunk = self.chunk
-        chunk.message_start_time = min(timestamp, chunk.message_start_time)
-        chunk.message_end_time = max(timestamp, chunk.message_end_time)
-        chunk.msgs[connection.id].append((timestamp, chunk.bio.tell()))
-        chunk.bio.write(_MESSAGE.pack(_MESSAGE_OP, _MESSAGE_FIELDS + len(data), connection.id, 0,
-                                      timestamp, timestamp))
-        chunk.bio.write(data)
-        if chunk.bio.tell() > _CHUNK_SIZE:
-            self.close_chunk()
+        for connection, timestamp, data in records:
+            cid = connection.id
+            self.message_start_time = min(timestamp, self.message_start_time)
+            self.message_end_time = max(timestamp, self.message_end_time)
+            stats[cid] += 1
+            chunk.message_start_time = min(timestamp, chunk.message_start_time)
+            chunk.message_end_time = max(timestamp, chunk.message_end_time)
+            bio = chunk.bio
+            chunk.msgs[cid].append((timestamp, bio.tell()))
+            bio.write(pack(_MESSAGE_OP, _MESSAGE_FIELDS + len(data), cid, 0, timestamp,
+                           timestamp))
+            bio.write(data)
+            if bio.tell() > _CHUNK_SIZE:
+                self.close_chunk()
+                chunk = self.chunk  # a new one
 
     def close_chunk(self) -> None:
         crc = zlib.crc32(self.chunk.bio.getvalue())
@@ -282,21 +291,31 @@ class _CrcWriter(Writer):
         return conn
 
     def write(self, connection: Any, timestamp: int, data: bytes | memoryview) -> None:
-        """rosbags' Writer.write but for its check that ``connection`` is one of the writer's
-        (a scan of the list comparing dataclasses, field by field: most of a write's cost):
-        every caller writes to a connection it added to this writer. (rosbags' per-message
-        compression is not used: open_bag compresses the chunks.)"""
+        self.write_many(((connection, timestamp, data),))
+
+    def write_many(self, records: Sequence[tuple[Connection, int, bytes | memoryview]]
+                   ) -> None:
+        """rosbags' Writer.write of each (connection, log time, data), but for its check
+        that the connection is one of the writer's (a scan of the list comparing
+        dataclasses, field by field: most of a write's cost): every caller writes to a
+        connection it added to this writer. (rosbags' per-message compression is not used:
+        open_bag compresses the chunks.)"""
         if self.storage is None:
             raise WriterError("Bag was not opened.")
         if self.compression_mode == CompressionMode.MESSAGE:
-            super().write(connection, timestamp, data)
+            for record in records:
+                super().write(*record)
         else:
-            self.storage.write(connection, timestamp, data)
-            self.counts[connection.id] += 1
-            self.min_timestamp = min(timestamp, self.min_timestamp)
-            self.max_timestamp = max(timestamp, self.max_timestamp)
-        for sink in self.sinks:
-            sink.write(connection.topic, bytes(data), timestamp)
+            self.storage.write_many(records)
+            counts = self.counts
+            for connection, timestamp, _ in records:
+                counts[connection.id] += 1
+                self.min_timestamp = min(timestamp, self.min_timestamp)
+                self.max_timestamp = max(timestamp, self.max_timestamp)
+        if self.sinks:
+            for connection, timestamp, data in records:
+                for sink in self.sinks:
+                    sink.write(connection.topic, bytes(data), timestamp)
 
     def set_compression(self, mode: CompressionMode, fmt: CompressionFormat) -> None:
         if mode == CompressionMode.FILE:  # close writes no compressed copy of the file

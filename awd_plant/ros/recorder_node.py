@@ -70,17 +70,32 @@ class RecorderNode(Node):
         if not self._closed:
             self._on(topic, serialize_message(msg))
 
-    def push_raw(self, topic: str, raw: bytes) -> None:
-        """Record a message the plant published, as the CDR bytes it published."""
+    def push_raw(self, messages: list[tuple[str, bytes]]) -> None:
+        """Record the messages a tick of the plant published, as the CDR bytes it published
+        (topic, bytes), in one call: the bag writer packs them in one loop
+        (recorder._CrcWriter.write_many)."""
         if not self._closed:
-            self._on(topic, raw)
+            conn = self._conn
+            self.writer.write_many([(conn[topic], _stamp_ns(raw), raw)
+                                    for topic, raw in messages])
+            counts = self.counts
+            for topic, _ in messages:
+                counts[topic] += 1
 
     def _on(self, topic: str, raw: bytes) -> None:
-        sec, nanosec = struct.unpack_from("<iI", raw, 4)  # after the 4-byte CDR header
-        self.writer.write(self._conn[topic], sec * 10**9 + nanosec, raw)
+        self.writer.write(self._conn[topic], _stamp_ns(raw), raw)
         self.counts[topic] += 1
 
     def close(self) -> None:
         if not self._closed:
             self._closed = True
             self.writer.close()
+
+
+_STAMP = struct.Struct("<iI")
+
+
+def _stamp_ns(raw: bytes) -> int:
+    """The stamp of a contract message (its first field, after the 4-byte CDR header), ns."""
+    sec, nanosec = _STAMP.unpack_from(raw, 4)
+    return sec * 1_000_000_000 + nanosec
