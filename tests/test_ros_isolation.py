@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -21,6 +22,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Header
 
+from awd_plant.ros import lockstep
 from awd_plant.ros.domain import reserved_domain
 from awd_plant.ros.lockstep import run_lockstep
 from awd_plant.ros.recorder import BagRecorder
@@ -127,6 +129,20 @@ def test_a_foreign_publishers_commands_are_refused_reported_and_change_nothing(
     with reserved_domain() as domain:
         pass  # a free domain, which the run reserves again (the intruder takes no lock)
     attacker = _Attacker(domain)
+    wait_for_ecu = lockstep.wait_for_ecu
+
+    def wait_for_the_attacker_too(executor, plant, timeout, **kwargs):
+        """The run starts once the intruder (another participant, found later than the
+        ECU) reads its /clock and sends on its ack: a lockstep run of 1.5 s can be over in
+        less time than that discovery takes."""
+        wait_for_ecu(executor, plant, timeout, **kwargs)
+        deadline = time.monotonic() + 10.0
+        while (plant.pub["clock"].get_subscription_count() < 1
+               or plant.ack_subscription.get_publisher_count() < 2):
+            assert time.monotonic() < deadline, "the intruder was never matched"
+            executor.spin_once(timeout_sec=0.01)
+
+    monkeypatch.setattr(lockstep, "wait_for_ecu", wait_for_the_attacker_too)
     try:
         kpis = run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.5,
                             out=tmp_path / "attacked", transport=transport, domain=domain)
@@ -142,6 +158,7 @@ def test_a_foreign_publishers_commands_are_refused_reported_and_change_nothing(
     commands = [raw for _, raw in attacked["/ecu/haldex/pressure"]]
     assert commands, "the ECU's commands are recorded"
     if transport == "lockstep":
+        monkeypatch.setattr(lockstep, "wait_for_ecu", wait_for_ecu)
         run_lockstep("mu_transition", layout="haldex", ecu="haldex", duration=1.5,
                      out=tmp_path / "alone")
         assert attacked == _messages(tmp_path / "alone")

@@ -180,10 +180,11 @@ def _run(tmp_path: Path, name: str, domain: int, args: list[str]) -> subprocess.
 
 
 # --processes: each car's ECU is a process of its own; the bags are the in-process run's.
-# 20 s of sim time each (several wall seconds in lockstep), started together: the runs
+# 60 s of sim time each (several wall seconds in lockstep; 20 s could be over before the
+# observer had found both cars once lockstep got faster), started together: the runs
 # overlap, and the test sees that they do (both cars' topics in the graph at once). (Holding
 # the ECU processes with SIGSTOP until then once left a car's ECU deaf to its plant.)
-DURATION = 20.0
+DURATION = 60.0
 CARS = {"car1": ["mu_transition", "--layout", "haldex", "--ecu", "haldex", "--duration",
                  str(DURATION), "--processes", "--timeout", "120"],
         "car2": ["launch", "--layout", "haldex", "--ecu", "fixed", "--command",
