@@ -28,7 +28,8 @@ Topic names are relative to the node's namespace (``-r __ns:=/car1``: ``/car1/se
 topics of one frame (the same stamp), runs the strategy, publishes one
 command per actuator stamped with that frame, then ``/ecu/ack`` (std_msgs/Header) with the
 same stamp and ``frame_id`` = "<strategy>:<number of commands>" (before it, the strategy's
-state estimate on ``/ecu/estimate``, sensor_msgs/JointState: one joint per signal): the
+state estimate on ``/ecu/estimate``, sensor_msgs/JointState: one joint per signal, and the
+frame's ``/diagnostics``): the
 lockstep plant waits for the ack and that many commands. With a session key (the run's, given
 in process or as ``$AWD_SESSION_KEY``; never a ROS parameter, which any node may read) every
 command's ``frame_id`` and the ack's third field carry its tag, so that the plant knows them
@@ -41,6 +42,7 @@ strategy at 1 Hz of sim time, and at once when the set of faults changes (EcuCor
 from __future__ import annotations
 
 import ctypes
+import gc
 import hmac
 import math
 import os
@@ -49,10 +51,12 @@ import sys
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from typing import Any
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.executors import ExternalShutdownException
@@ -69,14 +73,15 @@ from awd_ecu.control.core import FIXED, EcuCore
 from awd_ecu.control.frame import TOPICS, seconds
 from awd_ecu.control.registry import strategy_names
 
-from .messages import command_message
+from . import wire
 
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
 _TYPES = {"sensor_msgs/msg/JointState": JointState, "sensor_msgs/msg/Imu": Imu}
 # what the ECU subscribes to: the production sensors' bus and the pedals (frame.TOPICS),
-# never the plant's true state (/vehicle/odometry, /vehicle/wheel_slip ...)
-SENSORS = {key: (name, _TYPES[kind]) for key, (name, kind) in TOPICS.items()}
+# never the plant's true state (/vehicle/odometry, /vehicle/wheel_slip ...); each as its
+# serialized bytes, decoded by wire.py (its docstring says why)
+SENSORS = {key: (name, _TYPES[kind], wire.DECODERS[kind]) for key, (name, kind) in TOPICS.items()}
 
 
 class EcuParameterError(ValueError):
@@ -87,6 +92,7 @@ KEY_ENV = "AWD_SESSION_KEY"  # the contract's authentication.key_env
 READY = "ready"  # the contract's ready.word: what the ack carries while no frame comes
 ANNOUNCE_PERIOD = 0.05  # wall s between two announcements (the contract's ready.period)
 _LIMIT = 1e9  # |actuator_min|, |actuator_max| (Pa or N·m): beyond any real actuator
+_ZERO = wire.Stamp(0, 0)  # the announcement's stamp: it answers no frame
 
 
 class EcuNode(Node):
@@ -164,14 +170,21 @@ class EcuNode(Node):
         self.ack = self.create_publisher(Header, "ecu/ack", QOS)
         self.estimate = self.create_publisher(JointState, "ecu/estimate", QOS)
         self.diag = self.create_publisher(DiagnosticArray, "diagnostics", QOS)
+        # the resolved names the tags cover (rclpy asks rcl for them at every call)
+        self._names = {**{n: pub.topic_name for n, pub in self.pub.items()},
+                       "ecu/ack": self.ack.topic_name}
         self.frames: dict[int, dict[str, Any]] = {}
         self.first_seen: dict[int, float] = {}  # stamp → wall time of its first message
         self.missing: set[str] = set()  # topics absent from the last answered frame
-        self._inputs = [self.create_subscription(msg_type, topic.lstrip("/"),
-                                                 lambda m, k=key: self._on_sensor(k, m), QOS)
-                        for key, (topic, msg_type) in SENSORS.items()]
+        self.undecodable = 0  # serialized sensor messages that were no such message
+        self._inputs = [
+            self.create_subscription(msg_type, topic.lstrip("/"),
+                                     lambda raw, k=key, d=decode: self._on_raw(k, d, raw),
+                                     QOS, raw=True)
+            for key, (topic, msg_type, decode) in SENSORS.items()]
         self._last_input = -math.inf  # monotonic s of the last sensor message
         self._announcer = self.create_timer(ANNOUNCE_PERIOD, self._announce)
+        self._told_ready = False  # announced once that all its ends are matched (_on_watch)
         self.answered = 0
         # the frames answered last: a message stamped with one of them is late and dropped
         # (counted), never a frame of its own (stamps out of order are the core's: E111)
@@ -270,12 +283,28 @@ class EcuNode(Node):
         its first frame, and this node's first answer, cannot be lost to discovery."""
         if time.monotonic() - self._last_input < ANNOUNCE_PERIOD:
             return  # frames are coming: the plant is running
-        inputs = min(sub.get_publisher_count() for sub in self._inputs)
-        outputs = min(pub.get_subscription_count() for pub in [*self.pub.values(), self.ack])
+        self._tell(*self._matched())
+
+    def _matched(self) -> tuple[int, int]:
+        return (min(sub.get_publisher_count() for sub in self._inputs),
+                min(pub.get_subscription_count() for pub in [*self.pub.values(), self.ack]))
+
+    def _tell(self, inputs: int, outputs: int) -> None:
+        self._told_ready = self._told_ready or min(inputs, outputs) >= 1
         payload = f"{READY}:{inputs}:{outputs}"
-        stamp = Header().stamp
-        tag = self._tag(self.ack.topic_name, stamp, payload)
-        self.ack.publish(Header(stamp=stamp, frame_id=f"{payload}:{tag}" if tag else payload))
+        tag = self._tag(self._names["ecu/ack"], _ZERO, payload)
+        # CDR bytes, as the acks (wire.py)
+        self.ack.publish(wire.header_bytes(_ZERO, f"{payload}:{tag}" if tag else payload))
+
+    def _on_raw(self, key: str, decode: Callable[[bytes], Any], raw: bytes) -> None:
+        try:
+            msg = decode(raw)
+        except wire.WireError as exc:  # bytes no typed subscription would have taken either
+            self.undecodable += 1
+            self.get_logger().warning(f"dropped a message on {SENSORS[key][0]}: {exc}",
+                                      throttle_duration_sec=1.0)
+            return
+        self._on_sensor(key, msg)
 
     def _on_sensor(self, key: str, msg: Any) -> None:
         self._last_input = time.monotonic()
@@ -295,7 +324,13 @@ class EcuNode(Node):
 
     def _on_watch(self) -> None:
         """A frame whose missing topics have not come within ``stale_wait`` is answered
-        without them (they age in the safety monitor)."""
+        without them (they age in the safety monitor). Before the first frame, the moment
+        all its ends are matched is announced at once (the plant waits on it to send its
+        first frame), not up to an announcement period later."""
+        if not self._told_ready and self._last_input == -math.inf:
+            matched = self._matched()
+            if min(matched) >= 1:
+                self._tell(*matched)
         now = time.monotonic()
         for stamp_ns in sorted(self.frames):
             if now - self.first_seen.get(stamp_ns, now) >= self.stale_wait:
@@ -309,7 +344,8 @@ class EcuNode(Node):
         for old in [s for s in self.frames if s < stamp_ns]:  # incomplete, superseded
             del self.frames[old]
             self.first_seen.pop(old, None)
-        frame["_stamp"] = next(iter(frame.values())).header.stamp
+        stamp = next(iter(frame.values())).header.stamp  # the commands' stamp, as a message's
+        frame["_stamp"] = Time(sec=stamp.sec, nanosec=stamp.nanosec)
         if self._timer is None:
             self._answer(frame)
         else:
@@ -326,35 +362,36 @@ class EcuNode(Node):
         answer = self.core.answer_values(frame, seconds(stamp))
         if self.core.restarts != restarts:  # a new run: the old one's stamps are not late
             self._done = deque([stamp.sec * 10**9 + stamp.nanosec], maxlen=64)
-        for name, value in answer.items():
-            pub = self.pub[name]
-            msg = command_message(self.core.ranges[name].kind, stamp, value)
-            msg.header.frame_id = self._tag(pub.topic_name, stamp, float(value).hex())
-            pub.publish(msg)
+        # serialized here (wire.py) and published as they are: rclpy's message classes cost
+        # more than the encoding
+        for name, command in answer.items():
+            value = float(command)
+            tag = self._tag(self._names[name], stamp, value.hex())
+            encode = (wire.wrench_torque_z if self.core.ranges[name].kind == "torque"
+                      else wire.fluid_pressure)
+            self.pub[name].publish(encode(stamp, tag, value))
         estimate = self.core.estimate
         if estimate:
-            self.estimate.publish(JointState(header=Header(stamp=stamp), name=list(estimate),
-                                             position=list(estimate.values())))
+            self.estimate.publish(wire.joint_positions(stamp, estimate))
+        # the frame's statuses before its ack: in one process (one executor, its events in
+        # the order published) the recorder then has them once the plant has the ack, before
+        # the next frame's messages, which the plant hands it directly (recorder_node.py)
+        self._report(stamp)
         # topics are not ordered among themselves: the ack says how many commands to expect
         count = f"{self.core.strategy.name}:{len(answer)}"
-        tag = self._tag(self.ack.topic_name, stamp, count)  # resolved, as the commands'
-        self.ack.publish(Header(stamp=stamp, frame_id=f"{count}:{tag}" if tag else count))
+        tag = self._tag(self._names["ecu/ack"], stamp, count)  # resolved, as the commands'
+        self.ack.publish(wire.header_bytes(stamp, f"{count}:{tag}" if tag else count))
         self.answered += 1
-        self._report(stamp)
 
     def _report(self, stamp: Any) -> None:
         """/diagnostics after an answer (the status due, the changes applied) and the log."""
         t = seconds(stamp)
         retunes = self.core.take_retunes()
         if retunes:
-            self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[
-                DiagnosticStatus(level=bytes([0]), name="awd_ecu/parameters",
-                                 hardware_id="awd_ecu",
-                                 message=f"parameter {r.name} set to {r.new:g}",
-                                 values=[KeyValue(key=k, value=v) for k, v in (
-                                     ("parameter", r.name), ("old", f"{r.old!r}"),
-                                     ("new", f"{r.new!r}"),
-                                     ("applies_from", f"{r.stamp!r}"))])
+            self.diag.publish(wire.diagnostic_array(stamp, [
+                (0, "awd_ecu/parameters", f"parameter {r.name} set to {r.new:g}", "awd_ecu",
+                 [("parameter", r.name), ("old", f"{r.old!r}"), ("new", f"{r.new!r}"),
+                  ("applies_from", f"{r.stamp!r}")])
                 for r in retunes]))
         log = self.get_logger()
         for severity, line in self.core.notices(t):
@@ -367,11 +404,9 @@ class EcuNode(Node):
                 log.info(line)
         diagnostic = self.core.diagnostic(t)
         if diagnostic is not None:
-            status = DiagnosticStatus(level=bytes([diagnostic.level]), name="awd_ecu",
-                                      hardware_id="awd_ecu", message=diagnostic.message,
-                                      values=[KeyValue(key=k, value=v)
-                                              for k, v in diagnostic.values.items()])
-            self.diag.publish(DiagnosticArray(header=Header(stamp=stamp), status=[status]))
+            self.diag.publish(wire.diagnostic_array(stamp, [
+                (diagnostic.level, "awd_ecu", diagnostic.message, "awd_ecu",
+                 list(diagnostic.values.items()))]))
             self.diagnostics_sent += 1
 
 
@@ -437,6 +472,10 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         executor = EventsExecutor()  # spin_once loops: its spin() hangs (DESIGN.md §5)
         executor.add_node(node)
+        # what the start-up made (rclpy, the strategy) left out of the cyclic collector's
+        # passes: a full collection would traverse it all between two frames (the plant's tick
+        # loops do the same: awd_plant.ros.executor.frozen_heap)
+        gc.freeze()
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
         return 0
