@@ -315,3 +315,20 @@ def test_a_miss_changes_no_integrated_state():
     assert answer == MISS and car._batch[0] == 0
     for name, array in kept.items():
         assert np.array_equal(array, before[name], equal_nan=True), name
+
+
+def test_the_kernels_cache_folder_is_numbas_own(tmp_path):
+    """The stale-cache check and the first-run note look where numba caches the kernels: the
+    module's __pycache__, or its folder under NUMBA_CACHE_DIR (numba's locator, asked)."""
+    import os  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    probe = ("from pathlib import Path; from awd_plant.physics import vehicle_kernel as k; "
+             "print(k._cache_dir() == Path(k.physics_steps._cache._cache_path))")
+    for extra in ({}, {"NUMBA_CACHE_DIR": str(tmp_path)}):
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"} | extra
+        done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                              text=True, timeout=120, check=False)
+        assert done.stdout.strip() == "True", (extra, done.stdout, done.stderr[-1000:])
+    assert (tmp_path / next(p.name for p in tmp_path.iterdir()) / "vehicle_kernel.sources").exists()

@@ -34,8 +34,10 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 from pathlib import Path
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -82,12 +84,16 @@ def kernels_cached() -> bool:
 
 
 def _cache_dir() -> Path:
-    """Where numba caches this module's kernels: its ``__pycache__``, or under
-    NUMBA_CACHE_DIR when that is set (numba's own resolution of the two)."""
-    try:
-        return Path(physics_steps._cache._cache_path)
-    except AttributeError:  # a numba that keeps it elsewhere: the default place
+    """Where numba caches this module's kernels: its ``__pycache__``, or with NUMBA_CACHE_DIR
+    set, the subdirectory numba names after this file's directory (its name and the SHA-1 of
+    its absolute path, numba.core.caching's cache locators; tests/test_vehicle_kernel.py checks
+    that numba's compiled kernels land there)."""
+    root = numba.config.CACHE_DIR
+    if not root:
         return _HERE.parent / "__pycache__"
+    folder = os.path.dirname(os.path.abspath(_HERE))
+    digest = hashlib.sha1(folder.encode()).hexdigest()
+    return Path(root) / f"{os.path.basename(folder)}_{digest}"
 
 from .driveline.network_kernel import MISS, copy_into, step_network, update_springs  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
