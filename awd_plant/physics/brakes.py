@@ -87,18 +87,26 @@ class BrakeTractionControl:
         p = self.params
         out = [0.0, 0.0, 0.0, 0.0]
         sense = 1.0 if vx >= 0.0 else -1.0
-        allowed = max(p.target_slip * abs(vx), p.min_slip_speed)
+        # min/max written as the comparisons Python's make (the same value, NaN included:
+        # min(a, b) is b only if b < a), as CPython 3.11's calls cost more than the arithmetic
+        allowed, least = p.target_slip * abs(vx), p.min_slip_speed
+        allowed = least if least > allowed else allowed
+        top, wind_back = p.max_pressure, not driving or abs(vx) > p.max_speed
         for axle in (0, 1):
             i, j = 2 * axle, 2 * axle + 1
             s_i = sense * (omega[i] * radius - patch_speed[i])
             s_j = sense * (omega[j] * radius - patch_speed[j])
             fast, s_fast, s_slow = (i, s_i, s_j) if s_i >= s_j else (j, s_j, s_i)
-            error = min(s_fast - allowed, s_fast - s_slow - allowed)
-            if not driving or abs(vx) > p.max_speed:
-                error = min(error, 0.0)  # wind back only
-            self.integral[axle] = min(max(self.integral[axle] + p.ki * error * h, 0.0),
-                                      p.max_pressure)
-            pressure = min(max(p.kp * error + self.integral[axle], 0.0), p.max_pressure)
+            error, other = s_fast - allowed, s_fast - s_slow - allowed
+            error = other if other < error else error
+            if wind_back:
+                error = 0.0 if error > 0.0 else error  # wind back only
+            integral = self.integral[axle] + p.ki * error * h
+            integral = 0.0 if integral < 0.0 else integral
+            self.integral[axle] = integral = top if top < integral else integral
+            pressure = p.kp * error + integral
+            pressure = 0.0 if pressure < 0.0 else pressure
+            pressure = top if top < pressure else pressure
             self.active[axle] = pressure > 0.0
             out[fast] = pressure
         return out

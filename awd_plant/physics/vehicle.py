@@ -707,7 +707,8 @@ class Vehicle:
     def _thermal_update(self) -> None:
         """Every 10 ms: the brake traction control and the pack temperatures."""
         if self.edl is not None:
-            omega = self.net.omega[self._wheel_idx].tolist()
+            speeds = self.net.omega.tolist()  # one read (a fancy index costs more than it)
+            omega = [speeds[i] for i in self._wheel_list]
             self._brakes[:, kernel.B_EDL] = self.edl.step(
                 omega, self._wheel[:, kernel.VCX].tolist(), self.params.tyre.radius,
                 self.body.vx, self._driving, self._thermal_elapsed)
