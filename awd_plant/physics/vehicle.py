@@ -25,6 +25,7 @@ the driveline, μ(T)), updated every 10 ms.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -417,7 +418,7 @@ class Vehicle:
         tcu.input_inertia = (self.params.engine.inertia if tc is None
                              else self.params.turbine_inertia
                              + (self.params.engine.inertia if lockup else 0.0))
-        fastest = _max([omega[i] for i in self._wheel_list]) * self.params.tyre.radius
+        fastest = _max(self._wheel_speeds(omega)) * self.params.tyre.radius
         vx = self.body.vx
         spinning = fastest > 1.2 * abs(vx) + 1.0
         cmd = tcu.update(self._tcu_elapsed, throttle, omega[self._ring_idx], turbine,
@@ -458,6 +459,7 @@ class Vehicle:
         self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
                                     for w in WHEELS])
         self._wheel_list = self._wheel_idx.tolist()  # the same, for indexing Python lists
+        self._wheel_speeds = operator.itemgetter(*self._wheel_list)  # ω list -> the wheels'
         self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
 
     def _pack_kernel_args(self) -> None:
