@@ -13,7 +13,7 @@ site), and physics_steps is compiled without numba's runtime (``_nrt=False``): w
 array an argument or a view increfs and decrefs a reference count (an atomic operation each,
 about 300 per 1 ms step, more than the step's arithmetic), and each array unboxed from Python
 gets a heap-allocated record. So nothing in the step allocates: its working arrays are
-arguments (the vehicle's ``work``, the network's ``scratch`` and ``iwork``), and array copies
+arguments (the vehicle's ``vwork``, the network's ``scratch`` and ``iwork``), and array copies
 are loops (network_kernel.copy_into). The kernels stay callable on their own (with the runtime).
 
 Array layouts (all float64 unless noted):
