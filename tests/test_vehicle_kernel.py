@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -325,10 +326,13 @@ def test_the_kernels_cache_folder_is_numbas_own(tmp_path):
     import sys  # noqa: PLC0415
 
     probe = ("from pathlib import Path; from awd_plant.physics import vehicle_kernel as k; "
-             "print(k._cache_dir() == Path(k.physics_steps._cache._cache_path))")
+             "print(k._cache_dir() == Path(k.physics_steps._cache._cache_path), k._cache_dir())")
     for extra in ({}, {"NUMBA_CACHE_DIR": str(tmp_path)}):
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"} | extra
         done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
                               text=True, timeout=120, check=False)
-        assert done.stdout.strip() == "True", (extra, done.stdout, done.stderr[-1000:])
-    assert (tmp_path / next(p.name for p in tmp_path.iterdir()) / "vehicle_kernel.sources").exists()
+        same, folder = done.stdout.split()
+        assert same == "True", (extra, done.stdout, done.stderr[-1000:])
+    # Other kernels (the driveline's) cache beside it under NUMBA_CACHE_DIR: name the folder.
+    folder = Path(folder)
+    assert folder.parent == tmp_path and (folder / "vehicle_kernel.sources").exists(), folder
