@@ -286,13 +286,49 @@ def test_a_garage_shift_mid_shift_clears_the_torque_cut_and_set_speed_starts_cle
     while car.tcu.phase != "inertia":
         car.step(DT, DriverInput(throttle=1.0))
     car.step(DT, DriverInput(throttle=1.0))
-    assert car._torque_factor < 1.0
+    assert car.tcu.torque_factor < 1.0
     car.select("D")
-    assert car._torque_factor == 1.0 and car.tcu.phase == "steady"
+    assert car.tcu.torque_factor == 1.0 and car.tcu.phase == "steady"
     for _ in range(30):  # through the TCU's next updates: no cut comes back
         car.step(DT, DriverInput(throttle=1.0))
-        assert car._torque_factor == 1.0 or car.tcu.phase != "steady"
+        assert car.tcu.torque_factor == 1.0 or car.tcu.phase != "steady"
     car.set_speed(20.0)
     assert not car.net.twist.any() and not car.body.a[6:].any()
     car.step(DT, DriverInput())
     assert max(abs(t) for t in car.hub_torques()) < 50.0  # no wound-up half shafts
+
+
+def test_the_tcu_alone_runs_an_upshift_through_its_phases_at_the_stated_pressures():
+    """The TCU's law (shift_control.py) on its own inputs, 1 → 2 at full throttle: the torque
+    phase ramps X (D) down and Y (C) up to p_sync = k_C·(|τ|·(1 − cut) + J·Δω/T_i)/(Pa per
+    N·m) over 120 ms, the inertia phase cuts the engine torque by 30 % until the input is
+    synchronous, the lock phase ramps C to full over 60 ms; then 2nd, A and C at full."""
+    from awd_plant.physics.shift_control import ShiftControl, Wiring  # noqa: PLC0415
+
+    wiring = Wiring(ring=0, input=1, engine=2, packs=(3, 4, 5, 6, 7), lockup_pack=8,
+                    engine_inertia=0.2, turbine_inertia=0.05, period=0.01)
+    tcu = ShiftControl(P, 600.0, 300.0, wiring)
+    out, torque, dt = 6300.0 * np.pi / 30.0 / tcu.ratios[1], 250.0, 1e-3
+    per_nm = 1.0 / P.element.capacity_per_pascal()[0]
+    slip = (tcu.ratios[1] - tcu.ratios[2]) * out
+    sync = tcu.factors[2]["C"] * (torque * (1.0 - P.torque_cut)
+                                  + 0.05 * slip / P.inertia_phase) * per_nm
+    phases, t = [], 0.0
+    speed = tcu.ratios[1] * out  # the input stays in 1st until the inertia phase
+    while t < 1.0:
+        cmd = tcu.update(dt, 1.0, out, speed, torque, 5.0)
+        t += dt
+        phases.append(tcu.phase)
+        if tcu.phase == "torque" and abs(t - 0.061) < 1e-9:  # half way through the ramp
+            assert cmd.pressures["C"] == pytest.approx(0.5 * sync, rel=1e-9)
+            assert cmd.pressures["D"] == pytest.approx(0.5 * tcu.full["D"], rel=1e-9)
+        if tcu.phase == "inertia" and phases[-2] == "inertia":  # the cut from its 2nd update
+            assert cmd.torque_factor == pytest.approx(1.0 - P.torque_cut)
+            assert cmd.pressures["C"] == pytest.approx(sync, rel=1e-12)
+            if t > 0.3:
+                speed = tcu.ratios[2] * out  # synchronous in 2nd
+    changes = [p for k, p in enumerate(phases) if k == 0 or p != phases[k - 1]]
+    assert changes == ["torque", "inertia", "lock", "steady"]
+    assert phases.count("torque") == 120 and phases.count("lock") == 60
+    assert tcu.gear == 2 and tcu.shifts == 1 and tcu.torque_factor == 1.0
+    assert tcu.pressures == {e: (tcu.full[e] if e in ("A", "C") else 0.0) for e in ELEMENTS}

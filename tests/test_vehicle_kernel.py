@@ -204,6 +204,8 @@ def test_the_arrays_physics_steps_reads_itself_are_the_vehicles():
     assert state[kernel.S_PAR] is car._par
     assert state[kernel.S_WHEEL_IDX] is car._wheel_idx
     assert state[kernel.S_OMEGA] is car.net.omega
+    assert state[kernel.S_TC] is car._tc_tables and state[kernel.S_PT_STATE] is car._pt_state
+    assert state[kernel.S_CL_PAR] is car.net._cl_par and state[kernel.S_ISTATE] is car.net._istate
 
 
 def test_every_kernel_the_physics_step_calls_is_inlined():
@@ -212,12 +214,13 @@ def test_every_kernel_the_physics_step_calls_is_inlined():
     would leak (network_kernel.py's module docstring states the rule)."""
     from numba.core.registry import CPUDispatcher  # noqa: PLC0415
 
-    from awd_plant.physics import engine  # noqa: PLC0415
+    from awd_plant.physics import engine, shift_control  # noqa: PLC0415
     from awd_plant.physics import vehicle_kernel as kernel  # noqa: PLC0415
     from awd_plant.physics.driveline import network_kernel  # noqa: PLC0415
 
-    outer = {"physics_steps"}
-    for module in (kernel, network_kernel, engine):
+    # the compiled calls Python makes (the TCU's are ShiftControl's)
+    outer = {"physics_steps", "_engage", "_select", "_initial_gear", "_update"}
+    for module in (kernel, network_kernel, engine, shift_control):
         for name, value in vars(module).items():
             if isinstance(value, CPUDispatcher) and value.__module__ == module.__name__:
                 options = value.targetoptions
@@ -309,10 +312,12 @@ def test_a_miss_changes_no_integrated_state():
     kept = {"body": car.body.a, "omega": net.omega, "omega_start": net._omega_start,
             "end": net._end, "stuck": net._flags[0], "direction_sensed_heat": net._cl_state[3:],
             "modes": net._modes, "ledger": net._ledger, "energy": car._energy,
-            "twist": net.twist, "brakes": car._brakes, "actuators": car._act}
+            "twist": net.twist, "brakes": car._brakes, "actuators": car._act,
+            "tcu": car._tcu_state}
     before = {name: array.copy() for name, array in kept.items()}
-    answer = kernel.physics_steps(10, 1e-3, net.power_threshold * 1e-3, car._batch, 1.0, 1.0,
-                                  car._tcs, car._tcs_new, *car._kernel_args, *net._args)
+    answer = kernel.physics_steps(10, 1e-3, net.power_threshold * 1e-3, car._batch, 1.0,
+                                  car._tcs, car._tcs_new, car._tcu_par, car._tcu_state,
+                                  *car._kernel_args, *net._args)
     assert answer == MISS and car._batch[0] == 0
     for name, array in kept.items():
         assert np.array_equal(array, before[name], equal_nan=True), name

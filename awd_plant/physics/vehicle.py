@@ -16,8 +16,9 @@ spin, smoothed by tanh(ω/ω_0) so that a car at rest stays at rest.
 The engine (a shaft of the driveline network) drives the driveline's ``input`` port through
 the torque converter (or directly) and either the six-speed automatic gearbox (gearbox.py:
 its gearset, shift elements and lock-up clutch are elements of the same network, shifted by
-its TCU) or, with no ``gearbox`` parameters, one fixed ratio that makes engine : propeller
-shafts the vehicle's ``overall_ratio`` for every layout (thesis Table 4.1.1: 2 × 1.33 = 2.66).
+its TCU, shift_control.py, which the compiled step runs) or, with no ``gearbox`` parameters,
+one fixed ratio that makes engine : propeller shafts the vehicle's ``overall_ratio`` for every
+layout (thesis Table 4.1.1: 2 × 1.33 = 2.66).
 Each clutch pack of the layout has a temperature (clutch_thermal.py: its friction heat from
 the driveline, μ(T)), updated every 10 ms.
 """
@@ -25,7 +26,6 @@ the driveline, μ(T)), updated every 10 ms.
 from __future__ import annotations
 
 import math
-import operator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -49,9 +49,10 @@ from .driveline.elements import (
 from .driveline.network import Network
 from .energy import VehicleLedger
 from .engine import GenericEngine, TorqueConverter
-from .gearbox import GearboxParams, ShiftControl, gear_speeds, gearbox_parts
+from .gearbox import ELEMENTS, GearboxParams, gear_speeds, gearbox_parts
 from .road import Road
 from .sensors import SensorParams
+from .shift_control import SELECT_SPEED, ShiftControl, Wiring, no_tcu
 from .steering import SteeringCompliance, ackermann
 from .suspension import SuspensionParams
 from .traction_control import TractionControl, TractionControlParams
@@ -60,7 +61,6 @@ from .tyre import Surface, TyreParams
 WHEELS = ("fl", "fr", "rl", "rr")
 G = 9.81
 THERMAL_PERIOD = 0.01  # s: the pack temperatures, μ(T) and the EDL update at this interval
-SELECT_SPEED = 1.0  # m/s: a drive range against the motion engages below it (Vehicle.select)
 # Brake pack geometry (chosen): capacity = μ·n·r_eff·F, so F_max = T_max / (μ·n·r_eff).
 _BRAKE = ClutchFriction(outer_radius=0.15, inner_radius=0.10, surfaces=2, piston_area=0.002,
                         mu_kinetic=0.40, mu_static=0.45)
@@ -208,18 +208,6 @@ class WheelState:
         return self._car._surface_names[int(self._get(kernel.SURFACE))]
 
 
-def _max(values: list[float]) -> float:
-    """The largest value, NaN if any is NaN (as ndarray.max gives; a plain loop over a few
-    floats, without numpy's reduction set-up, as it runs every 10 ms)."""
-    top = -math.inf
-    for v in values:
-        if v != v:  # noqa: PLR0124 - NaN: it propagates
-            return v
-        if v > top:  # noqa: PLR1730 - no builtin call per value
-            top = v
-    return top
-
-
 def gearbox_ratio(layout: Layout, overall: float) -> float:
     """The gearbox ratio that makes engine : propeller shafts = ``overall`` for this layout."""
     net = Network(layout)
@@ -311,6 +299,7 @@ class Vehicle:
         self._tc_tables = tc.tables if tc is not None else np.zeros((3, 1))
         self._pt_state = np.array([params.initial_engine_speed, 0.0])  # Ω_engine, τ_engine
         self.tcu: ShiftControl | None = None
+        self._tcu_par, self._tcu_state = no_tcu()  # the TCU's arrays (shift_control.py)
         if params.gearbox is not None:
             self._gearbox_control(params)
         # the engine's TCS, stepped in the compiled step (vehicle_kernel.tcs_factor)
@@ -318,11 +307,9 @@ class Vehicle:
         self._tcs_new = np.zeros(3)
         self._tcs_params: TractionControlParams | None = None
         self._batch = np.zeros(1, dtype=np.int64)
-        self._tcu_elapsed = 0.0  # since the TCU's last update, s
         self._energy = np.zeros(9)  # vehicle_kernel's energy books (energy.py)
         # vehicle_kernel.physics_step's working arrays (vwork: the wheels' ω, the body's start)
         self._kernel_work = np.zeros(4 + self.body.a.size)
-        self._torque_factor = 1.0
         self.time = 0.0
         self._wheel_shaft = {w: self.net.layout.ports[f"wheel_{w}"] for w in WHEELS}
         self.brake_actuators = brake_actuators(params)
@@ -366,66 +353,36 @@ class Vehicle:
         self.reset_energy()
 
     def _gearbox_control(self, params: VehicleParams) -> None:
-        """The TCU and the network's indices of what it drives and reads."""
+        """The TCU, wired to the network's shafts and packs it reads and drives (the compiled
+        step runs it: vehicle_kernel.physics_steps)."""
         box, tc = params.gearbox, params.torque_converter
         speeds = np.linspace(0.0, params.engine.max_speed, 200)
         engine_max = max(params.engine.torque(w, 1.0) for w in speeds)
         stall = max(tc.torque_ratio) if tc is not None else 1.0
-        inertia = params.turbine_inertia if tc is not None else params.engine.inertia
-        self.tcu = ShiftControl(box, engine_max * stall, inertia, engine_max)
-        names = self.net.clutch_names
-        self._shift_idx = {e: names.index(f"shift_{e}") for e in self.tcu.full}
-        self._lockup_idx = names.index("lockup") if tc is not None else -1
-        shafts = self.net.shaft_names
+        names, shafts = self.net.clutch_names, self.net.shaft_names
         self._ring_idx = shafts.index("gearbox_ring")
-        self._input_idx = shafts.index("turbine" if tc is not None else "engine")
-        self._tcu_elapsed = 0.0
-        self._pending_selector: str | None = None  # a range waiting for the car to slow
-        self._shift_applied: tuple = ()  # the last (lock-up, *pressures) applied
-        self._apply_shift(self.tcu.pressures, self.tcu.lockup)
+        self._tcu_packs = [names.index(f"shift_{e}") for e in ELEMENTS]
+        if tc is not None:
+            self._tcu_packs.append(names.index("lockup"))
+        wiring = Wiring(ring=self._ring_idx,
+                        input=shafts.index("turbine" if tc is not None else "engine"),
+                        engine=self._engine_idx, packs=tuple(self._tcu_packs[:5]),
+                        lockup_pack=self._tcu_packs[5] if tc is not None else -1,
+                        engine_inertia=params.engine.inertia,
+                        turbine_inertia=params.turbine_inertia if tc is not None else 0.0,
+                        period=THERMAL_PERIOD - 1e-12)
+        self.tcu = ShiftControl(box, engine_max * stall, engine_max, wiring)
+        self._tcu_par, self._tcu_state = self.tcu.par, self.tcu.state
+        self._apply_shift()
 
-    def _apply_shift(self, pressures: dict[str, float], lockup: float) -> None:
-        """The TCU's pressures onto the shift elements' and the lock-up's packs (only this
-        method sets them: the same command as the last is a no-op, as it would be in the
-        network, without building its lists every 10 ms)."""
-        key = (lockup, *pressures.items())
-        if key == self._shift_applied:
-            return
-        self._shift_applied = key
-        index = self._shift_idx
-        packs, values = [index[e] for e in pressures], list(pressures.values())
-        if self._lockup_idx >= 0:
-            packs.append(self._lockup_idx)
-            values.append(lockup)
-        self.net.set_pack_pressures(packs, values)
-
-    def _update_gearbox(self, throttle: float) -> None:
-        """The TCU's update (every step during a shift, every 10 ms otherwise)."""
-        if self._pending_selector is not None and abs(self.body.vx) <= SELECT_SPEED:
-            self.select(self._pending_selector)
-        # the speeds as floats in one read (float(omega[i]) gives the same numbers)
-        tcu, omega = self.tcu, self.net.omega.tolist()
-        engine, pump = self._pt_state[1], omega[self._engine_idx]
-        turbine = omega[self._input_idx]
-        tc = self.params.torque_converter
-        if tc is not None and self.tcu.lockup <= 0.0:
-            torque = tc.torques(pump, turbine)[1]
-        else:
-            torque = float(engine)
-        # what the on-coming element synchronises: the turbine, and the engine once the
-        # lock-up holds it (or the engine alone without a converter)
-        lockup = tcu.lockup >= tcu.lockup_full
-        tcu.input_inertia = (self.params.engine.inertia if tc is None
-                             else self.params.turbine_inertia
-                             + (self.params.engine.inertia if lockup else 0.0))
-        fastest = _max(self._wheel_speeds(omega)) * self.params.tyre.radius
-        vx = self.body.vx
-        spinning = fastest > 1.2 * abs(vx) + 1.0
-        cmd = tcu.update(self._tcu_elapsed, throttle, omega[self._ring_idx], turbine,
-                         torque, vx, spinning)
-        self._tcu_elapsed = 0.0
-        self._apply_shift(cmd.pressures, cmd.lockup)
-        self._torque_factor = cmd.torque_factor
+    def _apply_shift(self) -> None:
+        """The TCU's pressures onto the shift elements' and the lock-up's packs (the compiled
+        step does the same after its updates: shift_control.apply)."""
+        tcu = self.tcu
+        values = list(tcu.pressures.values())
+        if len(self._tcu_packs) > 5:
+            values.append(tcu.lockup)
+        self.net.set_pack_pressures(self._tcu_packs, values)
 
     def _arrays(self, p: VehicleParams, road: Road, surfaces: dict[str, Surface]) -> None:
         """The flat arrays the kernel works on (layouts in vehicle_kernel.py)."""
@@ -459,7 +416,6 @@ class Vehicle:
         self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
                                     for w in WHEELS])
         self._wheel_list = self._wheel_idx.tolist()  # the same, for indexing Python lists
-        self._wheel_speeds = operator.itemgetter(*self._wheel_list)  # ω list -> the wheels'
         self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
 
     def _pack_kernel_args(self) -> None:
@@ -510,7 +466,7 @@ class Vehicle:
         self.body.vx = speed
         self._wheel[:, kernel.FY_LAST] = 0.0
         if self.tcu is not None:
-            self._pending_selector = None
+            self.tcu.pending = None
         omega = speed / self.params.tyre.radius
         wheels = {self._wheel_shaft[w]: omega for w in WHEELS}
         self.net.set_speeds(wheels)
@@ -525,7 +481,7 @@ class Vehicle:
                 self.net.set_speeds({**wheels, **speeds})
             self.tcu.start_lockup(gear is not None and gear >= 2
                                   and speed > self.params.gearbox.lockup_speed)
-            self._apply_shift(self.tcu.pressures, self.tcu.lockup)
+            self._apply_shift()
         if tc is None:
             self.engine_speed = self.net.speed("engine")
         elif self.tcu is not None and self.tcu.lockup > 0.0:
@@ -668,8 +624,9 @@ class Vehicle:
     def advance(self, dt: float, driver: DriverInput, n: int) -> None:
         """``n`` steps of dt with the same driver input, exactly as ``n`` calls of
         :meth:`step` (the same operations in the same order): the steps between the plant's
-        own Python controllers' updates (the TCU every 10 ms, every step while it shifts; the
-        pack temperatures and the EDL every 10 ms) run in one compiled call."""
+        own Python controllers' updates (the pack temperatures and the EDL, every 10 ms) run
+        in one compiled call, the TCU's updates in it (every 10 ms, every step while it
+        shifts)."""
         p = self.params
         if driver.steer != self._steer_in:
             self._steer_in = driver.steer
@@ -682,26 +639,21 @@ class Vehicle:
         if dt != self._act_dt and self._dynamic:
             self._actuator_step(dt)  # the dead times are counted in steps of dt
         due = THERMAL_PERIOD - 1e-12
-        tcu = self.tcu
         left = n
         while left > 0:
             # the steps that need no Python between them: up to the next 10 ms update of the
-            # TCU or the packs (which fall together), one at a time while the gearbox shifts
-            m, thermal, shift = 1, self._thermal_elapsed + dt, self._tcu_elapsed + dt
-            busy = tcu is not None and tcu.busy
-            while m < left and not busy and thermal < due and (tcu is None or shift < due):
+            # packs and the EDL
+            m, thermal = 1, self._thermal_elapsed + dt
+            while m < left and thermal < due:
                 thermal += dt
-                shift += dt
                 m += 1
-            # traction control, powertrain, tyres, driveline and body (vehicle_kernel.py)
+            # traction control, powertrain, tyres, driveline, body and TCU (vehicle_kernel.py)
             self.net.steps_through(kernel.physics_steps, dt, m, self._batch, driver.throttle,
-                                   self._torque_factor, self._tcs, self._tcs_new,
+                                   self._tcs, self._tcs_new, self._tcu_par, self._tcu_state,
                                    *self._kernel_args)
             for _ in range(m):
                 self.time += dt
-            self._thermal_elapsed, self._tcu_elapsed = thermal, shift
-            if tcu is not None and (busy or shift >= due):
-                self._update_gearbox(driver.throttle)  # for the steps that follow
+            self._thermal_elapsed = thermal
             if thermal >= due:
                 self._thermal_update()
             left -= m
@@ -815,8 +767,8 @@ class Vehicle:
         if selector not in ("D", "R", "N"):
             raise ValueError(f"selector: expected D, R or N, got {selector!r}")
         against = {"D": -1.0, "R": 1.0}.get(selector, 0.0) * self.body.vx > SELECT_SPEED
-        self._pending_selector = selector if against else None
+        # a garage shift ends any shift's torque intervention (ShiftControl.select)
         self.tcu.select("N" if against else selector,
-                        self.tcu.initial_gear(float(self.net.omega[self._ring_idx])))
-        self._torque_factor = 1.0  # a garage shift ends any shift's torque intervention
-        self._apply_shift(self.tcu.pressures, self.tcu.lockup)
+                        self.tcu.initial_gear(float(self.net.omega[self._ring_idx])),
+                        pending=selector if against else None)
+        self._apply_shift()

@@ -95,6 +95,7 @@ def _cache_dir() -> Path:
     digest = hashlib.sha1(folder.encode()).hexdigest()
     return Path(root) / f"{os.path.basename(folder)}_{digest}"
 
+from . import shift_control  # noqa: E402
 from .driveline.network_kernel import MISS, copy_into, step_network, update_springs  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
 
@@ -110,7 +111,8 @@ B_CLUTCH, B_PMAX, B_TAU, B_P, B_PEDAL, B_ECU, B_EDL, B_LIMIT, B_ACTIVE, B_ON, B_
     range(11)
 # where physics_steps finds the arrays it reads itself in the state tuple (physics_step's
 # unpacking names them all; tests/test_vehicle_kernel.py checks these against the Vehicle's)
-S_BODY, S_PAR, S_WHEEL_IDX, S_OMEGA = 3, 6, 13, 26
+S_TC, S_PT_STATE, S_BODY, S_PAR, S_WHEEL_IDX, S_OMEGA, S_CL_PAR, S_ISTATE = \
+    1, 2, 3, 6, 13, 26, 33, 42
 
 
 @njit(cache=True, inline="always")
@@ -382,17 +384,21 @@ def tcs_factor(tcs: np.ndarray, fastest: float, vx: float, dt: float,
 
 @njit(cache=True, _nrt=False)
 def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: float,
-                  torque_factor: float, tcs: np.ndarray, tcs_new: np.ndarray,
-                  *state: np.ndarray) -> int:
+                  tcs: np.ndarray, tcs_new: np.ndarray, tcu_par: np.ndarray,
+                  tcu: np.ndarray, *state: np.ndarray) -> int:
     """``n`` physics steps with the same driver throttle (one call: the arguments are
     unboxed once, which costs as much as a step): per step the traction control's factor
     (:func:`tcs_factor`, when ``tcs[0]`` is on), then :func:`physics_step` at throttle ×
-    that factor × ``torque_factor`` (the TCU's) on ``state``, physics_step's arrays after its
-    throttle. ``batch[0]`` gets the steps taken; returns the last step's configuration, or
-    ``MISS`` for the step ``batch[0]`` (nothing of it taken: the caller builds the
-    configuration and calls again for the rest)."""
+    that factor × the TCU's torque factor on ``state``, physics_step's arrays after its
+    throttle; then, with the automatic (``tcu_par``, ``tcu``: shift_control's arrays), the
+    TCU's update (shift_control.tick) when it is due: every step during a shift, every
+    period otherwise. ``batch[0]`` gets the steps taken; returns the last step's
+    configuration, or ``MISS`` for the step ``batch[0]`` (nothing of it taken: the caller
+    builds the configuration and calls again for the rest)."""
     body, wheel_idx, par, omega = (state[S_BODY], state[S_WHEEL_IDX], state[S_PAR],
                                    state[S_OMEGA])
+    tc, pt_state, cl_par, istate = state[S_TC], state[S_PT_STATE], state[S_CL_PAR], \
+        state[S_ISTATE]
     last = 0
     for k in range(n):
         th = throttle
@@ -401,12 +407,18 @@ def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: fl
             for i in range(1, 4):
                 fastest = max(fastest, omega[wheel_idx[i]])
             th = throttle * tcs_factor(tcs, fastest * par[8], body[3], dt, tcs_new)
-        c = physics_step(dt, eps, th * torque_factor, state)
+        c = physics_step(dt, eps, th * tcu[shift_control.ST_FACTOR], state)
         if c == MISS:
             batch[0] = k
             return MISS
         if tcs[0] > 0.5:
             tcs[6], tcs[7], tcs[8], tcs[9] = tcs_new[0], tcs_new[1], tcs_new[2], 1.0
+        if tcu_par[shift_control.PAR_ON] > 0.5:  # the TCU, for the steps that follow
+            tcu[shift_control.ST_ELAPSED] += dt
+            if (tcu[shift_control.ST_PHASE] != shift_control.STEADY
+                    or tcu[shift_control.ST_ELAPSED] >= tcu_par[shift_control.PAR_PERIOD]):
+                shift_control.tick(tcu_par, tcu, throttle, omega, pt_state[1], tc, wheel_idx,
+                                   par[8], body[3], cl_par, istate)
         last = c
     batch[0] = n
     return last
@@ -507,4 +519,5 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
 
 
 drop_stale_cache(_HERE, (_HERE.parent / "driveline" / "network_kernel.py",
-                         _HERE.parent / "engine.py"), _cache_dir())
+                         _HERE.parent / "engine.py", _HERE.parent / "shift_control.py"),
+                 _cache_dir())
