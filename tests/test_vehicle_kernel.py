@@ -214,13 +214,14 @@ def test_every_kernel_the_physics_step_calls_is_inlined():
     would leak (network_kernel.py's module docstring states the rule)."""
     from numba.core.registry import CPUDispatcher  # noqa: PLC0415
 
-    from awd_plant.physics import engine, shift_control  # noqa: PLC0415
+    from awd_plant.physics import brakes, clutch_thermal, engine, shift_control  # noqa: PLC0415
     from awd_plant.physics import vehicle_kernel as kernel  # noqa: PLC0415
     from awd_plant.physics.driveline import network_kernel  # noqa: PLC0415
 
-    # the compiled calls Python makes (the TCU's are ShiftControl's)
-    outer = {"physics_steps", "_engage", "_select", "_initial_gear", "_update"}
-    for module in (kernel, network_kernel, engine, shift_control):
+    # the compiled calls Python makes (the controllers' are their classes')
+    outer = {"physics_steps", "_engage", "_select", "_initial_gear", "_update", "_edl_step",
+             "_take_heat"}
+    for module in (kernel, network_kernel, engine, shift_control, brakes, clutch_thermal):
         for name, value in vars(module).items():
             if isinstance(value, CPUDispatcher) and value.__module__ == module.__name__:
                 options = value.targetoptions
@@ -313,11 +314,11 @@ def test_a_miss_changes_no_integrated_state():
             "end": net._end, "stuck": net._flags[0], "direction_sensed_heat": net._cl_state[3:],
             "modes": net._modes, "ledger": net._ledger, "energy": car._energy,
             "twist": net.twist, "brakes": car._brakes, "actuators": car._act,
-            "tcu": car._tcu_state}
+            "tcu": car._tcu_state, "slow": car._slow, "packs": car.packs.state,
+            "pack_rows": car._pack_rows}
     before = {name: array.copy() for name, array in kept.items()}
     answer = kernel.physics_steps(10, 1e-3, net.power_threshold * 1e-3, car._batch, 1.0,
-                                  car._tcs, car._tcs_new, car._tcu_par, car._tcu_state,
-                                  *car._kernel_args, *net._args)
+                                  *car._controller_args, *car._kernel_args, *net._args)
     assert answer == MISS and car._batch[0] == 0
     for name, array in kept.items():
         assert np.array_equal(array, before[name], equal_nan=True), name

@@ -44,6 +44,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -71,42 +72,78 @@ class EdlParams:
     max_speed: float = 15.0  # m/s
 
 
+# the EDL's parameters (EdlParams.array) and state: [I front, I rear (Pa), front active,
+# rear active (1/0)]
+E_KP, E_KI, E_TARGET, E_MIN_SLIP, E_MAX_P, E_MAX_SPEED = range(6)
+
+
+@njit(cache=True, inline="always")
+def edl_step(par: np.ndarray, state: np.ndarray, omega: np.ndarray, patch_speed: np.ndarray,
+             radius: float, vx: float, driving: bool, h: float, out: np.ndarray) -> None:
+    """The EDL's PIs over an interval ``h`` (module docstring): ``omega`` the four wheel speeds
+    (rad/s), ``patch_speed`` each contact patch's speed along its wheel (v_cx, m/s), fl, fr,
+    rl, rr; the four EDL pressures (Pa) into ``out``."""
+    sense = 1.0 if vx >= 0.0 else -1.0
+    # min/max as the comparisons Python's make (min(a, b) is b only if b < a: NaN included),
+    # the law the Python class ran before it was compiled
+    allowed, least = par[E_TARGET] * abs(vx), par[E_MIN_SLIP]
+    allowed = least if least > allowed else allowed
+    top, wind_back = par[E_MAX_P], not driving or abs(vx) > par[E_MAX_SPEED]
+    for i in range(4):
+        out[i] = 0.0
+    for axle in range(2):
+        i, j = 2 * axle, 2 * axle + 1
+        s_i = sense * (omega[i] * radius - patch_speed[i])
+        s_j = sense * (omega[j] * radius - patch_speed[j])
+        if s_i >= s_j:
+            fast, s_fast, s_slow = i, s_i, s_j
+        else:
+            fast, s_fast, s_slow = j, s_j, s_i
+        error, other = s_fast - allowed, s_fast - s_slow - allowed
+        error = other if other < error else error
+        if wind_back:
+            error = 0.0 if error > 0.0 else error  # wind back only
+        integral = state[axle] + par[E_KI] * error * h
+        integral = 0.0 if integral < 0.0 else integral
+        state[axle] = integral = top if top < integral else integral
+        pressure = par[E_KP] * error + integral
+        pressure = 0.0 if pressure < 0.0 else pressure
+        pressure = top if top < pressure else pressure
+        state[2 + axle] = 1.0 if pressure > 0.0 else 0.0
+        out[fast] = pressure
+
+
+@njit(cache=True, _nrt=False)
+def _edl_step(par: np.ndarray, state: np.ndarray, omega: np.ndarray, patch_speed: np.ndarray,
+              radius: float, vx: float, driving: bool, h: float, out: np.ndarray) -> None:
+    edl_step(par, state, omega, patch_speed, radius, vx, driving, h, out)
+
+
 class BrakeTractionControl:
     """EDL: one PI per axle (front: wheels 0, 1; rear: 2, 3), the pressure on the faster
-    wheel. ``step`` returns the four EDL pressures (Pa)."""
+    wheel, over its parameter and state arrays (``par``, ``state``: what the compiled step
+    reads and writes, vehicle_kernel.physics_steps, every 10 ms)."""
 
     def __init__(self, params: EdlParams) -> None:
         self.params = params
-        self.integral = [0.0, 0.0]
-        self.active = [False, False]
+        self.par = np.array([params.kp, params.ki, params.target_slip, params.min_slip_speed,
+                             params.max_pressure, params.max_speed])
+        self.state = np.zeros(4)
+
+    @property
+    def integral(self) -> list[float]:
+        """The PIs' integrals, Pa (front, rear)."""
+        return self.state[:2].tolist()
+
+    @property
+    def active(self) -> list[bool]:
+        """Each axle's PI brakes a wheel (front, rear)."""
+        return [a > 0.5 for a in self.state[2:]]
 
     def step(self, omega: list[float], patch_speed: list[float], radius: float, vx: float,
              driving: bool, h: float) -> list[float]:
-        """``omega``: wheel speeds (rad/s), ``patch_speed``: each contact patch's speed along
-        its wheel (v_cx, m/s), fl, fr, rl, rr."""
-        p = self.params
-        out = [0.0, 0.0, 0.0, 0.0]
-        sense = 1.0 if vx >= 0.0 else -1.0
-        # min/max written as the comparisons Python's make (the same value, NaN included:
-        # min(a, b) is b only if b < a), as CPython 3.11's calls cost more than the arithmetic
-        allowed, least = p.target_slip * abs(vx), p.min_slip_speed
-        allowed = least if least > allowed else allowed
-        top, wind_back = p.max_pressure, not driving or abs(vx) > p.max_speed
-        for axle in (0, 1):
-            i, j = 2 * axle, 2 * axle + 1
-            s_i = sense * (omega[i] * radius - patch_speed[i])
-            s_j = sense * (omega[j] * radius - patch_speed[j])
-            fast, s_fast, s_slow = (i, s_i, s_j) if s_i >= s_j else (j, s_j, s_i)
-            error, other = s_fast - allowed, s_fast - s_slow - allowed
-            error = other if other < error else error
-            if wind_back:
-                error = 0.0 if error > 0.0 else error  # wind back only
-            integral = self.integral[axle] + p.ki * error * h
-            integral = 0.0 if integral < 0.0 else integral
-            self.integral[axle] = integral = top if top < integral else integral
-            pressure = p.kp * error + integral
-            pressure = 0.0 if pressure < 0.0 else pressure
-            pressure = top if top < pressure else pressure
-            self.active[axle] = pressure > 0.0
-            out[fast] = pressure
-        return out
+        """:func:`edl_step`; returns the four EDL pressures (Pa)."""
+        out = np.zeros(4)
+        _edl_step(self.par, self.state, np.array(omega, dtype=float),
+                  np.array(patch_speed, dtype=float), radius, vx, driving, h, out)
+        return out.tolist()

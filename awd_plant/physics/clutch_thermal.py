@@ -27,6 +27,42 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+from numba import njit
+
+# the parameters' array (ClutchThermalParams.array) and each pack's state row
+T_C, T_G, T_AMBIENT, T_REFERENCE, T_MU, T_FMIN, T_FMAX = range(7)
+P_TEMPERATURE, P_HEAT_IN, P_COOLED = range(3)  # °C, J Σ Q, J Σ G·h·(T⁺ − T_amb)
+
+
+@njit(cache=True, inline="always")
+def friction_factor(par: np.ndarray, temperature: float) -> float:
+    """μ(T)/μ_layout (module docstring)."""
+    f = 1.0 + par[T_MU] * (temperature - par[T_REFERENCE])
+    # min(max(f, f_min), f_max) as the comparisons (the same value, NaN included)
+    lo, hi = par[T_FMIN], par[T_FMAX]
+    return lo if f < lo else hi if f > hi else f
+
+
+@njit(cache=True, inline="always")
+def take_heat(par: np.ndarray, packs: np.ndarray, i: int, q: float, h: float) -> float:
+    """Pack ``i`` takes in the heat ``q`` (J) of an interval of ``h`` s (module docstring's
+    implicit step); returns its new friction factor."""
+    gh = par[T_G] * h
+    ambient = par[T_AMBIENT]
+    new = (par[T_C] * packs[i, P_TEMPERATURE] + q + gh * ambient) / (par[T_C] + gh)
+    packs[i, P_HEAT_IN] += q
+    packs[i, P_COOLED] += gh * (new - ambient)
+    packs[i, P_TEMPERATURE] = new
+    return friction_factor(par, new)
+
+
+@njit(cache=True, _nrt=False)
+def _take_heat(par: np.ndarray, packs: np.ndarray, heat: np.ndarray, h: float,
+               factors: np.ndarray) -> None:
+    for i in range(heat.shape[0]):
+        factors[i] = take_heat(par, packs, i, heat[i], h)
+
 
 @dataclass(frozen=True)
 class ClutchThermalParams:
@@ -38,41 +74,48 @@ class ClutchThermalParams:
     factor_min: float = 0.6
     factor_max: float = 1.1
 
+    def array(self) -> np.ndarray:
+        """The compiled law's parameters (T_* positions)."""
+        return np.array([self.heat_capacity, self.conductance, self.ambient, self.reference,
+                         self.mu_coefficient, self.factor_min, self.factor_max])
+
     def friction_factor(self, temperature: float) -> float:
         """μ(T)/μ_layout."""
-        f = 1.0 + self.mu_coefficient * (temperature - self.reference)
-        # min(max(f, f_min), f_max) as tests (the same value, NaN included; CPython 3.11's
-        # min/max calls cost more than the arithmetic, 11 packs every 10 ms)
-        lo, hi = self.factor_min, self.factor_max
-        return lo if f < lo else hi if f > hi else f
+        return friction_factor(self.array(), temperature)
 
 
 class PackTemperatures:
-    """The temperatures of ``n`` clutch packs, with the energy they took in and gave off
-    (plain floats: a handful of packs, updated every 10 ms inside the physics loop)."""
+    """The temperatures of ``n`` clutch packs, with the energy they took in and gave off, over
+    the compiled law's arrays (``par``, ``state``: n × [T °C, Σ Q J, Σ cooling J]; the
+    vehicle's compiled step updates them every 10 ms, vehicle_kernel.physics_steps)."""
 
     def __init__(self, params: ClutchThermalParams, n: int) -> None:
         self.params = params
-        self.temperature = [params.ambient] * n  # °C
-        self.heat_in = [0.0] * n  # J, Σ Q
-        self.cooled = [0.0] * n  # J, Σ G·h·(T⁺ − T_amb)
+        self.par = params.array()
+        self.state = np.zeros((n, 3))
+        self.state[:, P_TEMPERATURE] = params.ambient
+
+    @property
+    def temperature(self) -> list[float]:
+        """°C per pack."""
+        return self.state[:, P_TEMPERATURE].tolist()
+
+    @property
+    def heat_in(self) -> list[float]:
+        """J per pack: the heat taken in, Σ Q."""
+        return self.state[:, P_HEAT_IN].tolist()
+
+    @property
+    def cooled(self) -> list[float]:
+        """J per pack: the heat given off, Σ G·h·(T⁺ − T_amb)."""
+        return self.state[:, P_COOLED].tolist()
 
     def update(self, heat: list[float], h: float) -> list[float]:
         """Take in the heat ``heat`` (J per pack) of an interval of ``h`` s; returns the new
         friction factors."""
-        p = self.params
-        capacity, ambient = p.heat_capacity, p.ambient
-        gh = p.conductance * h
-        gained, denominator = gh * ambient, capacity + gh  # the same terms, taken once
-        temperature, heat_in, cooled = self.temperature, self.heat_in, self.cooled
-        factors = []
-        for i, q in enumerate(heat):
-            new = (capacity * temperature[i] + q + gained) / denominator
-            heat_in[i] += q
-            cooled[i] += gh * (new - ambient)
-            temperature[i] = new
-            factors.append(p.friction_factor(new))
-        return factors
+        factors = np.zeros(len(heat))
+        _take_heat(self.par, self.state, np.array(heat, dtype=float), h, factors)
+        return factors.tolist()
 
     @property
     def stored(self) -> list[float]:

@@ -32,7 +32,7 @@ import numpy as np
 
 from . import vehicle_kernel as kernel
 from .actuator import ActuatorModel
-from .brakes import BrakeParams, BrakeTractionControl
+from .brakes import BrakeParams, BrakeTractionControl, EdlParams
 from .clutch_thermal import ClutchThermalParams, PackTemperatures
 from .compliance import ComplianceParams, compliant_layout
 from .driveline.elements import (
@@ -321,8 +321,12 @@ class Vehicle:
                                  for w in WHEELS])
         self._abs_par = bp.abs_array()
         self._brake_new = np.zeros((4, 4))
-        self.edl: BrakeTractionControl | None = None  # the brake traction control, when on
-        self._driving = False
+        # the 10 ms controllers' arrays the compiled step runs (vehicle_kernel.SL_*); the EDL's
+        # stand in for it while it is off
+        self._slow = np.zeros(kernel.SL_SIZE)
+        self._slow[kernel.SL_PERIOD] = THERMAL_PERIOD - 1e-12
+        self._edl: BrakeTractionControl | None = None  # the brake traction control, when on
+        self._edl_arrays = BrakeTractionControl(EdlParams())
         self._brake = -1.0
         self._steer_in = 0.0
         self._steer4 = np.zeros(4)
@@ -343,9 +347,11 @@ class Vehicle:
         self.pack_names = [c.name for c in layout.elements if isinstance(c, Clutch)]
         self._pack_idx = [self.net.clutch_names.index(n) for n in self.pack_names]
         self.packs = PackTemperatures(params.clutch_thermal, len(self.pack_names))
-        self._heat_seen = [0.0] * len(self.pack_names)
-        self._factors = [1.0] * len(self.pack_names)
-        self._thermal_elapsed = 0.0
+        # per pack: [clutch, its capacities per Pa at friction scale 1, its scale, the heat
+        # it had at the last update J] (vehicle_kernel.PK_*)
+        self._pack_rows = np.array([[i, *self.net.friction_capacity(i), 1.0, 0.0]
+                                    for i in self._pack_idx]).reshape(-1, 5)
+        self._pack_controller_args()
         if params.torque_converter is None:
             self.net.set_speeds({"engine": params.initial_engine_speed})
         else:
@@ -415,7 +421,6 @@ class Vehicle:
         self._load = np.zeros(4)
         self._wheel_idx = np.array([self.net.shaft_names.index(self._wheel_shaft[w])
                                     for w in WHEELS])
-        self._wheel_list = self._wheel_idx.tolist()  # the same, for indexing Python lists
         self._load_idx = np.array([self.net.source_index(f"load_{w}") for w in WHEELS])
 
     def _pack_kernel_args(self) -> None:
@@ -635,53 +640,35 @@ class Vehicle:
             self._brake = driver.brake
             pedal = min(max(driver.brake, 0.0), 1.0)
             self._brakes[:, kernel.B_PEDAL] = pedal * self._brakes[:, kernel.B_PMAX]
-        self._driving = driver.throttle > 0.05 and driver.brake <= 0.0
+        self._slow[kernel.SL_DRIVING] = driver.throttle > 0.05 and driver.brake <= 0.0
         if dt != self._act_dt and self._dynamic:
             self._actuator_step(dt)  # the dead times are counted in steps of dt
-        due = THERMAL_PERIOD - 1e-12
-        left = n
-        while left > 0:
-            # the steps that need no Python between them: up to the next 10 ms update of the
-            # packs and the EDL
-            m, thermal = 1, self._thermal_elapsed + dt
-            while m < left and thermal < due:
-                thermal += dt
-                m += 1
-            # traction control, powertrain, tyres, driveline, body and TCU (vehicle_kernel.py)
-            self.net.steps_through(kernel.physics_steps, dt, m, self._batch, driver.throttle,
-                                   self._tcs, self._tcs_new, self._tcu_par, self._tcu_state,
-                                   *self._kernel_args)
-            for _ in range(m):
-                self.time += dt
-            self._thermal_elapsed = thermal
-            if thermal >= due:
-                self._thermal_update()
-            left -= m
+        # traction control, powertrain, tyres, driveline, body, the TCU, the EDL and the pack
+        # temperatures (vehicle_kernel.py)
+        self.net.steps_through(kernel.physics_steps, dt, n, self._batch, driver.throttle,
+                               *self._controller_args, *self._kernel_args)
+        for _ in range(n):
+            self.time += dt
 
-    def _thermal_update(self) -> None:
-        """Every 10 ms: the brake traction control and the pack temperatures."""
-        if self.edl is not None:
-            speeds = self.net.omega.tolist()  # one read (a fancy index costs more than it)
-            omega = [speeds[i] for i in self._wheel_list]
-            self._brakes[:, kernel.B_EDL] = self.edl.step(
-                omega, self._wheel[:, kernel.VCX].tolist(), self.params.tyre.radius,
-                self.body.vx, self._driving, self._thermal_elapsed)
-        if self.pack_names:
-            self._update_packs()
-        self._thermal_elapsed = 0.0
+    def _pack_controller_args(self) -> None:
+        """The arrays of the controllers physics_steps runs between its steps (the traction
+        control's, the TCU's, the EDL's, the packs'), rebuilt when one is replaced."""
+        edl = self._edl if self._edl is not None else self._edl_arrays
+        self._controller_args = (self._tcs, self._tcs_new, self._tcu_par, self._tcu_state,
+                                 self._slow, edl.par, edl.state, self.packs.par,
+                                 self.packs.state, self._pack_rows)
 
-    def _update_packs(self) -> None:
-        """The packs take in their heat since the last update; μ follows (from the next
-        step)."""
-        total = self.net.clutch_heat.tolist()  # one read, the floats float(total[i]) gives
-        now = [total[i] for i in self._pack_idx]
-        heat = [q - seen for q, seen in zip(now, self._heat_seen, strict=True)]
-        self._heat_seen = now
-        factors = self.packs.update(heat, self._thermal_elapsed)
-        for k, (i, f) in enumerate(zip(self._pack_idx, factors, strict=True)):
-            if f != self._factors[k]:
-                self._factors[k] = f
-                self.net.set_friction_scale(i, f)
+    @property
+    def edl(self) -> BrakeTractionControl | None:
+        """The brake traction control (brakes.py), run every 10 ms in the compiled step, or
+        None when it is off; assign one (or None) to switch it."""
+        return self._edl
+
+    @edl.setter
+    def edl(self, edl: BrakeTractionControl | None) -> None:
+        self._edl = edl
+        self._slow[kernel.SL_EDL] = edl is not None
+        self._pack_controller_args()
 
     @property
     def pack_temperatures(self) -> list[float]:

@@ -96,6 +96,8 @@ def _cache_dir() -> Path:
     return Path(root) / f"{os.path.basename(folder)}_{digest}"
 
 from . import shift_control  # noqa: E402
+from .brakes import edl_step  # noqa: E402
+from .clutch_thermal import take_heat  # noqa: E402
 from .driveline.network_kernel import MISS, copy_into, step_network, update_springs  # noqa: E402
 from .engine import converter_torques, engine_torque  # noqa: E402
 
@@ -113,6 +115,16 @@ B_CLUTCH, B_PMAX, B_TAU, B_P, B_PEDAL, B_ECU, B_EDL, B_LIMIT, B_ACTIVE, B_ON, B_
 # unpacking names them all; tests/test_vehicle_kernel.py checks these against the Vehicle's)
 S_TC, S_PT_STATE, S_BODY, S_PAR, S_WHEEL_IDX, S_OMEGA, S_CL_PAR, S_ISTATE = \
     1, 2, 3, 6, 13, 26, 33, 42
+S_WHEEL, S_BRAKES, S_VWORK, S_CL_STATE = 4, 15, 25, 40
+# the 10 ms controllers (slow_controllers): [period s, time since the last update s, the
+# driver drives (1/0: throttle > 0.05, no pedal), EDL on (1/0), the contact patches' speeds
+# m/s and the EDL's pressures Pa (working rows, fl fr rl rr)]
+SL_PERIOD, SL_ELAPSED, SL_DRIVING, SL_EDL = range(4)
+SL_PATCH, SL_OUT = 4, 8
+SL_SIZE = 12
+# a layout pack's row: [clutch, kinetic and static capacity per Pa at friction scale 1, its
+# friction scale, the heat it had at the last update J]
+PK_CLUTCH, PK_KINETIC, PK_STATIC, PK_SCALE, PK_SEEN = range(5)
 
 
 @njit(cache=True, inline="always")
@@ -382,19 +394,59 @@ def tcs_factor(tcs: np.ndarray, fastest: float, vx: float, dt: float,
     return 1.0 - reduction
 
 
+@njit(cache=True, inline="always")
+def slow_controllers(slow: np.ndarray, edl_par: np.ndarray, edl: np.ndarray,
+                     thermal_par: np.ndarray, packs: np.ndarray, pack_rows: np.ndarray,
+                     state: tuple) -> None:
+    """The plant's 10 ms controllers, over the time since their last update h: the brake
+    traction control (brakes.edl_step, when ``slow[SL_EDL]`` is on: its pressures to the
+    brakes' p_EDL) and the layout's packs, which take in their heat since the last update
+    (clutch_thermal.take_heat: their temperatures, then μ(T) as the packs' friction scale in
+    ``cl_par``, flagged in ``istate`` as Network.set_friction_scale does)."""
+    body, wheel, par, wheel_idx, brakes, omega = (
+        state[S_BODY], state[S_WHEEL], state[S_PAR], state[S_WHEEL_IDX], state[S_BRAKES],
+        state[S_OMEGA])
+    cl_par, cl_state, istate = state[S_CL_PAR], state[S_CL_STATE], state[S_ISTATE]
+    h = slow[SL_ELAPSED]
+    if slow[SL_EDL] > 0.5:
+        omega_w, patch, out = state[S_VWORK][:4], slow[SL_PATCH:SL_OUT], slow[SL_OUT:]
+        for i in range(4):
+            omega_w[i], patch[i] = omega[wheel_idx[i]], wheel[i, VCX]
+        edl_step(edl_par, edl, omega_w, patch, par[8], body[3], slow[SL_DRIVING] > 0.5, h, out)
+        for i in range(4):
+            brakes[i, B_EDL] = out[i]
+    heat = cl_state[5]
+    for k in range(pack_rows.shape[0]):
+        clutch = int(pack_rows[k, PK_CLUTCH])
+        total = heat[clutch]
+        q = total - pack_rows[k, PK_SEEN]
+        pack_rows[k, PK_SEEN] = total
+        f = take_heat(thermal_par, packs, k, q, h)
+        if f != pack_rows[k, PK_SCALE]:
+            pack_rows[k, PK_SCALE] = f
+            cl_par[clutch, 4] = pack_rows[k, PK_KINETIC] * f
+            cl_par[clutch, 5] = pack_rows[k, PK_STATIC] * f
+            istate[0] = 1
+    slow[SL_ELAPSED] = 0.0
+
+
 @njit(cache=True, _nrt=False)
 def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: float,
                   tcs: np.ndarray, tcs_new: np.ndarray, tcu_par: np.ndarray,
-                  tcu: np.ndarray, *state: np.ndarray) -> int:
+                  tcu: np.ndarray, slow: np.ndarray, edl_par: np.ndarray, edl: np.ndarray,
+                  thermal_par: np.ndarray, packs: np.ndarray, pack_rows: np.ndarray,
+                  *state: np.ndarray) -> int:
     """``n`` physics steps with the same driver throttle (one call: the arguments are
     unboxed once, which costs as much as a step): per step the traction control's factor
     (:func:`tcs_factor`, when ``tcs[0]`` is on), then :func:`physics_step` at throttle ×
     that factor × the TCU's torque factor on ``state``, physics_step's arrays after its
     throttle; then, with the automatic (``tcu_par``, ``tcu``: shift_control's arrays), the
     TCU's update (shift_control.tick) when it is due: every step during a shift, every
-    period otherwise. ``batch[0]`` gets the steps taken; returns the last step's
-    configuration, or ``MISS`` for the step ``batch[0]`` (nothing of it taken: the caller
-    builds the configuration and calls again for the rest)."""
+    period otherwise; and every period (``slow``: SL_*) the 10 ms controllers
+    (:func:`slow_controllers`: the EDL and the pack temperatures). ``batch[0]`` gets the
+    steps taken; returns the last step's configuration, or ``MISS`` for the step
+    ``batch[0]`` (nothing of it taken: the caller builds the configuration and calls again
+    for the rest)."""
     body, wheel_idx, par, omega = (state[S_BODY], state[S_WHEEL_IDX], state[S_PAR],
                                    state[S_OMEGA])
     tc, pt_state, cl_par, istate = state[S_TC], state[S_PT_STATE], state[S_CL_PAR], \
@@ -419,6 +471,9 @@ def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: fl
                     or tcu[shift_control.ST_ELAPSED] >= tcu_par[shift_control.PAR_PERIOD]):
                 shift_control.tick(tcu_par, tcu, throttle, omega, pt_state[1], tc, wheel_idx,
                                    par[8], body[3], cl_par, istate)
+        slow[SL_ELAPSED] += dt
+        if slow[SL_ELAPSED] >= slow[SL_PERIOD]:
+            slow_controllers(slow, edl_par, edl, thermal_par, packs, pack_rows, state)
         last = c
     batch[0] = n
     return last
@@ -519,5 +574,6 @@ def physics_step(dt: float, eps: float, throttle: float, state: tuple) -> int:
 
 
 drop_stale_cache(_HERE, (_HERE.parent / "driveline" / "network_kernel.py",
-                         _HERE.parent / "engine.py", _HERE.parent / "shift_control.py"),
+                         _HERE.parent / "engine.py", _HERE.parent / "shift_control.py",
+                         _HERE.parent / "brakes.py", _HERE.parent / "clutch_thermal.py"),
                  _cache_dir())

@@ -490,6 +490,12 @@ class Network:
         self._cl_par[clutch, 5] = base[1] * factor
         self._istate[0] = 1
 
+    def friction_capacity(self, clutch: int) -> tuple[float, float]:
+        """Clutch ``clutch``'s kinetic and static capacity per unit apply pressure (N·m/Pa)
+        at friction scale 1: what :meth:`set_friction_scale` scales."""
+        kinetic, static = self._cl_capacity[clutch].tolist()
+        return kinetic, static
+
     def set_pack_pressure(self, clutch: int, pressure: float) -> None:
         """Set the apply pressure (Pa) of clutch ``clutch`` (its index in
         :attr:`clutch_names`) whose law is a ConstantPressure set by a controller of the plant
