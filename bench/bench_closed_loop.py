@@ -53,6 +53,12 @@ PREVIOUS: list[tuple[str, float, float, str | None]] = [
     ("stop 23 start: headless, haldex ECU (no bag)", 63.8, 51.6, "headless, haldex ECU (no bag)"),
     ("stop 23 start: direct, haldex ECU (recorded)", 25.5, 51.6, "direct, haldex ECU (recorded)"),
     ("stop 23 start: lockstep, haldex ECU (recorded)", 7.9, 51.6,
+     "lockstep, haldex ECU (recorded)"),
+    # at the end of stop 23 (3 rounds), against its 51.4× CommonRoad: before the plant's own
+    # controllers (TCU, EDL, pack temperatures) ran inside the compiled step
+    ("stop 23 end: headless, haldex ECU (no bag)", 93.4, 51.4, "headless, haldex ECU (no bag)"),
+    ("stop 23 end: direct, haldex ECU (recorded)", 39.6, 51.4, "direct, haldex ECU (recorded)"),
+    ("stop 23 end: lockstep, haldex ECU (recorded)", 17.3, 51.4,
      "lockstep, haldex ECU (recorded)")]
 
 
