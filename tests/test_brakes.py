@@ -184,3 +184,24 @@ def test_the_standstill_damping_is_stable_at_every_physics_step(dt):
         omega = car.net.omega[car.wheel_index]
         slips.append(np.abs(omega * car.params.tyre.radius - car.wheel_array[:, 5]).max())
     assert max(slips[len(slips) // 2:]) < 0.02  # m/s
+
+
+def test_the_edl_assigned_is_the_one_that_runs_and_switching_it_off_releases_its_brake():
+    """The rig of _held_split_mu: an EDL with no gains (k_p = k_i = 0) never brakes; the
+    default one brakes the spinning ice wheel (rear left) and its rear PI's integral winds
+    up; assigning None releases its pressure at once and for good."""
+    from test_vehicle import _split_mu_axle  # noqa: PLC0415
+
+    for params, brakes in ((EdlParams(kp=0.0, ki=0.0), False), (EdlParams(), True)):
+        car, t_min, _ = _split_mu_axle({})
+        car.edl = control = BrakeTractionControl(params)
+        car.net.set_input("test_drive", 6.0 * t_min)
+        for _ in range(500):
+            car.step(DT, DriverInput(throttle=1.0))
+            car.body.vx = car.body.vy = car.body.r = 0.0  # held
+        assert car.edl_active == [False, False, brakes, False]
+        assert control.active == [False, brakes] and (control.integral[1] > 0.0) is brakes
+    car.edl = None
+    for _ in range(100):
+        car.step(DT, DriverInput(throttle=1.0))
+        assert not any(car.edl_active)

@@ -332,3 +332,66 @@ def test_the_tcu_alone_runs_an_upshift_through_its_phases_at_the_stated_pressure
     assert phases.count("torque") == 120 and phases.count("lock") == 60
     assert tcu.gear == 2 and tcu.shifts == 1 and tcu.torque_factor == 1.0
     assert tcu.pressures == {e: (tcu.full[e] if e in ("A", "C") else 0.0) for e in ELEMENTS}
+
+
+def test_no_upshift_while_a_driven_wheel_spins():
+    """split_mu_spin (traction control off): the ice wheels spin the gearbox input past the
+    full-throttle upshift speed in first, and the TCU holds first while the brake system
+    reports a driven wheel spinning (its surface speed above 1.2·v_x + 1 m/s)."""
+    from awd_plant.runner.build import build_vehicle  # noqa: PLC0415
+    from awd_plant.runner.driver import Driver  # noqa: PLC0415
+
+    scenario = load_scenario("split_mu_spin")
+    car = build_vehicle(scenario, "open_ideal")
+    driver = Driver(scenario, car.params.wheelbase)
+    radius, above = car.params.tyre.radius, 0
+    while car.time < 4.0:
+        inputs = driver(car.time, car.body, 0.01)
+        car.advance(DT, inputs, 10)
+        fastest = max(float(car.net.omega[i]) for i in car.wheel_index) * radius
+        spinning = fastest > 1.2 * abs(car.body.vx) + 1.0
+        input_speed = car.tcu.ratios[1] * car.net.speed("gearbox_ring")
+        if spinning and input_speed > P.up_speed[1] + 10.0:
+            above += 1
+            assert car.gear == 1, car.time
+    assert inputs.throttle == 1.0 and above >= 50  # 0.5 s past the upshift speed, in first
+
+
+def test_set_speed_drops_a_range_waiting_for_the_car_to_slow():
+    """R selected while rolling forward waits in neutral; restarting the car (set_speed)
+    drops it, so the car stays in neutral when it is slow, where the waiting range would
+    have engaged."""
+    car = _car("fwd")
+    car.set_speed(10.0)
+    car.select("R")
+    assert car.tcu.selector == "N" and car.tcu.pending == "R"
+    car.set_speed(0.5)
+    assert car.tcu.pending is None
+    for _ in range(30):
+        car.step(DT, DriverInput(brake=0.3))
+    assert car.tcu.selector == "N" and car.gear == 0
+
+
+def test_the_synchronised_inertia_is_the_turbine_and_the_engine_once_locked_up():
+    """J_in of the TCU's sync pressure (shift_control.input_inertia): the turbine with the
+    lock-up open, turbine + engine with it full, the engine alone without a converter."""
+    from awd_plant.physics.shift_control import (  # noqa: PLC0415
+        ST_LOCKUP,
+        ShiftControl,
+        Wiring,
+        input_inertia,
+    )
+
+    for pack, expected in ((8, (0.05, 0.25)), (-1, (0.2, 0.2))):
+        tcu = ShiftControl(P, 600.0, 300.0, Wiring(0, 1, 2, (3, 4, 5, 6, 7), pack, 0.2, 0.05,
+                                                   0.01))
+        tcu.state[ST_LOCKUP] = 0.5 * tcu.lockup_full
+        assert input_inertia(tcu.par, tcu.state) == expected[0]
+        tcu.state[ST_LOCKUP] = tcu.lockup_full
+        assert input_inertia(tcu.par, tcu.state) == pytest.approx(expected[1], rel=1e-15)
+
+
+def test_the_vehicle_steps_nothing_for_no_steps():
+    car = _car()
+    car.advance(DT, DriverInput(throttle=1.0), 0)
+    assert car.time == 0.0 and car.body.vx == 0.0

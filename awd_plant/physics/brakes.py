@@ -72,7 +72,7 @@ class EdlParams:
     max_speed: float = 15.0  # m/s
 
 
-# the EDL's parameters (EdlParams.array) and state: [I front, I rear (Pa), front active,
+# the EDL's parameters (BrakeTractionControl.par) and state: [I front, I rear (Pa), front active,
 # rear active (1/0)]
 E_KP, E_KI, E_TARGET, E_MIN_SLIP, E_MAX_P, E_MAX_SPEED = range(6)
 
@@ -138,11 +138,14 @@ class BrakeTractionControl:
     @property
     def active(self) -> list[bool]:
         """Each axle's PI brakes a wheel (front, rear)."""
-        return [a > 0.5 for a in self.state[2:]]
+        return [a > 0.5 for a in self.state[2:].tolist()]
 
     def step(self, omega: list[float], patch_speed: list[float], radius: float, vx: float,
              driving: bool, h: float) -> list[float]:
         """:func:`edl_step`; returns the four EDL pressures (Pa)."""
+        if len(omega) != 4 or len(patch_speed) != 4:
+            raise ValueError(f"EDL step: expected 4 wheel speeds and 4 patch speeds (fl, fr, "
+                             f"rl, rr), got {len(omega)} and {len(patch_speed)}")
         out = np.zeros(4)
         _edl_step(self.par, self.state, np.array(omega, dtype=float),
                   np.array(patch_speed, dtype=float), radius, vx, driving, h, out)

@@ -113,6 +113,9 @@ class PackTemperatures:
     def update(self, heat: list[float], h: float) -> list[float]:
         """Take in the heat ``heat`` (J per pack) of an interval of ``h`` s; returns the new
         friction factors."""
+        if len(heat) != self.state.shape[0]:
+            raise ValueError(f"pack temperatures: expected {self.state.shape[0]} heats (one "
+                             f"per pack), got {len(heat)}")
         factors = np.zeros(len(heat))
         _take_heat(self.par, self.state, np.array(heat, dtype=float), h, factors)
         return factors.tolist()

@@ -1,5 +1,5 @@
-"""The automatic gearbox: a six-speed Lepelletier gearset with clutch-to-clutch shifts, a
-torque-converter lock-up clutch, and its shift control (the transmission control unit, TCU).
+"""The automatic gearbox: a six-speed Lepelletier gearset with clutch-to-clutch shifts and a
+torque-converter lock-up clutch (its shift control, the TCU, is shift_control.py).
 
 Gearset (the ZF 6HP26 arrangement; tooth counts as published for it: front planetary
 sun 37 / ring 71, Ravigneaux small sun 31, large sun 38, ring 85). Shafts: input (the

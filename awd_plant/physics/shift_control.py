@@ -242,7 +242,8 @@ def _lockup(par: np.ndarray, st: np.ndarray, dt: float, car_speed: float) -> Non
 def update(par: np.ndarray, st: np.ndarray, dt: float, throttle: float, output_speed: float,
            input_speed: float, input_torque: float, car_speed: float, spinning: bool) -> None:
     """Advance the TCU by ``dt`` (s): the schedule when steady, the shift's phases, the
-    lock-up; the commands are the state's pressures, lock-up pressure and cut."""
+    lock-up; the commands are the state's pressures, lock-up pressure and torque factor
+    (1 − the cut)."""
     st[ST_T] += dt
     if st[ST_PHASE] == STEADY:
         st[ST_SINCE] += dt
@@ -251,6 +252,7 @@ def update(par: np.ndarray, st: np.ndarray, dt: float, throttle: float, output_s
     if st[ST_PHASE] != STEADY:
         _shift(par, st, output_speed, input_speed, input_torque)
     _lockup(par, st, dt, car_speed)
+    st[ST_FACTOR] = 1.0 - st[ST_CUT]
 
 
 @njit(cache=True, inline="always")
@@ -266,6 +268,16 @@ def apply(par: np.ndarray, st: np.ndarray, cl_par: np.ndarray, istate: np.ndarra
         if cl_par[k, 1] != p:
             cl_par[k, 1] = p
             istate[0] = 1
+
+
+@njit(cache=True, inline="always")
+def input_inertia(par: np.ndarray, st: np.ndarray) -> float:
+    """J_in, kg·m²: what the on-coming element synchronises: the turbine, and the engine once
+    the lock-up holds it (the engine alone without a converter)."""
+    if par[PAR_CONVERTER] > 0.5:
+        locked = st[ST_LOCKUP] >= par[PAR_LOCKUP_FULL]
+        return par[PAR_J_TURBINE] + (par[PAR_J_ENGINE] if locked else 0.0)
+    return par[PAR_J_ENGINE]
 
 
 @njit(cache=True, inline="always")
@@ -286,20 +298,19 @@ def tick(par: np.ndarray, st: np.ndarray, throttle: float, omega: np.ndarray,
     torque = engine_torque
     if par[PAR_CONVERTER] > 0.5 and st[ST_LOCKUP] <= 0.0:
         torque = converter_torques(pump, turbine, tc)[1]
-    if par[PAR_CONVERTER] > 0.5:
-        locked = st[ST_LOCKUP] >= par[PAR_LOCKUP_FULL]
-        st[ST_INERTIA] = par[PAR_J_TURBINE] + (par[PAR_J_ENGINE] if locked else 0.0)
-    else:
-        st[ST_INERTIA] = par[PAR_J_ENGINE]
+    st[ST_INERTIA] = input_inertia(par, st)
     fastest = omega[wheel_idx[0]]
-    for i in range(1, 4):
-        fastest = max(fastest, omega[wheel_idx[i]])
+    for i in range(1, 4):  # NaN propagates (then nothing spins), as ndarray.max gives it
+        if math.isnan(fastest):
+            break
+        w = omega[wheel_idx[i]]
+        if w > fastest or math.isnan(w):
+            fastest = w
     spinning = fastest * radius > 1.2 * abs(vx) + 1.0
     update(par, st, st[ST_ELAPSED], throttle, omega[int(par[PAR_RING])], turbine, torque, vx,
            spinning)
     st[ST_ELAPSED] = 0.0
     apply(par, st, cl_par, istate)
-    st[ST_FACTOR] = 1.0 - st[ST_CUT]
 
 
 # the Python side's entry points (ShiftControl): compiled calls of the same laws, without
@@ -441,6 +452,8 @@ class ShiftControl:
 
     def engage(self, gear: int | None) -> None:
         """Put ``gear`` in at once (None: neutral), e.g. at the start of a run."""
+        if gear is not None and gear not in APPLY:
+            raise ValueError(f"gear: expected 1…6, −1 (reverse) or None, got {gear!r}")
         _engage(self.par, self.state, 0 if gear is None else gear)
 
     def initial_gear(self, output_speed: float) -> int:
@@ -460,6 +473,8 @@ class ShiftControl:
         for name in (selector, pending):
             if name is not None and name not in SELECTORS:
                 raise ValueError(f"selector: expected D, R or N, got {name!r}")
+        if drive_gear not in FORWARD:
+            raise ValueError(f"drive gear: expected 1…6, got {drive_gear!r}")
         _select(self.par, self.state, SELECTORS.index(selector), drive_gear)
         self.state[ST_PENDING] = -1.0 if pending is None else SELECTORS.index(pending)
         self.state[ST_FACTOR] = 1.0
@@ -470,7 +485,7 @@ class ShiftControl:
         compiled step calls the same law through :func:`tick`)."""
         _update(self.par, self.state, dt, throttle, output_speed, input_speed, input_torque,
                 car_speed, spinning)
-        return ShiftCommand(self.pressures, self.lockup, 1.0 - float(self.state[ST_CUT]))
+        return ShiftCommand(self.pressures, self.lockup, self.torque_factor)
 
 
 def no_tcu() -> tuple[np.ndarray, np.ndarray]:

@@ -346,7 +346,7 @@ class Vehicle:
         # the layout's clutch packs heat up (clutch_thermal.py); the wheel brakes do not
         self.pack_names = [c.name for c in layout.elements if isinstance(c, Clutch)]
         self._pack_idx = [self.net.clutch_names.index(n) for n in self.pack_names]
-        self.packs = PackTemperatures(params.clutch_thermal, len(self.pack_names))
+        self._packs = PackTemperatures(params.clutch_thermal, len(self.pack_names))
         # per pack: [clutch, its capacities per Pa at friction scale 1, its scale, the heat
         # it had at the last update J] (vehicle_kernel.PK_*)
         self._pack_rows = np.array([[i, *self.net.friction_capacity(i), 1.0, 0.0]
@@ -623,15 +623,16 @@ class Vehicle:
     def step(self, dt: float, driver: DriverInput) -> None:
         """Advance dt (s): the driver's inputs (Python, they change at their own rates), then
         the compiled physics step (traction control, actuators, brakes, powertrain, tyres,
-        driveline, body)."""
+        driveline, body) and the plant's controllers when they are due (the TCU, the EDL,
+        the pack temperatures)."""
         self.advance(dt, driver, 1)
 
     def advance(self, dt: float, driver: DriverInput, n: int) -> None:
         """``n`` steps of dt with the same driver input, exactly as ``n`` calls of
-        :meth:`step` (the same operations in the same order): the steps between the plant's
-        own Python controllers' updates (the pack temperatures and the EDL, every 10 ms) run
-        in one compiled call, the TCU's updates in it (every 10 ms, every step while it
-        shifts)."""
+        :meth:`step` (the same operations in the same order), in one compiled call: the
+        plant's own controllers update inside it (the TCU every 10 ms and every step while
+        it shifts, the EDL and the pack temperatures every 10 ms). ``n`` ≤ 0 applies the
+        inputs and takes no step."""
         p = self.params
         if driver.steer != self._steer_in:
             self._steer_in = driver.steer
@@ -643,6 +644,8 @@ class Vehicle:
         self._slow[kernel.SL_DRIVING] = driver.throttle > 0.05 and driver.brake <= 0.0
         if dt != self._act_dt and self._dynamic:
             self._actuator_step(dt)  # the dead times are counted in steps of dt
+        if n <= 0:
+            return
         # traction control, powertrain, tyres, driveline, body, the TCU, the EDL and the pack
         # temperatures (vehicle_kernel.py)
         self.net.steps_through(kernel.physics_steps, dt, n, self._batch, driver.throttle,
@@ -652,11 +655,12 @@ class Vehicle:
 
     def _pack_controller_args(self) -> None:
         """The arrays of the controllers physics_steps runs between its steps (the traction
-        control's, the TCU's, the EDL's, the packs'), rebuilt when one is replaced."""
+        control's, the TCU's, the EDL's, the packs'), rebuilt when the EDL is replaced (the
+        others' arrays are the vehicle's for its life)."""
         edl = self._edl if self._edl is not None else self._edl_arrays
         self._controller_args = (self._tcs, self._tcs_new, self._tcu_par, self._tcu_state,
-                                 self._slow, edl.par, edl.state, self.packs.par,
-                                 self.packs.state, self._pack_rows)
+                                 self._slow, edl.par, edl.state, self._packs.par,
+                                 self._packs.state, self._pack_rows)
 
     @property
     def edl(self) -> BrakeTractionControl | None:
@@ -668,12 +672,20 @@ class Vehicle:
     def edl(self, edl: BrakeTractionControl | None) -> None:
         self._edl = edl
         self._slow[kernel.SL_EDL] = edl is not None
+        if edl is None:  # off: it brakes no wheel any more
+            self._brakes[:, kernel.B_EDL] = 0.0
         self._pack_controller_args()
+
+    @property
+    def packs(self) -> PackTemperatures:
+        """The layout's clutch packs' temperatures (``pack_names``; clutch_thermal.py),
+        updated every 10 ms in the compiled step."""
+        return self._packs
 
     @property
     def pack_temperatures(self) -> list[float]:
         """°C of the layout's clutch packs (``pack_names``), at the last update."""
-        return list(self.packs.temperature)
+        return self._packs.temperature
 
     @property
     def gear(self) -> int:
