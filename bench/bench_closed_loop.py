@@ -93,10 +93,13 @@ def main() -> int:
     print_table(samples, DURATION, REFERENCE, "run")
     ours = DURATION / statistics.median(samples[REFERENCE])
     print(f"\ntargets and previous figures, as × CommonRoad MB (now {ours:.1f}× real time)")
-    print(f"{'':<54} {'× real time':>12} {'vs commonroad MB':>18} {'now':>7}")
+    print(f"{'':<54} {'× real time':>12} {'vs commonroad MB':>18} {'now':>7} "
+          f"{'× real time now (median, best)':>31}")
     for name, factor, theirs in TARGETS:
         now = DURATION / statistics.median(samples[name]) / ours
-        print(f"{'target: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:7.2f}")
+        median, best = DURATION / statistics.median(samples[name]), DURATION / min(samples[name])
+        print(f"{'target: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:7.2f} "
+              f"{median:24.1f}, {best:5.1f}")
     for name, factor, theirs, key in PREVIOUS:
         now = f"{DURATION / statistics.median(samples[key]) / ours:7.2f}" if key else "-"
         print(f"{'before: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:>7}")

@@ -32,15 +32,18 @@ def interleaved(cases: dict[str, Callable[[], float]], rounds: int) -> dict[str,
 
 def print_table(samples: dict[str, list[float]], sim_seconds: float, reference: str,
                 label: str) -> None:
-    """Median wall time, × real time, and speed relative to the ``reference`` case."""
+    """Median wall time, × real time (median, and the fastest round's: on a machine whose
+    speed changes within a minute, the figure of its quiet spells), and speed relative to the
+    ``reference`` case (the medians')."""
     ref = statistics.median(samples[reference])
     width = max(len(n) for n in samples) + 2
     head = f"vs {reference}"
-    print(f"{label:<{width}} {'wall s':>8} {'× real time':>12} {head:>{len(head) + 2}}")
+    print(f"{label:<{width}} {'wall s':>8} {'× real time':>12} {'best':>6} "
+          f"{head:>{len(head) + 2}}")
     for name, values in samples.items():
         wall = statistics.median(values)
         print(f"{name:<{width}} {wall:8.3f} {sim_seconds / wall:12.1f} "
-              f"{ref / wall:>{len(head) + 2}.2f}")
+              f"{sim_seconds / min(values):6.1f} {ref / wall:>{len(head) + 2}.2f}")
 
 
 def commonroad_mb(duration: float) -> float:
