@@ -26,7 +26,7 @@ from awd_plant.ros.lockstep import run_lockstep  # noqa: E402
 from awd_plant.ros.recorder import BagRecorder  # noqa: E402
 from awd_plant.runner.config import load_scenario  # noqa: E402
 from awd_plant.runner.direct import run_direct  # noqa: E402
-from bench.runs import commonroad_mb, interleaved, parse_rounds, print_table  # noqa: E402
+from bench.runs import bench_parser, commonroad_mb, interleaved, print_table  # noqa: E402
 
 DURATION = 10.0
 FIXED = {"layout": "haldex", "ecu": "fixed", "commands": {"haldex": 3e5}, "duration": DURATION}
@@ -78,16 +78,24 @@ def direct(args: dict[str, object], record: bool) -> float:
 
 
 def main() -> int:
-    rounds = parse_rounds(__doc__)
+    parser = bench_parser(__doc__)
+    parser.add_argument("--headless", action="store_true",
+                        help="time only the headless run and CommonRoad's (a round takes about "
+                             "0.5 s: many rounds find the machine's quiet spells)")
+    options = parser.parse_args()
+    rounds = options.rounds
     # the compiled kernels load from numba's cache on the first run: not part of any round
     direct({**HALDEX, "duration": 0.5}, False)
-    samples = interleaved({
+    cases = {
         "headless, haldex ECU (no bag)": lambda: direct(HALDEX, False),
         "direct, haldex ECU (recorded)": lambda: direct(HALDEX, True),
         "lockstep, haldex ECU (recorded)": lambda: lockstep(HALDEX),
         "lockstep (recorded), fixed ECU": lambda: lockstep(FIXED),
         "direct (recorded), fixed ECU": lambda: direct(FIXED, True),
-        REFERENCE: lambda: commonroad_mb(DURATION)}, rounds)
+        REFERENCE: lambda: commonroad_mb(DURATION)}
+    if options.headless:
+        cases = {k: v for k, v in cases.items() if k in (TARGETS[0][0], REFERENCE)}
+    samples = interleaved(cases, rounds)
     print(f"closed-loop benchmark: mu_transition, haldex, {DURATION:g} s at 100 Hz ECU / 1 kHz "
           f"physics, {rounds} interleaved rounds (median)")
     print_table(samples, DURATION, REFERENCE, "run")
@@ -96,12 +104,15 @@ def main() -> int:
     print(f"{'':<54} {'× real time':>12} {'vs commonroad MB':>18} {'now':>7} "
           f"{'× real time now (median, best)':>31}")
     for name, factor, theirs in TARGETS:
+        if name not in samples:
+            continue
         now = DURATION / statistics.median(samples[name]) / ours
         median, best = DURATION / statistics.median(samples[name]), DURATION / min(samples[name])
         print(f"{'target: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:7.2f} "
               f"{median:24.1f}, {best:5.1f}")
     for name, factor, theirs, key in PREVIOUS:
-        now = f"{DURATION / statistics.median(samples[key]) / ours:7.2f}" if key else "-"
+        now = (f"{DURATION / statistics.median(samples[key]) / ours:7.2f}" if key in samples
+               else "-")
         print(f"{'before: ' + name:<54} {factor:12.1f} {factor / theirs:18.2f} {now:>7}")
     return 0
 

@@ -12,11 +12,17 @@ from collections.abc import Callable
 DT = 1e-3  # s, the physics step of every run benchmark
 
 
-def parse_rounds(doc: str | None) -> int:
-    """The ``--rounds`` option every benchmark takes (its help: the module's first paragraph)."""
+def bench_parser(doc: str | None) -> argparse.ArgumentParser:
+    """The ``--rounds`` option every benchmark takes (its help: the module's first
+    paragraph); a benchmark adds its own options."""
     parser = argparse.ArgumentParser(description=(doc or "").split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds")
-    return parser.parse_args().rounds
+    return parser
+
+
+def parse_rounds(doc: str | None) -> int:
+    """The ``--rounds`` of a benchmark with no options of its own."""
+    return bench_parser(doc).parse_args().rounds
 
 
 def interleaved(cases: dict[str, Callable[[], float]], rounds: int) -> dict[str, list[float]]:
