@@ -282,12 +282,14 @@ def input_inertia(par: np.ndarray, st: np.ndarray) -> float:
 
 @njit(cache=True, inline="always")
 def tick(par: np.ndarray, st: np.ndarray, throttle: float, omega: np.ndarray,
-         engine_torque: float, tc: np.ndarray, wheel_idx: np.ndarray, radius: float,
-         vx: float, cl_par: np.ndarray, istate: np.ndarray) -> None:
+         engine_torque: float, tc: np.ndarray, fastest: float, vx: float, cl_par: np.ndarray,
+         istate: np.ndarray) -> None:
     """The TCU's update on the vehicle after a physics step (``throttle`` the driver's, ω the
-    network's speeds, ``engine_torque`` the engine's last, ``tc`` the converter's tables): a
-    waiting selector engages first when the car is slow enough; then the update over the
-    time since the last (ST_ELAPSED), its pressures onto the packs and its torque factor."""
+    network's speeds, ``engine_torque`` the engine's last, ``tc`` the converter's tables,
+    ``fastest`` the fastest wheel's surface speed ω·r, m/s, NaN if one is NaN: the brake
+    system's wheel-spin signal): a waiting selector engages first when the car is slow
+    enough; then the update over the time since the last (ST_ELAPSED), its pressures onto the
+    packs and its torque factor."""
     pending = int(st[ST_PENDING])
     if pending >= 0 and abs(vx) <= SELECT_SPEED:
         st[ST_PENDING] = -1.0
@@ -299,14 +301,7 @@ def tick(par: np.ndarray, st: np.ndarray, throttle: float, omega: np.ndarray,
     if par[PAR_CONVERTER] > 0.5 and st[ST_LOCKUP] <= 0.0:
         torque = converter_torques(pump, turbine, tc)[1]
     st[ST_INERTIA] = input_inertia(par, st)
-    fastest = omega[wheel_idx[0]]
-    for i in range(1, 4):  # NaN propagates (then nothing spins), as ndarray.max gives it
-        if math.isnan(fastest):
-            break
-        w = omega[wheel_idx[i]]
-        if w > fastest or math.isnan(w):
-            fastest = w
-    spinning = fastest * radius > 1.2 * abs(vx) + 1.0
+    spinning = fastest > 1.2 * abs(vx) + 1.0
     update(par, st, st[ST_ELAPSED], throttle, omega[int(par[PAR_RING])], turbine, torque, vx,
            spinning)
     st[ST_ELAPSED] = 0.0

@@ -378,6 +378,20 @@ def book_body(dt: float, start: np.ndarray, body: np.ndarray, fxb: float, fyb: f
 
 
 @njit(cache=True, inline="always")
+def fastest_wheel(omega: np.ndarray, wheel_idx: np.ndarray) -> float:
+    """The fastest of the four wheel shafts' speeds ω[wheel_idx], rad/s; NaN if one is NaN
+    (as ndarray.max gives it: a broken speed is not hidden behind the others)."""
+    fastest = omega[wheel_idx[0]]
+    for i in range(1, 4):
+        if math.isnan(fastest):
+            break
+        w = omega[wheel_idx[i]]
+        if w > fastest or math.isnan(w):
+            fastest = w
+    return fastest
+
+
+@njit(cache=True, inline="always")
 def tcs_factor(tcs: np.ndarray, fastest: float, vx: float, dt: float,
                new: np.ndarray) -> float:
     """The engine traction control's throttle factor for this step, traction_control.py's
@@ -455,10 +469,8 @@ def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: fl
     for k in range(n):
         th = throttle
         if tcs[0] > 0.5:
-            fastest = omega[wheel_idx[0]]
-            for i in range(1, 4):
-                fastest = max(fastest, omega[wheel_idx[i]])
-            th = throttle * tcs_factor(tcs, fastest * par[8], body[3], dt, tcs_new)
+            fastest = fastest_wheel(omega, wheel_idx) * par[8]
+            th = throttle * tcs_factor(tcs, fastest, body[3], dt, tcs_new)
         c = physics_step(dt, eps, th * tcu[shift_control.ST_FACTOR], state)
         if c == MISS:
             batch[0] = k
@@ -469,8 +481,9 @@ def physics_steps(n: int, dt: float, eps: float, batch: np.ndarray, throttle: fl
             tcu[shift_control.ST_ELAPSED] += dt
             if (tcu[shift_control.ST_PHASE] != shift_control.STEADY
                     or tcu[shift_control.ST_ELAPSED] >= tcu_par[shift_control.PAR_PERIOD]):
-                shift_control.tick(tcu_par, tcu, throttle, omega, pt_state[1], tc, wheel_idx,
-                                   par[8], body[3], cl_par, istate)
+                shift_control.tick(tcu_par, tcu, throttle, omega, pt_state[1], tc,
+                                   fastest_wheel(omega, wheel_idx) * par[8], body[3], cl_par,
+                                   istate)
         slow[SL_ELAPSED] += dt
         if slow[SL_ELAPSED] >= slow[SL_PERIOD]:
             slow_controllers(slow, edl_par, edl, thermal_par, packs, pack_rows, state)
