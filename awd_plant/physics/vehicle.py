@@ -60,7 +60,10 @@ from .tyre import Surface, TyreParams
 
 WHEELS = ("fl", "fr", "rl", "rr")
 G = 9.81
-THERMAL_PERIOD = 0.01  # s: the pack temperatures, μ(T) and the EDL update at this interval
+THERMAL_PERIOD = 0.01  # s: the TCU, the pack temperatures, μ(T) and the EDL update at this interval
+# an update is due once this much time has passed: the steps' summed dt may fall short of
+# THERMAL_PERIOD by rounding
+_DUE = THERMAL_PERIOD - 1e-12
 # Brake pack geometry (chosen): capacity = μ·n·r_eff·F, so F_max = T_max / (μ·n·r_eff).
 _BRAKE = ClutchFriction(outer_radius=0.15, inner_radius=0.10, surfaces=2, piston_area=0.002,
                         mu_kinetic=0.40, mu_static=0.45)
@@ -324,7 +327,7 @@ class Vehicle:
         # the 10 ms controllers' arrays the compiled step runs (vehicle_kernel.SL_*); the EDL's
         # stand in for it while it is off
         self._slow = np.zeros(kernel.SL_SIZE)
-        self._slow[kernel.SL_PERIOD] = THERMAL_PERIOD - 1e-12
+        self._slow[kernel.SL_PERIOD] = _DUE
         self._edl: BrakeTractionControl | None = None  # the brake traction control, when on
         self._edl_arrays = BrakeTractionControl(EdlParams())
         self._brake = -1.0
@@ -376,7 +379,7 @@ class Vehicle:
                         lockup_pack=self._tcu_packs[5] if tc is not None else -1,
                         engine_inertia=params.engine.inertia,
                         turbine_inertia=params.turbine_inertia if tc is not None else 0.0,
-                        period=THERMAL_PERIOD - 1e-12)
+                        period=_DUE)
         self.tcu = ShiftControl(box, engine_max * stall, engine_max, wiring)
         self._tcu_par, self._tcu_state = self.tcu.par, self.tcu.state
         self._apply_shift()
