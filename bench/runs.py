@@ -12,11 +12,18 @@ from collections.abc import Callable
 DT = 1e-3  # s, the physics step of every run benchmark
 
 
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number ≥ 1, got {text!r}")
+    return value
+
+
 def bench_parser(doc: str | None) -> argparse.ArgumentParser:
     """The ``--rounds`` option every benchmark takes (its help: the module's first
     paragraph); a benchmark adds its own options."""
     parser = argparse.ArgumentParser(description=(doc or "").split("\n\n")[0])
-    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds")
+    parser.add_argument("--rounds", type=_positive, default=3, help="interleaved rounds (≥ 1)")
     return parser
 
 

@@ -447,9 +447,9 @@ class ShiftControl:
 
     def engage(self, gear: int | None) -> None:
         """Put ``gear`` in at once (None: neutral), e.g. at the start of a run."""
-        if gear is not None and gear not in APPLY:
+        if gear is not None and (isinstance(gear, bool) or gear not in APPLY):
             raise ValueError(f"gear: expected 1…6, −1 (reverse) or None, got {gear!r}")
-        _engage(self.par, self.state, 0 if gear is None else gear)
+        _engage(self.par, self.state, 0 if gear is None else int(gear))
 
     def initial_gear(self, output_speed: float) -> int:
         """The gear a car rolling with gearbox output speed ``output_speed`` would be in
@@ -468,9 +468,9 @@ class ShiftControl:
         for name in (selector, pending):
             if name is not None and name not in SELECTORS:
                 raise ValueError(f"selector: expected D, R or N, got {name!r}")
-        if drive_gear not in FORWARD:
+        if isinstance(drive_gear, bool) or drive_gear not in FORWARD:
             raise ValueError(f"drive gear: expected 1…6, got {drive_gear!r}")
-        _select(self.par, self.state, SELECTORS.index(selector), drive_gear)
+        _select(self.par, self.state, SELECTORS.index(selector), int(drive_gear))
         self.state[ST_PENDING] = -1.0 if pending is None else SELECTORS.index(pending)
         self.state[ST_FACTOR] = 1.0
 

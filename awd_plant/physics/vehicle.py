@@ -26,6 +26,7 @@ the driveline, μ(T)), updated every 10 ms.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -636,6 +637,9 @@ class Vehicle:
         plant's own controllers update inside it (the TCU every 10 ms and every step while
         it shifts, the EDL and the pack temperatures every 10 ms). ``n`` ≤ 0 applies the
         inputs and takes no step."""
+        if not dt > 0.0:  # before the actuators count their dead times in steps of it
+            raise ValueError(f"dt must be > 0 s, got {dt!r}")
+        n = operator.index(n)  # a whole number of steps (a float would never be done)
         p = self.params
         if driver.steer != self._steer_in:
             self._steer_in = driver.steer
@@ -673,6 +677,8 @@ class Vehicle:
 
     @edl.setter
     def edl(self, edl: BrakeTractionControl | None) -> None:
+        if edl is not None and not isinstance(edl, BrakeTractionControl):
+            raise TypeError(f"edl: expected a BrakeTractionControl or None, got {edl!r}")
         self._edl = edl
         self._slow[kernel.SL_EDL] = edl is not None
         if edl is None:  # off: it brakes no wheel any more
