@@ -395,3 +395,23 @@ def test_the_vehicle_steps_nothing_for_no_steps():
     car = _car()
     car.advance(DT, DriverInput(throttle=1.0), 0)
     assert car.time == 0.0 and car.body.vx == 0.0
+
+
+def test_the_vehicle_refuses_steps_it_cannot_take():
+    """A step count that is not whole (2.5 would never be done), a dt that is not > 0, an EDL
+    that is not one, a gear that is not one: each refused with what was expected."""
+    from awd_plant.physics.brakes import EdlParams  # noqa: PLC0415
+
+    car = _car()
+    with pytest.raises(TypeError, match="integer"):
+        car.advance(DT, DriverInput(), 2.5)
+    for dt in (0.0, -1e-3, float("nan")):
+        with pytest.raises(ValueError, match="dt must be > 0 s"):
+            car.advance(dt, DriverInput(), 1)
+    with pytest.raises(TypeError, match="expected a BrakeTractionControl or None"):
+        car.edl = EdlParams()
+    assert car.edl is None
+    for gear in (True, 7, 0):
+        with pytest.raises(ValueError, match="gear: expected 1…6"):
+            car.tcu.engage(gear)
+    assert car.time == 0.0 and car.gear == 1
