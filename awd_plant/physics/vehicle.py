@@ -349,12 +349,12 @@ class Vehicle:
         self.wheels = {w: WheelState(self, i) for i, w in enumerate(WHEELS)}
         # the layout's clutch packs heat up (clutch_thermal.py); the wheel brakes do not
         self.pack_names = [c.name for c in layout.elements if isinstance(c, Clutch)]
-        self._pack_idx = [self.net.clutch_names.index(n) for n in self.pack_names]
         self._packs = PackTemperatures(params.clutch_thermal, len(self.pack_names))
         # per pack: [clutch, its capacities per Pa at friction scale 1, its scale, the heat
         # it had at the last update J] (vehicle_kernel.PK_*)
+        clutches = [self.net.clutch_names.index(n) for n in self.pack_names]
         self._pack_rows = np.array([[i, *self.net.friction_capacity(i), 1.0, 0.0]
-                                    for i in self._pack_idx]).reshape(-1, 5)
+                                    for i in clutches]).reshape(-1, 5)
         self._pack_controller_args()
         if params.torque_converter is None:
             self.net.set_speeds({"engine": params.initial_engine_speed})

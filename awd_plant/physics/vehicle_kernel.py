@@ -416,7 +416,7 @@ def slow_controllers(slow: np.ndarray, edl_par: np.ndarray, edl: np.ndarray,
     traction control (brakes.edl_step, when ``slow[SL_EDL]`` is on: its pressures to the
     brakes' p_EDL) and the layout's packs, which take in their heat since the last update
     (clutch_thermal.take_heat: their temperatures, then μ(T) as the packs' friction scale in
-    ``cl_par``, flagged in ``istate`` as Network.set_friction_scale does)."""
+    ``cl_par``, flagged in ``istate`` for the capacities to follow)."""
     body, wheel, par, wheel_idx, brakes, omega = (
         state[S_BODY], state[S_WHEEL], state[S_PAR], state[S_WHEEL_IDX], state[S_BRAKES],
         state[S_OMEGA])

@@ -481,18 +481,11 @@ class Network:
         return ([(1, n_sources + i, 1.0) for i in tacts]
                 + [(0, i, float(self._per_command[i])) for i in packs])
 
-    def set_friction_scale(self, clutch: int, factor: float) -> None:
-        """Scale clutch ``clutch``'s (its index in :attr:`clutch_names`) kinetic and static
-        friction coefficients by ``factor`` (1 = the layout's values), e.g. for temperature:
-        the capacities follow from the next step."""
-        base = self._cl_capacity[clutch]
-        self._cl_par[clutch, 4] = base[0] * factor
-        self._cl_par[clutch, 5] = base[1] * factor
-        self._istate[0] = 1
-
     def friction_capacity(self, clutch: int) -> tuple[float, float]:
-        """Clutch ``clutch``'s kinetic and static capacity per unit apply pressure (N·m/Pa)
-        at friction scale 1: what :meth:`set_friction_scale` scales."""
+        """Clutch ``clutch``'s (its index in :attr:`clutch_names`) kinetic and static capacity
+        per unit apply pressure (N·m/Pa) at the layout's friction coefficients: what a
+        friction scale (the pack temperature's μ(T), vehicle_kernel.slow_controllers)
+        multiplies into the kernel's ``cl_par`` columns 4 and 5."""
         kinetic, static = self._cl_capacity[clutch].tolist()
         return kinetic, static
 
